@@ -1,0 +1,92 @@
+//! The library's error type. Every fallible public function returns [`Error`]; each variant
+//! names the file (where there is one) and the problem, so the CLI can print it as-is.
+
+use std::path::PathBuf;
+
+/// Errors from loading, validating, rendering and writing.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The file could not be read (missing, unreadable, or a directory).
+    #[error("{path}: cannot read file: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is not glTF 2.0 (bad JSON, bad GLB header, schema or reference errors).
+    #[error("{path}: not a valid glTF 2.0 file: {reason}")]
+    InvalidGltf { path: PathBuf, reason: String },
+    /// The file is glTF, but its content breaks a rule that tuvcast checks itself (accessor out
+    /// of bounds, index out of range, non-finite positions, a node cycle, ...).
+    #[error("{path}: {reason}")]
+    BadScene { path: PathBuf, reason: String },
+    /// A buffer or image URI could not be resolved or was refused.
+    #[error("{path}: buffer {index} ({uri}): {reason}")]
+    Buffer {
+        path: PathBuf,
+        index: usize,
+        uri: String,
+        reason: String,
+    },
+    /// The file needs an extension tuvcast does not implement (Draco, meshopt, ...).
+    #[error("{path}: required extension {extension} is not supported")]
+    UnsupportedExtension { path: PathBuf, extension: String },
+    /// A configured resource limit would be exceeded.
+    #[error("{path}: {what} is {value}, above the limit of {limit}")]
+    LimitExceeded {
+        path: PathBuf,
+        what: String,
+        value: u64,
+        limit: u64,
+    },
+    /// The requested scene, camera or mesh does not exist.
+    #[error("{0}")]
+    NotFound(String),
+    /// A parameter is out of range (resolution 0, NaN camera, zero fov, ...).
+    #[error("invalid argument: {0}")]
+    InvalidArgument(String),
+    /// No GPU adapter could be found.
+    #[error(
+        "no GPU adapter found ({0}). On a machine without a GPU, install Mesa lavapipe: \
+         `sudo scripts/setup-lavapipe.sh` (or `apt-get install mesa-vulkan-drivers`), \
+         then select it with WGPU_ADAPTER_NAME=llvmpipe"
+    )]
+    NoAdapter(String),
+    /// The device could not be created with the features/limits needed.
+    #[error("cannot create GPU device: {0}")]
+    RequestDevice(String),
+    /// The scene or image does not fit the device's limits.
+    #[error("does not fit the GPU: {0}")]
+    DeviceLimit(String),
+    /// A GPU error (validation, out of memory, device lost) was reported.
+    #[error("GPU error: {0}")]
+    Gpu(String),
+    /// Writing an output file failed. The previous file at that path, if any, is intact.
+    #[error("{path}: cannot write output: {reason}")]
+    Output { path: PathBuf, reason: String },
+}
+
+/// Shorthand used across the crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+    pub(crate) fn bad(path: impl Into<PathBuf>, reason: impl Into<String>) -> Self {
+        Error::BadScene {
+            path: path.into(),
+            reason: reason.into(),
+        }
+    }
+    pub(crate) fn output(path: impl Into<PathBuf>, reason: impl std::fmt::Display) -> Self {
+        Error::Output {
+            path: path.into(),
+            reason: reason.to_string(),
+        }
+    }
+}

@@ -1,0 +1,254 @@
+//! The scene model: what the chosen glTF scene draws, and nothing more.
+//!
+//! A [`Scene`] holds each drawn primitive's positions and triangle indices once, in its local
+//! space ([`Mesh`]), and one [`Instance`] per node that draws it. [`Scene::geometry`] flattens
+//! that into one world-space triangle list ([`Geometry`]), which is what acceleration and the
+//! GPU consume. Triangle ids are indices into that flattened list: instance order, then the
+//! primitive's own triangle order. [`Scene::triangle_source`] maps an id back to glTF.
+
+use glam::{DMat4, DVec3, Vec3};
+
+use crate::camera::Projection;
+
+/// Triangle geometry of one glTF primitive, in the primitive's local space.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    /// Index of the glTF mesh.
+    pub gltf_mesh: usize,
+    /// Index of the primitive within that mesh.
+    pub primitive: usize,
+    /// Vertex positions (dequantised to f32 where the file uses KHR_mesh_quantization).
+    pub positions: Vec<Vec3>,
+    /// Triangles as index triples into `positions`, in glTF winding (strips and fans are
+    /// unrolled as the glTF spec says). Every index is `< positions.len()`.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// One placement of a [`Mesh`] by a node of the scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Instance {
+    /// Index of the glTF node.
+    pub node: usize,
+    /// Index into [`Scene::meshes`].
+    pub mesh: usize,
+    /// Node-to-world transform (the product of the node path's matrices).
+    pub world: DMat4,
+}
+
+impl Instance {
+    /// True where the transform mirrors (negative determinant). glTF then reverses the front
+    /// face; tuvcast keeps the file's vertex order, so (u, v) always refer to the file's
+    /// vertices, and culling methods flip their test instead.
+    pub fn mirrored(&self) -> bool {
+        self.world.determinant() < 0.0
+    }
+}
+
+/// A camera found in the file, placed by its node.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneCamera {
+    /// Index of the glTF camera.
+    pub camera: usize,
+    /// Index of the node that places it.
+    pub node: usize,
+    /// The camera's name, or the node's where the camera has none.
+    pub name: Option<String>,
+    /// Camera-to-world, glTF convention (+X right, +Y up, looking down −Z), with scale removed.
+    pub cam_to_world: DMat4,
+    /// The projection as the file gives it.
+    pub projection: GltfProjection,
+}
+
+/// A glTF camera's projection, before it is fitted to an image size.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GltfProjection {
+    /// Vertical field of view (radians) and the file's aspect ratio, if it gives one.
+    Perspective { yfov: f64, aspect_ratio: Option<f64> },
+    /// Half-width and half-height of the view, in scene units.
+    Orthographic { xmag: f64, ymag: f64 },
+}
+
+impl GltfProjection {
+    /// The projection for an image of `width`×`height` pixels. A perspective camera keeps its
+    /// vertical fov and square pixels; an orthographic one keeps both magnifications.
+    pub fn fit(&self, width: u32, height: u32) -> Projection {
+        match *self {
+            GltfProjection::Perspective { yfov, .. } => Projection::from_vfov(width, height, yfov),
+            GltfProjection::Orthographic { xmag, ymag } => Projection::Orthographic {
+                width: 2.0 * xmag,
+                height: 2.0 * ymag,
+            },
+        }
+    }
+}
+
+/// Where a triangle id came from in the glTF file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct TriangleSource {
+    pub node: usize,
+    pub mesh: usize,
+    pub primitive: usize,
+    /// Index of the triangle within the primitive, after strips and fans are unrolled.
+    pub triangle: u32,
+}
+
+/// An axis-aligned box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    pub min: DVec3,
+    pub max: DVec3,
+}
+
+impl Bounds {
+    pub const EMPTY: Bounds = Bounds {
+        min: DVec3::splat(f64::INFINITY),
+        max: DVec3::splat(f64::NEG_INFINITY),
+    };
+    pub fn is_empty(&self) -> bool {
+        self.min.x > self.max.x
+    }
+    pub fn grow(&mut self, p: DVec3) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+    pub fn center(&self) -> DVec3 {
+        (self.min + self.max) * 0.5
+    }
+    pub fn diagonal(&self) -> f64 {
+        if self.is_empty() {
+            0.0
+        } else {
+            (self.max - self.min).length()
+        }
+    }
+}
+
+/// What a glTF scene draws: local geometry, its placements, and the cameras.
+#[derive(Clone, Debug, Default)]
+pub struct Scene {
+    pub meshes: Vec<Mesh>,
+    pub instances: Vec<Instance>,
+    pub cameras: Vec<SceneCamera>,
+}
+
+/// The flattened, world-space triangle list that acceleration and the GPU consume.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Geometry {
+    /// World-space positions, transformed in f64 and rounded once to f32.
+    pub positions: Vec<Vec3>,
+    /// Index triples into `positions`. Triangle id `i` is `triangles[i]`.
+    pub triangles: Vec<[u32; 3]>,
+    /// Per triangle: true where its instance mirrors (see [`Instance::mirrored`]).
+    pub mirrored: Vec<bool>,
+}
+
+impl Geometry {
+    /// A geometry from world-space data, none of it mirrored (for tests and generated scenes).
+    pub fn new(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> Self {
+        let mirrored = vec![false; triangles.len()];
+        Geometry {
+            positions,
+            triangles,
+            mirrored,
+        }
+    }
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+    /// The three vertices of triangle `id`, in index order (A, B, C).
+    pub fn triangle(&self, id: usize) -> [Vec3; 3] {
+        let [a, b, c] = self.triangles[id];
+        [
+            self.positions[a as usize],
+            self.positions[b as usize],
+            self.positions[c as usize],
+        ]
+    }
+    pub fn bounds(&self) -> Bounds {
+        let mut b = Bounds::EMPTY;
+        for p in &self.positions {
+            b.grow(p.as_dvec3());
+        }
+        b
+    }
+}
+
+impl Scene {
+    /// Triangles drawn, counting each instance.
+    pub fn triangle_count(&self) -> usize {
+        self.instances
+            .iter()
+            .map(|i| self.meshes[i.mesh].triangles.len())
+            .sum()
+    }
+    /// Vertices held, counting each instance (as the flattened geometry does).
+    pub fn vertex_count(&self) -> usize {
+        self.instances
+            .iter()
+            .map(|i| self.meshes[i.mesh].positions.len())
+            .sum()
+    }
+    /// World-space bounds of what is drawn.
+    pub fn bounds(&self) -> Bounds {
+        let mut b = Bounds::EMPTY;
+        for inst in &self.instances {
+            for p in &self.meshes[inst.mesh].positions {
+                b.grow(inst.world.transform_point3(p.as_dvec3()));
+            }
+        }
+        b
+    }
+
+    /// Flattens the instances into one world-space triangle list.
+    pub fn geometry(&self) -> Geometry {
+        let mut g = Geometry {
+            positions: Vec::with_capacity(self.vertex_count()),
+            triangles: Vec::with_capacity(self.triangle_count()),
+            mirrored: Vec::with_capacity(self.triangle_count()),
+        };
+        for inst in &self.instances {
+            let mesh = &self.meshes[inst.mesh];
+            let base = g.positions.len() as u32;
+            g.positions.extend(
+                mesh.positions
+                    .iter()
+                    .map(|p| inst.world.transform_point3(p.as_dvec3()).as_vec3()),
+            );
+            g.triangles
+                .extend(mesh.triangles.iter().map(|t| t.map(|i| i + base)));
+            g.mirrored
+                .extend(std::iter::repeat_n(inst.mirrored(), mesh.triangles.len()));
+        }
+        g
+    }
+
+    /// Maps a triangle id of [`Scene::geometry`] back to the glTF node, mesh, primitive and the
+    /// primitive's own triangle index. `None` for `u32::MAX` (a miss) or an id out of range.
+    pub fn triangle_source(&self, id: u32) -> Option<TriangleSource> {
+        let mut first = 0u64;
+        for inst in &self.instances {
+            let mesh = &self.meshes[inst.mesh];
+            let n = mesh.triangles.len() as u64;
+            if (id as u64) < first + n {
+                return Some(TriangleSource {
+                    node: inst.node,
+                    mesh: mesh.gltf_mesh,
+                    primitive: mesh.primitive,
+                    triangle: (id as u64 - first) as u32,
+                });
+            }
+            first += n;
+        }
+        None
+    }
+
+    /// Finds a camera by index (as text: "0", "1", ...) or by name.
+    pub fn find_camera(&self, key: &str) -> Option<&SceneCamera> {
+        if let Ok(i) = key.parse::<usize>() {
+            if let Some(c) = self.cameras.get(i) {
+                return Some(c);
+            }
+        }
+        self.cameras.iter().find(|c| c.name.as_deref() == Some(key))
+    }
+}

@@ -15,3 +15,5 @@ pub use camera::{look_at, Camera, Projection, Ray, RayGen};
 pub use error::{Error, Result};
 pub use frame::{Frame, MISS_ID};
 pub use scene::{Bounds, Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource};
+pub mod gltf_load;
+pub use gltf_load::{load, load_slice, Limits, LoadOptions};

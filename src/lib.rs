@@ -17,3 +17,12 @@ pub use frame::{Frame, MISS_ID};
 pub use scene::{Bounds, Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource};
 pub mod gltf_load;
 pub use gltf_load::{load, load_slice, Limits, LoadOptions};
+pub mod gpu;
+pub mod shaders;
+
+pub use gpu::context::GpuContext;
+pub use gpu::pass::{DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
+pub use gpu::renderer::{RenderStats, Renderer};
+pub use gpu::scene::GpuScene;
+pub use shaders::Method;
+pub mod reference;

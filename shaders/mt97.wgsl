@@ -1,0 +1,35 @@
+// Möller–Trumbore 1997, double-sided ("minimum storage": vertices only, nothing precomputed).
+// P = (1-u-v) A + u B + v C. The determinant epsilon is the paper's, 1e-6; being absolute, it
+// drops small valid triangles (det scales with edge length squared): a property of MT97 that
+// the stability suite measures.
+//
+// KEEP IN SYNC with src/reference.rs `mt97_f32` (the CPU mirror does the same arithmetic).
+
+const MT97_EPSILON: f32 = 0.000001;
+
+fn intersect_mt97(orig: vec3<f32>, dir: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> Isect {
+    var r = Isect(false, 0.0, 0.0, 0.0);
+    let e1 = b - a;
+    let e2 = c - a;
+    let pv = cross(dir, e2);
+    let det = dot(e1, pv);
+    if (abs(det) < MT97_EPSILON) {
+        return r;
+    }
+    let inv_det = 1.0 / det;
+    let tv = orig - a;
+    let u = dot(tv, pv) * inv_det;
+    if (u < 0.0 || u > 1.0) {
+        return r;
+    }
+    let qv = cross(tv, e1);
+    let v = dot(dir, qv) * inv_det;
+    if (v < 0.0 || u + v > 1.0) {
+        return r;
+    }
+    r.hit = true;
+    r.t = dot(e2, qv) * inv_det;
+    r.u = u;
+    r.v = v;
+    return r;
+}

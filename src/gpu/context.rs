@@ -1,0 +1,87 @@
+//! Headless device creation. Only the CLI, the [`crate::Renderer`] and the tests create
+//! devices; everything else takes `&Device, &Queue` from its caller.
+
+use crate::error::{Error, Result};
+
+/// A device and queue with the adapter they came from.
+pub struct GpuContext {
+    pub adapter: wgpu::Adapter,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+}
+
+/// Optional features tuvcast uses where the adapter has them: f64 methods, GPU timestamps
+/// and subgroup operations.
+pub fn wanted_features() -> wgpu::Features {
+    wgpu::Features::SHADER_F64 | wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::SUBGROUP
+}
+
+/// The limits tuvcast asks for: WebGPU defaults, raised to the adapter's own maxima where a
+/// scene or image may need more (buffer and binding sizes, texture size, workgroups).
+pub fn wanted_limits(adapter: &wgpu::Limits) -> wgpu::Limits {
+    wgpu::Limits {
+        max_storage_buffer_binding_size: adapter.max_storage_buffer_binding_size,
+        max_buffer_size: adapter.max_buffer_size,
+        max_texture_dimension_2d: adapter.max_texture_dimension_2d,
+        max_storage_buffers_per_shader_stage: adapter.max_storage_buffers_per_shader_stage,
+        max_compute_workgroups_per_dimension: adapter.max_compute_workgroups_per_dimension,
+        ..wgpu::Limits::default()
+    }
+}
+
+impl GpuContext {
+    /// Picks an adapter with `wgpu::util::initialize_adapter_from_env_or_default`, so that
+    /// `WGPU_BACKEND`, `WGPU_ADAPTER_NAME` and `WGPU_POWER_PREF` work, with no surface.
+    pub fn new() -> Result<GpuContext> {
+        pollster::block_on(Self::new_async())
+    }
+
+    pub async fn new_async() -> Result<GpuContext> {
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = wgpu::util::initialize_adapter_from_env_or_default(&instance, None)
+            .await
+            .map_err(|e| {
+                let hint = match std::env::var("WGPU_ADAPTER_NAME") {
+                    Ok(n) => format!("{e}; WGPU_ADAPTER_NAME={n}"),
+                    Err(_) => e.to_string(),
+                };
+                Error::NoAdapter(hint)
+            })?;
+        let features = adapter.features() & wanted_features();
+        let limits = wanted_limits(&adapter.limits());
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("tuvcast"),
+                required_features: features,
+                required_limits: limits,
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| Error::RequestDevice(e.to_string()))?;
+        device.set_device_lost_callback(|reason, msg| {
+            log::error!("GPU device lost ({reason:?}): {msg}");
+        });
+        Ok(GpuContext {
+            adapter,
+            device,
+            queue,
+        })
+    }
+
+    /// "name (backend, driver info)", for reports.
+    pub fn adapter_name(&self) -> String {
+        adapter_description(&self.adapter)
+    }
+}
+
+/// A one-line description of an adapter.
+pub fn adapter_description(adapter: &wgpu::Adapter) -> String {
+    let i = adapter.get_info();
+    let driver = if i.driver_info.is_empty() {
+        i.driver.clone()
+    } else {
+        format!("{} {}", i.driver, i.driver_info)
+    };
+    format!("{} ({:?}, {})", i.name, i.backend, driver.trim())
+}

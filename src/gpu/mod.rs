@@ -1,0 +1,8 @@
+//! Everything that touches wgpu. Functions take `&Device, &Queue` from the caller; only
+//! [`context::GpuContext`] (used by the CLI, the [`renderer::Renderer`] and tests) creates them.
+
+pub mod context;
+pub mod layout;
+pub mod pass;
+pub mod renderer;
+pub mod scene;

@@ -1,0 +1,81 @@
+//! WGSL sources and their composition. One `.wgsl` per entry point under `shaders/`, shared
+//! declarations in `common.wgsl`, and one file per intersection method; the host prepends the
+//! shared code and the chosen method (naga has no `#include`), so each module is a single,
+//! self-contained WGSL text that the naga test can validate.
+
+/// Shared structs and helpers (`CastParams`, `Hit`, ray generation, the nearest-hit order).
+pub const COMMON: &str = include_str!("../shaders/common.wgsl");
+/// Brute-force cast entry point (`cast`).
+pub const CAST_BRUTE: &str = include_str!("../shaders/cast_brute.wgsl");
+/// Resolve entry point (`resolve`): carried hits → the caller's storage textures.
+pub const RESOLVE: &str = include_str!("../shaders/resolve.wgsl");
+/// Möller–Trumbore 1997.
+pub const MT97: &str = include_str!("../shaders/mt97.wgsl");
+
+/// A ray/triangle intersection method, selected when the pipeline is created.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
+#[non_exhaustive]
+pub enum Method {
+    /// Möller–Trumbore 1997, double-sided, with the paper's epsilon on the determinant.
+    #[default]
+    Mt97,
+}
+
+impl Method {
+    pub const ALL: &'static [Method] = &[Method::Mt97];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Mt97 => "mt97",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<Method> {
+        Method::ALL.iter().copied().find(|m| m.name() == s)
+    }
+
+    /// The method's WGSL, and the call that `intersect` forwards to.
+    fn wgsl(self) -> (&'static str, &'static str) {
+        match self {
+            Method::Mt97 => (MT97, "intersect_mt97(orig, dir, a, b, c)"),
+        }
+    }
+
+    /// GPU bytes per triangle that the method itself needs beyond the shared vertex and index
+    /// buffers (its precomputation). MT97 stores nothing: "minimum storage".
+    pub fn extra_bytes_per_triangle(self) -> usize {
+        match self {
+            Method::Mt97 => 0,
+        }
+    }
+
+    /// What the method precomputes per triangle, in words.
+    pub fn precomputes(self) -> &'static str {
+        match self {
+            Method::Mt97 => "nothing (vertices and indices only)",
+        }
+    }
+}
+
+/// The full WGSL of the brute-force cast module for `method`.
+pub fn cast_module(method: Method) -> String {
+    let (src, call) = method.wgsl();
+    format!(
+        "{COMMON}\n{src}\nfn intersect(orig: vec3<f32>, dir: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> Isect {{\n    return {call};\n}}\n{CAST_BRUTE}"
+    )
+}
+
+/// The full WGSL of the resolve module.
+pub fn resolve_module() -> String {
+    format!("{COMMON}\n{RESOLVE}")
+}
+
+/// Every composed module with a label, for validation tests.
+pub fn all_modules() -> Vec<(String, String)> {
+    let mut v: Vec<(String, String)> = Method::ALL
+        .iter()
+        .map(|m| (format!("cast_brute+{}", m.name()), cast_module(*m)))
+        .collect();
+    v.push(("resolve".into(), resolve_module()));
+    v
+}

@@ -1,0 +1,270 @@
+//! GPU against the f64 CPU reference, per pixel, on several scenes (lavapipe in CI).
+//!
+//! Tolerances, and why:
+//! - hit masks and ids agree exactly, except at pixels whose ray passes within
+//!   `EDGE_REL × (t + |origin|)` of a triangle boundary: there the f32 ray (rounded direction,
+//!   rounded vertex differences) can land on either side, which is correct behaviour;
+//! - t: relative error ≤ 1e-5 (f32 carries ~6e-8; MT's divisions and the f32 ray direction
+//!   add a few ulps, well inside this);
+//! - (u, v): absolute error ≤ 1e-4.
+
+use glam::{DMat4, DVec3, Vec3};
+use tuvcast::reference::ReferenceFrame;
+use tuvcast::{Camera, Frame, Geometry, RenderOptions, Renderer, MISS_ID};
+
+const EDGE_REL: f64 = 2e-6;
+
+fn renderer() -> Renderer {
+    Renderer::new(Default::default()).unwrap_or_else(|e| {
+        panic!("cannot create the renderer (GPU tests fail, not skip, without an adapter): {e}")
+    })
+}
+
+struct Check {
+    compared: usize,
+    excluded: usize,
+    hits: usize,
+}
+
+fn compare(gpu: &Frame, reference: &ReferenceFrame) -> Check {
+    let mut c = Check { compared: 0, excluded: 0, hits: 0 };
+    for i in 0..gpu.pixel_count() {
+        if reference.near_edge[i] {
+            c.excluded += 1;
+            continue;
+        }
+        c.compared += 1;
+        let (col, row) = (i as u32 % gpu.width, i as u32 / gpu.width);
+        match reference.hits[i] {
+            None => assert_eq!(gpu.ids[i], MISS_ID, "pixel ({col},{row}): GPU hit {} but the reference misses", gpu.ids[i]),
+            Some(h) => {
+                c.hits += 1;
+                assert_eq!(gpu.ids[i], h.id, "pixel ({col},{row}): id");
+                let rel = (gpu.t[i] as f64 - h.t).abs() / h.t.abs().max(1e-30);
+                assert!(rel <= 1e-5, "pixel ({col},{row}): t {} vs {} (rel {rel:e})", gpu.t[i], h.t);
+                let [u, v] = gpu.uv[i];
+                assert!((u as f64 - h.u).abs() <= 1e-4 && (v as f64 - h.v).abs() <= 1e-4,
+                    "pixel ({col},{row}): uv ({u},{v}) vs ({},{})", h.u, h.v);
+            }
+        }
+    }
+    c
+}
+
+fn run(geom: &Geometry, camera: &Camera) -> Check {
+    let mut r = renderer();
+    let scene = r.upload(geom).unwrap();
+    let gpu = r.render(&scene, camera, &RenderOptions::default()).unwrap();
+    let reference = ReferenceFrame::render(geom, camera, 0.0, f64::INFINITY, EDGE_REL);
+    let c = compare(&gpu, &reference);
+    assert!(c.excluded * 20 < gpu.pixel_count(), "too many edge pixels excluded: {}", c.excluded);
+    c
+}
+
+fn cam(w: u32, h: u32, eye: DVec3, target: DVec3, vfov: f64) -> Camera {
+    let c2w = tuvcast::look_at(eye, target, DVec3::Y).unwrap();
+    Camera::perspective_vfov(w, h, vfov, c2w).unwrap()
+}
+
+#[test]
+fn asymmetric_triangle_pins_u_v_order() {
+    // A at the origin, B far along x, C near along y: u grows toward B, v toward C.
+    let g = Geometry::new(vec![Vec3::ZERO, Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)], vec![[0, 1, 2]]);
+    let camera = cam(64, 48, DVec3::new(0.7, 0.3, 1.6), DVec3::new(0.7, 0.3, 0.0), 60.0);
+    let c = run(&g, &camera);
+    assert!(c.hits > 200, "the triangle should cover many pixels, got {}", c.hits);
+
+    // And directly: the pixel whose ray points at P = 0.5A + 0.25B + 0.25C must read u≈0.25, v≈0.25.
+    let mut r = renderer();
+    let s = r.upload(&g).unwrap();
+    let p = DVec3::new(0.5, 0.25, 0.0);
+    let ortho = Camera::new(1, 1, tuvcast::Projection::Orthographic { width: 1e-3, height: 1e-3 },
+        DMat4::from_translation(p + DVec3::Z)).unwrap();
+    let f = r.render(&s, &ortho, &RenderOptions::default()).unwrap();
+    assert_eq!(f.ids[0], 0);
+    assert!((f.uv[0][0] - 0.25).abs() < 1e-6 && (f.uv[0][1] - 0.25).abs() < 1e-6, "uv {:?}", f.uv[0]);
+    assert!((f.t[0] - 1.0).abs() < 1e-6);
+}
+
+/// A deterministic PRNG for generated scenes (SplitMix64).
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f32 {
+        self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
+fn soup(n: usize, seed: u64, size: f32) -> Geometry {
+    let mut rng = Rng(seed);
+    let mut pos = Vec::new();
+    let mut tris = Vec::new();
+    for i in 0..n {
+        let c = Vec3::new(rng.next() * 2.0 - 1.0, rng.next() * 2.0 - 1.0, rng.next() * 2.0 - 1.0);
+        for _ in 0..3 {
+            pos.push(c + Vec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * size);
+        }
+        tris.push([3 * i as u32, 3 * i as u32 + 1, 3 * i as u32 + 2]);
+    }
+    Geometry::new(pos, tris)
+}
+
+/// A closed icosphere: shared vertices and edges everywhere.
+fn icosphere(subdiv: u32) -> Geometry {
+    let t = (1.0 + 5f32.sqrt()) / 2.0;
+    let mut pos: Vec<Vec3> = [
+        (-1.0, t, 0.0), (1.0, t, 0.0), (-1.0, -t, 0.0), (1.0, -t, 0.0),
+        (0.0, -1.0, t), (0.0, 1.0, t), (0.0, -1.0, -t), (0.0, 1.0, -t),
+        (t, 0.0, -1.0), (t, 0.0, 1.0), (-t, 0.0, -1.0), (-t, 0.0, 1.0),
+    ].iter().map(|&(x, y, z)| Vec3::new(x, y, z).normalize()).collect();
+    let mut tris: Vec<[u32; 3]> = vec![
+        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4],
+        [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8],
+        [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+    ];
+    for _ in 0..subdiv {
+        let mut mid = std::collections::HashMap::new();
+        let mut next = Vec::new();
+        for [a, b, c] in tris {
+            let mut m = |i: u32, j: u32| *mid.entry((i.min(j), i.max(j))).or_insert_with(|| {
+                pos.push(((pos[i as usize] + pos[j as usize]) * 0.5).normalize());
+                pos.len() as u32 - 1
+            });
+            let (ab, bc, ca) = (m(a, b), m(b, c), m(c, a));
+            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        tris = next;
+    }
+    Geometry::new(pos, tris)
+}
+
+#[test]
+fn random_soup_overlapping_triangles() {
+    let g = soup(300, 7, 0.6);
+    let camera = cam(48, 40, DVec3::new(0.3, 0.4, 3.5), DVec3::ZERO, 50.0);
+    let c = run(&g, &camera);
+    assert!(c.hits > 500, "hits {}", c.hits);
+}
+
+#[test]
+fn closed_icosphere_perspective_and_orthographic() {
+    let g = icosphere(2);
+    let camera = cam(48, 48, DVec3::new(1.5, 1.0, 2.5), DVec3::ZERO, 45.0);
+    let c = run(&g, &camera);
+    assert!(c.hits > 400, "hits {}", c.hits);
+    let c2w = tuvcast::look_at(DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, DVec3::Y).unwrap();
+    let ortho = Camera::new(40, 30, tuvcast::Projection::Orthographic { width: 2.6, height: 1.95 }, c2w).unwrap();
+    let c = run(&g, &ortho);
+    assert!(c.hits > 500, "hits {}", c.hits);
+}
+
+#[test]
+fn intrinsics_camera_off_centre() {
+    let g = icosphere(1);
+    let c2w = tuvcast::look_at(DVec3::new(0.0, 0.5, 3.0), DVec3::ZERO, DVec3::Y).unwrap();
+    let k = tuvcast::Projection::Perspective { fx: 40.0, fy: 46.0, cx: 20.5, cy: 13.0 };
+    let camera = Camera::new(50, 30, k, c2w).unwrap();
+    let c = run(&g, &camera);
+    assert!(c.hits > 300, "hits {}", c.hits);
+}
+
+#[test]
+fn assimp_sample_model() {
+    let path = std::path::Path::new("/usr/share/assimp/models/glTF2/BoxTextured-glTF/BoxTextured.gltf");
+    assert!(path.exists(), "{} missing: run scripts/setup-lavapipe.sh --test-models", path.display());
+    let scene = tuvcast::load(path, &Default::default()).unwrap();
+    let g = scene.geometry();
+    let camera = Camera::framing(&g.bounds(), 48, 36).unwrap();
+    let c = run(&g, &camera);
+    assert!(c.hits > 300, "hits {}", c.hits);
+}
+
+/// Many tiles and chunks (forced tiny) give bit-identical images to a single dispatch.
+#[test]
+fn tiles_and_chunks_do_not_change_the_answer() {
+    let g = soup(500, 3, 0.5);
+    let camera = cam(70, 45, DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, 60.0);
+    let mut whole = Renderer::new(tuvcast::RayCasterOptions { max_tests_per_dispatch: u64::MAX / 2, ..Default::default() }).unwrap();
+    let s = whole.upload(&g).unwrap();
+    let a = whole.render(&s, &camera, &RenderOptions::default()).unwrap();
+    assert_eq!(whole.last_stats().dispatches, 2, "one cast and one resolve");
+    let mut split = Renderer::new(tuvcast::RayCasterOptions { max_chunk: 37, max_tests_per_dispatch: 64 * 37, ..Default::default() }).unwrap();
+    split.set_tests_per_submit(100_000);
+    let s2 = split.upload(&g).unwrap();
+    let b = split.render(&s2, &camera, &RenderOptions::default()).unwrap();
+    assert!(split.last_stats().dispatches > 100 && split.last_stats().submissions > 3);
+    assert_eq!(a.ids, b.ids);
+    assert_eq!(bytemuck::cast_slice::<f32, u32>(&a.t), bytemuck::cast_slice::<f32, u32>(&b.t));
+    assert_eq!(a.uv, b.uv);
+}
+
+/// Mesa 22.3 lavapipe ends an invocation after 65,535 loop iterations. With 70,000 triangles
+/// of which only the last is visible, an unchunked loop would return all misses.
+#[test]
+fn last_of_seventy_thousand_triangles_is_tested() {
+    let n = 70_000u32;
+    let mut pos = Vec::new();
+    let mut tris = Vec::new();
+    for i in 0..n - 1 {
+        // Far off to the side: never in view.
+        let x = 1000.0 + i as f32 * 0.01;
+        pos.extend([Vec3::new(x, 0.0, 0.0), Vec3::new(x + 0.005, 0.0, 0.0), Vec3::new(x, 0.005, 0.0)]);
+        tris.push([3 * i, 3 * i + 1, 3 * i + 2]);
+    }
+    pos.extend([Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)]);
+    tris.push([3 * (n - 1), 3 * (n - 1) + 1, 3 * (n - 1) + 2]);
+    let g = Geometry::new(pos, tris);
+    let camera = cam(16, 16, DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, 40.0);
+    let mut r = renderer();
+    let s = r.upload(&g).unwrap();
+    let f = r.render(&s, &camera, &RenderOptions::default()).unwrap();
+    let hits = f.ids.iter().filter(|&&i| i == n - 1).count();
+    assert!(hits > 50, "only {hits} pixels hit the last triangle");
+    assert!(f.ids.iter().all(|&i| i == n - 1 || i == MISS_ID));
+}
+
+#[test]
+fn chunks_at_or_above_the_old_lavapipe_limit_are_refused() {
+    let ctx = tuvcast::GpuContext::new().unwrap();
+    let e = tuvcast::RayCaster::new(&ctx.device, tuvcast::RayCasterOptions { max_chunk: 65_535, ..Default::default() });
+    assert!(e.is_err());
+}
+
+#[test]
+fn same_input_gives_bit_identical_output() {
+    let g = icosphere(3);
+    let camera = cam(64, 48, DVec3::new(1.0, 1.2, 2.0), DVec3::ZERO, 50.0);
+    let mut r = renderer();
+    let s = r.upload(&g).unwrap();
+    let a = r.render(&s, &camera, &RenderOptions::default()).unwrap();
+    let b = r.render(&s, &camera, &RenderOptions::default()).unwrap();
+    let mut r2 = renderer();
+    let s2 = r2.upload(&g).unwrap();
+    let c = r2.render(&s2, &camera, &RenderOptions::default()).unwrap();
+    for f in [&b, &c] {
+        assert_eq!(bytemuck::cast_slice::<f32, u32>(&a.t), bytemuck::cast_slice::<f32, u32>(&f.t));
+        assert_eq!(a.ids, f.ids);
+        assert_eq!(a.uv, f.uv);
+    }
+}
+
+#[test]
+fn t_min_keeps_a_surface_from_hitting_itself() {
+    // A ray that starts exactly on a triangle: with t_min = 1e-4 it passes through to the one behind.
+    let g = Geometry::new(
+        vec![Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(0.0, 1.0, 0.0),
+             Vec3::new(-1.0, -1.0, -1.0), Vec3::new(1.0, -1.0, -1.0), Vec3::new(0.0, 1.0, -1.0)],
+        vec![[0, 1, 2], [3, 4, 5]],
+    );
+    let c2w = DMat4::from_translation(DVec3::new(0.0, 0.0, 0.0));
+    let ortho = Camera::new(4, 4, tuvcast::Projection::Orthographic { width: 0.2, height: 0.2 }, c2w).unwrap();
+    let mut r = renderer();
+    let s = r.upload(&g).unwrap();
+    let f = r.render(&s, &ortho, &RenderOptions { t_min: 1e-4, ..Default::default() }).unwrap();
+    assert!(f.ids.iter().all(|&i| i == 1), "{:?}", f.ids);
+    let f = r.render(&s, &ortho, &RenderOptions { t_max: 0.5, ..Default::default() }).unwrap();
+    assert!(f.ids.iter().all(|&i| i == MISS_ID || i == 0), "{:?}", f.ids);
+}

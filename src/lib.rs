@@ -26,3 +26,4 @@ pub use gpu::renderer::{RenderStats, Renderer};
 pub use gpu::scene::GpuScene;
 pub use shaders::Method;
 pub mod reference;
+pub mod procedural;

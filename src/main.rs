@@ -1,1 +1,51 @@
-fn main() {}
+//! The `tuvcast` command line. A thin layer over the library: argument parsing, camera
+//! selection and reporting. Exit codes: 0 success, 1 a `diff` mismatch, 2 any error.
+
+mod cli;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// GPU ray caster: Möller–Trumbore in a WGSL compute shader over glTF triangles. Writes depth,
+/// barycentric and triangle-id images. Runs headless (Mesa lavapipe works: set
+/// WGPU_ADAPTER_NAME=llvmpipe).
+#[derive(Parser, Debug)]
+#[command(name = "tuvcast", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Render a glTF scene to depth / barycentric / id images (EXR, NPY, PNG, render.json).
+    Render(cli::render::RenderArgs),
+    /// Print what a glTF scene holds: triangles, vertices, bounds, cameras, GPU bytes.
+    Info(cli::info::InfoArgs),
+    /// Measure the kernel's throughput on this adapter.
+    Bench(cli::bench::BenchArgs),
+    /// Compare two renders (directories or files) with tolerances; exit 0 on a match, 1 on a
+    /// mismatch, 2 on an error.
+    Diff(cli::diff::DiffArgs),
+}
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"))
+        .format_timestamp(None)
+        .init();
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Render(a) => cli::render::run(a).map(|_| 0),
+        Command::Info(a) => cli::info::run(a).map(|_| 0),
+        Command::Bench(a) => cli::bench::run(a).map(|_| 0),
+        Command::Diff(a) => cli::diff::run(a),
+    };
+    match result {
+        Ok(code) => ExitCode::from(code as u8),
+        Err(e) => {
+            eprintln!("tuvcast: error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

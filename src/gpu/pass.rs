@@ -434,10 +434,17 @@ impl RayCaster {
 }
 
 fn compute_pipeline(device: &wgpu::Device, label: &str, source: &str, entry: &str) -> wgpu::ComputePipeline {
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+    let desc = wgpu::ShaderModuleDescriptor {
         label: Some(label),
         source: wgpu::ShaderSource::Wgsl(source.into()),
-    });
+    };
+    // SAFETY: naga's runtime checks are (1) clamped buffer indices and (2) a counter that
+    // bounds every loop. (1) is unneeded because every index the shaders read is validated on
+    // the host before upload (`GpuScene` refuses triangles whose indices are not below the
+    // vertex count; pixel and triangle ranges come from the host's plan, and buffers are sized
+    // for them). (2) is unneeded because every loop runs over a count from the uniform
+    // parameters. Together they cost about 2.5x in the brute-force loop on lavapipe.
+    let module = unsafe { device.create_shader_module_trusted(desc, wgpu::ShaderRuntimeChecks::unchecked()) };
     let layout = match entry {
         "cast_primary" => cast_layout(device),
         _ => resolve_layout(device),

@@ -1,0 +1,153 @@
+//! `tuvcast render`.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Result;
+use clap::Args;
+use serde_json::json;
+use tuvcast::{Camera, Method, Projection, RayCasterOptions, RenderOptions, Renderer};
+
+use super::camera_args::CameraArgs;
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// The glTF file (.gltf or .glb) [default: the bundled assets/default.glb].
+    pub scene: Option<PathBuf>,
+    /// Output folder (created if missing). Existing files are replaced atomically.
+    #[arg(short, long, default_value = "out")]
+    pub out: PathBuf,
+    /// Which glTF scene to load [default: the file's default scene].
+    #[arg(long = "scene", value_name = "N")]
+    pub scene_index: Option<usize>,
+    #[command(flatten)]
+    pub camera: CameraArgs,
+    /// Ray/triangle intersection method.
+    #[arg(long, default_value = "mt97", value_parser = parse_method)]
+    pub method: Method,
+    /// Hits need t > T_MIN.
+    #[arg(long, default_value_t = 0.0)]
+    pub t_min: f32,
+    /// Hits need t < T_MAX.
+    #[arg(long, default_value_t = f32::INFINITY)]
+    pub t_max: f32,
+}
+
+pub fn parse_method(s: &str) -> Result<Method, String> {
+    Method::from_name(s).ok_or_else(|| {
+        let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+        format!("unknown method {s:?}; one of: {}", names.join(", "))
+    })
+}
+
+pub fn run(a: &RenderArgs) -> Result<()> {
+    let t0 = Instant::now();
+    let (scene, name) = super::load_scene(a.scene.as_deref(), a.scene_index)?;
+    let camera = a.camera.resolve(&scene)?;
+    let load_ms = ms(t0);
+
+    let t1 = Instant::now();
+    let geometry = scene.geometry();
+    let mut renderer = Renderer::new(RayCasterOptions {
+        method: a.method,
+        ..Default::default()
+    })?;
+    let gpu = renderer.upload(&geometry)?;
+    let upload_ms = ms(t1);
+
+    let opts = RenderOptions {
+        t_min: a.t_min,
+        t_max: a.t_max,
+        ..Default::default()
+    };
+    let frame = renderer.render(&gpu, &camera, &opts)?;
+    let stats = renderer.last_stats().clone();
+
+    let t2 = Instant::now();
+    let bounds = scene.bounds();
+    let mut meta = json!({
+        "tuvcast_version": env!("CARGO_PKG_VERSION"),
+        "scene": name.display().to_string(),
+        "scene_index": a.scene_index,
+        "image": { "width": frame.width, "height": frame.height },
+        "conventions": conventions(),
+        "camera": camera_json(&camera),
+        "method": a.method.name(),
+        "accel": "none",
+        "adapter": renderer.adapter_name(),
+        "t_min": a.t_min,
+        "t_max": if a.t_max.is_finite() { json!(a.t_max) } else { json!("inf") },
+        "scene_stats": {
+            "triangles": scene.triangle_count(),
+            "vertices": scene.vertex_count(),
+            "instances": scene.instances.len(),
+            "meshes": scene.meshes.len(),
+            "cameras": scene.cameras.len(),
+            "bounds_min": if bounds.is_empty() { json!(null) } else { json!(bounds.min.to_array()) },
+            "bounds_max": if bounds.is_empty() { json!(null) } else { json!(bounds.max.to_array()) },
+            "gpu_bytes": gpu.gpu_bytes(),
+        },
+        "hit_pixels": frame.hit_count(),
+        "render_stats": stats,
+    });
+    let write_start = ms(t2);
+    meta["timings_ms"] = json!({
+        "load_and_camera": load_ms,
+        "device_and_upload": upload_ms,
+        "render_and_readback": stats.wall_ms,
+        "gpu_wall": stats.gpu_wall_ms,
+        "metadata": write_start,
+    });
+    let files = tuvcast::output::write_frame(&a.out, &frame, &meta)?;
+    eprintln!(
+        "tuvcast: {} triangles, {}x{} px, {} hit, {:.1} ms on {}; wrote {} files to {}",
+        scene.triangle_count(),
+        frame.width,
+        frame.height,
+        frame.hit_count(),
+        stats.wall_ms,
+        renderer.adapter_name(),
+        files.len(),
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// The conventions every output follows, written into render.json.
+pub fn conventions() -> serde_json::Value {
+    json!({
+        "rows": "top-down: row 0 is the top of the image; arrays are H x W (x 2 for uv), C order",
+        "pixel_centre": "the ray of pixel (col, row) passes through (col + 0.5, row + 0.5), origin at the top-left corner",
+        "t": "distance along the unit ray direction; +inf on a miss",
+        "z": "camera-space depth along the optical axis, t * dot(dir, forward); +inf on a miss",
+        "uv": "barycentrics with P = (1-u-v) A + u B + v C, (A, B, C) in the file's index order; (0, 0) on a miss",
+        "ids": "triangle id into the flattened scene (instances in node depth-first order, then the primitive's triangles); 4294967295 on a miss",
+        "mask": "1 where the pixel's ray hit a triangle, else 0 (u8)",
+        "K": "OpenCV intrinsics: pixel centres at integer coordinates, x right, y down",
+        "cam_to_world": "4x4, row-major, glTF camera frame: +X right, +Y up, looking down -Z",
+        "cam_to_world_opencv": "4x4, row-major, OpenCV camera frame: +X right, +Y down, +Z forward",
+    })
+}
+
+fn rows(m: glam::DMat4) -> [[f64; 4]; 4] {
+    let c = m.to_cols_array_2d();
+    std::array::from_fn(|r| std::array::from_fn(|k| c[k][r]))
+}
+
+pub fn camera_json(c: &Camera) -> serde_json::Value {
+    let (kind, extra) = match c.projection {
+        Projection::Perspective { fx, fy, cx, cy } => ("perspective", json!({ "fx": fx, "fy": fy, "cx": cx, "cy": cy })),
+        Projection::Orthographic { width, height } => ("orthographic", json!({ "view_width": width, "view_height": height })),
+    };
+    json!({
+        "projection": kind,
+        "params": extra,
+        "K": c.k_matrix(),
+        "cam_to_world": rows(c.cam_to_world),
+        "cam_to_world_opencv": rows(c.cam_to_world_opencv()),
+    })
+}

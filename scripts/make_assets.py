@@ -684,7 +684,7 @@ def make_cameras():
     asset("cameras.gltf", 2,
           "Cameras: `persp_aspect` (yfov 0.6, aspectRatio 1.5) on node 2 under `rig` (translation "
           "(0,1,0), 90 degrees about Y): world eye (5,1,0); `ortho` (xmag 2, ymag 1.5) on node 4 "
-          "under `ortho_parent` (scale 2): eye (1,0,8), scale removed; `persp_noaspect` (yfov 1, "
+          "under `ortho_parent` (scale 2, itself under `rig`): eye (8,1,-1), scale removed; `persp_noaspect` (yfov 1, "
           "no aspectRatio, no zfar) at (0,0,10); an unnamed camera on node `nodecam` at (3,3,3) "
           "looking at the origin (takes the node's name). `orphan_cam` is outside the scene.")
 

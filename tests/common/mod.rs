@@ -1,0 +1,6 @@
+//! Helpers shared by the integration tests. Each test crate uses a different subset, so unused
+//! items are expected.
+#![allow(dead_code)]
+
+pub mod errors;
+pub mod gltf_count;

@@ -65,6 +65,18 @@ pub enum Error {
     /// Writing an output file failed. The previous file at that path, if any, is intact.
     #[error("{path}: cannot write output: {reason}")]
     Output { path: PathBuf, reason: String },
+    /// A data file (NPY, EXR, PNG) was read but its content is not usable: not that format,
+    /// an unsupported dtype, shape or channel layout.
+    #[error("{path}: {reason}")]
+    InvalidFile { path: PathBuf, reason: String },
+    /// Two renders (or files) cannot be compared: a file is missing on the actual side, or the
+    /// two differ in size, dtype or channels.
+    #[error("cannot compare {expected} with {actual}: {reason}")]
+    Incomparable {
+        expected: PathBuf,
+        actual: PathBuf,
+        reason: String,
+    },
 }
 
 /// Shorthand used across the crate.

@@ -7,8 +7,10 @@
 //! barycentric order, miss values).
 
 pub mod camera;
+pub mod diff;
 pub mod error;
 pub mod frame;
+pub mod output;
 pub mod scene;
 
 pub use camera::{look_at, Camera, Projection, Ray, RayGen};

@@ -299,7 +299,11 @@ impl DiffReport {
         let _ = writeln!(
             s,
             "  tolerances: abs {:e}, rel {:e}, preview {:e}, mismatched pixels {} or {}",
-            t.max_abs, t.max_rel, t.preview_max_abs, t.max_mismatched_ids, t.max_mismatched_fraction
+            t.max_abs,
+            t.max_rel,
+            t.preview_max_abs,
+            t.max_mismatched_ids,
+            t.max_mismatched_fraction
         );
         for f in &self.files {
             for c in &f.channels {
@@ -308,7 +312,11 @@ impl DiffReport {
                     (false, false) => "FAIL",
                     (false, true) => "warn",
                 };
-                let _ = write!(s, "  {mark} {} [{}] {}×{}: ", f.name, c.channel, f.width, f.height);
+                let _ = write!(
+                    s,
+                    "  {mark} {} [{}] {}×{}: ",
+                    f.name, c.channel, f.width, f.height
+                );
                 match f.kind {
                     CompareKind::Float => {
                         let _ = write!(
@@ -413,11 +421,18 @@ fn load_npy(path: &Path) -> Result<Loaded> {
     } else {
         (0..c).map(|k| format!("{name}[{k}]")).collect()
     };
-    let dtype = format!("{} shape {}", arr.data.dtype_name(), shape_text(&arr.shape[2..]));
+    let dtype = format!(
+        "{} shape {}",
+        arr.data.dtype_name(),
+        shape_text(&arr.shape[2..])
+    );
     let (kind, planes): (CompareKind, Vec<Samples>) = match arr.data {
         NpyData::F32(v) => (
             CompareKind::Float,
-            deinterleave(&v, c).into_iter().map(Samples::Float).collect(),
+            deinterleave(&v, c)
+                .into_iter()
+                .map(Samples::Float)
+                .collect(),
         ),
         NpyData::U32(v) => (
             CompareKind::Exact,
@@ -866,7 +881,11 @@ pub fn diff_paths(expected: &Path, actual: &Path, tol: &Tolerances) -> Result<Di
     for name in &names {
         let (ep, ap) = (expected.join(name), actual.join(name));
         if !ap.is_file() {
-            return Err(incomparable(&ep, &ap, "the file is missing on the actual side"));
+            return Err(incomparable(
+                &ep,
+                &ap,
+                "the file is missing on the actual side",
+            ));
         }
         pairs.push((*name, ep, ap));
     }
@@ -881,7 +900,13 @@ pub fn diff_paths(expected: &Path, actual: &Path, tol: &Tolerances) -> Result<Di
             .as_ref()
             .filter(|_| uses_hit_mask(name))
             .map(|(e, a)| (e.as_slice(), a.as_slice()));
-        files.push(compare_loaded(name, (ep, load(ep)?), (ap, load(ap)?), hits, tol)?);
+        files.push(compare_loaded(
+            name,
+            (ep, load(ep)?),
+            (ap, load(ap)?),
+            hits,
+            tol,
+        )?);
     }
     mark_advisory(&mut files);
     Ok(report(expected, actual, tol, files))
@@ -922,8 +947,14 @@ pub fn diff_frames(expected: &Frame, actual: &Frame, tol: &Tolerances) -> Result
                 "float32 shape (H, W, 2)",
                 CompareKind::Float,
                 vec![
-                    ("u".to_string(), Samples::Float(f.uv.iter().map(|p| p[0]).collect())),
-                    ("v".to_string(), Samples::Float(f.uv.iter().map(|p| p[1]).collect())),
+                    (
+                        "u".to_string(),
+                        Samples::Float(f.uv.iter().map(|p| p[0]).collect()),
+                    ),
+                    (
+                        "v".to_string(),
+                        Samples::Float(f.uv.iter().map(|p| p[1]).collect()),
+                    ),
                 ],
             ),
             _ => (
@@ -943,7 +974,12 @@ pub fn diff_frames(expected: &Frame, actual: &Frame, tol: &Tolerances) -> Result
     let he: Vec<bool> = expected.ids.iter().map(|&i| i != MISS_ID).collect();
     let ha: Vec<bool> = actual.ids.iter().map(|&i| i != MISS_ID).collect();
     let mut files = Vec::new();
-    for name in [output::T_NPY, output::Z_NPY, output::UV_NPY, output::IDS_NPY] {
+    for name in [
+        output::T_NPY,
+        output::Z_NPY,
+        output::UV_NPY,
+        output::IDS_NPY,
+    ] {
         let hits = uses_hit_mask(name).then_some((he.as_slice(), ha.as_slice()));
         files.push(compare_loaded(
             name,
@@ -1091,7 +1127,10 @@ mod tests {
         assert!(chan(&r, "depth.exr", "Z").pass);
         assert!(chan(&r, "z.npy", "z").pass);
         let s = r.summary();
-        assert!(s.starts_with("MISMATCH") && s.contains("FAIL t.npy [t]") && s.contains("(3,2)"), "{s}");
+        assert!(
+            s.starts_with("MISMATCH") && s.contains("FAIL t.npy [t]") && s.contains("(3,2)"),
+            "{s}"
+        );
         // A loose tolerance accepts it.
         let loose = Tolerances {
             max_abs: 0.02,
@@ -1133,7 +1172,10 @@ mod tests {
         let r = diff_paths(&e, &a, &Tolerances::default()).unwrap();
         assert!(!r.is_match());
         let t = chan(&r, "t.npy", "t");
-        assert_eq!((t.silhouette_mismatches, t.value_mismatches, t.pass), (2, 0, false));
+        assert_eq!(
+            (t.silhouette_mismatches, t.value_mismatches, t.pass),
+            (2, 0, false)
+        );
         let u = chan(&r, "uv.npy", "u");
         assert_eq!((u.silhouette_mismatches, u.value_mismatches), (2, 0));
         let ids = chan(&r, "ids.npy", "ids");
@@ -1184,7 +1226,10 @@ mod tests {
         let (_root, e, a) = dirs(&f, &g);
         let r = diff_paths(&e, &a, &Tolerances::default()).unwrap();
         let ids = chan(&r, "ids.npy", "ids");
-        assert_eq!((ids.mismatches, ids.value_mismatches, ids.pass), (1, 1, false));
+        assert_eq!(
+            (ids.mismatches, ids.value_mismatches, ids.pass),
+            (1, 1, false)
+        );
         assert_eq!(ids.max_abs, None);
         assert_eq!(ids.first_mismatch_at, Some(Pixel { col: 1, row: 0 }));
         // The preview differs in colour: a mismatch under the same allowance.
@@ -1200,15 +1245,28 @@ mod tests {
     fn single_files() {
         let root = tempfile::tempdir().unwrap();
         let (e, a) = (root.path().join("e.npy"), root.path().join("a.npy"));
-        fs::write(&e, encode_npy(&[2, 3], &[1f32, 2., 3., 4., 5., 6.]).unwrap()).unwrap();
-        fs::write(&a, encode_npy(&[2, 3], &[1f32, 2., 3., 4., 5., 6.5]).unwrap()).unwrap();
+        fs::write(
+            &e,
+            encode_npy(&[2, 3], &[1f32, 2., 3., 4., 5., 6.]).unwrap(),
+        )
+        .unwrap();
+        fs::write(
+            &a,
+            encode_npy(&[2, 3], &[1f32, 2., 3., 4., 5., 6.5]).unwrap(),
+        )
+        .unwrap();
         let r = diff_paths(&e, &a, &Tolerances::default()).unwrap();
         assert_eq!(r.files.len(), 1);
         assert_eq!(r.files[0].name, "e.npy");
         assert_eq!(r.files[0].channels[0].channel, "e");
-        assert_eq!(r.files[0].channels[0].max_abs_at, Some(Pixel { col: 2, row: 1 }));
+        assert_eq!(
+            r.files[0].channels[0].max_abs_at,
+            Some(Pixel { col: 2, row: 1 })
+        );
         assert!(!r.is_match());
-        assert!(diff_paths(&e, &e, &Tolerances::default()).unwrap().is_match());
+        assert!(diff_paths(&e, &e, &Tolerances::default())
+            .unwrap()
+            .is_match());
 
         // EXR and PNG single files.
         let f = frame();
@@ -1226,7 +1284,11 @@ mod tests {
         fs::write(p("e.npy"), encode_npy(&[2, 3], &[0f32; 6]).unwrap()).unwrap();
         fs::write(p("wide.npy"), encode_npy(&[2, 4], &[0f32; 8]).unwrap()).unwrap();
         fs::write(p("ints.npy"), encode_npy(&[2, 3], &[0u32; 6]).unwrap()).unwrap();
-        fs::write(p("e.png"), output::encode_png_luma16(3, 2, &[0; 6]).unwrap()).unwrap();
+        fs::write(
+            p("e.png"),
+            output::encode_png_luma16(3, 2, &[0; 6]).unwrap(),
+        )
+        .unwrap();
         let tol = Tolerances::default();
         for (other, what) in [
             ("wide.npy", "size"),
@@ -1237,7 +1299,10 @@ mod tests {
             let err = diff_paths(&p("e.npy"), &p(other), &tol).unwrap_err();
             assert!(matches!(err, Error::Incomparable { .. }), "{err}");
             let msg = err.to_string();
-            assert!(msg.contains("e.npy") && msg.contains(other) && msg.contains(what), "{msg}");
+            assert!(
+                msg.contains("e.npy") && msg.contains(other) && msg.contains(what),
+                "{msg}"
+            );
         }
         let err = diff_paths(&p("nope.npy"), &p("e.npy"), &tol).unwrap_err();
         assert!(matches!(err, Error::Io { .. }) && err.to_string().contains("nope.npy"));
@@ -1247,7 +1312,10 @@ mod tests {
         let (_r, ed, ad) = dirs(&f, &f);
         fs::remove_file(ad.join("bary.exr")).unwrap();
         let msg = diff_paths(&ed, &ad, &tol).unwrap_err().to_string();
-        assert!(msg.contains("exp/bary.exr") && msg.contains("act/bary.exr"), "{msg}");
+        assert!(
+            msg.contains("exp/bary.exr") && msg.contains("act/bary.exr"),
+            "{msg}"
+        );
         // Folder vs file.
         assert!(diff_paths(&ed, &p("e.npy"), &tol).is_err());
         // An empty expected folder.
@@ -1290,7 +1358,14 @@ mod tests {
     fn previews_tolerate_quantisation_but_not_changes() {
         let tol = Tolerances::default();
         let mut sev = [0f32; 3];
-        let acc = compare_preview(&[1000, 0, 0], &[1100, 0, 40000], 65535, None, &tol, &mut sev);
+        let acc = compare_preview(
+            &[1000, 0, 0],
+            &[1100, 0, 40000],
+            65535,
+            None,
+            &tol,
+            &mut sev,
+        );
         assert_eq!(acc.value, 1); // 100/65535 < 1/256; 40000 not
         assert!(sev[0] > 0.0 && sev[0] <= 1.0);
         assert_eq!(sev[1], 0.0);
@@ -1300,7 +1375,9 @@ mod tests {
     #[test]
     fn diff_frames_in_memory() {
         let f = frame();
-        assert!(diff_frames(&f, &f, &Tolerances::default()).unwrap().is_match());
+        assert!(diff_frames(&f, &f, &Tolerances::default())
+            .unwrap()
+            .is_match());
         let mut g = f.clone();
         g.uv[2][1] += 1e-3;
         let r = diff_frames(&f, &g, &Tolerances::default()).unwrap();
@@ -1350,7 +1427,10 @@ mod tests {
         assert_eq!(t["kind"], "float");
         assert_eq!(json["tolerances"]["max_abs"], 1e-5);
         let heat = output::read_png(&out.join("t_npy-heat.png")).unwrap();
-        assert_eq!((heat.width, heat.height, heat.channels, heat.bit_depth), (4, 3, 3, 8));
+        assert_eq!(
+            (heat.width, heat.height, heat.channels, heat.bit_depth),
+            (4, 3, 3, 8)
+        );
         assert_eq!(&heat.data[7 * 3..7 * 3 + 3], &[255, 0, 255]);
         assert_eq!(&heat.data[0..3], &[0, 0, 0]);
         assert!(out.join("depth_exr-heat.png").is_file());

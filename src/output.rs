@@ -306,9 +306,12 @@ where
 {
     let dir = parent_dir(target);
     let prefix = temp_prefix(target);
-    let mut temp = temp_builder_for(&prefix)
-        .tempfile_in(dir)
-        .map_err(|e| Error::output(target, format!("cannot create a file in {}: {e}", dir.display())))?;
+    let mut temp = temp_builder_for(&prefix).tempfile_in(dir).map_err(|e| {
+        Error::output(
+            target,
+            format!("cannot create a file in {}: {e}", dir.display()),
+        )
+    })?;
     {
         let mut w = BufWriter::new(temp.as_file_mut());
         write(&mut w).map_err(|e| Error::output(target, e))?;
@@ -406,10 +409,14 @@ pub fn encode_exr(width: u32, height: u32, channels: &[(&str, &[f32])]) -> Resul
     };
     let n = width as usize * height as usize;
     if n == 0 {
-        return Err(Error::InvalidArgument("an EXR image needs at least one pixel".into()));
+        return Err(Error::InvalidArgument(
+            "an EXR image needs at least one pixel".into(),
+        ));
     }
     if channels.is_empty() {
-        return Err(Error::InvalidArgument("an EXR image needs at least one channel".into()));
+        return Err(Error::InvalidArgument(
+            "an EXR image needs at least one channel".into(),
+        ));
     }
     let mut list = Vec::with_capacity(channels.len());
     for (name, data) in channels {
@@ -571,7 +578,12 @@ fn check_frame(frame: &Frame) -> Result<()> {
             frame.width, frame.height
         )));
     }
-    let lens = [frame.t.len(), frame.z.len(), frame.uv.len(), frame.ids.len()];
+    let lens = [
+        frame.t.len(),
+        frame.z.len(),
+        frame.uv.len(),
+        frame.ids.len(),
+    ];
     if lens.iter().any(|&l| l != n) {
         return Err(Error::InvalidArgument(format!(
             "frame arrays do not match its {}×{} size ({n} pixels): t {}, z {}, uv {}, ids {}",
@@ -589,7 +601,10 @@ pub fn encode_frame_file(name: &str, frame: &Frame, meta: &serde_json::Value) ->
     match name {
         T_NPY => encode_npy(&hw, &frame.t),
         Z_NPY => encode_npy(&hw, &frame.z),
-        UV_NPY => encode_npy(&[hw[0], hw[1], 2], bytemuck::cast_slice::<[f32; 2], f32>(&frame.uv)),
+        UV_NPY => encode_npy(
+            &[hw[0], hw[1], 2],
+            bytemuck::cast_slice::<[f32; 2], f32>(&frame.uv),
+        ),
         IDS_NPY => encode_npy(&hw, &frame.ids),
         MASK_NPY => encode_npy(&hw, &frame.mask()),
         DEPTH_EXR => encode_exr(w, h, &[("T", &frame.t), ("Z", &frame.z)]),
@@ -628,7 +643,8 @@ pub fn write_frame_files(
         .iter()
         .map(|&name| encode_frame_file(name, frame, meta).map(|b| (name, b)))
         .collect::<Result<Vec<_>>>()?;
-    fs::create_dir_all(dir).map_err(|e| Error::output(dir, format!("cannot create folder: {e}")))?;
+    fs::create_dir_all(dir)
+        .map_err(|e| Error::output(dir, format!("cannot create folder: {e}")))?;
     let mut set = AtomicSet::new();
     for (name, bytes) in &encoded {
         set.add_bytes(dir.join(name), bytes)?;
@@ -952,7 +968,9 @@ mod tests {
 
         let u8s = encode_npy(&[2, 2], &[1u8, 0, 1, 1]).unwrap();
         let hl = u16::from_le_bytes([u8s[8], u8s[9]]) as usize;
-        assert!(std::str::from_utf8(&u8s[10..10 + hl]).unwrap().contains("'|u1'"));
+        assert!(std::str::from_utf8(&u8s[10..10 + hl])
+            .unwrap()
+            .contains("'|u1'"));
         let u32s = encode_npy(&[1, 2, 2], &[1u32, 2, 3, 4]).unwrap();
         let hl = u16::from_le_bytes([u32s[8], u32s[9]]) as usize;
         let h = std::str::from_utf8(&u32s[10..10 + hl]).unwrap();
@@ -1035,7 +1053,10 @@ mod tests {
         let f = sample_frame();
         let meta = serde_json::json!({});
         let depth = decode_png(&encode_frame_file(DEPTH_PNG, &f, &meta).unwrap()).unwrap();
-        assert_eq!((depth.width, depth.height, depth.channels, depth.bit_depth), (4, 3, 1, 16));
+        assert_eq!(
+            (depth.width, depth.height, depth.channels, depth.bit_depth),
+            (4, 3, 1, 16)
+        );
         assert_eq!(depth.data, depth_preview(&f));
         // Nearest hit (index 0, t = 1) brightest, farthest (index 11) darkest hit, miss black.
         assert_eq!(depth.data[0], 65535);
@@ -1237,7 +1258,10 @@ mod tests {
         set.fail_rename_at = Some(3);
         let e = set.commit().unwrap_err();
         assert!(e.to_string().contains("c.bin"), "{e}");
-        assert!(e.to_string().contains("no file of the set was replaced"), "{e}");
+        assert!(
+            e.to_string().contains("no file of the set was replaced"),
+            "{e}"
+        );
         // a and b were renamed and restored; new.bin was created and removed again.
         assert_intact(dir.path(), &files, &[]);
     }

@@ -45,8 +45,18 @@ fn identical_renders_exit_0() {
     write(&e, &f);
     write(&a, &f);
     let out = tuvcast_diff(&[e.as_os_str(), a.as_os_str()]);
-    assert_eq!(out.status.code(), Some(0), "{}{}", text(&out.stdout), text(&out.stderr));
-    assert!(text(&out.stdout).starts_with("MATCH"), "{}", text(&out.stdout));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}{}",
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+    assert!(
+        text(&out.stdout).starts_with("MATCH"),
+        "{}",
+        text(&out.stdout)
+    );
 }
 
 #[test]
@@ -67,7 +77,10 @@ fn perturbed_float_exits_1_and_writes_report() {
     ]);
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{stdout}{}", text(&out.stderr));
-    assert!(stdout.contains("FAIL t.npy [t]") && stdout.contains("(1,1)"), "{stdout}");
+    assert!(
+        stdout.contains("FAIL t.npy [t]") && stdout.contains("(1,1)"),
+        "{stdout}"
+    );
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(report.join("diff.json")).unwrap()).unwrap();
     assert_eq!(json["pass"], false);
@@ -113,7 +126,10 @@ fn missing_actual_file_exits_2() {
     let out = tuvcast_diff(&[e.as_os_str(), a.as_os_str()]);
     let stderr = text(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("ids.npy") && stderr.contains("missing"), "{stderr}");
+    assert!(
+        stderr.contains("ids.npy") && stderr.contains("missing"),
+        "{stderr}"
+    );
 }
 
 #[test]

@@ -61,11 +61,7 @@ pub fn run(args: &DiffArgs) -> anyhow::Result<i32> {
     if let Some(out) = &args.out {
         let written = diff::write_report(&report, out)
             .with_context(|| format!("writing the diff report into {}", out.display()))?;
-        println!(
-            "report: {} file(s) in {}",
-            written.len(),
-            out.display()
-        );
+        println!("report: {} file(s) in {}", written.len(), out.display());
     }
     Ok(if report.is_match() { 0 } else { 1 })
 }

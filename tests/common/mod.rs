@@ -4,3 +4,4 @@
 
 pub mod errors;
 pub mod gltf_count;
+pub mod golden;

@@ -76,6 +76,22 @@ pub struct RayGen {
     pub forward: Vec3,
 }
 
+/// The rigid part of an affine transform: translation kept, scale and shear removed
+/// (Gram–Schmidt on the x and y axes; z completes a right-handed frame, flipped where the input
+/// mirrors so that −Z stays the input's viewing direction).
+pub fn rigid_frame(m: DMat4) -> DMat4 {
+    let m3 = DMat3::from_mat4(m);
+    let x = m3.x_axis.normalize();
+    let y = (m3.y_axis - x * x.dot(m3.y_axis)).normalize();
+    let z = x.cross(y) * m3.z_axis.dot(x.cross(y)).signum();
+    DMat4::from_cols(
+        x.extend(0.0),
+        y.extend(0.0),
+        z.extend(0.0),
+        m.w_axis.truncate().extend(1.0),
+    )
+}
+
 /// Camera-to-world for a camera at `eye` looking at `target`, with `up` as the rough up.
 pub fn look_at(eye: DVec3, target: DVec3, up: DVec3) -> Result<DMat4> {
     if !(eye.is_finite() && target.is_finite() && up.is_finite()) {
@@ -151,17 +167,7 @@ impl Camera {
                 "camera-to-world must be finite and invertible".into(),
             ));
         }
-        // Scale and shear are dropped: rays need a rigid frame.
-        let m3 = DMat3::from_mat4(cam_to_world);
-        let x = m3.x_axis.normalize();
-        let y = (m3.y_axis - x * x.dot(m3.y_axis)).normalize();
-        let z = x.cross(y) * m3.z_axis.dot(x.cross(y)).signum();
-        let rigid = DMat4::from_cols(
-            x.extend(0.0),
-            y.extend(0.0),
-            z.extend(0.0),
-            cam_to_world.w_axis.truncate().extend(1.0),
-        );
+        let rigid = rigid_frame(cam_to_world);
         Ok(Camera {
             width,
             height,

@@ -200,6 +200,7 @@ fn parse_document(bytes: &[u8], name: &Path) -> Result<(json::Root, Option<Vec<u
             }
         }
     }
+    check_extension_objects(&value, name)?;
     let root: json::Root =
         serde_json::from_value(value).map_err(|e| invalid(name, format!("schema: {e}")))?;
     precheck_indices(&root, name)?;
@@ -232,6 +233,40 @@ fn parse_document(bytes: &[u8], name: &Path) -> Result<(json::Root, Option<Vec<u
         return Err(invalid(name, format!("{}{more}", errors.join("; "))));
     }
     Ok((root, blob))
+}
+
+/// The core schema requires every value of an `extensions` object to be a JSON object, known
+/// extension or not; the crate keeps unknown ones as loose values, so this is checked here.
+fn check_extension_objects(v: &serde_json::Value, name: &Path) -> Result<()> {
+    let mut stack = vec![(v, String::new())];
+    while let Some((v, at)) = stack.pop() {
+        match v {
+            serde_json::Value::Object(map) => {
+                for (k, child) in map {
+                    if k == "extensions" {
+                        if let Some(exts) = child.as_object() {
+                            for (ext, body) in exts {
+                                if !body.is_object() {
+                                    return Err(invalid(
+                                        name,
+                                        format!("{at}/extensions/{ext}: an extension must be a JSON object"),
+                                    ));
+                                }
+                            }
+                        }
+                    }
+                    stack.push((child, format!("{at}/{k}")));
+                }
+            }
+            serde_json::Value::Array(items) => {
+                for (i, child) in items.iter().enumerate() {
+                    stack.push((child, format!("{at}/{i}")));
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 /// The crate's validator indexes `accessors` with a primitive's POSITION index without a bounds
@@ -431,7 +466,7 @@ impl<'a> Loader<'a> {
             camera: ci,
             node: ni,
             name: cam.name.clone().or_else(|| node.name.clone()),
-            cam_to_world: world,
+            cam_to_world: crate::camera::rigid_frame(world),
             projection,
         })
     }

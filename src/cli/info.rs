@@ -73,7 +73,7 @@ pub fn run(a: &InfoArgs) -> Result<()> {
     }
     println!("cameras:    {}", scene.cameras.len());
     for c in &cameras {
-        println!("  [{}] {} at {:?}: {}", c["index"], c["name"].as_str().unwrap_or("(unnamed)"), c["position"], c["projection"].as_str().unwrap_or(""));
+        println!("  [{}] {} at {}: {}", c["index"], c["name"].as_str().unwrap_or("(unnamed)"), c["position"], c["projection"].as_str().unwrap_or(""));
     }
     println!("GPU bytes ({VERTEX_BYTES} B/vertex, {TRIANGLE_BYTES} B/triangle + the method's own):");
     for m in &methods {

@@ -69,7 +69,23 @@ impl GpuScene {
         Ok(())
     }
 
+    /// The shaders run without naga's bounds checks (see `gpu::pass`), so every index is
+    /// checked here, and non-finite positions (which would give NaN hits) are refused.
+    fn validate(g: &Geometry) -> Result<()> {
+        let n = g.positions.len() as u64;
+        if let Some((i, t)) = g.triangles.iter().enumerate().find(|(_, t)| t.iter().any(|&k| k as u64 >= n)) {
+            return Err(Error::InvalidArgument(format!(
+                "triangle {i} has indices {t:?}, but there are only {n} vertices"
+            )));
+        }
+        if let Some((i, p)) = g.positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+            return Err(Error::InvalidArgument(format!("vertex {i} is not finite: {p}")));
+        }
+        Ok(())
+    }
+
     fn sizes(device: &wgpu::Device, g: &Geometry) -> Result<(u64, u64)> {
+        Self::validate(g)?;
         if g.positions.len() > u32::MAX as usize || g.triangles.len() >= u32::MAX as usize {
             return Err(Error::DeviceLimit(format!(
                 "{} vertices / {} triangles: ids are 32-bit",

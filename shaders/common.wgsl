@@ -27,6 +27,11 @@ struct CastParams {
     first_chunk: u32,
     // 0: the depth target gets ray distance t; 1: camera-space z.
     depth_kind: u32,
+    // 1 when every ray starts at o0 (a pinhole camera): lets the cast share origin terms.
+    shared_origin: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 // The nearest hit so far of one pixel, carried between chunks.

@@ -25,6 +25,8 @@ pub struct CastParams {
     pub t_max: f32,
     pub first_chunk: u32,
     pub depth_kind: u32,
+    pub shared_origin: u32,
+    pub _pad: [u32; 3],
 }
 
 /// A pixel's nearest hit so far. WGSL: `Hit`.
@@ -57,6 +59,7 @@ pub fn cast_params_fields() -> Vec<(&'static str, usize)> {
         ("t_max", offset_of!(CastParams, t_max)),
         ("first_chunk", offset_of!(CastParams, first_chunk)),
         ("depth_kind", offset_of!(CastParams, depth_kind)),
+        ("shared_origin", offset_of!(CastParams, shared_origin)),
     ]
 }
 

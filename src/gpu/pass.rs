@@ -288,6 +288,7 @@ impl RayCaster {
                 DepthKind::RayT => 0,
                 DepthKind::CameraZ => 1,
             },
+            shared_origin: u32::from(rg.o_dx == glam::Vec3::ZERO && rg.o_dy == glam::Vec3::ZERO),
             ..Default::default()
         };
 
@@ -300,14 +301,16 @@ impl RayCaster {
             (0..n.div_ceil(chunk)).map(|c| (c * chunk, chunk.min(n - c * chunk))).collect()
         };
         let side = ((self.opts.max_tests_per_dispatch / chunk as u64) as f64).sqrt() as u32;
-        let side = (side / 8 * 8).clamp(8, 8 * 4096);
+        let side = (side / 16 * 16).clamp(16, 16 * 2048);
         let (tw, th) = (side.min(w), side.min(h));
         let mut slots: Vec<CastParams> = Vec::new();
         let mut plan = Plan::default();
         for ty in (0..h).step_by(th as usize) {
             for tx in (0..w).step_by(tw as usize) {
                 let size = [tw.min(w - tx), th.min(h - ty)];
-                let groups = [size[0].div_ceil(8), size[1].div_ceil(8)];
+                // The cast covers a 2x2 pixel quad per invocation, the resolve one pixel.
+                let groups = [size[0].div_ceil(16), size[1].div_ceil(16)];
+                let rgroups = [size[0].div_ceil(8), size[1].div_ceil(8)];
                 let first_slot = slots.len() as u32;
                 for (ci, &(first, count)) in chunks.iter().enumerate() {
                     slots.push(CastParams {
@@ -324,7 +327,7 @@ impl RayCaster {
                     });
                     plan.tests.push(size[0] as u64 * size[1] as u64 * count as u64);
                 }
-                plan.steps.push(Step::Resolve { slot: first_slot, groups });
+                plan.steps.push(Step::Resolve { slot: first_slot, groups: rgroups });
                 plan.tests.push(0);
             }
         }

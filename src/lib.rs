@@ -6,6 +6,7 @@
 //! outputs. See the README for the conventions (row order, pixel centres, depth kinds,
 //! barycentric order, miss values).
 
+pub mod accel;
 pub mod camera;
 pub mod error;
 pub mod frame;
@@ -14,4 +15,6 @@ pub mod scene;
 pub use camera::{look_at, Camera, Projection, Ray, RayGen};
 pub use error::{Error, Result};
 pub use frame::{Frame, MISS_ID};
-pub use scene::{Bounds, Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource};
+pub use scene::{
+    Bounds, Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource,
+};

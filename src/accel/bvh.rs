@@ -1,0 +1,285 @@
+//! The flat BVH: the GPU node layout, what the BVH owns, and the CPU traversal that the WGSL
+//! traversal mirrors.
+//!
+//! # Layout (the WGSL mirror must match)
+//!
+//! Nodes are stored depth first: an inner node's first child is the next node, its second child
+//! is at [`BvhNode::index`]. Node 0 is the root. Each node is 32 bytes:
+//!
+//! | offset | field      | type       | inner node                | leaf                          |
+//! |-------:|------------|------------|---------------------------|-------------------------------|
+//! | 0      | `aabb_min` | `[f32; 3]` | box                       | box                           |
+//! | 12     | `index`    | `u32`      | second child's node index | first triangle (reordered)    |
+//! | 16     | `aabb_max` | `[f32; 3]` | box                       | box                           |
+//! | 28     | `count`    | `u32`      | [`BvhNode::INNER`]        | triangle count (≤ max leaf)   |
+//!
+//! In WGSL that is `struct BvhNode { aabb_min: vec3<f32>, index: u32, aabb_max: vec3<f32>,
+//! count: u32 }` (a `vec3<f32>` is 16-aligned and 12 bytes, so each `u32` packs behind it).
+//!
+//! Inner nodes are marked by `count == 0xFFFF_FFFF` rather than 0, so that the empty BVH is an
+//! ordinary leaf with no triangles: the traversal needs no special case, and the node buffer is
+//! never empty (wgpu refuses zero-sized bindings).
+//!
+//! Triangles are reordered so each leaf's are contiguous: leaf triangles are
+//! `triangles[index .. index + count]` (vertex index triples into the geometry's unchanged
+//! positions), and `original_ids[k]` is the id that reordered triangle `k` had in
+//! [`Geometry::triangles`](crate::scene::Geometry::triangles): the id to report.
+
+use std::mem::{offset_of, size_of};
+
+use glam::Vec3;
+
+use super::build::{BuildConfig, BuildStats};
+use super::ray_box::{overlaps, RayBox};
+use super::{in_range, Hit, TriangleTest};
+use crate::error::Result;
+use crate::scene::Geometry;
+
+/// Entries in the traversal stack (mirrored as a WGSL `const`). The build guarantees
+/// `depth ≤ MAX_STACK`, which bounds the stack: at most one pending far child per ancestor.
+pub const MAX_STACK: usize = 32;
+
+/// One BVH node, exactly as stored in the GPU buffer (see the module docs for the layout).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct BvhNode {
+    pub aabb_min: [f32; 3],
+    /// Inner: the second child's node index. Leaf: the first triangle in the reordered list.
+    pub index: u32,
+    pub aabb_max: [f32; 3],
+    /// Leaf: the triangle count. Inner: [`BvhNode::INNER`].
+    pub count: u32,
+}
+
+const _: () = {
+    assert!(size_of::<BvhNode>() == 32);
+    assert!(offset_of!(BvhNode, aabb_min) == 0);
+    assert!(offset_of!(BvhNode, index) == 12);
+    assert!(offset_of!(BvhNode, aabb_max) == 16);
+    assert!(offset_of!(BvhNode, count) == 28);
+};
+
+impl BvhNode {
+    /// The `count` of an inner node.
+    pub const INNER: u32 = u32::MAX;
+
+    pub fn leaf(min: Vec3, max: Vec3, first: u32, count: u32) -> Self {
+        BvhNode {
+            aabb_min: min.to_array(),
+            index: first,
+            aabb_max: max.to_array(),
+            count,
+        }
+    }
+    pub fn inner(min: Vec3, max: Vec3, second_child: u32) -> Self {
+        BvhNode {
+            aabb_min: min.to_array(),
+            index: second_child,
+            aabb_max: max.to_array(),
+            count: Self::INNER,
+        }
+    }
+    pub fn is_leaf(&self) -> bool {
+        self.count != Self::INNER
+    }
+    pub fn min(&self) -> Vec3 {
+        Vec3::from(self.aabb_min)
+    }
+    pub fn max(&self) -> Vec3 {
+        Vec3::from(self.aabb_max)
+    }
+}
+
+/// Work done by one traversal, for statistics.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TraversalStats {
+    /// Nodes entered (inner and leaf).
+    pub nodes_visited: u64,
+    /// Ray/box slab tests.
+    pub boxes_tested: u64,
+    /// Ray/triangle tests.
+    pub triangles_tested: u64,
+}
+
+impl std::ops::AddAssign for TraversalStats {
+    fn add_assign(&mut self, o: Self) {
+        self.nodes_visited += o.nodes_visited;
+        self.boxes_tested += o.boxes_tested;
+        self.triangles_tested += o.triangles_tested;
+    }
+}
+
+/// A BVH over one [`Geometry`]. It owns the nodes, the reordered index triples and the map
+/// back to original ids; the positions stay in the geometry (shared with the brute-force path).
+#[derive(Clone, Debug)]
+pub struct Bvh {
+    pub(super) nodes: Vec<BvhNode>,
+    pub(super) triangles: Vec<[u32; 3]>,
+    pub(super) original_ids: Vec<u32>,
+    pub(super) scene_scale: f32,
+    pub(super) stats: BuildStats,
+}
+
+impl Bvh {
+    /// Builds a binned-SAH BVH over `geom` (see [`BuildConfig`]). Fails on a configuration out
+    /// of range, an index outside `geom.positions`, or more than 2^31 − 1 triangles.
+    pub fn build(geom: &Geometry, config: &BuildConfig) -> Result<Bvh> {
+        super::build::build(geom, config)
+    }
+
+    /// The nodes, root first; never empty. Upload with `bytemuck::cast_slice(bvh.nodes())`.
+    pub fn nodes(&self) -> &[BvhNode] {
+        &self.nodes
+    }
+    /// Index triples in leaf order (into the geometry's positions).
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+    /// Reordered position → original triangle id.
+    pub fn original_ids(&self) -> &[u32] {
+        &self.original_ids
+    }
+    /// Largest coordinate magnitude of the geometry: the `scene_scale` of [`RayBox::new`]
+    /// (pass it to the shader as a uniform).
+    pub fn scene_scale(&self) -> f32 {
+        self.scene_scale
+    }
+    /// Longest root-to-leaf path, in edges (a lone root has depth 0). At most [`MAX_STACK`].
+    pub fn depth(&self) -> u32 {
+        self.stats.depth
+    }
+    pub fn stats(&self) -> &BuildStats {
+        &self.stats
+    }
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.triangles.is_empty()
+    }
+
+    /// Bytes the BVH adds on the GPU: nodes, reordered index triples and the id map (the
+    /// positions are not counted: the brute-force path needs them too).
+    pub fn gpu_bytes(&self) -> usize {
+        size_of::<BvhNode>() * self.nodes.len()
+            + size_of::<[u32; 3]>() * self.triangles.len()
+            + size_of::<u32>() * self.original_ids.len()
+    }
+    /// [`Bvh::gpu_bytes`] per triangle (0 for an empty BVH).
+    pub fn bytes_per_triangle(&self) -> f64 {
+        if self.triangles.is_empty() {
+            0.0
+        } else {
+            self.gpu_bytes() as f64 / self.triangles.len() as f64
+        }
+    }
+
+    /// Per-triangle data (by original id, such as `Geometry::mirrored`) in the BVH's order.
+    pub fn reorder<T: Clone>(&self, per_triangle: &[T]) -> Vec<T> {
+        self.original_ids
+            .iter()
+            .map(|&id| per_triangle[id as usize].clone())
+            .collect()
+    }
+
+    /// The nearest hit with `t_min ≤ t ≤ t_max`, ties to the lower original id: bit-for-bit
+    /// what [`brute_force`](super::brute_force) returns for the same `test`.
+    pub fn intersect(
+        &self,
+        positions: &[Vec3],
+        origin: Vec3,
+        dir: Vec3,
+        t_min: f32,
+        t_max: f32,
+        test: impl TriangleTest,
+    ) -> Option<Hit> {
+        let mut stats = TraversalStats::default();
+        self.intersect_counted(positions, origin, dir, t_min, t_max, test, &mut stats)
+    }
+
+    /// [`Bvh::intersect`], adding the work done to `stats`.
+    ///
+    /// This is the WGSL traversal: a fixed stack of (node, entry distance); at an inner node
+    /// both children's boxes are tested, the nearer is entered and the farther pushed; a popped
+    /// node is skipped when its entry distance is already beyond the best hit.
+    #[allow(clippy::too_many_arguments)]
+    pub fn intersect_counted(
+        &self,
+        positions: &[Vec3],
+        origin: Vec3,
+        dir: Vec3,
+        t_min: f32,
+        t_max: f32,
+        test: impl TriangleTest,
+        stats: &mut TraversalStats,
+    ) -> Option<Hit> {
+        let ray = RayBox::new(origin, dir, self.scene_scale);
+        let nodes = &self.nodes[..];
+        let mut best: Option<Hit> = None;
+        let mut t_best = t_max;
+
+        stats.boxes_tested += 1;
+        let (tn, tf) = ray.node_interval(&nodes[0]);
+        if !overlaps(tn, tf, t_min, t_best) {
+            return None;
+        }
+        let mut stack = [(0u32, 0f32); MAX_STACK];
+        let mut sp = 0usize;
+        let mut node = 0usize;
+        loop {
+            stats.nodes_visited += 1;
+            let n = &nodes[node];
+            if n.is_leaf() {
+                let first = n.index as usize;
+                for k in first..first + n.count as usize {
+                    stats.triangles_tested += 1;
+                    let [a, b, c] = self.triangles[k];
+                    let tri = [
+                        positions[a as usize],
+                        positions[b as usize],
+                        positions[c as usize],
+                    ];
+                    if let Some((t, u, v)) = test(&tri, origin, dir) {
+                        let id = self.original_ids[k];
+                        if in_range(t, t_min, t_best) && Hit::beats(t, id, best.as_ref()) {
+                            best = Some(Hit { t, u, v, id });
+                            t_best = t;
+                        }
+                    }
+                }
+            } else {
+                let (a, b) = (node + 1, n.index as usize);
+                let (an, af) = ray.node_interval(&nodes[a]);
+                let (bn, bf) = ray.node_interval(&nodes[b]);
+                stats.boxes_tested += 2;
+                let hit_a = overlaps(an, af, t_min, t_best);
+                let hit_b = overlaps(bn, bf, t_min, t_best);
+                if hit_a && hit_b {
+                    let (near, far, far_t) = if bn < an { (b, a, an) } else { (a, b, bn) };
+                    stack[sp] = (far as u32, far_t);
+                    sp += 1;
+                    node = near;
+                    continue;
+                } else if hit_a {
+                    node = a;
+                    continue;
+                } else if hit_b {
+                    node = b;
+                    continue;
+                }
+            }
+            // Pop the next pending node that can still hold an accepted hit; `<=` keeps ties.
+            loop {
+                if sp == 0 {
+                    return best;
+                }
+                sp -= 1;
+                let (next, entry) = stack[sp];
+                if entry <= t_best {
+                    node = next as usize;
+                    break;
+                }
+            }
+        }
+    }
+}

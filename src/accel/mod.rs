@@ -19,6 +19,10 @@ pub use build::{BuildConfig, BuildStats};
 pub use bvh::{Bvh, BvhNode, TraversalStats, MAX_STACK};
 pub use ray_box::RayBox;
 
+/// WGSL declarations mirroring this module: the node struct, the constants and the ray/box
+/// test (`bvh_ray`, `bvh_interval`, `bvh_overlaps`). Prepend to a shader that traverses.
+pub const BVH_WGSL: &str = include_str!("bvh.wgsl");
+
 /// The nearest accepted intersection: distance `t` along the ray direction as given, the test's
 /// barycentrics `(u, v)`, and the **original** triangle id (an index into
 /// [`Geometry::triangles`], not into the BVH's reordered list).

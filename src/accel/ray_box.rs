@@ -46,11 +46,15 @@ pub struct RayBox {
 
 impl RayBox {
     pub fn new(origin: Vec3, dir: Vec3, scene_scale: f32) -> Self {
+        // `c < 0` rather than copysign: WGSL has no copysign, and −0 must go the same way on
+        // both sides (to +DIR_MIN).
         let d = dir.map(|c| {
-            if c.abs() < DIR_MIN {
-                DIR_MIN.copysign(c)
-            } else {
+            if c.abs() >= DIR_MIN {
                 c
+            } else if c < 0.0 {
+                -DIR_MIN
+            } else {
+                DIR_MIN
             }
         });
         let inv_dir = d.recip();

@@ -314,7 +314,9 @@ impl Ctx {
         }
         let par = self.cfg.parallel;
         let (_, cb) = bounds_of(prims, par);
-        let binner = Binner::new(&cb, self.cfg.bins);
+        // Past 2 bins per triangle, more bins add sweep cost and no candidate planes worth
+        // having (measured: same SAH cost, ~15% faster builds).
+        let binner = Binner::new(&cb, self.cfg.bins.min(2 * n));
         if !binner.active.iter().any(|&a| a) {
             if n <= max_leaf {
                 return Decision::Leaf;

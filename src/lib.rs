@@ -6,6 +6,7 @@
 //! outputs. See the README for the conventions (row order, pixel centres, depth kinds,
 //! barycentric order, miss values).
 
+pub mod accel;
 pub mod camera;
 pub mod diff;
 pub mod error;
@@ -29,3 +30,6 @@ pub use gpu::scene::GpuScene;
 pub use shaders::Method;
 pub mod reference;
 pub mod procedural;
+pub use scene::{
+    Bounds, Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource,
+};

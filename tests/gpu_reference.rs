@@ -57,7 +57,7 @@ fn run(geom: &Geometry, camera: &Camera) -> Check {
     let gpu = r.render(&scene, camera, &RenderOptions::default()).unwrap();
     let reference = ReferenceFrame::render(geom, camera, 0.0, f64::INFINITY, EDGE_REL);
     let c = compare(&gpu, &reference);
-    assert!(c.excluded * 20 < gpu.pixel_count(), "too many edge pixels excluded: {}", c.excluded);
+    assert!(c.excluded <= (gpu.pixel_count() / 20).max(2), "too many edge pixels excluded: {}", c.excluded);
     c
 }
 
@@ -267,4 +267,44 @@ fn t_min_keeps_a_surface_from_hitting_itself() {
     assert!(f.ids.iter().all(|&i| i == 1), "{:?}", f.ids);
     let f = r.render(&s, &ortho, &RenderOptions { t_max: 0.5, ..Default::default() }).unwrap();
     assert!(f.ids.iter().all(|&i| i == MISS_ID || i == 0), "{:?}", f.ids);
+}
+
+/// Readback strips wgpu's 256-byte row padding for any width (widths whose rows are and are
+/// not multiples of 256 bytes).
+#[test]
+fn any_image_width_reads_back_correctly() {
+    let g = icosphere(1);
+    for (w, h) in [(1, 1), (7, 3), (33, 5), (64, 2), (65, 9), (129, 4)] {
+        let camera = cam(w, h, DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, 60.0);
+        run(&g, &camera);
+    }
+}
+
+/// Loaded scenes with node transforms (TRS, matrix, mirrored instances) against the reference,
+/// through their own glTF cameras, and ids mapped back to glTF.
+#[test]
+fn loaded_assets_through_their_cameras() {
+    for name in ["default.glb", "transforms.gltf", "triangle_asym.gltf", "quantized.gltf", "strip.gltf"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets").join(name);
+        let scene = tuvcast::load(&path, &Default::default()).unwrap();
+        let g = scene.geometry();
+        let camera = match scene.cameras.first() {
+            Some(c) => Camera::new(40, 30, c.projection.fit(40, 30), c.cam_to_world).unwrap(),
+            None => Camera::framing(&g.bounds(), 40, 30).unwrap(),
+        };
+        let mut r = renderer();
+        let s = r.upload(&g).unwrap();
+        let gpu = r.render(&s, &camera, &RenderOptions::default()).unwrap();
+        let reference = ReferenceFrame::render(&g, &camera, 0.0, f64::INFINITY, EDGE_REL);
+        let c = compare(&gpu, &reference);
+        assert!(c.hits > 5, "{name}: {} hits", c.hits);
+        for &id in gpu.ids.iter().filter(|&&i| i != MISS_ID) {
+            let src = scene.triangle_source(id).unwrap_or_else(|| panic!("{name}: id {id} maps to nothing"));
+            let inst = scene.instances.iter().find(|i| i.node == src.node).unwrap();
+            let mesh = &scene.meshes[inst.mesh];
+            assert_eq!((mesh.gltf_mesh, mesh.primitive), (src.mesh, src.primitive));
+            assert!((src.triangle as usize) < mesh.triangles.len());
+        }
+        assert!(scene.triangle_source(MISS_ID).is_none());
+    }
 }

@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# The test command: sets up a fresh Debian machine with no GPU (Mesa lavapipe, Debian's
+# assimp-testmodels, numpy for the NPY compatibility test) where they are missing, then runs
+# the whole test suite on lavapipe. Extra arguments go to `cargo test`.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+scripts/setup-lavapipe.sh --test-models
+if ! python3 -c "import numpy" 2>/dev/null; then
+  python3 -m pip install --quiet --disable-pip-version-check numpy
+fi
+# GPU tests fail (not skip) when no adapter is found; select lavapipe unless told otherwise.
+export WGPU_ADAPTER_NAME="${WGPU_ADAPTER_NAME:-llvmpipe}"
+cargo test --locked "$@"

@@ -300,10 +300,15 @@ fn loaded_assets_through_their_cameras() {
         assert!(c.hits > 5, "{name}: {} hits", c.hits);
         for &id in gpu.ids.iter().filter(|&&i| i != MISS_ID) {
             let src = scene.triangle_source(id).unwrap_or_else(|| panic!("{name}: id {id} maps to nothing"));
-            let inst = scene.instances.iter().find(|i| i.node == src.node).unwrap();
+            let inst = scene
+                .instances
+                .iter()
+                .find(|i| i.node == src.node && (scene.meshes[i.mesh].gltf_mesh, scene.meshes[i.mesh].primitive) == (src.mesh, src.primitive))
+                .unwrap();
             let mesh = &scene.meshes[inst.mesh];
-            assert_eq!((mesh.gltf_mesh, mesh.primitive), (src.mesh, src.primitive));
-            assert!((src.triangle as usize) < mesh.triangles.len());
+            let local = mesh.triangles[src.triangle as usize];
+            let world = local.map(|k| inst.world.transform_point3(mesh.positions[k as usize].as_dvec3()).as_vec3());
+            assert_eq!(world, g.triangle(id as usize), "{name}: id {id} maps to the wrong triangle");
         }
         assert!(scene.triangle_source(MISS_ID).is_none());
     }

@@ -34,7 +34,11 @@ pub fn uv_sphere(segments: u32, rings: u32) -> Geometry {
         let phi = std::f32::consts::PI * r as f32 / rings as f32;
         for s in 0..segments {
             let th = std::f32::consts::TAU * s as f32 / segments as f32;
-            pos.push(Vec3::new(phi.sin() * th.cos(), phi.cos(), -phi.sin() * th.sin()));
+            pos.push(Vec3::new(
+                phi.sin() * th.cos(),
+                phi.cos(),
+                -phi.sin() * th.sin(),
+            ));
         }
     }
     pos.push(-Vec3::Y);
@@ -47,7 +51,12 @@ pub fn uv_sphere(segments: u32, rings: u32) -> Geometry {
     }
     for r in 1..rings - 1 {
         for s in 0..segments {
-            let (a, b, c, d) = (ring(r, s), ring(r, s + 1), ring(r + 1, s), ring(r + 1, s + 1));
+            let (a, b, c, d) = (
+                ring(r, s),
+                ring(r, s + 1),
+                ring(r + 1, s),
+                ring(r + 1, s + 1),
+            );
             tris.push([a, c, b]);
             tris.push([b, c, d]);
         }

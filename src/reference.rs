@@ -73,7 +73,12 @@ pub fn nearest_f64(geom: &Geometry, ray: &Ray, t_min: f64, t_max: f64) -> Option
         let [a, b, c] = geom.triangle(id).map(|p| p.as_dvec3());
         if let Some((t, u, v)) = mt_f64(ray, a, b, c) {
             if t > t_min && t < t_max && best.is_none_or(|h| t < h.t) {
-                best = Some(Hit64 { t, u, v, id: id as u32 });
+                best = Some(Hit64 {
+                    t,
+                    u,
+                    v,
+                    id: id as u32,
+                });
             }
         }
     }
@@ -83,7 +88,13 @@ pub fn nearest_f64(geom: &Geometry, ray: &Ray, t_min: f64, t_max: f64) -> Option
 /// Whether `ray` passes within `delta` (world units, in the triangle's plane) of the boundary
 /// of any triangle it meets at `t_min < t < t_max`, or of one it just misses. Pixels where
 /// this holds may legitimately classify differently in f32; tests exclude them.
-pub fn near_edge(geom: &Geometry, ray: &Ray, t_min: f64, t_max: f64, delta: impl Fn(f64) -> f64) -> bool {
+pub fn near_edge(
+    geom: &Geometry,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    delta: impl Fn(f64) -> f64,
+) -> bool {
     for id in 0..geom.triangle_count() {
         let [a, b, c] = geom.triangle(id).map(|p| p.as_dvec3());
         let e1 = b - a;
@@ -128,7 +139,13 @@ pub struct ReferenceFrame {
 
 impl ReferenceFrame {
     /// Renders `geom` through `camera` in f64.
-    pub fn render(geom: &Geometry, camera: &Camera, t_min: f64, t_max: f64, edge_rel: f64) -> ReferenceFrame {
+    pub fn render(
+        geom: &Geometry,
+        camera: &Camera,
+        t_min: f64,
+        t_max: f64,
+        edge_rel: f64,
+    ) -> ReferenceFrame {
         let n = camera.width as usize * camera.height as usize;
         let mut hits = Vec::with_capacity(n);
         let mut near = Vec::with_capacity(n);
@@ -137,7 +154,9 @@ impl ReferenceFrame {
                 let ray = camera.pixel_ray(col, row);
                 hits.push(nearest_f64(geom, &ray, t_min, t_max));
                 let scale = ray.origin.length();
-                near.push(near_edge(geom, &ray, t_min, t_max, |t| edge_rel * (t + scale)));
+                near.push(near_edge(geom, &ray, t_min, t_max, |t| {
+                    edge_rel * (t + scale)
+                }));
             }
         }
         ReferenceFrame {

@@ -8,7 +8,16 @@ use std::process::{Command, Output};
 use tuvcast::output::{read_exr, read_npy, read_png, NpyData};
 
 const STANDARD: &[&str] = &[
-    "t.npy", "z.npy", "uv.npy", "ids.npy", "mask.npy", "depth.exr", "bary.exr", "depth.png", "bary.png", "ids.png",
+    "t.npy",
+    "z.npy",
+    "uv.npy",
+    "ids.npy",
+    "mask.npy",
+    "depth.exr",
+    "bary.exr",
+    "depth.png",
+    "bary.png",
+    "ids.png",
     "render.json",
 ];
 
@@ -20,7 +29,11 @@ fn tuvcast(args: &[&str]) -> Output {
 }
 
 fn asset(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets").join(name).display().to_string()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets")
+        .join(name)
+        .display()
+        .to_string()
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -60,7 +73,10 @@ fn default_scene_renders_every_output() {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
     // No temporary files are left next to the outputs.
-    let names: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into()).collect();
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into())
+        .collect();
     assert_eq!(names.len(), STANDARD.len(), "{names:?}");
 
     let meta = json(&dir);
@@ -78,9 +94,13 @@ fn default_scene_renders_every_output() {
     let (uv_shape, _) = f32s(&dir.join("uv.npy"));
     assert_eq!(uv_shape, vec![40, 64, 2]);
     let ids = read_npy(&dir.join("ids.npy")).unwrap();
-    let NpyData::U32(ids) = ids.data else { panic!("ids not u32") };
+    let NpyData::U32(ids) = ids.data else {
+        panic!("ids not u32")
+    };
     let mask = read_npy(&dir.join("mask.npy")).unwrap();
-    let NpyData::U8(mask) = mask.data else { panic!("mask not u8") };
+    let NpyData::U8(mask) = mask.data else {
+        panic!("mask not u8")
+    };
     for i in 0..t.len() {
         assert_eq!(t[i].is_finite(), ids[i] != u32::MAX);
         assert_eq!(mask[i] == 1, ids[i] != u32::MAX);
@@ -89,12 +109,23 @@ fn default_scene_renders_every_output() {
     // EXR round-trips the same floats, bit for bit.
     let exr = read_exr(&dir.join("depth.exr")).unwrap();
     let et = exr.channel("T").unwrap();
-    assert_eq!(bytemuck::cast_slice::<f32, u32>(et), bytemuck::cast_slice::<f32, u32>(&t));
+    assert_eq!(
+        bytemuck::cast_slice::<f32, u32>(et),
+        bytemuck::cast_slice::<f32, u32>(&t)
+    );
     let (_, z) = f32s(&dir.join("z.npy"));
-    assert_eq!(bytemuck::cast_slice::<f32, u32>(exr.channel("Z").unwrap()), bytemuck::cast_slice::<f32, u32>(&z));
+    assert_eq!(
+        bytemuck::cast_slice::<f32, u32>(exr.channel("Z").unwrap()),
+        bytemuck::cast_slice::<f32, u32>(&z)
+    );
     for i in 0..t.len() {
         if t[i].is_finite() {
-            assert!(z[i] > 0.0 && z[i] <= t[i] * (1.0 + 1e-6), "z {} vs t {}", z[i], t[i]);
+            assert!(
+                z[i] > 0.0 && z[i] <= t[i] * (1.0 + 1e-6),
+                "z {} vs t {}",
+                z[i],
+                t[i]
+            );
         }
     }
     let png = read_png(&dir.join("depth.png")).unwrap();
@@ -105,7 +136,16 @@ fn default_scene_renders_every_output() {
 fn numpy_reads_the_arrays_as_is() {
     let dir = tmp("numpy");
     let d = dir.display().to_string();
-    ok(&tuvcast(&["render", &asset("triangle_asym.gltf"), "-o", &d, "--width", "32", "--height", "24"]));
+    ok(&tuvcast(&[
+        "render",
+        &asset("triangle_asym.gltf"),
+        "-o",
+        &d,
+        "--width",
+        "32",
+        "--height",
+        "24",
+    ]));
     let script = format!(
         r#"
 import numpy as np, sys
@@ -125,7 +165,12 @@ assert (uv[hit] >= 0).all() and (uv[hit].sum(axis=-1) <= 1 + 1e-6).all()
 print("numpy ok", int(hit.sum()))
 "#
     );
-    let out = Command::new("python3").arg("-c").arg(script).arg(&d).output().expect("python3");
+    let out = Command::new("python3")
+        .arg("-c")
+        .arg(script)
+        .arg(&d)
+        .output()
+        .expect("python3");
     assert!(
         out.status.success(),
         "numpy check failed (scripts/test.sh installs numpy): {}{}",
@@ -140,7 +185,22 @@ fn camera_options() {
     // Look-at.
     let dir = tmp("lookat");
     let d = dir.display().to_string();
-    ok(&tuvcast(&["render", &scene, "-o", &d, "--width", "40", "--height", "30", "--eye", "0.7,0.3,2", "--target", "0.7,0.3,0", "--vfov", "60"]));
+    ok(&tuvcast(&[
+        "render",
+        &scene,
+        "-o",
+        &d,
+        "--width",
+        "40",
+        "--height",
+        "30",
+        "--eye",
+        "0.7,0.3,2",
+        "--target",
+        "0.7,0.3,0",
+        "--vfov",
+        "60",
+    ]));
     let m = json(&dir);
     let k = &m["camera"]["K"];
     let fy = 15.0 / (30f64.to_radians()).tan();
@@ -152,21 +212,55 @@ fn camera_options() {
     // Intrinsics, reported back as K.
     let dir = tmp("intrinsics");
     let d = dir.display().to_string();
-    ok(&tuvcast(&["render", &scene, "-o", &d, "--width", "40", "--height", "30", "--eye", "0.7,0.3,2", "--intrinsics", "30,32,18.5,16"]));
+    ok(&tuvcast(&[
+        "render",
+        &scene,
+        "-o",
+        &d,
+        "--width",
+        "40",
+        "--height",
+        "30",
+        "--eye",
+        "0.7,0.3,2",
+        "--intrinsics",
+        "30,32,18.5,16",
+    ]));
     let m = json(&dir);
-    assert_eq!(m["camera"]["K"], serde_json::json!([[30.0, 0.0, 18.5], [0.0, 32.0, 16.0], [0.0, 0.0, 1.0]]));
+    assert_eq!(
+        m["camera"]["K"],
+        serde_json::json!([[30.0, 0.0, 18.5], [0.0, 32.0, 16.0], [0.0, 0.0, 1.0]])
+    );
 
     // Orthographic.
     let dir = tmp("ortho");
     let d = dir.display().to_string();
-    ok(&tuvcast(&["render", &scene, "-o", &d, "--width", "40", "--height", "20", "--eye", "0.7,0.3,2", "--target", "0.7,0.3,0", "--ortho", "1.5"]));
+    ok(&tuvcast(&[
+        "render",
+        &scene,
+        "-o",
+        &d,
+        "--width",
+        "40",
+        "--height",
+        "20",
+        "--eye",
+        "0.7,0.3,2",
+        "--target",
+        "0.7,0.3,0",
+        "--ortho",
+        "1.5",
+    ]));
     let m = json(&dir);
     assert_eq!(m["camera"]["projection"], "orthographic");
     assert_eq!(m["camera"]["params"]["view_height"].as_f64().unwrap(), 1.5);
     assert_eq!(m["camera"]["params"]["view_width"].as_f64().unwrap(), 3.0);
     let (_, t) = f32s(&dir.join("t.npy"));
     // Parallel rays onto the z = 0 plane from z = 2: every hit is at t = 2.
-    assert!(t.iter().filter(|x| x.is_finite()).all(|&x| (x - 2.0).abs() < 1e-6));
+    assert!(t
+        .iter()
+        .filter(|x| x.is_finite())
+        .all(|&x| (x - 2.0).abs() < 1e-6));
 
     // glTF cameras by name and by index give the same image.
     let cams = asset("cameras.gltf");
@@ -175,10 +269,42 @@ fn camera_options() {
     let v: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
     let name = v["cameras"][0]["name"].as_str().unwrap().to_string();
     let (a, b) = (tmp("cam_name"), tmp("cam_index"));
-    ok(&tuvcast(&["render", &cams, "-o", &a.display().to_string(), "--width", "24", "--height", "16", "--camera", &name]));
-    ok(&tuvcast(&["render", &cams, "-o", &b.display().to_string(), "--width", "24", "--height", "16", "--camera", "0"]));
-    assert_eq!(std::fs::read(a.join("t.npy")).unwrap(), std::fs::read(b.join("t.npy")).unwrap());
-    let out = tuvcast(&["render", &cams, "-o", &tmp("cam_missing").display().to_string(), "--camera", "no-such-camera"]);
+    ok(&tuvcast(&[
+        "render",
+        &cams,
+        "-o",
+        &a.display().to_string(),
+        "--width",
+        "24",
+        "--height",
+        "16",
+        "--camera",
+        &name,
+    ]));
+    ok(&tuvcast(&[
+        "render",
+        &cams,
+        "-o",
+        &b.display().to_string(),
+        "--width",
+        "24",
+        "--height",
+        "16",
+        "--camera",
+        "0",
+    ]));
+    assert_eq!(
+        std::fs::read(a.join("t.npy")).unwrap(),
+        std::fs::read(b.join("t.npy")).unwrap()
+    );
+    let out = tuvcast(&[
+        "render",
+        &cams,
+        "-o",
+        &tmp("cam_missing").display().to_string(),
+        "--camera",
+        "no-such-camera",
+    ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no-such-camera"));
 }
@@ -186,9 +312,20 @@ fn camera_options() {
 #[test]
 fn scene_without_triangles_renders_all_miss_with_a_warning() {
     let dir = tmp("empty");
-    let out = tuvcast(&["render", &asset("no_triangles.gltf"), "-o", &dir.display().to_string(), "--width", "8", "--height", "8"]);
+    let out = tuvcast(&[
+        "render",
+        &asset("no_triangles.gltf"),
+        "-o",
+        &dir.display().to_string(),
+        "--width",
+        "8",
+        "--height",
+        "8",
+    ]);
     ok(&out);
-    assert!(String::from_utf8_lossy(&out.stderr).to_lowercase().contains("no triangles"));
+    assert!(String::from_utf8_lossy(&out.stderr)
+        .to_lowercase()
+        .contains("no triangles"));
     let (_, t) = f32s(&dir.join("t.npy"));
     assert!(t.iter().all(|x| x.is_infinite()));
 }
@@ -198,7 +335,10 @@ fn info_prints_counts_and_gpu_bytes() {
     let out = tuvcast(&["info", &asset("default.glb")]);
     ok(&out);
     let s = String::from_utf8_lossy(&out.stdout);
-    assert!(s.contains("triangles:") && s.contains("GPU bytes") && s.contains("mt97"), "{s}");
+    assert!(
+        s.contains("triangles:") && s.contains("GPU bytes") && s.contains("mt97"),
+        "{s}"
+    );
 }
 
 /// Each bad input: exit code 2, the file named in the message, no panic, no output written.
@@ -213,13 +353,40 @@ fn bad_input_exits_2_names_the_file_and_writes_nothing() {
         (vec![broken("index_oob.gltf")], "index_oob.gltf"),
         (vec![broken("accessor_oob.gltf")], "accessor_oob.gltf"),
         (vec![broken("nan_position.gltf")], "nan_position.gltf"),
-        (vec![broken("draco_required.gltf")], "KHR_draco_mesh_compression"),
+        (
+            vec![broken("draco_required.gltf")],
+            "KHR_draco_mesh_compression",
+        ),
         (vec![broken("meshopt_required.gltf")], "meshopt"),
         (vec![broken("cycle.gltf")], "cycle"),
-        (vec![asset("triangle_asym.gltf"), "--width".into(), "0".into()], "width"),
-        (vec![asset("triangle_asym.gltf"), "--width".into(), "100000".into(), "--height".into(), "4".into()], "100000"),
-        (vec![asset("triangle_asym.gltf"), "--vfov".into(), "0".into()], "--vfov"),
-        (vec![asset("triangle_asym.gltf"), "--eye".into(), "1,1,1".into(), "--target".into(), "1,1,1".into()], "zero length"),
+        (
+            vec![asset("triangle_asym.gltf"), "--width".into(), "0".into()],
+            "width",
+        ),
+        (
+            vec![
+                asset("triangle_asym.gltf"),
+                "--width".into(),
+                "100000".into(),
+                "--height".into(),
+                "4".into(),
+            ],
+            "100000",
+        ),
+        (
+            vec![asset("triangle_asym.gltf"), "--vfov".into(), "0".into()],
+            "--vfov",
+        ),
+        (
+            vec![
+                asset("triangle_asym.gltf"),
+                "--eye".into(),
+                "1,1,1".into(),
+                "--target".into(),
+                "1,1,1".into(),
+            ],
+            "zero length",
+        ),
     ];
     for (i, (args, needle)) in cases.iter().enumerate() {
         let dir = tmp(&format!("bad{i}"));
@@ -230,7 +397,10 @@ fn bad_input_exits_2_names_the_file_and_writes_nothing() {
         let out = tuvcast(&a);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(needle), "{args:?}: message should mention {needle:?}: {err}");
+        assert!(
+            err.contains(needle),
+            "{args:?}: message should mention {needle:?}: {err}"
+        );
         assert!(!err.contains("panicked"), "{args:?}: {err}");
         assert!(!dir.exists(), "{args:?}: output written");
     }
@@ -240,13 +410,17 @@ fn bad_input_exits_2_names_the_file_and_writes_nothing() {
 fn rendering_over_an_earlier_output_replaces_it_whole() {
     let dir = tmp("replace");
     let d = dir.display().to_string();
-    ok(&tuvcast(&["render", "-o", &d, "--width", "16", "--height", "12"]));
+    ok(&tuvcast(&[
+        "render", "-o", &d, "--width", "16", "--height", "12",
+    ]));
     let before = std::fs::read(dir.join("t.npy")).unwrap();
     // A failing render leaves the earlier files as they were.
     let out = tuvcast(&["render", &asset("broken/index_oob.gltf"), "-o", &d]);
     assert_eq!(out.status.code(), Some(2));
     assert_eq!(std::fs::read(dir.join("t.npy")).unwrap(), before);
     // A good one replaces them.
-    ok(&tuvcast(&["render", "-o", &d, "--width", "20", "--height", "12"]));
+    ok(&tuvcast(&[
+        "render", "-o", &d, "--width", "20", "--height", "12",
+    ]));
     assert_ne!(std::fs::read(dir.join("t.npy")).unwrap(), before);
 }

@@ -64,9 +64,13 @@ impl CameraArgs {
         let width = self.width;
         let height = match (self.height, chosen.map(|c| c.projection)) {
             (Some(h), _) => h,
-            (None, Some(GltfProjection::Perspective { aspect_ratio: Some(a), .. })) if a > 0.0 && a.is_finite() => {
-                ((width as f64 / a).round() as u32).max(1)
-            }
+            (
+                None,
+                Some(GltfProjection::Perspective {
+                    aspect_ratio: Some(a),
+                    ..
+                }),
+            ) if a > 0.0 && a.is_finite() => ((width as f64 / a).round() as u32).max(1),
             _ => 480,
         };
         if width == 0 || height == 0 {

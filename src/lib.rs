@@ -25,7 +25,10 @@ pub mod shaders;
 pub use gpu::context::GpuContext;
 pub use gpu::pass::{DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
 pub use gpu::renderer::{RenderStats, Renderer};
+pub use gpu::rays::{RayBatch, RayDesc, RayHit, RayResults};
 pub use gpu::scene::GpuScene;
 pub use shaders::Method;
 pub mod reference;
 pub mod procedural;
+#[doc(hidden)]
+pub mod example_support;

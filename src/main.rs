@@ -28,6 +28,8 @@ enum Command {
     /// Compare two renders (directories or files) with tolerances; exit 0 on a match, 1 on a
     /// mismatch, 2 on an error.
     Diff(cli::diff::DiffArgs),
+    /// Cast a batch of rays from an .npy file; write t, uv, normals and triangle ids as .npy.
+    Rays(cli::rays::RaysArgs),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +42,7 @@ fn main() -> ExitCode {
         Command::Info(a) => cli::info::run(a).map(|_| 0),
         Command::Bench(a) => cli::bench::run(a).map(|_| 0),
         Command::Diff(a) => cli::diff::run(a),
+        Command::Rays(a) => cli::rays::run(a).map(|_| 0),
     };
     match result {
         Ok(code) => ExitCode::from(code as u8),

@@ -9,6 +9,8 @@ pub const COMMON: &str = include_str!("../shaders/common.wgsl");
 pub const CAST_BRUTE: &str = include_str!("../shaders/cast_brute.wgsl");
 /// Resolve entry point (`resolve`): carried hits → the caller's storage textures.
 pub const RESOLVE: &str = include_str!("../shaders/resolve.wgsl");
+/// Ray-batch entry point (`cast_rays`): arbitrary rays from a storage buffer.
+pub const CAST_RAYS: &str = include_str!("../shaders/cast_rays.wgsl");
 /// Möller–Trumbore 1997.
 pub const MT97: &str = include_str!("../shaders/mt97.wgsl");
 
@@ -65,6 +67,15 @@ pub fn cast_module(method: Method) -> String {
     )
 }
 
+/// The full WGSL of the ray-batch module for `method`: common + method + `intersect` glue +
+/// `cast_rays.wgsl`, composed exactly like [`cast_module`].
+pub fn rays_module(method: Method) -> String {
+    let (src, call) = method.wgsl();
+    format!(
+        "{COMMON}\n{src}\nfn intersect(orig: vec3<f32>, dir: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> Isect {{\n    return {call};\n}}\n{CAST_RAYS}"
+    )
+}
+
 /// The full WGSL of the resolve module.
 pub fn resolve_module() -> String {
     format!("{COMMON}\n{RESOLVE}")
@@ -76,6 +87,7 @@ pub fn all_modules() -> Vec<(String, String)> {
         .iter()
         .map(|m| (format!("cast_brute+{}", m.name()), cast_module(*m)))
         .collect();
+    v.extend(Method::ALL.iter().map(|m| (format!("cast_rays+{}", m.name()), rays_module(*m))));
     v.push(("resolve".into(), resolve_module()));
     v
 }

@@ -4,6 +4,7 @@ pub mod bench;
 pub mod camera_args;
 pub mod diff;
 pub mod info;
+pub mod rays;
 pub mod render;
 
 use std::path::{Path, PathBuf};

@@ -4,5 +4,6 @@
 pub mod context;
 pub mod layout;
 pub mod pass;
+pub mod rays;
 pub mod renderer;
 pub mod scene;

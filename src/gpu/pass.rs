@@ -242,6 +242,14 @@ impl RayCaster {
 
     /// Uploads the view's parameters and binds `scene` and `targets`. The camera's size must
     /// equal the targets' size. Call again whenever the camera, scene or targets change.
+    ///
+    /// Why a separate `prepare`: the per-view parameters (ray generator, tiles, chunks) go
+    /// into a uniform buffer with `queue.write_buffer`, which needs the queue, and
+    /// [`RayCaster::encode`] never touches the queue: it only records into the caller's
+    /// encoder, so the caller decides when (and with what else) to submit. `queue.write_buffer`
+    /// is ordered before any later `queue.submit`, so `prepare` → `encode` → `submit` is safe.
+    /// Targets are validated here ([`Targets::validate`]): a wrong format, a missing
+    /// `STORAGE_BINDING` or unequal sizes give [`Error::InvalidArgument`], not a panic.
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
@@ -380,6 +388,13 @@ impl RayCaster {
         });
         self.prepared = Some(Prepared { cast_bg, resolve_bg, plan });
         Ok(&self.prepared.as_ref().unwrap().plan)
+    }
+
+    /// Bytes of internal per-view buffers (parameters and carried hits) this caster holds.
+    /// They are grown when a view needs more and reused otherwise, never shrunk: repeated
+    /// `prepare` calls at one size, or a smaller size after a larger one, keep this constant.
+    pub fn scratch_bytes(&self) -> u64 {
+        [&self.params, &self.hits].iter().map(|b| b.as_ref().map_or(0, |b| b.size())).sum()
     }
 
     /// The plan of the last [`RayCaster::prepare`].

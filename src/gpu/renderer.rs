@@ -8,6 +8,7 @@ use crate::error::{Error, Result};
 use crate::frame::{Frame, MISS_ID};
 use crate::gpu::context::GpuContext;
 use crate::gpu::pass::{create_targets, RayCaster, RayCasterOptions, RenderOptions, Targets};
+use crate::gpu::rays::{RayDesc, RayResults, SliceCaster};
 use crate::gpu::scene::GpuScene;
 use crate::scene::Geometry;
 
@@ -42,6 +43,8 @@ pub struct Renderer {
     targets: Option<TargetSet>,
     tests_per_submit: u64,
     stats: RenderStats,
+    /// The ray-batch pipeline and buffers, created on the first [`Renderer::cast_rays`].
+    rays: Option<SliceCaster>,
 }
 
 impl Renderer {
@@ -58,6 +61,7 @@ impl Renderer {
             targets: None,
             tests_per_submit: DEFAULT_TESTS_PER_SUBMIT,
             stats: RenderStats::default(),
+            rays: None,
         })
     }
 
@@ -135,6 +139,24 @@ impl Renderer {
             tests: plan.total_tests(),
         };
         Ok(frame)
+    }
+
+    /// Casts arbitrary rays and reads their nearest hits back, one [`RayHit`] per ray, in order
+    /// (semantics and units: [`crate::gpu::rays`]). Invalid rays are misses, counted in
+    /// [`RayResults::invalid_rays`]. Uses the method of this renderer's [`RayCasterOptions`].
+    ///
+    /// [`RayHit`]: crate::gpu::rays::RayHit
+    pub fn cast_rays(&mut self, scene: &GpuScene, rays: &[RayDesc]) -> Result<RayResults> {
+        if self.rays.is_none() {
+            self.rays = Some(SliceCaster::new(&self.ctx.device, *self.caster.options())?);
+        }
+        let caster = self.rays.as_mut().unwrap();
+        caster.cast(&self.ctx.device, &self.ctx.queue, scene, rays, self.tests_per_submit)
+    }
+
+    /// Bytes of internal GPU buffers held for [`Renderer::cast_rays`] (0 before the first call).
+    pub fn ray_scratch_bytes(&self) -> u64 {
+        self.rays.as_ref().map_or(0, |r| r.scratch_bytes())
     }
 
     fn ensure_targets(&mut self, width: u32, height: u32) {

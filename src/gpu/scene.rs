@@ -46,6 +46,17 @@ impl GpuScene {
         Ok(s)
     }
 
+    /// Uploads a loaded [`Scene`](crate::Scene): [`GpuScene::upload`] of [`Scene::geometry`](crate::Scene::geometry).
+    pub fn from_scene(device: &wgpu::Device, queue: &wgpu::Queue, scene: &crate::Scene) -> Result<GpuScene> {
+        Self::upload(device, queue, &scene.geometry())
+    }
+
+    /// Bytes allocated for the scene's buffers (at least [`GpuScene::gpu_bytes`]; buffers
+    /// grow on [`GpuScene::update`] and are never shrunk), for leak checks.
+    pub fn capacity_bytes(&self) -> u64 {
+        self.positions.size() + self.triangles.size()
+    }
+
     /// Replaces the geometry (changed transforms or meshes), reusing the buffers where the new
     /// data fits.
     pub fn update(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, geometry: &Geometry) -> Result<()> {

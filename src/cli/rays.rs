@@ -1,0 +1,114 @@
+//! `tuvcast rays SCENE RAYS.npy -o HITS.npy`: cast an arbitrary batch of rays (see
+//! docs/rays.md and [`tuvcast::gpu::rays`]).
+//!
+//! Input: `float32`, shape `(N, 6)` (`ox, oy, oz, dx, dy, dz`) or `(N, 8)` (`..., t_min,
+//! t_max`). Output, written together and atomically ([`tuvcast::output::AtomicSet`]):
+//! `HITS.npy`, `float32 (N, 6)`: `t, u, v, nx, ny, nz`, and `HITS_ids.npy` (the same stem with
+//! `_ids`), `uint32 (N,)`: triangle ids, `4294967295` on a miss.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context as _, Result};
+use clap::Args;
+use tuvcast::output::{self, AtomicSet, NpyData};
+use tuvcast::{Method, RayCasterOptions, RayDesc, Renderer};
+
+#[derive(Args, Debug, Clone)]
+pub struct RaysArgs {
+    /// The glTF file (.gltf or .glb).
+    pub scene: PathBuf,
+    /// Rays: float32 .npy of shape (N, 6) [ox, oy, oz, dx, dy, dz] or (N, 8) [..., t_min, t_max].
+    pub rays: PathBuf,
+    /// Output .npy: float32 (N, 6) [t, u, v, nx, ny, nz]; ids go to <stem>_ids.npy next to it.
+    #[arg(short, long, default_value = "hits.npy")]
+    pub out: PathBuf,
+    /// Which glTF scene to load [default: the file's default scene].
+    #[arg(long = "scene", value_name = "N")]
+    pub scene_index: Option<usize>,
+    /// Ray/triangle intersection method.
+    #[arg(long, default_value = "mt97", value_parser = super::render::parse_method)]
+    pub method: Method,
+    /// t_min for (N, 6) input, in units of each ray's direction.
+    #[arg(long, default_value_t = 0.0)]
+    pub t_min: f32,
+    /// t_max for (N, 6) input, in units of each ray's direction.
+    #[arg(long, default_value_t = f32::INFINITY)]
+    pub t_max: f32,
+}
+
+/// The ids file written next to `out`: `<stem>_ids.npy`.
+pub fn ids_path(out: &Path) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "hits".into());
+    out.with_file_name(format!("{stem}_ids.npy"))
+}
+
+/// Reads an (N, 6) or (N, 8) float32 array as rays.
+pub fn read_rays(path: &Path, t_min: f32, t_max: f32) -> Result<Vec<RayDesc>> {
+    let arr = output::read_npy(path)?;
+    let cols = match arr.shape.as_slice() {
+        [_, c @ (6 | 8)] => *c,
+        s => bail!(
+            "{}: rays must have shape (N, 6) or (N, 8), got {s:?}",
+            path.display()
+        ),
+    };
+    let NpyData::F32(v) = arr.data else {
+        bail!(
+            "{}: rays must be float32, got {}",
+            path.display(),
+            arr.data.dtype_name()
+        );
+    };
+    Ok(v.chunks_exact(cols)
+        .map(|r| RayDesc {
+            origin: [r[0], r[1], r[2]],
+            dir: [r[3], r[4], r[5]],
+            t_min: if cols == 8 { r[6] } else { t_min },
+            t_max: if cols == 8 { r[7] } else { t_max },
+        })
+        .collect())
+}
+
+pub fn run(a: &RaysArgs) -> Result<()> {
+    if a.out.extension().and_then(|e| e.to_str()) != Some("npy") {
+        bail!("--out must name a .npy file, got {}", a.out.display());
+    }
+    let rays = read_rays(&a.rays, a.t_min, a.t_max)?;
+    let (scene, _) = super::load_scene(Some(&a.scene), a.scene_index)?;
+    let mut renderer = Renderer::new(RayCasterOptions {
+        method: a.method,
+        ..Default::default()
+    })?;
+    let gpu = renderer.upload(&scene.geometry())?;
+    let res = renderer.cast_rays(&gpu, &rays)?;
+
+    let n = res.hits.len();
+    let mut data = Vec::with_capacity(n * 6);
+    for h in &res.hits {
+        data.extend([h.t, h.u, h.v, h.normal[0], h.normal[1], h.normal[2]]);
+    }
+    let ids: Vec<u32> = res.hits.iter().map(|h| h.id).collect();
+    let ids_out = ids_path(&a.out);
+    let mut set = AtomicSet::new();
+    set.add_bytes(&a.out, &output::encode_npy(&[n, 6], &data)?)?;
+    set.add_bytes(&ids_out, &output::encode_npy(&[n], &ids)?)?;
+    set.commit()
+        .with_context(|| format!("writing {} and {}", a.out.display(), ids_out.display()))?;
+    let hits = res.hits.iter().filter(|h| h.is_hit()).count();
+    println!(
+        "rays: {n}, hits: {hits}, misses: {}, invalid rays: {}",
+        n - hits,
+        res.invalid_rays
+    );
+    println!("wrote {} and {}", a.out.display(), ids_out.display());
+    if res.invalid_rays > 0 {
+        eprintln!(
+            "tuvcast: warning: {} invalid ray(s) (zero or non-finite direction, non-finite origin, NaN t range) reported as misses",
+            res.invalid_rays
+        );
+    }
+    Ok(())
+}

@@ -11,7 +11,7 @@
 use glam::{DVec3, Vec3};
 use tuvcast::gpu::rays::{read_hits, RAY_BYTES, RAY_INVALID};
 use tuvcast::procedural::{icosphere, random_soup, SplitMix64};
-use tuvcast::reference::{near_edge, nearest_f64};
+use tuvcast::reference::{mt_f64, near_edge, nearest_f64};
 use tuvcast::{Geometry, Method, Ray, RayBatch, RayCasterOptions, RayDesc, RayHit, Renderer, MISS_ID};
 
 const EDGE_REL: f64 = 2e-6;
@@ -58,9 +58,16 @@ fn check(g: &Geometry, rays: &[RayDesc], hits: &[RayHit]) -> Stats {
             s.excluded += 1;
             continue;
         }
+        let nearest = nearest_f64(g, &ray, t_min, t_max);
+        if let Some(best) = nearest {
+            if depth_ambiguous(g, &ray, t_min, t_max, best.id, best.t) {
+                s.excluded += 1;
+                continue;
+            }
+        }
         s.compared += 1;
         assert_eq!(h.flags, 0, "ray {i}: flags");
-        match nearest_f64(g, &ray, t_min, t_max) {
+        match nearest {
             None => {
                 assert_eq!(h.id, MISS_ID, "ray {i}: GPU hit {} but the reference misses", h.id);
                 assert_eq!(h.t, f32::INFINITY, "ray {i}: t on a miss");
@@ -82,12 +89,23 @@ fn check(g: &Geometry, rays: &[RayDesc], hits: &[RayHit]) -> Stats {
                 );
                 let [a, b, c] = g.triangle(want.id as usize).map(|p| p.as_dvec3());
                 let n = (b - a).cross(c - a).normalize();
-                let got = DVec3::from(Vec3::from(h.normal).as_dvec3());
+                let got = Vec3::from(h.normal).as_dvec3();
                 assert!((got - n).abs().max_element() <= 1e-5, "ray {i}: normal {got} vs {n}");
             }
         }
     }
     s
+}
+
+/// Whether another triangle is hit within a relative 1e-5 of the nearest hit's t (objects that
+/// touch, such as a sphere resting on the ground): f32 may order those two either way.
+fn depth_ambiguous(g: &Geometry, ray: &Ray, t_min: f64, t_max: f64, best_id: u32, best_t: f64) -> bool {
+    (0..g.triangle_count()).any(|id| {
+        let [a, b, c] = g.triangle(id).map(|p| p.as_dvec3());
+        id as u32 != best_id
+            && mt_f64(ray, a, b, c)
+                .is_some_and(|(t, _, _)| t > t_min && t < t_max && (t - best_t).abs() <= 1e-5 * best_t.abs())
+    })
 }
 
 #[test]
@@ -385,7 +403,7 @@ fn cli_end_to_end() {
             }
         }
         let st = check(&g, &valid_rays, &valid_hits);
-        assert!(st.hits > 100, "hits {}", st.hits);
+        assert!(st.hits > 100 && st.excluded * 20 < valid_rays.len(), "hits {}, excluded {}", st.hits, st.excluded);
     }
 
     // Bad input: wrong shape is an error (exit 2), and no output is written.

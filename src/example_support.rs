@@ -123,12 +123,24 @@ impl EmbedOutput {
 /// camera.
 pub fn scene_camera(scene: &Scene, width: u32, height: u32) -> Result<Camera> {
     match scene.cameras.first() {
-        Some(c) => Camera::new(width, height, c.projection.fit(width, height), c.cam_to_world),
+        Some(c) => Camera::new(
+            width,
+            height,
+            c.projection.fit(width, height),
+            c.cam_to_world,
+        ),
         None => Camera::framing(&scene.bounds(), width, height),
     }
 }
 
-fn texture(device: &wgpu::Device, label: &str, w: u32, h: u32, format: wgpu::TextureFormat, usage: wgpu::TextureUsages) -> wgpu::Texture {
+fn texture(
+    device: &wgpu::Device,
+    label: &str,
+    w: u32,
+    h: u32,
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d {
@@ -145,7 +157,13 @@ fn texture(device: &wgpu::Device, label: &str, w: u32, h: u32, format: wgpu::Tex
     })
 }
 
-fn pipeline(device: &wgpu::Device, label: &str, src: &str, layout: Option<&wgpu::PipelineLayout>, depth: Option<wgpu::DepthStencilState>) -> wgpu::RenderPipeline {
+fn pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    src: &str,
+    layout: Option<&wgpu::PipelineLayout>,
+    depth: Option<wgpu::DepthStencilState>,
+) -> wgpu::RenderPipeline {
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(label),
         source: wgpu::ShaderSource::Wgsl(src.into()),
@@ -175,15 +193,41 @@ fn pipeline(device: &wgpu::Device, label: &str, src: &str, layout: Option<&wgpu:
 
 /// Rasterise, cast with tuvcast and composite in one encoder on the caller's device (see the
 /// [module docs](self)).
-pub fn run_embed(device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene, camera: &Camera) -> Result<EmbedOutput> {
+pub fn run_embed(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    scene: &Scene,
+    camera: &Camera,
+) -> Result<EmbedOutput> {
     let (w, h) = (camera.width, camera.height);
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     use wgpu::TextureUsages as U;
 
     // --- The application's own resources and pipelines.
-    let raster_tex = texture(device, "app raster", w, h, COLOR_FORMAT, U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC);
-    let depth_buf = texture(device, "app depth", w, h, wgpu::TextureFormat::Depth32Float, U::RENDER_ATTACHMENT);
-    let out_tex = texture(device, "app composite", w, h, COLOR_FORMAT, U::RENDER_ATTACHMENT | U::COPY_SRC);
+    let raster_tex = texture(
+        device,
+        "app raster",
+        w,
+        h,
+        COLOR_FORMAT,
+        U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC,
+    );
+    let depth_buf = texture(
+        device,
+        "app depth",
+        w,
+        h,
+        wgpu::TextureFormat::Depth32Float,
+        U::RENDER_ATTACHMENT,
+    );
+    let out_tex = texture(
+        device,
+        "app composite",
+        w,
+        h,
+        COLOR_FORMAT,
+        U::RENDER_ATTACHMENT | U::COPY_SRC,
+    );
     let raster_pipe = pipeline(
         device,
         "app raster",
@@ -231,7 +275,14 @@ pub fn run_embed(device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene, came
         bary: &tbary,
         ids: &tids,
     };
-    caster.prepare(device, queue, &gpu_scene, camera, &targets, &RenderOptions::default())?;
+    caster.prepare(
+        device,
+        queue,
+        &gpu_scene,
+        camera,
+        &targets,
+        &RenderOptions::default(),
+    )?;
 
     // Shading range from the scene's bounding sphere as seen from the camera.
     let bounds = scene.bounds();
@@ -252,7 +303,12 @@ pub fn run_embed(device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene, came
     });
     queue.write_buffer(&shade, 0, bytemuck::cast_slice(&[near, far, 0.0, 0.0]));
     let view = |t: &wgpu::Texture| t.create_view(&Default::default());
-    let (raster_view, depth_view, out_view, tdepth_view) = (view(&raster_tex), view(&depth_buf), view(&out_tex), view(&tdepth));
+    let (raster_view, depth_view, out_view, tdepth_view) = (
+        view(&raster_tex),
+        view(&depth_buf),
+        view(&out_tex),
+        view(&tdepth),
+    );
     let bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("app composite"),
         layout: &bgl,
@@ -273,7 +329,9 @@ pub fn run_embed(device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene, came
     });
 
     // --- One encoder: raster, tuvcast, composite, readback copies.
-    let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("app frame") });
+    let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("app frame"),
+    });
     {
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("app raster"),
@@ -282,7 +340,12 @@ pub fn run_embed(device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene, came
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color { r: 0.05, g: 0.05, b: 0.1, a: 1.0 }),
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: 0.05,
+                        g: 0.05,
+                        b: 0.1,
+                        a: 1.0,
+                    }),
                     store: wgpu::StoreOp::Store,
                 },
             })],
@@ -377,7 +440,13 @@ fn tex_entry(binding: u32, filterable: bool) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
-fn read_padded(device: &wgpu::Device, buf: &wgpu::Buffer, w: u32, h: u32, bpp: u32) -> Result<Vec<u8>> {
+fn read_padded(
+    device: &wgpu::Device,
+    buf: &wgpu::Buffer,
+    w: u32,
+    h: u32,
+    bpp: u32,
+) -> Result<Vec<u8>> {
     let slice = buf.slice(..);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {

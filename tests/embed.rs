@@ -5,14 +5,19 @@ use glam::DVec3;
 use tuvcast::example_support::{run_embed, scene_camera};
 use tuvcast::gpu::pass::{create_targets, BARY_FORMAT, DEPTH_FORMAT, IDS_FORMAT};
 use tuvcast::reference::ReferenceFrame;
-use tuvcast::{Camera, Error, GpuContext, GpuScene, RayCaster, RenderOptions, Renderer, Targets, MISS_ID};
+use tuvcast::{
+    Camera, Error, GpuContext, GpuScene, RayCaster, RenderOptions, Renderer, Targets, MISS_ID,
+};
 
 fn ctx() -> GpuContext {
-    GpuContext::new().unwrap_or_else(|e| panic!("no GPU (GPU tests fail, not skip, without an adapter): {e}"))
+    GpuContext::new()
+        .unwrap_or_else(|e| panic!("no GPU (GPU tests fail, not skip, without an adapter): {e}"))
 }
 
 fn asset(name: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets").join(name)
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets")
+        .join(name)
 }
 
 /// The example's composite shows tuvcast's depth shade exactly where tuvcast hit and the
@@ -42,33 +47,56 @@ fn example_frame_composites_tuvcast_over_the_raster() {
             hits += 1;
             let g = (out.shade(frame.t[i]) * 255.0).round() as i32;
             for &c in &px[..3] {
-                assert!((c as i32 - g).abs() <= 1, "pixel {i}: composite {px:?}, want grey {g}");
+                assert!(
+                    (c as i32 - g).abs() <= 1,
+                    "pixel {i}: composite {px:?}, want grey {g}"
+                );
             }
             assert_eq!(px[3], 255);
         } else {
             misses += 1;
-            assert_eq!(px, &out.raster[4 * i..4 * i + 4], "pixel {i}: a miss shows the raster");
+            assert_eq!(
+                px,
+                &out.raster[4 * i..4 * i + 4],
+                "pixel {i}: a miss shows the raster"
+            );
             raster_colours.insert(px.to_vec());
         }
     }
     assert!(hits > 1000 && misses > 500, "hits {hits}, misses {misses}");
     // The raster (two triangles over a clear colour, depth-tested) shows through in many colours.
-    assert!(raster_colours.len() > 50, "{} raster colours", raster_colours.len());
+    assert!(
+        raster_colours.len() > 50,
+        "{} raster colours",
+        raster_colours.len()
+    );
     // Near hits are brighter than far ones.
-    let (near_i, far_i) = (0..frame.pixel_count()).filter(|&i| frame.ids[i] != MISS_ID).fold((None::<usize>, None::<usize>), |(n, f), i| {
-        let better = |o: Option<usize>, less: bool| match o {
-            Some(j) if (frame.t[i] < frame.t[j]) != less => Some(j),
-            _ => Some(i),
-        };
-        (better(n, true), better(f, false))
-    });
+    let (near_i, far_i) = (0..frame.pixel_count())
+        .filter(|&i| frame.ids[i] != MISS_ID)
+        .fold((None::<usize>, None::<usize>), |(n, f), i| {
+            let better = |o: Option<usize>, less: bool| match o {
+                Some(j) if (frame.t[i] < frame.t[j]) != less => Some(j),
+                _ => Some(i),
+            };
+            (better(n, true), better(f, false))
+        });
     assert!(out.composite[4 * near_i.unwrap()] > out.composite[4 * far_i.unwrap()]);
 }
 
-fn texture(device: &wgpu::Device, w: u32, h: u32, format: wgpu::TextureFormat, usage: wgpu::TextureUsages) -> wgpu::Texture {
+fn texture(
+    device: &wgpu::Device,
+    w: u32,
+    h: u32,
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some("test target"),
-        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        size: wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
@@ -93,7 +121,11 @@ fn bad_targets_are_errors_not_panics() {
     let good = create_targets(d, 16, 8, wgpu::TextureUsages::empty());
     let scope = d.push_error_scope(wgpu::ErrorFilter::Validation);
     use wgpu::TextureUsages as U;
-    let wrong_format = [wgpu::TextureFormat::Rgba32Float, wgpu::TextureFormat::R32Float, wgpu::TextureFormat::R32Sint];
+    let wrong_format = [
+        wgpu::TextureFormat::Rgba32Float,
+        wgpu::TextureFormat::R32Float,
+        wgpu::TextureFormat::R32Sint,
+    ];
     let wants = [DEPTH_FORMAT, BARY_FORMAT, IDS_FORMAT];
     for slot in 0..3 {
         // A wrong format (each of them a valid storage format, so only tuvcast can object).
@@ -102,10 +134,18 @@ fn bad_targets_are_errors_not_panics() {
         let no_storage = texture(d, 16, 8, wants[slot], U::TEXTURE_BINDING | U::COPY_SRC);
         // The right format at another size.
         let other_size = texture(d, 17, 8, wants[slot], U::STORAGE_BINDING);
-        for (what, tex) in [("format", &bad), ("STORAGE_BINDING", &no_storage), ("sizes differ", &other_size)] {
+        for (what, tex) in [
+            ("format", &bad),
+            ("STORAGE_BINDING", &no_storage),
+            ("sizes differ", &other_size),
+        ] {
             let mut t = [&good[0], &good[1], &good[2]];
             t[slot] = tex;
-            let targets = Targets { depth: t[0], bary: t[1], ids: t[2] };
+            let targets = Targets {
+                depth: t[0],
+                bary: t[1],
+                ids: t[2],
+            };
             match caster.prepare(d, q, &scene, &camera, &targets, &RenderOptions::default()) {
                 Err(Error::InvalidArgument(m)) => assert!(m.contains(what), "slot {slot}: {m}"),
                 Err(e) => panic!("slot {slot} {what}: wrong error {e}"),
@@ -114,16 +154,34 @@ fn bad_targets_are_errors_not_panics() {
         }
     }
     // A camera of another size than the targets.
-    let targets = Targets { depth: &good[0], bary: &good[1], ids: &good[2] };
-    let e = caster.prepare(d, q, &scene, &cam(8, 16), &targets, &RenderOptions::default()).unwrap_err();
+    let targets = Targets {
+        depth: &good[0],
+        bary: &good[1],
+        ids: &good[2],
+    };
+    let e = caster
+        .prepare(
+            d,
+            q,
+            &scene,
+            &cam(8, 16),
+            &targets,
+            &RenderOptions::default(),
+        )
+        .unwrap_err();
     assert!(matches!(e, Error::InvalidArgument(_)), "{e}");
     // Encode before any successful prepare is an error too.
     let fresh = RayCaster::new(d, Default::default()).unwrap();
     let mut enc = d.create_command_encoder(&Default::default());
     assert!(fresh.encode(&mut enc).is_err());
     // And the good targets work.
-    caster.prepare(d, q, &scene, &camera, &targets, &RenderOptions::default()).unwrap();
-    assert!(pollster::block_on(scope.pop()).is_none(), "no wgpu validation error was raised");
+    caster
+        .prepare(d, q, &scene, &camera, &targets, &RenderOptions::default())
+        .unwrap();
+    assert!(
+        pollster::block_on(scope.pop()).is_none(),
+        "no wgpu validation error was raised"
+    );
 }
 
 /// Any size works: 1×1, 333×7, 7×333 and 17×1, each checked against the f64 reference.
@@ -148,7 +206,10 @@ fn odd_target_sizes() {
                 Some(hh) => {
                     hits += 1;
                     assert_eq!(f.ids[i], hh.id, "{w}x{h} pixel {i}");
-                    assert!((f.t[i] as f64 - hh.t).abs() <= 1e-5 * hh.t, "{w}x{h} pixel {i}");
+                    assert!(
+                        (f.t[i] as f64 - hh.t).abs() <= 1e-5 * hh.t,
+                        "{w}x{h} pixel {i}"
+                    );
                 }
             }
         }
@@ -167,36 +228,61 @@ fn resize_and_reupload_reuse_buffers() {
     assert_eq!(caster.scratch_bytes(), 0);
     let prepare = |caster: &mut RayCaster, scene: &GpuScene, w: u32, h: u32| {
         let t = create_targets(d, w, h, wgpu::TextureUsages::empty());
-        let targets = Targets { depth: &t[0], bary: &t[1], ids: &t[2] };
-        caster.prepare(d, q, scene, &cam(w, h), &targets, &RenderOptions::default()).unwrap();
+        let targets = Targets {
+            depth: &t[0],
+            bary: &t[1],
+            ids: &t[2],
+        };
+        caster
+            .prepare(d, q, scene, &cam(w, h), &targets, &RenderOptions::default())
+            .unwrap();
         let mut enc = d.create_command_encoder(&Default::default());
         caster.encode(&mut enc).unwrap();
         q.submit([enc.finish()]);
         caster.scratch_bytes()
     };
     let at_64 = prepare(&mut caster, &scene, 64, 48);
-    assert!(at_64 >= 64 * 48 * 16, "hits buffer of 16 bytes per pixel: {at_64}");
+    assert!(
+        at_64 >= 64 * 48 * 16,
+        "hits buffer of 16 bytes per pixel: {at_64}"
+    );
     for _ in 0..5 {
-        assert_eq!(prepare(&mut caster, &scene, 64, 48), at_64, "same size again");
+        assert_eq!(
+            prepare(&mut caster, &scene, 64, 48),
+            at_64,
+            "same size again"
+        );
     }
     let at_128 = prepare(&mut caster, &scene, 128, 96);
     assert!(at_128 > at_64);
-    assert_eq!(prepare(&mut caster, &scene, 32, 24), at_128, "shrinking reuses");
+    assert_eq!(
+        prepare(&mut caster, &scene, 32, 24),
+        at_128,
+        "shrinking reuses"
+    );
     assert_eq!(prepare(&mut caster, &scene, 64, 48), at_128);
     assert_eq!(prepare(&mut caster, &scene, 128, 96), at_128);
 
     // Scene re-upload: same or smaller geometry keeps the buffers; larger grows them once.
     let cap = scene.capacity_bytes();
     for _ in 0..3 {
-        scene.update(d, q, &tuvcast::procedural::icosphere(2)).unwrap();
+        scene
+            .update(d, q, &tuvcast::procedural::icosphere(2))
+            .unwrap();
         assert_eq!(scene.capacity_bytes(), cap);
     }
-    scene.update(d, q, &tuvcast::procedural::icosphere(1)).unwrap();
+    scene
+        .update(d, q, &tuvcast::procedural::icosphere(1))
+        .unwrap();
     assert_eq!(scene.capacity_bytes(), cap);
-    scene.update(d, q, &tuvcast::procedural::icosphere(3)).unwrap();
+    scene
+        .update(d, q, &tuvcast::procedural::icosphere(3))
+        .unwrap();
     let grown = scene.capacity_bytes();
     assert!(grown > cap);
-    scene.update(d, q, &tuvcast::procedural::icosphere(2)).unwrap();
+    scene
+        .update(d, q, &tuvcast::procedural::icosphere(2))
+        .unwrap();
     assert_eq!(scene.capacity_bytes(), grown);
     // The caster still renders the re-uploaded scene (bind groups rebuilt by prepare).
     prepare(&mut caster, &scene, 64, 48);

@@ -36,7 +36,9 @@ const TOLERANCES: Tolerances = Tolerances {
 };
 
 fn load(name: &str) -> tuvcast::Scene {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets").join(name);
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets")
+        .join(name);
     tuvcast::load(&p, &Default::default()).unwrap()
 }
 
@@ -60,7 +62,10 @@ fn assert_identical(name: &str, a: &Frame, b: &Frame) {
         v.extend(&f.ids);
         v
     };
-    assert!(bits(a) == bits(b), "{name}: two renders of the same input differ");
+    assert!(
+        bits(a) == bits(b),
+        "{name}: two renders of the same input differ"
+    );
 }
 
 fn scene_camera(scene: &tuvcast::Scene, w: u32, h: u32) -> Camera {
@@ -87,7 +92,16 @@ fn golden_transforms_orthographic() {
     let c = b.center();
     let c2w = tuvcast::look_at(c + DVec3::new(0.0, 0.0, b.diagonal() + 1.0), c, DVec3::Y).unwrap();
     let size = (b.max - b.min).max_element() * 1.1;
-    let camera = Camera::new(80, 60, Projection::Orthographic { width: size * 80.0 / 60.0, height: size }, c2w).unwrap();
+    let camera = Camera::new(
+        80,
+        60,
+        Projection::Orthographic {
+            width: size * 80.0 / 60.0,
+            height: size,
+        },
+        c2w,
+    )
+    .unwrap();
     golden("transforms_ortho_80x60", &scene, &camera);
 }
 
@@ -95,7 +109,9 @@ fn golden_transforms_orthographic() {
 fn golden_cameras_gltf_node_camera() {
     // The unnamed camera on node `nodecam`, at (3, 3, 3) looking at the origin.
     let scene = load("cameras.gltf");
-    let cam = scene.find_camera("nodecam").expect("cameras.gltf has a camera on node `nodecam`");
+    let cam = scene
+        .find_camera("nodecam")
+        .expect("cameras.gltf has a camera on node `nodecam`");
     let camera = Camera::new(64, 48, cam.projection.fit(64, 48), cam.cam_to_world).unwrap();
     golden("cameras_nodecam_64x48", &scene, &camera);
 }

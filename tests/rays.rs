@@ -8,11 +8,13 @@
 //! - (u, v): absolute error ≤ 1e-4;
 //! - normal: each component within 1e-5 of the f64 `normalize(cross(B − A, C − A))`.
 
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 use tuvcast::gpu::rays::{read_hits, RAY_BYTES, RAY_INVALID};
 use tuvcast::procedural::{icosphere, random_soup, SplitMix64};
 use tuvcast::reference::{mt_f64, near_edge, nearest_f64};
-use tuvcast::{Geometry, Method, Ray, RayBatch, RayCasterOptions, RayDesc, RayHit, Renderer, MISS_ID};
+use tuvcast::{
+    Geometry, Method, Ray, RayBatch, RayCasterOptions, RayDesc, RayHit, Renderer, MISS_ID,
+};
 
 const EDGE_REL: f64 = 2e-6;
 
@@ -47,11 +49,18 @@ struct Stats {
 /// Checks every hit against `nearest_f64`.
 fn check(g: &Geometry, rays: &[RayDesc], hits: &[RayHit]) -> Stats {
     assert_eq!(rays.len(), hits.len());
-    let mut s = Stats { compared: 0, excluded: 0, hits: 0 };
+    let mut s = Stats {
+        compared: 0,
+        excluded: 0,
+        hits: 0,
+    };
     for (i, (r, h)) in rays.iter().zip(hits).enumerate() {
         let d = Vec3::from(r.dir).as_dvec3();
         let len = d.length();
-        let ray = Ray { origin: Vec3::from(r.origin).as_dvec3(), dir: d / len };
+        let ray = Ray {
+            origin: Vec3::from(r.origin).as_dvec3(),
+            dir: d / len,
+        };
         let (t_min, t_max) = (r.t_min as f64 * len, r.t_max as f64 * len);
         let scale = ray.origin.length();
         if near_edge(g, &ray, t_min, t_max, |t| EDGE_REL * (t + scale)) {
@@ -69,16 +78,28 @@ fn check(g: &Geometry, rays: &[RayDesc], hits: &[RayHit]) -> Stats {
         assert_eq!(h.flags, 0, "ray {i}: flags");
         match nearest {
             None => {
-                assert_eq!(h.id, MISS_ID, "ray {i}: GPU hit {} but the reference misses", h.id);
+                assert_eq!(
+                    h.id, MISS_ID,
+                    "ray {i}: GPU hit {} but the reference misses",
+                    h.id
+                );
                 assert_eq!(h.t, f32::INFINITY, "ray {i}: t on a miss");
-                assert_eq!((h.u, h.v, h.normal), (0.0, 0.0, [0.0; 3]), "ray {i}: miss values");
+                assert_eq!(
+                    (h.u, h.v, h.normal),
+                    (0.0, 0.0, [0.0; 3]),
+                    "ray {i}: miss values"
+                );
             }
             Some(want) => {
                 s.hits += 1;
                 assert_eq!(h.id, want.id, "ray {i}: id");
                 let t_unit = h.t as f64 * len;
                 let rel = (t_unit - want.t).abs() / want.t.abs().max(1e-30);
-                assert!(rel <= 1e-5, "ray {i}: t·|d| {t_unit} vs {} (rel {rel:e})", want.t);
+                assert!(
+                    rel <= 1e-5,
+                    "ray {i}: t·|d| {t_unit} vs {} (rel {rel:e})",
+                    want.t
+                );
                 assert!(
                     (h.u as f64 - want.u).abs() <= 1e-4 && (h.v as f64 - want.v).abs() <= 1e-4,
                     "ray {i}: uv ({}, {}) vs ({}, {})",
@@ -90,7 +111,10 @@ fn check(g: &Geometry, rays: &[RayDesc], hits: &[RayHit]) -> Stats {
                 let [a, b, c] = g.triangle(want.id as usize).map(|p| p.as_dvec3());
                 let n = (b - a).cross(c - a).normalize();
                 let got = Vec3::from(h.normal).as_dvec3();
-                assert!((got - n).abs().max_element() <= 1e-5, "ray {i}: normal {got} vs {n}");
+                assert!(
+                    (got - n).abs().max_element() <= 1e-5,
+                    "ray {i}: normal {got} vs {n}"
+                );
             }
         }
     }
@@ -99,28 +123,51 @@ fn check(g: &Geometry, rays: &[RayDesc], hits: &[RayHit]) -> Stats {
 
 /// Whether another triangle is hit within a relative 1e-5 of the nearest hit's t (objects that
 /// touch, such as a sphere resting on the ground): f32 may order those two either way.
-fn depth_ambiguous(g: &Geometry, ray: &Ray, t_min: f64, t_max: f64, best_id: u32, best_t: f64) -> bool {
+fn depth_ambiguous(
+    g: &Geometry,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    best_id: u32,
+    best_t: f64,
+) -> bool {
     (0..g.triangle_count()).any(|id| {
         let [a, b, c] = g.triangle(id).map(|p| p.as_dvec3());
         id as u32 != best_id
-            && mt_f64(ray, a, b, c)
-                .is_some_and(|(t, _, _)| t > t_min && t < t_max && (t - best_t).abs() <= 1e-5 * best_t.abs())
+            && mt_f64(ray, a, b, c).is_some_and(|(t, _, _)| {
+                t > t_min && t < t_max && (t - best_t).abs() <= 1e-5 * best_t.abs()
+            })
     })
 }
 
 #[test]
 fn every_method_matches_the_f64_reference() {
-    let scenes = [("icosphere", icosphere(2)), ("soup", random_soup(300, 11, 0.6))];
+    let scenes = [
+        ("icosphere", icosphere(2)),
+        ("soup", random_soup(300, 11, 0.6)),
+    ];
     for &method in Method::ALL {
-        let mut r = renderer(RayCasterOptions { method, ..Default::default() });
+        let mut r = renderer(RayCasterOptions {
+            method,
+            ..Default::default()
+        });
         for (name, g) in &scenes {
             let s = r.upload(g).unwrap();
             let rays = random_rays(3000, 5);
             let res = r.cast_rays(&s, &rays).unwrap();
             assert_eq!(res.invalid_rays, 0);
             let st = check(g, &rays, &res.hits);
-            assert!(st.excluded * 50 < rays.len(), "{name}: {} rays excluded", st.excluded);
-            assert!(st.hits > 1000, "{name} / {}: only {} hits", method.name(), st.hits);
+            assert!(
+                st.excluded * 50 < rays.len(),
+                "{name}: {} rays excluded",
+                st.excluded
+            );
+            assert!(
+                st.hits > 1000,
+                "{name} / {}: only {} hits",
+                method.name(),
+                st.hits
+            );
             eprintln!(
                 "{} {name}: {} compared, {} excluded near edges, {} hits",
                 method.name(),
@@ -186,27 +233,52 @@ fn invalid_rays_are_counted_misses_without_nan() {
         RayDesc { t_min: nan, ..good },
         RayDesc { t_max: nan, ..good },
         // Valid: an empty range, a tiny direction, -0.0 components and an infinite t_min.
-        RayDesc { t_min: 5.0, t_max: 1.0, ..good },
+        RayDesc {
+            t_min: 5.0,
+            t_max: 1.0,
+            ..good
+        },
         RayDesc::new([0.0, 0.0, 3.0], [0.0, -0.0, -1e-20]),
-        RayDesc { t_min: -inf, ..good },
+        RayDesc {
+            t_min: -inf,
+            ..good
+        },
         good,
     ];
     let res = r.cast_rays(&s, &rays).unwrap();
     assert_eq!(res.invalid_rays, 7);
     for (i, (ray, h)) in rays.iter().zip(&res.hits).enumerate() {
-        assert_eq!(ray.is_invalid(), h.is_invalid(), "ray {i}: host and GPU disagree");
-        assert!(!h.t.is_nan() && !h.u.is_nan() && !h.v.is_nan() && h.normal.iter().all(|x| !x.is_nan()), "ray {i}: NaN in {h:?}");
+        assert_eq!(
+            ray.is_invalid(),
+            h.is_invalid(),
+            "ray {i}: host and GPU disagree"
+        );
+        assert!(
+            !h.t.is_nan() && !h.u.is_nan() && !h.v.is_nan() && h.normal.iter().all(|x| !x.is_nan()),
+            "ray {i}: NaN in {h:?}"
+        );
         if h.is_invalid() {
             assert_eq!(h.flags, RAY_INVALID);
-            assert_eq!((h.t, h.id, h.u, h.v, h.normal), (f32::INFINITY, MISS_ID, 0.0, 0.0, [0.0; 3]), "ray {i}");
+            assert_eq!(
+                (h.t, h.id, h.u, h.v, h.normal),
+                (f32::INFINITY, MISS_ID, 0.0, 0.0, [0.0; 3]),
+                "ray {i}"
+            );
         }
     }
     assert_eq!(res.hits[0].id, res.hits[11].id);
     assert!(res.hits[0].is_hit());
-    assert!(!res.hits[8].is_hit() && !res.hits[8].is_invalid(), "an empty t range is a plain miss");
+    assert!(
+        !res.hits[8].is_hit() && !res.hits[8].is_invalid(),
+        "an empty t range is a plain miss"
+    );
     // The tiny direction hits the same triangle, at t = 2 / 1e-20 (units of the direction).
     assert_eq!(res.hits[9].id, res.hits[0].id);
-    assert!((res.hits[9].t as f64 * 1e-20 - res.hits[0].t as f64).abs() < 1e-5, "{}", res.hits[9].t);
+    assert!(
+        (res.hits[9].t as f64 * 1e-20 - res.hits[0].t as f64).abs() < 1e-5,
+        "{}",
+        res.hits[9].t
+    );
     assert_eq!(res.hits[10].id, res.hits[0].id);
     // No rays at all.
     assert_eq!(r.cast_rays(&s, &[]).unwrap().hits.len(), 0);
@@ -217,14 +289,24 @@ fn invalid_rays_are_counted_misses_without_nan() {
 fn chunks_and_blocks_do_not_change_the_answer() {
     let g = random_soup(500, 3, 0.5);
     let rays = random_rays(5000, 9);
-    let mut whole = renderer(RayCasterOptions { max_tests_per_dispatch: u64::MAX / 2, ..Default::default() });
+    let mut whole = renderer(RayCasterOptions {
+        max_tests_per_dispatch: u64::MAX / 2,
+        ..Default::default()
+    });
     let s = whole.upload(&g).unwrap();
     let a = whole.cast_rays(&s, &rays).unwrap();
-    let mut split = renderer(RayCasterOptions { max_chunk: 37, max_tests_per_dispatch: 64 * 37, ..Default::default() });
+    let mut split = renderer(RayCasterOptions {
+        max_chunk: 37,
+        max_tests_per_dispatch: 64 * 37,
+        ..Default::default()
+    });
     split.set_tests_per_submit(200_000);
     let s2 = split.upload(&g).unwrap();
     let b = split.cast_rays(&s2, &rays).unwrap();
-    assert_eq!(bytemuck::cast_slice::<RayHit, u32>(&a.hits), bytemuck::cast_slice::<RayHit, u32>(&b.hits));
+    assert_eq!(
+        bytemuck::cast_slice::<RayHit, u32>(&a.hits),
+        bytemuck::cast_slice::<RayHit, u32>(&b.hits)
+    );
     check(&g, &rays, &a.hits);
 }
 
@@ -237,17 +319,31 @@ fn last_of_seventy_thousand_triangles_is_tested() {
     let mut tris = Vec::new();
     for i in 0..n - 1 {
         let x = 1000.0 + i as f32 * 0.01;
-        pos.extend([Vec3::new(x, 0.0, 0.0), Vec3::new(x + 0.005, 0.0, 0.0), Vec3::new(x, 0.005, 0.0)]);
+        pos.extend([
+            Vec3::new(x, 0.0, 0.0),
+            Vec3::new(x + 0.005, 0.0, 0.0),
+            Vec3::new(x, 0.005, 0.0),
+        ]);
         tris.push([3 * i, 3 * i + 1, 3 * i + 2]);
     }
-    pos.extend([Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)]);
+    pos.extend([
+        Vec3::new(-1.0, -1.0, 0.0),
+        Vec3::new(1.0, -1.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+    ]);
     tris.push([3 * (n - 1), 3 * (n - 1) + 1, 3 * (n - 1) + 2]);
     let g = Geometry::new(pos, tris);
     let mut r = renderer(Default::default());
     let s = r.upload(&g).unwrap();
-    let rays: Vec<RayDesc> = (0..64).map(|i| RayDesc::new([(i as f32 / 64.0 - 0.5) * 0.5, -0.2, 2.0], [0.0, 0.0, -1.0])).collect();
+    let rays: Vec<RayDesc> = (0..64)
+        .map(|i| RayDesc::new([(i as f32 / 64.0 - 0.5) * 0.5, -0.2, 2.0], [0.0, 0.0, -1.0]))
+        .collect();
     let res = r.cast_rays(&s, &rays).unwrap();
-    assert!(res.hits.iter().all(|h| h.id == n - 1), "{:?}", res.hits.iter().map(|h| h.id).collect::<Vec<_>>());
+    assert!(
+        res.hits.iter().all(|h| h.id == n - 1),
+        "{:?}",
+        res.hits.iter().map(|h| h.id).collect::<Vec<_>>()
+    );
     // The normal is in the file's vertex order: (1,0,0)-(-1,0,0) × (0,2,0) → +z.
     assert_eq!(res.hits[0].normal, [0.0, 0.0, 1.0]);
 }
@@ -285,25 +381,36 @@ fn buffer_path_equals_slice_path() {
         mapped_at_creation: false,
     });
     let mut batch = RayBatch::new(&device, Default::default()).unwrap();
-    batch.prepare(&device, &queue, &s, &rays_buf, rays.len() as u32, &hits_buf).unwrap();
+    batch
+        .prepare(&device, &queue, &s, &rays_buf, rays.len() as u32, &hits_buf)
+        .unwrap();
     let mut enc = device.create_command_encoder(&Default::default());
     batch.encode(&mut enc).unwrap();
     enc.copy_buffer_to_buffer(&hits_buf, 0, &back, 0, hits_buf.size());
     queue.submit([enc.finish()]);
     let from_buffer = read_hits(&device, &back, rays.len()).unwrap();
-    assert_eq!(bytemuck::cast_slice::<RayHit, u32>(&from_buffer), bytemuck::cast_slice::<RayHit, u32>(&from_slice.hits));
+    assert_eq!(
+        bytemuck::cast_slice::<RayHit, u32>(&from_buffer),
+        bytemuck::cast_slice::<RayHit, u32>(&from_slice.hits)
+    );
     assert_eq!(from_buffer.iter().filter(|h| h.is_invalid()).count(), 1);
 
     // Re-preparing the same batch size does not grow the parameter buffer.
     let before = batch.scratch_bytes();
     for _ in 0..3 {
-        batch.prepare(&device, &queue, &s, &rays_buf, rays.len() as u32, &hits_buf).unwrap();
+        batch
+            .prepare(&device, &queue, &s, &rays_buf, rays.len() as u32, &hits_buf)
+            .unwrap();
     }
     assert_eq!(batch.scratch_bytes(), before);
     let slice_scratch = r.ray_scratch_bytes();
     r.cast_rays(&s, &rays).unwrap();
     r.cast_rays(&s, &rays[..100]).unwrap();
-    assert_eq!(r.ray_scratch_bytes(), slice_scratch, "the slice path reuses its buffers");
+    assert_eq!(
+        r.ray_scratch_bytes(),
+        slice_scratch,
+        "the slice path reuses its buffers"
+    );
 
     // Wrong buffers are errors, not panics.
     let no_storage = device.create_buffer(&wgpu::BufferDescriptor {
@@ -312,11 +419,38 @@ fn buffer_path_equals_slice_path() {
         usage: U::COPY_DST,
         mapped_at_creation: false,
     });
-    let e = batch.prepare(&device, &queue, &s, &no_storage, rays.len() as u32, &hits_buf).unwrap_err();
+    let e = batch
+        .prepare(
+            &device,
+            &queue,
+            &s,
+            &no_storage,
+            rays.len() as u32,
+            &hits_buf,
+        )
+        .unwrap_err();
     assert!(e.to_string().contains("STORAGE"), "{e}");
-    let e = batch.prepare(&device, &queue, &s, &rays_buf, rays.len() as u32 + 1, &hits_buf).unwrap_err();
+    let e = batch
+        .prepare(
+            &device,
+            &queue,
+            &s,
+            &rays_buf,
+            rays.len() as u32 + 1,
+            &hits_buf,
+        )
+        .unwrap_err();
     assert!(e.to_string().contains("bytes"), "{e}");
-    let e = batch.prepare(&device, &queue, &s, &rays_buf, rays.len() as u32, &no_storage).unwrap_err();
+    let e = batch
+        .prepare(
+            &device,
+            &queue,
+            &s,
+            &rays_buf,
+            rays.len() as u32,
+            &no_storage,
+        )
+        .unwrap_err();
     assert!(e.to_string().contains("hits"), "{e}");
     let fresh = RayBatch::new(&device, Default::default()).unwrap();
     let mut enc = device.create_command_encoder(&Default::default());
@@ -363,7 +497,11 @@ fn cli_end_to_end() {
             }
         }
         let rays_path = dir.path().join(format!("rays{cols}.npy"));
-        std::fs::write(&rays_path, tuvcast::output::encode_npy(&[rays.len(), cols], &flat).unwrap()).unwrap();
+        std::fs::write(
+            &rays_path,
+            tuvcast::output::encode_npy(&[rays.len(), cols], &flat).unwrap(),
+        )
+        .unwrap();
         let out = dir.path().join(format!("hits{cols}.npy"));
         let o = std::process::Command::new(env!("CARGO_BIN_EXE_tuvcast"))
             .arg("rays")
@@ -374,7 +512,11 @@ fn cli_end_to_end() {
             .output()
             .unwrap();
         let stdout = String::from_utf8_lossy(&o.stdout);
-        assert!(o.status.success(), "{stdout}{}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            o.status.success(),
+            "{stdout}{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         assert!(stdout.contains("invalid rays: 1"), "{stdout}");
         let (shape, data) = npy_f32(&out);
         assert_eq!(shape, [rays.len(), 6]);
@@ -403,15 +545,30 @@ fn cli_end_to_end() {
             }
         }
         let st = check(&g, &valid_rays, &valid_hits);
-        assert!(st.hits > 100 && st.excluded * 20 < valid_rays.len(), "hits {}, excluded {}", st.hits, st.excluded);
+        assert!(
+            st.hits > 100 && st.excluded * 20 < valid_rays.len(),
+            "hits {}, excluded {}",
+            st.hits,
+            st.excluded
+        );
     }
 
     // Bad input: wrong shape is an error (exit 2), and no output is written.
     let bad = dir.path().join("bad.npy");
-    std::fs::write(&bad, tuvcast::output::encode_npy(&[2, 5], &[0f32; 10]).unwrap()).unwrap();
+    std::fs::write(
+        &bad,
+        tuvcast::output::encode_npy(&[2, 5], &[0f32; 10]).unwrap(),
+    )
+    .unwrap();
     let out = dir.path().join("never.npy");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_tuvcast"))
-        .args(["rays".as_ref(), scene_path.as_os_str(), bad.as_os_str(), "-o".as_ref(), out.as_os_str()])
+        .args([
+            "rays".as_ref(),
+            scene_path.as_os_str(),
+            bad.as_os_str(),
+            "-o".as_ref(),
+            out.as_os_str(),
+        ])
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));

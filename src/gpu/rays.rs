@@ -405,27 +405,28 @@ fn rays_pipeline(device: &wgpu::Device, opts: RayCasterOptions) -> wgpu::Compute
         },
         count: None,
     };
-    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("tuvcast rays"),
-        entries: &[
-            wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: true,
-                    min_binding_size: wgpu::BufferSize::new(
-                        std::mem::size_of::<RayParams>() as u64
-                    ),
+    let layout =
+        device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("tuvcast rays"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: true,
+                        min_binding_size: wgpu::BufferSize::new(
+                            std::mem::size_of::<RayParams>() as u64
+                        ),
+                    },
+                    count: None,
                 },
-                count: None,
-            },
-            storage(1, true),
-            storage(2, true),
-            storage(3, true),
-            storage(4, false),
-        ],
-    });
+                storage(1, true),
+                storage(2, true),
+                storage(3, true),
+                storage(4, false),
+            ],
+        });
     let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("tuvcast rays"),
         bind_group_layouts: &[Some(&layout)],
@@ -488,11 +489,30 @@ impl SliceCaster {
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
         for part in rays.chunks(per_batch) {
             let bytes = part.len() as u64 * RAY_BYTES;
-            let rb = ensure(device, &mut self.rays, "tuvcast rays", bytes, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST);
-            let hb = ensure(device, &mut self.hits, "tuvcast ray hits", bytes, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
-            let back = ensure(device, &mut self.readback, "tuvcast ray readback", bytes, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST);
+            let rb = ensure(
+                device,
+                &mut self.rays,
+                "tuvcast rays",
+                bytes,
+                wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            );
+            let hb = ensure(
+                device,
+                &mut self.hits,
+                "tuvcast ray hits",
+                bytes,
+                wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            );
+            let back = ensure(
+                device,
+                &mut self.readback,
+                "tuvcast ray readback",
+                bytes,
+                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            );
             queue.write_buffer(&rb, 0, bytemuck::cast_slice(part));
-            self.batch.prepare(device, queue, scene, &rb, part.len() as u32, &hb)?;
+            self.batch
+                .prepare(device, queue, scene, &rb, part.len() as u32, &hb)?;
             let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("tuvcast rays"),
             });
@@ -509,7 +529,13 @@ impl SliceCaster {
     }
 }
 
-fn ensure(device: &wgpu::Device, slot: &mut Option<wgpu::Buffer>, label: &str, size: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
+fn ensure(
+    device: &wgpu::Device,
+    slot: &mut Option<wgpu::Buffer>,
+    label: &str,
+    size: u64,
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
     if let Some(b) = slot {
         if b.size() >= size {
             return b.clone();

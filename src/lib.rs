@@ -26,8 +26,11 @@ pub use gltf_load::{load, load_slice, Limits, LoadOptions};
 pub use gpu::context::GpuContext;
 pub use gpu::pass::{DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
 pub use gpu::renderer::{RenderStats, Renderer};
+pub use gpu::rays::{RayBatch, RayDesc, RayHit, RayResults};
 pub use gpu::scene::GpuScene;
 pub use scene::{
     Bounds, Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource,
 };
 pub use shaders::Method;
+#[doc(hidden)]
+pub mod example_support;

@@ -14,6 +14,9 @@
 @group(0) @binding(1) var<storage, read> positions: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read> triangles: array<vec4<u32>>;
 @group(0) @binding(3) var<storage, read_write> hits: array<Hit>;
+// The method's per-triangle data (src/shaders.rs: the method interface); 16 dummy bytes where
+// the method has none.
+@group(0) @binding(4) var<storage, read> tri_data: array<vec4<f32>>;
 
 fn keep(h: Isect, id: u32, best: Hit) -> Hit {
     if (h.hit && h.t > params.t_min && closer(h.t, id, best)) {
@@ -61,10 +64,10 @@ fn cast_primary(@builtin(global_invocation_id) gid: vec3<u32>) {
             let a = positions[tri.x].xyz;
             let b = positions[tri.y].xyz;
             let c = positions[tri.z].xyz;
-            b0 = keep(intersect(o, d0, a, b, c), i, b0);
-            b1 = keep(intersect(o, d1, a, b, c), i, b1);
-            b2 = keep(intersect(o, d2, a, b, c), i, b2);
-            b3 = keep(intersect(o, d3, a, b, c), i, b3);
+            b0 = keep(intersect(o, d0, i, a, b, c), i, b0);
+            b1 = keep(intersect(o, d1, i, a, b, c), i, b1);
+            b2 = keep(intersect(o, d2, i, a, b, c), i, b2);
+            b3 = keep(intersect(o, d3, i, a, b, c), i, b3);
         }
     } else {
         let o0 = ray_origin(params, p0);
@@ -76,10 +79,10 @@ fn cast_primary(@builtin(global_invocation_id) gid: vec3<u32>) {
             let a = positions[tri.x].xyz;
             let b = positions[tri.y].xyz;
             let c = positions[tri.z].xyz;
-            b0 = keep(intersect(o0, d0, a, b, c), i, b0);
-            b1 = keep(intersect(o1, d1, a, b, c), i, b1);
-            b2 = keep(intersect(o2, d2, a, b, c), i, b2);
-            b3 = keep(intersect(o3, d3, a, b, c), i, b3);
+            b0 = keep(intersect(o0, d0, i, a, b, c), i, b0);
+            b1 = keep(intersect(o1, d1, i, a, b, c), i, b1);
+            b2 = keep(intersect(o2, d2, i, a, b, c), i, b2);
+            b3 = keep(intersect(o3, d3, i, a, b, c), i, b3);
         }
     }
     hits[p0.y * w + p0.x] = b0;

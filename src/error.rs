@@ -59,6 +59,10 @@ pub enum Error {
     /// The scene or image does not fit the device's limits.
     #[error("does not fit the GPU: {0}")]
     DeviceLimit(String),
+    /// The device lacks a feature the request needs (an f64 intersection method without
+    /// `SHADER_F64`, ...).
+    #[error("unsupported on this device: {0}")]
+    MissingFeature(String),
     /// A GPU error (validation, out of memory, device lost) was reported.
     #[error("GPU error: {0}")]
     Gpu(String),

@@ -2,6 +2,33 @@
 //! declarations in `common.wgsl`, and one file per intersection method; the host prepends the
 //! shared code and the chosen method (naga has no `#include`), so each module is a single,
 //! self-contained WGSL text that the naga test can validate.
+//!
+//! # The method interface
+//!
+//! Every method file defines one function, and [`compose`] adds the glue that entry points
+//! call:
+//!
+//! ```wgsl
+//! fn intersect(orig: vec3<f32>, dir: vec3<f32>, tri: u32,
+//!              a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> Isect
+//! ```
+//!
+//! `tri` is the index into the uploaded triangle buffer; `a, b, c` are its vertices. A method
+//! with per-triangle precomputation reads `tri_data[k * tri + i]` (`k` =
+//! [`Method::vec4s_per_triangle`]) and may read the triangle's flags `triangles[tri].w`. So
+//! every cast entry point declares, besides its own bindings:
+//!
+//! ```wgsl
+//! @group(0) @binding(1) var<storage, read> positions: array<vec4<f32>>;
+//! @group(0) @binding(2) var<storage, read> triangles: array<vec4<u32>>;
+//! @group(0) @binding(4) var<storage, read> tri_data: array<vec4<f32>>;
+//! ```
+//!
+//! `tri_data` is [`Method::precompute`] uploaded by [`crate::GpuScene::upload_for`] (a dummy
+//! 16-byte buffer for methods that precompute nothing), indexed like the triangle buffer.
+
+use crate::error::{Error, Result};
+use crate::scene::Geometry;
 
 /// Shared structs and helpers (`CastParams`, `Hit`, ray generation, the nearest-hit order).
 pub const COMMON: &str = include_str!("../shaders/common.wgsl");
@@ -41,12 +68,17 @@ impl Method {
         }
     }
 
-    /// GPU bytes per triangle that the method itself needs beyond the shared vertex and index
-    /// buffers (its precomputation). MT97 stores nothing: "minimum storage".
-    pub fn extra_bytes_per_triangle(self) -> usize {
+    /// `vec4<f32>`s of `tri_data` per triangle (0: the method reads no `tri_data`).
+    pub fn vec4s_per_triangle(self) -> usize {
         match self {
             Method::Mt97 => 0,
         }
+    }
+
+    /// GPU bytes per triangle that the method itself needs beyond the shared vertex and index
+    /// buffers (its precomputation). MT97 stores nothing: "minimum storage".
+    pub fn extra_bytes_per_triangle(self) -> usize {
+        16 * self.vec4s_per_triangle()
     }
 
     /// What the method precomputes per triangle, in words.
@@ -55,14 +87,54 @@ impl Method {
             Method::Mt97 => "nothing (vertices and indices only)",
         }
     }
+
+    /// The method's per-triangle data, [`Method::vec4s_per_triangle`] vec4s per triangle in
+    /// triangle order (empty for methods that precompute nothing). Computed in f64, rounded
+    /// once to f32.
+    pub fn precompute(self, geometry: &Geometry) -> Vec<[f32; 4]> {
+        let _ = geometry;
+        match self {
+            Method::Mt97 => Vec::new(),
+        }
+    }
+
+    /// Whether the shader uses f64 (needs [`wgpu::Features::SHADER_F64`]).
+    pub fn requires_f64(self) -> bool {
+        match self {
+            Method::Mt97 => false,
+        }
+    }
+
+    /// Whether `device` can run the method.
+    pub fn available(self, device: &wgpu::Device) -> bool {
+        self.check(device).is_ok()
+    }
+
+    /// `Ok` where `device` can run the method, else [`Error::MissingFeature`] naming it.
+    pub fn check(self, device: &wgpu::Device) -> Result<()> {
+        if self.requires_f64() && !device.features().contains(wgpu::Features::SHADER_F64) {
+            return Err(Error::MissingFeature(format!(
+                "the {} method needs wgpu::Features::SHADER_F64, which this device lacks \
+                 (the adapter does not offer it, or the device was created without it)",
+                self.name()
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// `method`'s WGSL and the `intersect` glue, followed by the entry point's source `entry`:
+/// the full text of a cast module. `common.wgsl` comes first.
+pub fn compose(method: Method, entry: &str) -> String {
+    let (src, call) = method.wgsl();
+    format!(
+        "{COMMON}\n{src}\nfn intersect(orig: vec3<f32>, dir: vec3<f32>, tri: u32, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> Isect {{\n    return {call};\n}}\n{entry}"
+    )
 }
 
 /// The full WGSL of the brute-force cast module for `method`.
 pub fn cast_module(method: Method) -> String {
-    let (src, call) = method.wgsl();
-    format!(
-        "{COMMON}\n{src}\nfn intersect(orig: vec3<f32>, dir: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> Isect {{\n    return {call};\n}}\n{CAST_BRUTE}"
-    )
+    compose(method, CAST_BRUTE)
 }
 
 /// The full WGSL of the resolve module.

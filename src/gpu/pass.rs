@@ -220,6 +220,7 @@ impl RayCaster {
                 opts.max_chunk
             )));
         }
+        opts.method.check(device)?;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let cast_pipeline = compute_pipeline(device, "tuvcast cast", &shaders::cast_module(opts.method), "cast_primary");
         let resolve_pipeline = compute_pipeline(device, "tuvcast resolve", &shaders::resolve_module(), "resolve");
@@ -252,6 +253,15 @@ impl RayCaster {
         opts: &RenderOptions,
     ) -> Result<&Plan> {
         let (w, h) = targets.validate()?;
+        if !scene.serves(self.opts.method) {
+            return Err(Error::InvalidArgument(format!(
+                "the scene was uploaded for the {} method, but this caster runs {}, which needs its own \
+                 per-triangle data: upload with GpuScene::upload_for(.., Method::{:?})",
+                scene.method().name(),
+                self.opts.method.name(),
+                self.opts.method
+            )));
+        }
         if (w, h) != (camera.width, camera.height) {
             return Err(Error::InvalidArgument(format!(
                 "camera is {}x{} but the targets are {w}x{h}",
@@ -366,6 +376,7 @@ impl RayCaster {
                 wgpu::BindGroupEntry { binding: 1, resource: scene.positions.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 2, resource: scene.triangles.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 3, resource: hits.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 4, resource: scene.method_data.as_entire_binding() },
             ],
         });
         let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
@@ -467,7 +478,7 @@ fn compute_pipeline(device: &wgpu::Device, label: &str, source: &str, entry: &st
     })
 }
 
-fn params_entry() -> wgpu::BindGroupLayoutEntry {
+pub(crate) fn params_entry() -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding: 0,
         visibility: wgpu::ShaderStages::COMPUTE,
@@ -480,7 +491,7 @@ fn params_entry() -> wgpu::BindGroupLayoutEntry {
     }
 }
 
-fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+pub(crate) fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
@@ -509,7 +520,7 @@ fn texture_entry(binding: u32, format: wgpu::TextureFormat) -> wgpu::BindGroupLa
 fn cast_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("tuvcast cast"),
-        entries: &[params_entry(), storage_entry(1, true), storage_entry(2, true), storage_entry(3, false)],
+        entries: &[params_entry(), storage_entry(1, true), storage_entry(2, true), storage_entry(3, false), storage_entry(4, true)],
     })
 }
 

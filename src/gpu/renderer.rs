@@ -80,9 +80,10 @@ impl Renderer {
         self.tests_per_submit = n.max(1);
     }
 
-    /// Uploads geometry to this renderer's device.
+    /// Uploads geometry to this renderer's device, with the per-triangle data of this
+    /// renderer's method.
     pub fn upload(&self, geometry: &Geometry) -> Result<GpuScene> {
-        GpuScene::upload(&self.ctx.device, &self.ctx.queue, geometry)
+        GpuScene::upload_for(&self.ctx.device, &self.ctx.queue, geometry, self.caster.options().method)
     }
 
     /// Renders one view and reads it back. `z` is computed on the host in f64 from `t` and the

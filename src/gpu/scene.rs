@@ -2,6 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::scene::Geometry;
+use crate::shaders::Method;
 
 /// Bytes per vertex on the GPU: one `vec4<f32>` (xyz, w unused), because 16-byte loads are
 /// markedly faster than three scalar loads on lavapipe (0.48 vs 0.36 G tests/s measured).
@@ -16,6 +17,10 @@ pub const TRIANGLE_BYTES: u64 = 16;
 pub struct GpuScene {
     pub(crate) positions: wgpu::Buffer,
     pub(crate) triangles: wgpu::Buffer,
+    /// The method's per-triangle data (`tri_data`, binding 4), or 16 dummy bytes.
+    pub(crate) method_data: wgpu::Buffer,
+    /// The method `method_data` was computed for.
+    pub(crate) method: Method,
     pub(crate) vertex_count: u32,
     pub(crate) triangle_count: u32,
     /// Bumped on every re-allocation, so casters know to rebuild their bind groups.
@@ -23,13 +28,24 @@ pub struct GpuScene {
 }
 
 impl GpuScene {
-    /// Uploads `geometry`. Fails with [`Error::DeviceLimit`], naming the sizes, where a buffer
-    /// would exceed the device's `max_storage_buffer_binding_size` or `max_buffer_size`.
+    /// Uploads `geometry` for the default method ([`Method::Mt97`], which precomputes
+    /// nothing). Fails with [`Error::DeviceLimit`], naming the sizes, where a buffer would
+    /// exceed the device's `max_storage_buffer_binding_size` or `max_buffer_size`.
     pub fn upload(device: &wgpu::Device, queue: &wgpu::Queue, geometry: &Geometry) -> Result<GpuScene> {
+        Self::upload_for(device, queue, geometry, Method::default())
+    }
+
+    /// Uploads `geometry` with `method`'s per-triangle data ([`Method::precompute`]), for a
+    /// [`crate::RayCaster`] of that method. Methods that precompute nothing share one layout,
+    /// so such a scene serves any of them.
+    pub fn upload_for(device: &wgpu::Device, queue: &wgpu::Queue, geometry: &Geometry, method: Method) -> Result<GpuScene> {
         let (vb, tb) = Self::sizes(device, geometry)?;
+        let data = method.precompute(geometry);
+        Self::check_size(device, "method data", data.len() as u64 * 16, geometry)?;
         let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let positions = storage_buffer(device, "tuvcast positions", vb);
         let triangles = storage_buffer(device, "tuvcast triangles", tb);
+        let method_data = storage_buffer(device, "tuvcast method data", (data.len() as u64 * 16).max(16));
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu(format!(
                 "out of memory allocating {vb} + {tb} bytes of scene buffers: {e}"
@@ -38,18 +54,32 @@ impl GpuScene {
         let mut s = GpuScene {
             positions,
             triangles,
+            method_data,
+            method,
             vertex_count: 0,
             triangle_count: 0,
             generation: next_generation(),
         };
         s.write(queue, geometry);
+        s.write_method_data(queue, &data);
         Ok(s)
     }
 
     /// Replaces the geometry (changed transforms or meshes), reusing the buffers where the new
-    /// data fits.
+    /// data fits, and recomputes the method data of the method this scene was uploaded for.
     pub fn update(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, geometry: &Geometry) -> Result<()> {
         let (vb, tb) = Self::sizes(device, geometry)?;
+        let data = self.method.precompute(geometry);
+        let db = data.len() as u64 * 16;
+        Self::check_size(device, "method data", db, geometry)?;
+        if db > self.method_data.size() {
+            let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+            self.method_data = storage_buffer(device, "tuvcast method data", db);
+            if let Some(e) = pollster::block_on(scope.pop()) {
+                return Err(Error::Gpu(format!("out of memory growing the method data buffer: {e}")));
+            }
+            self.generation = next_generation();
+        }
         if vb > self.positions.size() || tb > self.triangles.size() {
             let grow = |need: u64, have: u64| need.max(have + have / 2);
             let max = device.limits().max_storage_buffer_binding_size;
@@ -66,7 +96,37 @@ impl GpuScene {
             self.generation = next_generation();
         }
         self.write(queue, geometry);
+        self.write_method_data(queue, &data);
         Ok(())
+    }
+
+    fn check_size(device: &wgpu::Device, what: &str, n: u64, g: &Geometry) -> Result<()> {
+        let l = device.limits();
+        let max = l.max_storage_buffer_binding_size.min(l.max_buffer_size);
+        if n > max {
+            return Err(Error::DeviceLimit(format!(
+                "the {what} buffer needs {n} bytes, but the device allows {max} per storage binding ({} triangles)",
+                g.triangles.len()
+            )));
+        }
+        Ok(())
+    }
+
+    fn write_method_data(&self, queue: &wgpu::Queue, data: &[[f32; 4]]) {
+        if !data.is_empty() {
+            queue.write_buffer(&self.method_data, 0, bytemuck::cast_slice(data));
+        }
+    }
+
+    /// The method whose per-triangle data this scene holds.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// Whether a caster of `method` can use this scene: the same method, or two methods that
+    /// both precompute nothing.
+    pub fn serves(&self, method: Method) -> bool {
+        self.method == method || (self.method.vec4s_per_triangle() == 0 && method.vec4s_per_triangle() == 0)
     }
 
     /// The shaders run without naga's bounds checks (see `gpu::pass`), so every index is
@@ -135,9 +195,11 @@ impl GpuScene {
     pub fn vertex_count(&self) -> u32 {
         self.vertex_count
     }
-    /// Bytes the scene's data occupies on the GPU (not counting buffer slack).
+    /// Bytes the scene's data occupies on the GPU (not counting buffer slack), the method's
+    /// per-triangle data included.
     pub fn gpu_bytes(&self) -> u64 {
-        self.vertex_count as u64 * VERTEX_BYTES + self.triangle_count as u64 * TRIANGLE_BYTES
+        self.vertex_count as u64 * VERTEX_BYTES
+            + self.triangle_count as u64 * (TRIANGLE_BYTES + self.method.extra_bytes_per_triangle() as u64)
     }
 }
 

@@ -7,6 +7,7 @@
 //! kinds, barycentric order, miss values).
 
 pub mod accel;
+pub mod accuracy;
 pub mod camera;
 pub mod diff;
 pub mod error;
@@ -15,9 +16,11 @@ pub mod gltf_load;
 pub mod gpu;
 pub mod output;
 pub mod procedural;
+pub mod methods;
 pub mod reference;
 pub mod scene;
 pub mod shaders;
+pub mod stability;
 
 pub use camera::{look_at, Camera, Projection, Ray, RayGen};
 pub use error::{Error, Result};

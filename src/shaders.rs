@@ -38,6 +38,22 @@ pub const CAST_BRUTE: &str = include_str!("../shaders/cast_brute.wgsl");
 pub const RESOLVE: &str = include_str!("../shaders/resolve.wgsl");
 /// Möller–Trumbore 1997.
 pub const MT97: &str = include_str!("../shaders/mt97.wgsl");
+/// Möller–Trumbore 1997, back-face culling branch.
+pub const MT97_CULL: &str = include_str!("../shaders/mt97_cull.wgsl");
+/// Woop–Benthin–Wald 2013, shared part (ray shear, finish, pbrt-v4's t bound).
+pub const WATERTIGHT_COMMON: &str = include_str!("../shaders/watertight_common.wgsl");
+/// Woop–Benthin–Wald 2013 with the f64 fallback.
+pub const WATERTIGHT: &str = include_str!("../shaders/watertight.wgsl");
+/// Woop–Benthin–Wald 2013 with FMA differences of products instead of f64.
+pub const WATERTIGHT_NOF64: &str = include_str!("../shaders/watertight_nof64.wgsl");
+/// Baldwin–Weber 2016.
+pub const BALDWIN_WEBER: &str = include_str!("../shaders/baldwin_weber.wgsl");
+/// Havel–Herout 2010.
+pub const HAVEL_HEROUT: &str = include_str!("../shaders/havel_herout.wgsl");
+/// Möller–Trumbore in f64.
+pub const MT_F64: &str = include_str!("../shaders/mt_f64.wgsl");
+/// All-hits count entry point over explicit rays (`cast_count`), for the accuracy suite.
+pub const CAST_COUNT: &str = include_str!("../shaders/cast_count.wgsl");
 
 /// A ray/triangle intersection method, selected when the pipeline is created.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
@@ -46,14 +62,40 @@ pub enum Method {
     /// Möller–Trumbore 1997, double-sided, with the paper's epsilon on the determinant.
     #[default]
     Mt97,
+    /// Möller–Trumbore 1997, the paper's back-face culling branch (honours mirrored instances).
+    Mt97Cull,
+    /// Woop–Benthin–Wald 2013 watertight test with the paper's f64 fallback (needs SHADER_F64).
+    Watertight,
+    /// Woop–Benthin–Wald 2013 with exact-sign FMA differences of products instead of f64.
+    WatertightNoF64,
+    /// Baldwin–Weber 2016: precomputed per-triangle affine transform.
+    BaldwinWeber,
+    /// Havel–Herout 2010: precomputed plane and two barycentric edge planes.
+    HavelHerout,
+    /// Möller–Trumbore in f64 (needs SHADER_F64).
+    MtF64,
 }
 
 impl Method {
-    pub const ALL: &'static [Method] = &[Method::Mt97];
+    pub const ALL: &'static [Method] = &[
+        Method::Mt97,
+        Method::Mt97Cull,
+        Method::Watertight,
+        Method::WatertightNoF64,
+        Method::BaldwinWeber,
+        Method::HavelHerout,
+        Method::MtF64,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
             Method::Mt97 => "mt97",
+            Method::Mt97Cull => "mt97-cull",
+            Method::Watertight => "watertight",
+            Method::WatertightNoF64 => "watertight-nof64",
+            Method::BaldwinWeber => "baldwin-weber",
+            Method::HavelHerout => "havel-herout",
+            Method::MtF64 => "mt-f64",
         }
     }
 
@@ -61,17 +103,24 @@ impl Method {
         Method::ALL.iter().copied().find(|m| m.name() == s)
     }
 
-    /// The method's WGSL, and the call that `intersect` forwards to.
-    fn wgsl(self) -> (&'static str, &'static str) {
+    /// The method's WGSL (one or more files), and the call that `intersect` forwards to.
+    fn wgsl(self) -> (&'static [&'static str], &'static str) {
         match self {
-            Method::Mt97 => (MT97, "intersect_mt97(orig, dir, a, b, c)"),
+            Method::Mt97 => (&[MT97], "intersect_mt97(orig, dir, a, b, c)"),
+            Method::Mt97Cull => (&[MT97_CULL], "intersect_mt97_cull(orig, dir, tri, a, b, c)"),
+            Method::Watertight => (&[WATERTIGHT_COMMON, WATERTIGHT], "intersect_watertight(orig, dir, a, b, c)"),
+            Method::WatertightNoF64 => (&[WATERTIGHT_COMMON, WATERTIGHT_NOF64], "intersect_watertight_nof64(orig, dir, a, b, c)"),
+            Method::BaldwinWeber => (&[BALDWIN_WEBER], "intersect_baldwin_weber(orig, dir, tri)"),
+            Method::HavelHerout => (&[HAVEL_HEROUT], "intersect_havel_herout(orig, dir, tri)"),
+            Method::MtF64 => (&[MT_F64], "intersect_mt_f64(orig, dir, a, b, c)"),
         }
     }
 
     /// `vec4<f32>`s of `tri_data` per triangle (0: the method reads no `tri_data`).
     pub fn vec4s_per_triangle(self) -> usize {
         match self {
-            Method::Mt97 => 0,
+            Method::BaldwinWeber | Method::HavelHerout => 3,
+            _ => 0,
         }
     }
 
@@ -84,7 +133,10 @@ impl Method {
     /// What the method precomputes per triangle, in words.
     pub fn precomputes(self) -> &'static str {
         match self {
-            Method::Mt97 => "nothing (vertices and indices only)",
+            Method::Mt97 | Method::Mt97Cull | Method::MtF64 => "nothing (vertices and indices only)",
+            Method::Watertight | Method::WatertightNoF64 => "nothing (the shear is per ray)",
+            Method::BaldwinWeber => "the 3x4 world-to-barycentric transform with the free column (3 vec4)",
+            Method::HavelHerout => "the plane (n, d) and two barycentric edge planes (3 vec4)",
         }
     }
 
@@ -92,17 +144,12 @@ impl Method {
     /// triangle order (empty for methods that precompute nothing). Computed in f64, rounded
     /// once to f32.
     pub fn precompute(self, geometry: &Geometry) -> Vec<[f32; 4]> {
-        let _ = geometry;
-        match self {
-            Method::Mt97 => Vec::new(),
-        }
+        crate::methods::precompute(self, geometry)
     }
 
     /// Whether the shader uses f64 (needs [`wgpu::Features::SHADER_F64`]).
     pub fn requires_f64(self) -> bool {
-        match self {
-            Method::Mt97 => false,
-        }
+        matches!(self, Method::Watertight | Method::MtF64)
     }
 
     /// Whether `device` can run the method.
@@ -126,7 +173,8 @@ impl Method {
 /// `method`'s WGSL and the `intersect` glue, followed by the entry point's source `entry`:
 /// the full text of a cast module. `common.wgsl` comes first.
 pub fn compose(method: Method, entry: &str) -> String {
-    let (src, call) = method.wgsl();
+    let (parts, call) = method.wgsl();
+    let src = parts.join("\n");
     format!(
         "{COMMON}\n{src}\nfn intersect(orig: vec3<f32>, dir: vec3<f32>, tri: u32, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> Isect {{\n    return {call};\n}}\n{entry}"
     )
@@ -146,7 +194,12 @@ pub fn resolve_module() -> String {
 pub fn all_modules() -> Vec<(String, String)> {
     let mut v: Vec<(String, String)> = Method::ALL
         .iter()
-        .map(|m| (format!("cast_brute+{}", m.name()), cast_module(*m)))
+        .flat_map(|m| {
+            [
+                (format!("cast_brute+{}", m.name()), cast_module(*m)),
+                (format!("cast_count+{}", m.name()), compose(*m, CAST_COUNT)),
+            ]
+        })
         .collect();
     v.push(("resolve".into(), resolve_module()));
     v

@@ -6,3 +6,4 @@ pub mod layout;
 pub mod pass;
 pub mod renderer;
 pub mod scene;
+pub mod count;

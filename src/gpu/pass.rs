@@ -479,13 +479,18 @@ fn compute_pipeline(device: &wgpu::Device, label: &str, source: &str, entry: &st
 }
 
 pub(crate) fn params_entry() -> wgpu::BindGroupLayoutEntry {
+    params_entry_sized(std::mem::size_of::<CastParams>() as u64)
+}
+
+/// A dynamic-offset uniform at binding 0 of `size` bytes.
+pub(crate) fn params_entry_sized(size: u64) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding: 0,
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::Buffer {
             ty: wgpu::BufferBindingType::Uniform,
             has_dynamic_offset: true,
-            min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<CastParams>() as u64),
+            min_binding_size: wgpu::BufferSize::new(size),
         },
         count: None,
     }

@@ -7,3 +7,4 @@ pub mod pass;
 pub mod rays;
 pub mod renderer;
 pub mod scene;
+pub mod count;

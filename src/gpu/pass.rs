@@ -220,6 +220,7 @@ impl RayCaster {
                 opts.max_chunk
             )));
         }
+        opts.method.check(device)?;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let cast_pipeline = compute_pipeline(device, "tuvcast cast", &shaders::cast_module(opts.method), "cast_primary");
         let resolve_pipeline = compute_pipeline(device, "tuvcast resolve", &shaders::resolve_module(), "resolve");
@@ -260,6 +261,15 @@ impl RayCaster {
         opts: &RenderOptions,
     ) -> Result<&Plan> {
         let (w, h) = targets.validate()?;
+        if !scene.serves(self.opts.method) {
+            return Err(Error::InvalidArgument(format!(
+                "the scene was uploaded for the {} method, but this caster runs {}, which needs its own \
+                 per-triangle data: upload with GpuScene::upload_for(.., Method::{:?})",
+                scene.method().name(),
+                self.opts.method.name(),
+                self.opts.method
+            )));
+        }
         if (w, h) != (camera.width, camera.height) {
             return Err(Error::InvalidArgument(format!(
                 "camera is {}x{} but the targets are {w}x{h}",
@@ -374,6 +384,7 @@ impl RayCaster {
                 wgpu::BindGroupEntry { binding: 1, resource: scene.positions.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 2, resource: scene.triangles.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 3, resource: hits.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 4, resource: scene.method_data.as_entire_binding() },
             ],
         });
         let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
@@ -482,20 +493,25 @@ fn compute_pipeline(device: &wgpu::Device, label: &str, source: &str, entry: &st
     })
 }
 
-fn params_entry() -> wgpu::BindGroupLayoutEntry {
+pub(crate) fn params_entry() -> wgpu::BindGroupLayoutEntry {
+    params_entry_sized(std::mem::size_of::<CastParams>() as u64)
+}
+
+/// A dynamic-offset uniform at binding 0 of `size` bytes.
+pub(crate) fn params_entry_sized(size: u64) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding: 0,
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::Buffer {
             ty: wgpu::BufferBindingType::Uniform,
             has_dynamic_offset: true,
-            min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<CastParams>() as u64),
+            min_binding_size: wgpu::BufferSize::new(size),
         },
         count: None,
     }
 }
 
-fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+pub(crate) fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
@@ -524,7 +540,7 @@ fn texture_entry(binding: u32, format: wgpu::TextureFormat) -> wgpu::BindGroupLa
 fn cast_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("tuvcast cast"),
-        entries: &[params_entry(), storage_entry(1, true), storage_entry(2, true), storage_entry(3, false)],
+        entries: &[params_entry(), storage_entry(1, true), storage_entry(2, true), storage_entry(3, false), storage_entry(4, true)],
     })
 }
 

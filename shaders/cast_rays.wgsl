@@ -51,6 +51,8 @@ const RAY_INVALID: u32 = 1u;
 @group(0) @binding(2) var<storage, read> triangles: array<vec4<u32>>;
 @group(0) @binding(3) var<storage, read> rays: array<RayDesc>;
 @group(0) @binding(4) var<storage, read_write> out_hits: array<RayHit>;
+// The method's per-triangle data (see src/shaders.rs `Method::precompute`).
+@group(0) @binding(5) var<storage, read> tri_data: array<vec4<f32>>;
 
 // Exponent all ones: +-inf or NaN. Bit tests, so fast-math assumptions cannot drop them.
 fn not_finite(x: f32) -> bool {
@@ -69,7 +71,7 @@ fn nearest_in_range(orig: vec3<f32>, dir: vec3<f32>, t_min: f32, start: Hit, fir
     let end = first + count;
     for (var i = first; i < end; i = i + 1u) {
         let tri = triangles[i];
-        let h = intersect(orig, dir, positions[tri.x].xyz, positions[tri.y].xyz, positions[tri.z].xyz);
+        let h = intersect(orig, dir, i, positions[tri.x].xyz, positions[tri.y].xyz, positions[tri.z].xyz);
         if (h.hit && h.t > t_min && closer(h.t, i, best)) {
             best = Hit(h.t, h.u, h.v, i);
         }

@@ -190,10 +190,7 @@ pub fn cast_module(method: Method) -> String {
 /// The full WGSL of the ray-batch module for `method`: common + method + `intersect` glue +
 /// `cast_rays.wgsl`, composed exactly like [`cast_module`].
 pub fn rays_module(method: Method) -> String {
-    let (src, call) = method.wgsl();
-    format!(
-        "{COMMON}\n{src}\nfn intersect(orig: vec3<f32>, dir: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> Isect {{\n    return {call};\n}}\n{CAST_RAYS}"
-    )
+    compose(method, CAST_RAYS)
 }
 
 /// The full WGSL of the resolve module.

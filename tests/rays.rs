@@ -147,6 +147,11 @@ fn every_method_matches_the_f64_reference() {
         ("soup", random_soup(300, 11, 0.6)),
     ];
     for &method in Method::ALL {
+        // The double-sided reference does not apply to back-face culling; tests/methods.rs
+        // checks mt97-cull against its own culling mirror.
+        if method == Method::Mt97Cull {
+            continue;
+        }
         let mut r = renderer(RayCasterOptions {
             method,
             ..Default::default()

@@ -228,6 +228,15 @@ impl RayBatch {
         count: u32,
         hits: &wgpu::Buffer,
     ) -> Result<()> {
+        if !scene.serves(self.opts.method) {
+            return Err(Error::InvalidArgument(format!(
+                "the scene was uploaded for the {} method, but this batch runs {}: upload with \
+                 GpuScene::upload_for(.., Method::{:?})",
+                scene.method().name(),
+                self.opts.method.name(),
+                self.opts.method
+            )));
+        }
         for (name, buf, per) in [("rays", rays, RAY_BYTES), ("hits", hits, HIT_BYTES)] {
             if !buf.usage().contains(wgpu::BufferUsages::STORAGE) {
                 return Err(Error::InvalidArgument(format!(
@@ -353,6 +362,10 @@ impl RayBatch {
                     binding: 4,
                     resource: binding(hits, count as u64 * HIT_BYTES),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: scene.method_data.as_entire_binding(),
+                },
             ],
         });
         self.prepared = Some(PreparedBatch {
@@ -425,6 +438,7 @@ fn rays_pipeline(device: &wgpu::Device, opts: RayCasterOptions) -> wgpu::Compute
                 storage(2, true),
                 storage(3, true),
                 storage(4, false),
+                storage(5, true),
             ],
         });
     let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

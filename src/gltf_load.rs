@@ -23,11 +23,14 @@ pub struct Limits {
     pub max_file_bytes: u64,
     /// Total bytes of the buffers that are read (external, embedded or GLB chunk).
     pub max_buffer_bytes: u64,
-    /// Triangles drawn, counting instances.
+    /// Triangles drawn, counting instances. Checked for each primitive from its accessor
+    /// counts before the primitive is decoded.
     pub max_triangles: u64,
-    /// Vertices of any one accessor.
+    /// Elements of any one accessor, and vertices of the whole scene counting instances (what
+    /// [`Scene::geometry`] allocates). Checked before decoding.
     pub max_vertices: u64,
-    /// Nodes in the file.
+    /// Nodes in the file, and node visits while walking the scene (a node reachable along
+    /// several paths, which the spec forbids but a hostile file may do, counts each time).
     pub max_nodes: u64,
     /// Depth of the node hierarchy.
     pub max_depth: u64,
@@ -85,7 +88,12 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Scene> {
         ));
     }
     if meta.len() > opts.limits.max_file_bytes {
-        return Err(limit(path, "file size", meta.len(), opts.limits.max_file_bytes));
+        return Err(limit(
+            path,
+            "file size",
+            meta.len(),
+            opts.limits.max_file_bytes,
+        ));
     }
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let base = path.parent().map(Path::to_path_buf);
@@ -169,8 +177,8 @@ fn parse_document(bytes: &[u8], name: &Path) -> Result<(json::Root, Option<Vec<u
         } else {
             (std::borrow::Cow::Borrowed(bytes), None)
         };
-    let mut value: serde_json::Value = serde_json::from_slice(&json_bytes)
-        .map_err(|e| invalid(name, format!("JSON: {e}")))?;
+    let mut value: serde_json::Value =
+        serde_json::from_slice(&json_bytes).map_err(|e| invalid(name, format!("JSON: {e}")))?;
     if !value.is_object() {
         return Err(invalid(name, "the top level is not a JSON object"));
     }
@@ -330,7 +338,10 @@ impl<'a> Loader<'a> {
         let index = match choice.or(root.scene.map(|s| s.value())) {
             Some(i) => i,
             None if root.scenes.is_empty() => {
-                log::warn!("{}: the file has no scenes; nothing is drawn", self.name.display());
+                log::warn!(
+                    "{}: the file has no scenes; nothing is drawn",
+                    self.name.display()
+                );
                 return Ok(Scene::default());
             }
             None => 0,
@@ -346,6 +357,8 @@ impl<'a> Loader<'a> {
         let mut out = Scene::default();
         let mut mesh_ids: HashMap<(usize, usize), usize> = HashMap::new();
         let mut triangles: u64 = 0;
+        let mut vertices: u64 = 0;
+        let mut visits: u64 = 0;
         // Depth-first, pre-order, children in file order: this order defines triangle ids.
         // `on_path` finds cycles; the explicit stack keeps hostile depths off the call stack.
         let mut on_path = vec![false; root.nodes.len()];
@@ -363,9 +376,16 @@ impl<'a> Loader<'a> {
                 .get(ni)
                 .ok_or_else(|| self.bad(format!("node {ni} does not exist")))?;
             if on_path[ni] {
-                return Err(self.bad(format!(
-                    "node hierarchy has a cycle through node {ni}"
-                )));
+                return Err(self.bad(format!("node hierarchy has a cycle through node {ni}")));
+            }
+            visits += 1;
+            if visits > self.limits.max_nodes {
+                return Err(limit(
+                    self.name,
+                    "node visits (nodes reachable along several paths count each time)",
+                    visits,
+                    self.limits.max_nodes,
+                ));
             }
             if depth as u64 >= self.limits.max_depth {
                 return Err(limit(
@@ -392,7 +412,7 @@ impl<'a> Loader<'a> {
                 for pi in 0..mesh.primitives.len() {
                     let id = match mesh_ids.get(&(mi, pi)) {
                         Some(&id) => Some(id),
-                        None => match self.primitive(mi, pi)? {
+                        None => match self.primitive(mi, pi, triangles, vertices)? {
                             Some(geom) => {
                                 out.meshes.push(geom);
                                 mesh_ids.insert((mi, pi), out.meshes.len() - 1);
@@ -403,6 +423,15 @@ impl<'a> Loader<'a> {
                     };
                     if let Some(id) = id {
                         triangles += out.meshes[id].triangles.len() as u64;
+                        vertices += out.meshes[id].positions.len() as u64;
+                        if vertices > self.limits.max_vertices {
+                            return Err(limit(
+                                self.name,
+                                "vertex count (counting instances)",
+                                vertices,
+                                self.limits.max_vertices,
+                            ));
+                        }
                         if triangles > self.limits.max_triangles {
                             return Err(limit(
                                 self.name,
@@ -471,8 +500,16 @@ impl<'a> Loader<'a> {
         })
     }
 
-    /// Decodes one primitive; `None` for points and lines.
-    fn primitive(&mut self, mi: usize, pi: usize) -> Result<Option<Mesh>> {
+    /// Decodes one primitive; `None` for points and lines. `triangles` and `vertices` are the
+    /// scene's totals so far: the primitive's own are computed from its accessor counts and
+    /// checked against the limits before anything is decoded.
+    fn primitive(
+        &mut self,
+        mi: usize,
+        pi: usize,
+        triangles: u64,
+        vertices: u64,
+    ) -> Result<Option<Mesh>> {
         let prim = &self.root.meshes[mi].primitives[pi];
         let here = format!("meshes[{mi}].primitives[{pi}]");
         let mode = match prim.mode {
@@ -480,7 +517,10 @@ impl<'a> Loader<'a> {
             Checked::Invalid => return Err(self.bad(format!("{here}: invalid mode"))),
         };
         use json::mesh::Mode;
-        if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
+        if !matches!(
+            mode,
+            Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+        ) {
             self.skipped_modes += 1;
             return Ok(None);
         }
@@ -489,6 +529,35 @@ impl<'a> Loader<'a> {
             .get(&Checked::Valid(json::mesh::Semantic::Positions))
             .ok_or_else(|| self.bad(format!("{here}: no POSITION attribute")))?
             .value();
+        let n_pos = self.accessor(pos_acc)?.count.0;
+        let n_corners = match prim.indices {
+            Some(ia) => self.accessor(ia.value())?.count.0,
+            None => n_pos,
+        };
+        let n_tris = match mode {
+            Mode::Triangles => n_corners / 3,
+            _ => n_corners.saturating_sub(2),
+        };
+        let (t, v) = (
+            triangles.saturating_add(n_tris),
+            vertices.saturating_add(n_pos),
+        );
+        if v > self.limits.max_vertices {
+            return Err(limit(
+                self.name,
+                &format!("vertex count (counting instances) with {here}"),
+                v,
+                self.limits.max_vertices,
+            ));
+        }
+        if t > self.limits.max_triangles {
+            return Err(limit(
+                self.name,
+                &format!("triangle count with {here}"),
+                t,
+                self.limits.max_triangles,
+            ));
+        }
         let positions = self.read_positions(pos_acc)?;
         let n = positions.len() as u64;
         let corners: Vec<u32> = match prim.indices {
@@ -539,33 +608,36 @@ impl<'a> Loader<'a> {
         if acc.type_ != Checked::Valid(json::accessor::Type::Vec3) {
             return Err(self.bad(format!("{here}: type must be VEC3")));
         }
-        let ct = component_type(acc).ok_or_else(|| self.bad(format!("{here}: bad componentType")))?;
+        let ct =
+            component_type(acc).ok_or_else(|| self.bad(format!("{here}: bad componentType")))?;
         use json::accessor::ComponentType as C;
         if ct == C::U32 {
             return Err(self.bad(format!("{here}: UNSIGNED_INT positions are not allowed")));
         }
         let norm = acc.normalized;
-        let decode = move |b: &[u8]| -> f32 {
+        let comp = component_size(ct);
+        let one = move |b: &[u8]| -> f32 {
             match ct {
                 C::F32 => f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
                 C::I8 => dequant(b[0] as i8 as f32, norm, 127.0, true),
                 C::U8 => dequant(b[0] as f32, norm, 255.0, false),
                 C::I16 => dequant(i16::from_le_bytes([b[0], b[1]]) as f32, norm, 32767.0, true),
-                C::U16 => dequant(u16::from_le_bytes([b[0], b[1]]) as f32, norm, 65535.0, false),
+                C::U16 => dequant(
+                    u16::from_le_bytes([b[0], b[1]]) as f32,
+                    norm,
+                    65535.0,
+                    false,
+                ),
                 C::U32 => unreachable!(),
             }
         };
-        let flat = self.read_elements(ai, 3, component_size(ct), decode, 0.0)?;
-        let mut out = Vec::with_capacity(flat.len() / 3);
-        for (k, p) in flat.chunks_exact(3).enumerate() {
-            let v = Vec3::new(p[0], p[1], p[2]);
-            if !v.is_finite() {
-                return Err(self.bad(format!(
-                    "{here}: vertex {k} is not finite ({}, {}, {})",
-                    p[0], p[1], p[2]
-                )));
-            }
-            out.push(v);
+        let decode = move |b: &[u8]| Vec3::new(one(b), one(&b[comp..]), one(&b[2 * comp..]));
+        let out = self.read_elements(ai, 3 * comp, decode, Vec3::ZERO)?;
+        if let Some((k, v)) = out.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(self.bad(format!(
+                "{here}: vertex {k} is not finite ({}, {}, {})",
+                v.x, v.y, v.z
+            )));
         }
         Ok(out)
     }
@@ -576,7 +648,8 @@ impl<'a> Loader<'a> {
         if acc.type_ != Checked::Valid(json::accessor::Type::Scalar) {
             return Err(self.bad(format!("{here}: type must be SCALAR")));
         }
-        let ct = component_type(acc).ok_or_else(|| self.bad(format!("{here}: bad componentType")))?;
+        let ct =
+            component_type(acc).ok_or_else(|| self.bad(format!("{here}: bad componentType")))?;
         use json::accessor::ComponentType as C;
         if !matches!(ct, C::U8 | C::U16 | C::U32) {
             return Err(self.bad(format!(
@@ -586,13 +659,13 @@ impl<'a> Loader<'a> {
         read_uints(self, ai, ct)
     }
 
-    /// Reads `count × dims` components through `decode`, applying sparse substitution.
-    /// All bounds are checked, in u64, before the output is allocated.
+    /// Reads `count` elements of `elem` bytes each through `decode` (which gets exactly one
+    /// element's bytes), applying sparse substitution. The count is checked against
+    /// `max_vertices`, and every offset in u64, before the output is allocated.
     fn read_elements<T: Copy>(
         &mut self,
         ai: usize,
-        dims: usize,
-        comp: usize,
+        elem: usize,
         decode: impl Fn(&[u8]) -> T,
         zero: T,
     ) -> Result<Vec<T>> {
@@ -607,20 +680,25 @@ impl<'a> Loader<'a> {
             ));
         }
         let count = count as usize;
-        let elem = (dims * comp) as u64;
+        let elem_u = elem;
+        let elem = elem as u64;
         let mut out: Vec<T>;
         match acc.buffer_view {
             Some(bv) => {
-                let view = self.view(ai, bv.value(), acc.byte_offset.map_or(0, |o| o.0), elem, count as u64)?;
-                out = Vec::with_capacity(count * dims);
+                let view = self.view(
+                    ai,
+                    bv.value(),
+                    acc.byte_offset.map_or(0, |o| o.0),
+                    elem,
+                    count as u64,
+                )?;
+                out = Vec::with_capacity(count);
                 for e in 0..count {
                     let at = view.offset + e * view.stride;
-                    for c in 0..dims {
-                        out.push(decode(&view.bytes[at + c * comp..at + (c + 1) * comp]));
-                    }
+                    out.push(decode(&view.bytes[at..at + elem_u]));
                 }
             }
-            None => out = vec![zero; count * dims],
+            None => out = vec![zero; count],
         }
         if let Some(sparse) = &acc.sparse {
             let n = sparse.count.0;
@@ -636,21 +714,31 @@ impl<'a> Loader<'a> {
                 }
             };
             let isz = component_size(ict) as u64;
-            let iv = self.view(ai, sparse.indices.buffer_view.value(), sparse.indices.byte_offset.0, isz, n)?;
+            let iv = self.view(
+                ai,
+                sparse.indices.buffer_view.value(),
+                sparse.indices.byte_offset.0,
+                isz,
+                n,
+            )?;
             let idx: Vec<usize> = (0..n as usize)
                 .map(|k| read_uint(&iv.bytes[iv.offset + k * isz as usize..], ict) as usize)
                 .collect();
-            let vv = self.view(ai, sparse.values.buffer_view.value(), sparse.values.byte_offset.0, elem, n)?;
+            let vv = self.view(
+                ai,
+                sparse.values.buffer_view.value(),
+                sparse.values.byte_offset.0,
+                elem,
+                n,
+            )?;
             for (k, &i) in idx.iter().enumerate() {
                 if i >= count {
                     return Err(self.bad(format!(
                         "accessor {ai}: sparse index {i} is out of range for {count} elements"
                     )));
                 }
-                let at = vv.offset + k * elem as usize;
-                for c in 0..dims {
-                    out[i * dims + c] = decode(&vv.bytes[at + c * comp..at + (c + 1) * comp]);
-                }
+                let at = vv.offset + k * elem_u;
+                out[i] = decode(&vv.bytes[at..at + elem_u]);
             }
         }
         Ok(out)
@@ -658,12 +746,18 @@ impl<'a> Loader<'a> {
 
     /// Resolves a buffer view for `count` elements of `elem` bytes, and checks that the last
     /// element ends inside both the view and the buffer.
-    fn view(&mut self, ai: usize, vi: usize, offset: u64, elem: u64, count: u64) -> Result<View<'_>> {
-        let v = self
-            .root
-            .buffer_views
-            .get(vi)
-            .ok_or_else(|| self.bad(format!("accessor {ai}: buffer view {vi} does not exist")))?;
+    fn view(
+        &mut self,
+        ai: usize,
+        vi: usize,
+        offset: u64,
+        elem: u64,
+        count: u64,
+    ) -> Result<View<'_>> {
+        let v =
+            self.root.buffer_views.get(vi).ok_or_else(|| {
+                self.bad(format!("accessor {ai}: buffer view {vi} does not exist"))
+            })?;
         let stride = match v.byte_stride {
             Some(s) if (s.0 as u64) < elem => {
                 return Err(self.bad(format!(
@@ -731,7 +825,10 @@ impl<'a> Loader<'a> {
             path: self.name.to_path_buf(),
             index: bi,
             uri: if uri.len() > 80 {
-                format!("{}…", &uri[..uri.char_indices().nth(60).map_or(uri.len(), |c| c.0)])
+                format!(
+                    "{}…",
+                    &uri[..uri.char_indices().nth(60).map_or(uri.len(), |c| c.0)]
+                )
             } else {
                 uri.clone()
             },
@@ -777,17 +874,24 @@ impl<'a> Loader<'a> {
             }
             Some(u) => {
                 let path = resolve_uri(self.base_dir, u).map_err(err)?;
+                let path =
+                    stay_inside(self.base_dir.unwrap_or(Path::new(".")), &path).map_err(err)?;
                 let meta = std::fs::metadata(&path)
                     .map_err(|e| err(format!("cannot read {}: {e}", path.display())))?;
-                if meta.len() > self.limits.max_buffer_bytes {
+                let with_file = self.buffer_bytes.saturating_add(meta.len().max(declared));
+                if with_file > self.limits.max_buffer_bytes {
                     return Err(limit(
                         self.name,
-                        &format!("buffer {bi} file size"),
-                        meta.len(),
+                        &format!("buffer {bi} file size (with the buffers before it)"),
+                        with_file,
                         self.limits.max_buffer_bytes,
                     ));
                 }
-                std::fs::read(&path).map_err(|e| err(format!("cannot read {}: {e}", path.display())))?
+                if !meta.is_file() {
+                    return Err(err(format!("{} is not a regular file", path.display())));
+                }
+                std::fs::read(&path)
+                    .map_err(|e| err(format!("cannot read {}: {e}", path.display())))?
             }
         };
         if (data.len() as u64) < declared {
@@ -796,7 +900,10 @@ impl<'a> Loader<'a> {
                 data.len()
             )));
         }
-        self.buffer_bytes = total;
+        // Count what was read, which may be more than declared.
+        self.buffer_bytes = self
+            .buffer_bytes
+            .saturating_add((data.len() as u64).max(declared));
         Ok(data)
     }
 }
@@ -831,6 +938,31 @@ fn resolve_uri(base: Option<&Path>, uri: &str) -> std::result::Result<PathBuf, S
     Ok(base.join(rel))
 }
 
+/// Resolves symbolic links in `path` and checks that the file it names is still inside `base`
+/// (both canonicalised, so a model folder reached through a link is fine). A link inside the
+/// model folder that points elsewhere (say, one unpacked from a hostile archive) is refused,
+/// like a `..` in the URI.
+fn stay_inside(base: &Path, path: &Path) -> std::result::Result<PathBuf, String> {
+    let base = if base.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        base
+    };
+    let real =
+        std::fs::canonicalize(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let root = std::fs::canonicalize(base)
+        .map_err(|e| format!("cannot resolve the model folder {}: {e}", base.display()))?;
+    if !real.starts_with(&root) {
+        return Err(format!(
+            "{} resolves (through a symbolic link) to {}, outside the model folder {}",
+            path.display(),
+            real.display(),
+            root.display()
+        ));
+    }
+    Ok(real)
+}
+
 fn percent_decode(s: &str) -> std::result::Result<String, String> {
     let b = s.as_bytes();
     let mut out = Vec::with_capacity(b.len());
@@ -855,8 +987,12 @@ fn percent_decode(s: &str) -> std::result::Result<String, String> {
     Ok(s)
 }
 
-fn read_uints(l: &mut Loader<'_>, ai: usize, ct: json::accessor::ComponentType) -> Result<Vec<u32>> {
-    l.read_elements(ai, 1, component_size(ct), move |b| read_uint(b, ct), 0)
+fn read_uints(
+    l: &mut Loader<'_>,
+    ai: usize,
+    ct: json::accessor::ComponentType,
+) -> Result<Vec<u32>> {
+    l.read_elements(ai, component_size(ct), move |b| read_uint(b, ct), 0)
 }
 
 fn read_uint(b: &[u8], ct: json::accessor::ComponentType) -> u32 {
@@ -919,7 +1055,9 @@ fn local_transform(node: &json::Node) -> DMat4 {
     if let Some(m) = node.matrix {
         return DMat4::from_cols_array(&m.map(f64::from));
     }
-    let t = node.translation.map_or(DVec3::ZERO, |t| DVec3::from_array(t.map(f64::from)));
+    let t = node
+        .translation
+        .map_or(DVec3::ZERO, |t| DVec3::from_array(t.map(f64::from)));
     let r = node.rotation.map_or(DQuat::IDENTITY, |q| {
         let q = DQuat::from_array(q.0.map(f64::from));
         // Exporters round quaternions; an unnormalised one would scale the node.
@@ -929,7 +1067,9 @@ fn local_transform(node: &json::Node) -> DMat4 {
             DQuat::IDENTITY
         }
     });
-    let s = node.scale.map_or(DVec3::ONE, |s| DVec3::from_array(s.map(f64::from)));
+    let s = node
+        .scale
+        .map_or(DVec3::ONE, |s| DVec3::from_array(s.map(f64::from)));
     DMat4::from_scale_rotation_translation(s, r, t)
 }
 
@@ -954,7 +1094,10 @@ mod tests {
     #[test]
     fn uris_cannot_escape_the_model_folder() {
         let base = Path::new("/models/x");
-        assert_eq!(resolve_uri(Some(base), "a%20b.bin").unwrap(), base.join("a b.bin"));
+        assert_eq!(
+            resolve_uri(Some(base), "a%20b.bin").unwrap(),
+            base.join("a b.bin")
+        );
         assert!(resolve_uri(Some(base), "../secret.bin").is_err());
         assert!(resolve_uri(Some(base), "sub/../../secret.bin").is_err());
         assert!(resolve_uri(Some(base), "/etc/passwd").is_err());

@@ -22,9 +22,9 @@ pub use gltf_load::{load, load_slice, Limits, LoadOptions};
 pub mod gpu;
 pub mod shaders;
 
-pub use gpu::context::GpuContext;
+pub use gpu::context::{GpuContext, GpuFaults};
 pub use gpu::pass::{DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
-pub use gpu::renderer::{RenderStats, Renderer};
+pub use gpu::renderer::{RenderStats, Renderer, DEFAULT_MAX_IMAGE_PIXELS};
 pub use gpu::scene::GpuScene;
 pub use shaders::Method;
 pub mod reference;

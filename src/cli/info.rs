@@ -17,10 +17,12 @@ pub struct InfoArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub limits: super::limit_args::LimitArgs,
 }
 
 pub fn run(a: &InfoArgs) -> Result<()> {
-    let (scene, name) = super::load_scene(a.scene.as_deref(), a.scene_index)?;
+    let (scene, name) = super::load_scene_with(a.scene.as_deref(), a.scene_index, a.limits.limits())?;
     let tris = scene.triangle_count() as u64;
     let verts = scene.vertex_count() as u64;
     let b = scene.bounds();

@@ -4,6 +4,7 @@ pub mod bench;
 pub mod camera_args;
 pub mod diff;
 pub mod info;
+pub mod limit_args;
 pub mod render;
 
 use std::path::{Path, PathBuf};
@@ -12,11 +13,18 @@ use std::path::{Path, PathBuf};
 pub const DEFAULT_SCENE: &[u8] = include_bytes!("../../assets/default.glb");
 
 /// Loads `path`, or the bundled default scene when `None`.
+#[allow(dead_code)] // kept for callers without limit options
 pub fn load_scene(path: Option<&Path>, scene: Option<usize>) -> tuvcast::Result<(tuvcast::Scene, PathBuf)> {
-    let opts = tuvcast::LoadOptions {
-        scene,
-        ..Default::default()
-    };
+    load_scene_with(path, scene, tuvcast::Limits::default())
+}
+
+/// [`load_scene`] with resource limits (`--max-triangles` etc., see [`limit_args`]).
+pub fn load_scene_with(
+    path: Option<&Path>,
+    scene: Option<usize>,
+    limits: tuvcast::Limits,
+) -> tuvcast::Result<(tuvcast::Scene, PathBuf)> {
+    let opts = tuvcast::LoadOptions { scene, limits };
     match path {
         Some(p) => Ok((tuvcast::load(p, &opts)?, p.to_path_buf())),
         None => {

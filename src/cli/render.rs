@@ -9,6 +9,7 @@ use serde_json::json;
 use tuvcast::{Camera, Method, Projection, RayCasterOptions, RenderOptions, Renderer};
 
 use super::camera_args::CameraArgs;
+use super::limit_args::{parse_count, LimitArgs};
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
@@ -31,6 +32,11 @@ pub struct RenderArgs {
     /// Hits need t < T_MAX.
     #[arg(long, default_value_t = f32::INFINITY)]
     pub t_max: f32,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+    /// Refuse images of more pixels (width x height) than this (K/M/G suffixes) [default: 64M].
+    #[arg(long, value_name = "N", value_parser = parse_count)]
+    pub max_image_pixels: Option<u64>,
 }
 
 pub fn parse_method(s: &str) -> Result<Method, String> {
@@ -42,8 +48,17 @@ pub fn parse_method(s: &str) -> Result<Method, String> {
 
 pub fn run(a: &RenderArgs) -> Result<()> {
     let t0 = Instant::now();
-    let (scene, name) = super::load_scene(a.scene.as_deref(), a.scene_index)?;
+    let (scene, name) = super::load_scene_with(a.scene.as_deref(), a.scene_index, a.limits.limits())?;
     let camera = a.camera.resolve(&scene)?;
+    let max_pixels = a.max_image_pixels.unwrap_or(tuvcast::DEFAULT_MAX_IMAGE_PIXELS);
+    let pixels = camera.width as u64 * camera.height as u64;
+    if pixels > max_pixels {
+        anyhow::bail!(
+            "image {}x{} has {pixels} pixels, above the limit of {max_pixels} (--max-image-pixels)",
+            camera.width,
+            camera.height
+        );
+    }
     let load_ms = ms(t0);
 
     let t1 = Instant::now();
@@ -52,6 +67,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         method: a.method,
         ..Default::default()
     })?;
+    renderer.set_max_image_pixels(max_pixels);
     let gpu = renderer.upload(&geometry)?;
     let upload_ms = ms(t1);
 

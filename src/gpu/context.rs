@@ -1,6 +1,8 @@
 //! Headless device creation. Only the CLI, the [`crate::Renderer`] and the tests create
 //! devices; everything else takes `&Device, &Queue` from its caller.
 
+use std::sync::{Arc, Mutex};
+
 use crate::error::{Error, Result};
 
 /// A device and queue with the adapter they came from.
@@ -8,6 +10,57 @@ pub struct GpuContext {
     pub adapter: wgpu::Adapter,
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
+    /// Errors no error scope caught, and device loss, as reported by the device's callbacks.
+    pub faults: GpuFaults,
+}
+
+/// Where a device's uncaptured errors and its loss are recorded, instead of wgpu's default
+/// handler (which panics). [`GpuContext::new`] installs it; [`crate::Renderer`] checks it
+/// before and after every render and turns a recorded fault into [`Error::Gpu`].
+#[derive(Clone, Debug, Default)]
+pub struct GpuFaults {
+    first: Arc<Mutex<Option<String>>>,
+    lost: Arc<Mutex<Option<String>>>,
+}
+
+impl GpuFaults {
+    /// Installs the handlers on `device`.
+    pub fn install(device: &wgpu::Device) -> GpuFaults {
+        let f = GpuFaults::default();
+        let first = f.first.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            log::error!("uncaptured GPU error: {e}");
+            let mut slot = first.lock().unwrap_or_else(|p| p.into_inner());
+            slot.get_or_insert_with(|| e.to_string());
+        }));
+        let lost = f.lost.clone();
+        device.set_device_lost_callback(move |reason, msg| {
+            log::error!("GPU device lost ({reason:?}): {msg}");
+            let mut slot = lost.lock().unwrap_or_else(|p| p.into_inner());
+            slot.get_or_insert_with(|| format!("the device was lost ({reason:?}): {msg}"));
+        });
+        f
+    }
+
+    /// Records a fault by hand (for tests, and for embedders that detect one themselves).
+    pub fn report(&self, message: impl Into<String>) {
+        let mut slot = self.first.lock().unwrap_or_else(|p| p.into_inner());
+        slot.get_or_insert_with(|| message.into());
+    }
+
+    /// Takes the first uncaptured error recorded since the last call, as [`Error::Gpu`]. A
+    /// lost device stays lost: that error is returned on every call.
+    pub fn check(&self) -> Result<()> {
+        if let Some(m) = self.lost.lock().unwrap_or_else(|p| p.into_inner()).as_ref() {
+            return Err(Error::Gpu(m.clone()));
+        }
+        match self.first.lock().unwrap_or_else(|p| p.into_inner()).take() {
+            Some(m) => Err(Error::Gpu(format!(
+                "uncaptured error from an earlier GPU operation: {m}"
+            ))),
+            None => Ok(()),
+        }
+    }
 }
 
 /// Optional features tuvcast uses where the adapter has them: f64 methods, GPU timestamps
@@ -62,13 +115,12 @@ impl GpuContext {
             })
             .await
             .map_err(|e| Error::RequestDevice(e.to_string()))?;
-        device.set_device_lost_callback(|reason, msg| {
-            log::error!("GPU device lost ({reason:?}): {msg}");
-        });
+        let faults = GpuFaults::install(&device);
         Ok(GpuContext {
             adapter,
             device,
             queue,
+            faults,
         })
     }
 

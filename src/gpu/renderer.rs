@@ -14,6 +14,10 @@ use crate::scene::Geometry;
 /// Bounds on one submission's work, so no single submission runs for seconds on lavapipe.
 pub const DEFAULT_TESTS_PER_SUBMIT: u64 = 1 << 29;
 
+/// Default bound on the pixels of one render (width × height): 64 Mpx, about 1.3 GiB of targets
+/// and readback and more again for the host-side frame and its encoded files.
+pub const DEFAULT_MAX_IMAGE_PIXELS: u64 = 1 << 26;
+
 /// Timings and counts of the last [`Renderer::render`].
 #[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct RenderStats {
@@ -41,6 +45,7 @@ pub struct Renderer {
     caster: RayCaster,
     targets: Option<TargetSet>,
     tests_per_submit: u64,
+    max_image_pixels: u64,
     stats: RenderStats,
 }
 
@@ -57,6 +62,7 @@ impl Renderer {
             caster,
             targets: None,
             tests_per_submit: DEFAULT_TESTS_PER_SUBMIT,
+            max_image_pixels: DEFAULT_MAX_IMAGE_PIXELS,
             stats: RenderStats::default(),
         })
     }
@@ -79,6 +85,16 @@ impl Renderer {
     pub fn set_tests_per_submit(&mut self, n: u64) {
         self.tests_per_submit = n.max(1);
     }
+    /// Bounds the pixel count (width × height) of a render; a larger image fails with
+    /// [`Error::LimitExceeded`] before anything is allocated. Default
+    /// [`DEFAULT_MAX_IMAGE_PIXELS`]; each side is also bounded by the device's
+    /// `max_texture_dimension_2d` ([`Error::DeviceLimit`]).
+    pub fn set_max_image_pixels(&mut self, n: u64) {
+        self.max_image_pixels = n;
+    }
+    pub fn max_image_pixels(&self) -> u64 {
+        self.max_image_pixels
+    }
 
     /// Uploads geometry to this renderer's device.
     pub fn upload(&self, geometry: &Geometry) -> Result<GpuScene> {
@@ -89,13 +105,23 @@ impl Renderer {
     /// camera's exact ray directions.
     pub fn render(&mut self, scene: &GpuScene, camera: &Camera, opts: &RenderOptions) -> Result<Frame> {
         let (w, h) = (camera.width, camera.height);
+        self.ctx.faults.check()?;
         let max_dim = self.ctx.device.limits().max_texture_dimension_2d;
         if w == 0 || h == 0 || w > max_dim || h > max_dim {
             return Err(Error::DeviceLimit(format!(
                 "image {w}x{h}: each side must be in 1..={max_dim} on this device"
             )));
         }
-        self.ensure_targets(w, h);
+        let pixels = w as u64 * h as u64;
+        if pixels > self.max_image_pixels {
+            return Err(Error::LimitExceeded {
+                path: "<render>".into(),
+                what: format!("image {w}x{h} pixel count"),
+                value: pixels,
+                limit: self.max_image_pixels,
+            });
+        }
+        self.ensure_targets(w, h)?;
         let device = &self.ctx.device;
         let queue = &self.ctx.queue;
         let set = self.targets.as_ref().unwrap();
@@ -127,6 +153,7 @@ impl Renderer {
             return Err(Error::Gpu(e.to_string()));
         }
         let frame = read_frame(device, set, camera)?;
+        self.ctx.faults.check()?;
         self.stats = RenderStats {
             wall_ms: start.elapsed().as_secs_f64() * 1e3,
             gpu_wall_ms,
@@ -137,11 +164,14 @@ impl Renderer {
         Ok(frame)
     }
 
-    fn ensure_targets(&mut self, width: u32, height: u32) {
+    fn ensure_targets(&mut self, width: u32, height: u32) -> Result<()> {
         if self.targets.as_ref().is_some_and(|t| t.width == width && t.height == height) {
-            return;
+            return Ok(());
         }
+        // Free the old targets first, so a resize never holds both sets.
+        self.targets = None;
         let device = &self.ctx.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let textures = create_targets(device, width, height, wgpu::TextureUsages::COPY_SRC);
         let readback = [4u32, 8, 4].map(|bpp| {
             device.create_buffer(&wgpu::BufferDescriptor {
@@ -151,12 +181,18 @@ impl Renderer {
                 mapped_at_creation: false,
             })
         });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!(
+                "out of memory allocating the {width}x{height} targets and readback buffers: {e}"
+            )));
+        }
         self.targets = Some(TargetSet {
             width,
             height,
             textures,
             readback,
         });
+        Ok(())
     }
 }
 

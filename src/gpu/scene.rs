@@ -22,11 +22,96 @@ pub struct GpuScene {
     pub(crate) generation: u64,
 }
 
+/// The CPU side of an upload: the validated contents of the two storage buffers, as
+/// [`pack`] builds them. Pure host code, so it can be tested and fuzzed without a device.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Packed {
+    /// One `vec4<f32>` per vertex (xyz, w = 1).
+    pub positions: Vec<[f32; 4]>,
+    /// One `vec4<u32>` per triangle (a, b, c, flags: bit 0 = mirrored).
+    pub triangles: Vec<[u32; 4]>,
+}
+
+impl Packed {
+    /// Size of the vertex buffer to allocate: a zero-sized buffer cannot be bound, so at least
+    /// one element.
+    pub fn vertex_buffer_bytes(&self) -> u64 {
+        self.positions.len().max(1) as u64 * VERTEX_BYTES
+    }
+    /// Size of the triangle buffer to allocate (at least one element).
+    pub fn triangle_buffer_bytes(&self) -> u64 {
+        self.triangles.len().max(1) as u64 * TRIANGLE_BYTES
+    }
+}
+
+/// Validates `g` and packs it into the layout the shaders read. Fails with
+/// [`Error::InvalidArgument`] on an index that is not below the vertex count or a non-finite
+/// position (the shaders run without bounds checks, see `gpu::pass`), and with
+/// [`Error::DeviceLimit`], before allocating, where a buffer would exceed `limits`'
+/// `max_storage_buffer_binding_size` or `max_buffer_size`, or where ids would not fit 32 bits.
+pub fn pack(g: &Geometry, limits: &wgpu::Limits) -> Result<Packed> {
+    let n = g.positions.len() as u64;
+    if let Some((i, t)) = g
+        .triangles
+        .iter()
+        .enumerate()
+        .find(|(_, t)| t.iter().any(|&k| k as u64 >= n))
+    {
+        return Err(Error::InvalidArgument(format!(
+            "triangle {i} has indices {t:?}, but there are only {n} vertices"
+        )));
+    }
+    if let Some((i, p)) = g.positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+        return Err(Error::InvalidArgument(format!(
+            "vertex {i} is not finite: {p}"
+        )));
+    }
+    if g.positions.len() as u64 > u32::MAX as u64 || g.triangles.len() as u64 >= u32::MAX as u64 {
+        return Err(Error::DeviceLimit(format!(
+            "{} vertices / {} triangles: ids are 32-bit",
+            g.positions.len(),
+            g.triangles.len()
+        )));
+    }
+    let vb = (g.positions.len().max(1) as u64) * VERTEX_BYTES;
+    let tb = (g.triangles.len().max(1) as u64) * TRIANGLE_BYTES;
+    let max = limits
+        .max_storage_buffer_binding_size
+        .min(limits.max_buffer_size);
+    for (what, bytes) in [("vertex", vb), ("triangle", tb)] {
+        if bytes > max {
+            return Err(Error::DeviceLimit(format!(
+                "the {what} buffer needs {bytes} bytes, but the device allows {max} per storage binding \
+                 ({} vertices, {} triangles)",
+                g.positions.len(),
+                g.triangles.len()
+            )));
+        }
+    }
+    let positions = g.positions.iter().map(|p| [p.x, p.y, p.z, 1.0]).collect();
+    let triangles = g
+        .triangles
+        .iter()
+        .zip(g.mirrored.iter().chain(std::iter::repeat(&false)))
+        .map(|(t, &m)| [t[0], t[1], t[2], u32::from(m)])
+        .collect();
+    Ok(Packed {
+        positions,
+        triangles,
+    })
+}
+
 impl GpuScene {
     /// Uploads `geometry`. Fails with [`Error::DeviceLimit`], naming the sizes, where a buffer
-    /// would exceed the device's `max_storage_buffer_binding_size` or `max_buffer_size`.
-    pub fn upload(device: &wgpu::Device, queue: &wgpu::Queue, geometry: &Geometry) -> Result<GpuScene> {
-        let (vb, tb) = Self::sizes(device, geometry)?;
+    /// would exceed the device's `max_storage_buffer_binding_size` or `max_buffer_size`, and
+    /// with [`Error::Gpu`] where the device runs out of memory allocating them.
+    pub fn upload(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        geometry: &Geometry,
+    ) -> Result<GpuScene> {
+        let packed = pack(geometry, &device.limits())?;
+        let (vb, tb) = (packed.vertex_buffer_bytes(), packed.triangle_buffer_bytes());
         let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let positions = storage_buffer(device, "tuvcast positions", vb);
         let triangles = storage_buffer(device, "tuvcast triangles", tb);
@@ -42,91 +127,65 @@ impl GpuScene {
             triangle_count: 0,
             generation: next_generation(),
         };
-        s.write(queue, geometry);
+        s.write(queue, &packed);
         Ok(s)
     }
 
     /// Replaces the geometry (changed transforms or meshes), reusing the buffers where the new
-    /// data fits.
-    pub fn update(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, geometry: &Geometry) -> Result<()> {
-        let (vb, tb) = Self::sizes(device, geometry)?;
+    /// data fits. On an error the previous geometry stays in place.
+    pub fn update(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        geometry: &Geometry,
+    ) -> Result<()> {
+        let packed = pack(geometry, &device.limits())?;
+        let (vb, tb) = (packed.vertex_buffer_bytes(), packed.triangle_buffer_bytes());
         if vb > self.positions.size() || tb > self.triangles.size() {
             let grow = |need: u64, have: u64| need.max(have + have / 2);
-            let max = device.limits().max_storage_buffer_binding_size;
+            let l = device.limits();
+            let max = l.max_storage_buffer_binding_size.min(l.max_buffer_size);
             let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-            if vb > self.positions.size() {
-                self.positions = storage_buffer(device, "tuvcast positions", grow(vb, self.positions.size()).min(max));
-            }
-            if tb > self.triangles.size() {
-                self.triangles = storage_buffer(device, "tuvcast triangles", grow(tb, self.triangles.size()).min(max));
-            }
+            let positions = (vb > self.positions.size()).then(|| {
+                storage_buffer(
+                    device,
+                    "tuvcast positions",
+                    grow(vb, self.positions.size()).min(max),
+                )
+            });
+            let triangles = (tb > self.triangles.size()).then(|| {
+                storage_buffer(
+                    device,
+                    "tuvcast triangles",
+                    grow(tb, self.triangles.size()).min(max),
+                )
+            });
             if let Some(e) = pollster::block_on(scope.pop()) {
-                return Err(Error::Gpu(format!("out of memory growing scene buffers: {e}")));
+                return Err(Error::Gpu(format!(
+                    "out of memory growing scene buffers: {e}"
+                )));
+            }
+            if let Some(p) = positions {
+                self.positions = p;
+            }
+            if let Some(t) = triangles {
+                self.triangles = t;
             }
             self.generation = next_generation();
         }
-        self.write(queue, geometry);
+        self.write(queue, &packed);
         Ok(())
     }
 
-    /// The shaders run without naga's bounds checks (see `gpu::pass`), so every index is
-    /// checked here, and non-finite positions (which would give NaN hits) are refused.
-    fn validate(g: &Geometry) -> Result<()> {
-        let n = g.positions.len() as u64;
-        if let Some((i, t)) = g.triangles.iter().enumerate().find(|(_, t)| t.iter().any(|&k| k as u64 >= n)) {
-            return Err(Error::InvalidArgument(format!(
-                "triangle {i} has indices {t:?}, but there are only {n} vertices"
-            )));
+    fn write(&mut self, queue: &wgpu::Queue, p: &Packed) {
+        if !p.positions.is_empty() {
+            queue.write_buffer(&self.positions, 0, bytemuck::cast_slice(&p.positions));
         }
-        if let Some((i, p)) = g.positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
-            return Err(Error::InvalidArgument(format!("vertex {i} is not finite: {p}")));
+        if !p.triangles.is_empty() {
+            queue.write_buffer(&self.triangles, 0, bytemuck::cast_slice(&p.triangles));
         }
-        Ok(())
-    }
-
-    fn sizes(device: &wgpu::Device, g: &Geometry) -> Result<(u64, u64)> {
-        Self::validate(g)?;
-        if g.positions.len() > u32::MAX as usize || g.triangles.len() >= u32::MAX as usize {
-            return Err(Error::DeviceLimit(format!(
-                "{} vertices / {} triangles: ids are 32-bit",
-                g.positions.len(),
-                g.triangles.len()
-            )));
-        }
-        // A zero-sized buffer cannot be bound: keep one element.
-        let vb = (g.positions.len().max(1) as u64) * VERTEX_BYTES;
-        let tb = (g.triangles.len().max(1) as u64) * TRIANGLE_BYTES;
-        let l = device.limits();
-        let max = l.max_storage_buffer_binding_size.min(l.max_buffer_size);
-        for (what, n) in [("vertex", vb), ("triangle", tb)] {
-            if n > max {
-                return Err(Error::DeviceLimit(format!(
-                    "the {what} buffer needs {n} bytes, but the device allows {max} per storage binding \
-                     ({} vertices, {} triangles)",
-                    g.positions.len(),
-                    g.triangles.len()
-                )));
-            }
-        }
-        Ok((vb, tb))
-    }
-
-    fn write(&mut self, queue: &wgpu::Queue, g: &Geometry) {
-        let pos: Vec<[f32; 4]> = g.positions.iter().map(|p| [p.x, p.y, p.z, 1.0]).collect();
-        let tris: Vec<[u32; 4]> = g
-            .triangles
-            .iter()
-            .zip(g.mirrored.iter().chain(std::iter::repeat(&false)))
-            .map(|(t, &m)| [t[0], t[1], t[2], u32::from(m)])
-            .collect();
-        if !pos.is_empty() {
-            queue.write_buffer(&self.positions, 0, bytemuck::cast_slice(&pos));
-        }
-        if !tris.is_empty() {
-            queue.write_buffer(&self.triangles, 0, bytemuck::cast_slice(&tris));
-        }
-        self.vertex_count = g.positions.len() as u32;
-        self.triangle_count = g.triangles.len() as u32;
+        self.vertex_count = p.positions.len() as u32;
+        self.triangle_count = p.triangles.len() as u32;
     }
 
     pub fn triangle_count(&self) -> u32 {

@@ -440,6 +440,7 @@ impl<'a> Loader<'a> {
                                 self.limits.max_triangles,
                             ));
                         }
+                        self.check_world_range(&out.meshes[id], ni, world, pos_accessor(mesh, pi))?;
                         out.instances.push(Instance {
                             node: ni,
                             mesh: id,
@@ -456,6 +457,44 @@ impl<'a> Loader<'a> {
             }
         }
         Ok(out)
+    }
+
+    /// World-space positions are rounded to f32 by [`Scene::geometry`]; a finite local position
+    /// under a huge transform would become ±inf there. Affine maps keep points inside the hull of
+    /// the transformed bounding box, so checking its 8 corners covers every vertex.
+    fn check_world_range(
+        &self,
+        mesh: &Mesh,
+        ni: usize,
+        world: DMat4,
+        accessor: usize,
+    ) -> Result<()> {
+        let Some((lo, hi)) = mesh
+            .positions
+            .iter()
+            .fold(None, |acc: Option<(Vec3, Vec3)>, p| {
+                Some(acc.map_or((*p, *p), |(lo, hi)| (lo.min(*p), hi.max(*p))))
+            })
+        else {
+            return Ok(());
+        };
+        let max = f32::MAX as f64;
+        for k in 0..8 {
+            let c = DVec3::new(
+                if k & 1 == 0 { lo.x } else { hi.x } as f64,
+                if k & 2 == 0 { lo.y } else { hi.y } as f64,
+                if k & 4 == 0 { lo.z } else { hi.z } as f64,
+            );
+            let w = world.transform_point3(c);
+            if !(w.abs().max_element() <= max) {
+                return Err(self.bad(format!(
+                    "node {ni}: accessor {accessor} (POSITION) of mesh {} primitive {} is not finite in \
+                     world space as f32 (a corner of its bounds maps to {w})",
+                    mesh.gltf_mesh, mesh.primitive
+                )));
+            }
+        }
+        Ok(())
     }
 
     fn camera(&self, ci: usize, ni: usize, node: &json::Node, world: DMat4) -> Result<SceneCamera> {
@@ -1049,6 +1088,14 @@ fn unroll(mode: json::mesh::Mode, c: &[u32]) -> Vec<[u32; 3]> {
             .collect(),
         _ => Vec::new(),
     }
+}
+
+/// The POSITION accessor index of a primitive (for messages; 0 where there is none).
+fn pos_accessor(mesh: &json::Mesh, pi: usize) -> usize {
+    mesh.primitives[pi]
+        .attributes
+        .get(&Checked::Valid(json::mesh::Semantic::Positions))
+        .map_or(0, |a| a.value())
 }
 
 fn local_transform(node: &json::Node) -> DMat4 {

@@ -89,7 +89,19 @@ impl GpuContext {
         pollster::block_on(Self::new_async())
     }
 
+    /// Like [`GpuContext::new`], but asks for the limits `limits` returns from the adapter's
+    /// (for example lower ones, to test what happens at a device's limits).
+    pub fn with_limits(limits: impl FnOnce(&wgpu::Limits) -> wgpu::Limits) -> Result<GpuContext> {
+        pollster::block_on(Self::with_limits_async(limits))
+    }
+
     pub async fn new_async() -> Result<GpuContext> {
+        Self::with_limits_async(wanted_limits).await
+    }
+
+    pub async fn with_limits_async(
+        limits: impl FnOnce(&wgpu::Limits) -> wgpu::Limits,
+    ) -> Result<GpuContext> {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         // Vulkan/Metal/DX12 unless WGPU_BACKEND says otherwise: probing GL on a headless
         // machine only prints EGL errors.
@@ -105,7 +117,7 @@ impl GpuContext {
                 Error::NoAdapter(hint)
             })?;
         let features = adapter.features() & wanted_features();
-        let limits = wanted_limits(&adapter.limits());
+        let limits = limits(&adapter.limits());
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("tuvcast"),

@@ -5,3 +5,4 @@
 pub mod errors;
 pub mod gltf_count;
 pub mod golden;
+pub mod hostile;

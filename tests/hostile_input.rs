@@ -21,7 +21,10 @@ fn zeros(count: u64, component_type: u32, ty: &str) -> Value {
 }
 
 fn load_doc(doc: &Value, limits: Limits) -> tuvcast::Result<Scene> {
-    let opts = LoadOptions { scene: None, limits };
+    let opts = LoadOptions {
+        scene: None,
+        limits,
+    };
     tuvcast::load_slice(&bytes(doc), None, Path::new("hostile.gltf"), &opts)
 }
 
@@ -32,15 +35,32 @@ fn expect_limit(doc: &Value, limits: Limits, what: &str) -> (u64, u64) {
     let r = load_doc(doc, limits);
     let secs = t.elapsed().as_secs_f64();
     match r {
-        Err(Error::LimitExceeded { what: w, value, limit, .. }) => {
+        Err(Error::LimitExceeded {
+            what: w,
+            value,
+            limit,
+            ..
+        }) => {
             assert!(w.contains(what), "limit {w:?} does not mention {what:?}");
-            assert!(secs < 1.0, "refusing took {secs:.2} s: something was decoded first");
-            let msg = Error::LimitExceeded { path: "hostile.gltf".into(), what: w, value, limit }.to_string();
+            assert!(
+                secs < 1.0,
+                "refusing took {secs:.2} s: something was decoded first"
+            );
+            let msg = Error::LimitExceeded {
+                path: "hostile.gltf".into(),
+                what: w,
+                value,
+                limit,
+            }
+            .to_string();
             assert!(msg.contains("above the limit of"), "{msg}");
             (value, limit)
         }
         Err(e) => panic!("expected LimitExceeded ({what}), got {e}"),
-        Ok(s) => panic!("expected LimitExceeded ({what}), loaded {} triangles", s.triangle_count()),
+        Ok(s) => panic!(
+            "expected LimitExceeded ({what}), loaded {} triangles",
+            s.triangle_count()
+        ),
     }
 }
 
@@ -68,7 +88,10 @@ fn accessor_count_beyond_the_view_is_refused_before_reading() {
     // Within the vertex limit but beyond the 36-byte view: an out-of-bounds error.
     d["accessors"][0]["count"] = json!(1_000_000);
     let e = load_doc(&d, Limits::default()).unwrap_err();
-    assert!(matches!(e, Error::BadScene { .. }) && e.to_string().contains("out of bounds"), "{e}");
+    assert!(
+        matches!(e, Error::BadScene { .. }) && e.to_string().contains("out of bounds"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -76,9 +99,15 @@ fn huge_index_count_is_refused_from_the_counts_before_decoding() {
     // 3 vertices, but an index accessor (all zeros, no view) of 3 × 10^8 entries: 10^8
     // triangles, refused from the count alone rather than after decoding 1.2 GB of indices.
     let mut d = triangle();
-    d["accessors"].as_array_mut().unwrap().push(zeros(300_000_000, 5125, "SCALAR"));
+    d["accessors"]
+        .as_array_mut()
+        .unwrap()
+        .push(zeros(300_000_000, 5125, "SCALAR"));
     d["meshes"][0]["primitives"][0]["indices"] = json!(1);
-    let limits = Limits { max_vertices: 400_000_000, ..Limits::default() };
+    let limits = Limits {
+        max_vertices: 400_000_000,
+        ..Limits::default()
+    };
     let (value, limit) = expect_limit(&d, limits, "triangle count with meshes[0].primitives[0]");
     assert_eq!((value, limit), (100_000_000, 50_000_000));
 }
@@ -97,21 +126,53 @@ fn buffer_bytes_are_summed_over_buffers() {
     // Two buffers of 36 bytes each, against a limit of 50: the second is refused.
     let mut d = triangle();
     let bin = triangle_bin();
-    d["buffers"].as_array_mut().unwrap().push(json!({ "byteLength": 36, "uri": data_uri(&bin) }));
-    d["bufferViews"].as_array_mut().unwrap().push(json!({ "buffer": 1, "byteLength": 36 }));
-    d["accessors"].as_array_mut().unwrap().push(json!({ "bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC3" }));
-    d["meshes"][0]["primitives"].as_array_mut().unwrap().push(json!({ "attributes": { "POSITION": 1 } }));
-    let limits = Limits { max_buffer_bytes: 50, ..Limits::default() };
+    d["buffers"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({ "byteLength": 36, "uri": data_uri(&bin) }));
+    d["bufferViews"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({ "buffer": 1, "byteLength": 36 }));
+    d["accessors"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({ "bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC3" }));
+    d["meshes"][0]["primitives"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({ "attributes": { "POSITION": 1 } }));
+    let limits = Limits {
+        max_buffer_bytes: 50,
+        ..Limits::default()
+    };
     let (value, limit) = expect_limit(&d, limits, "buffer 1");
     assert_eq!((value, limit), (72, 50));
-    assert_eq!(load_doc(&d, Limits { max_buffer_bytes: 72, ..Limits::default() }).unwrap().triangle_count(), 2);
+    assert_eq!(
+        load_doc(
+            &d,
+            Limits {
+                max_buffer_bytes: 72,
+                ..Limits::default()
+            }
+        )
+        .unwrap()
+        .triangle_count(),
+        2
+    );
 }
 
 /// A chain of `levels` nodes where each lists the next one twice: 2^levels paths to the last.
 fn doubling_dag(levels: usize, leaf_mesh: bool) -> Value {
     let mut d = triangle();
-    let mut nodes: Vec<Value> = (0..levels).map(|i| json!({ "children": [i + 1, i + 1] })).collect();
-    nodes.push(if leaf_mesh { json!({ "mesh": 0 }) } else { json!({}) });
+    let mut nodes: Vec<Value> = (0..levels)
+        .map(|i| json!({ "children": [i + 1, i + 1] }))
+        .collect();
+    nodes.push(if leaf_mesh {
+        json!({ "mesh": 0 })
+    } else {
+        json!({})
+    });
     d["nodes"] = Value::Array(nodes);
     d
 }
@@ -131,7 +192,14 @@ fn a_billion_node_visits_through_shared_children_are_refused() {
 fn node_count_in_the_file_is_limited() {
     let mut d = triangle();
     d["nodes"] = Value::Array((0..101).map(|_| json!({})).collect());
-    expect_limit(&d, Limits { max_nodes: 100, ..Limits::default() }, "node count");
+    expect_limit(
+        &d,
+        Limits {
+            max_nodes: 100,
+            ..Limits::default()
+        },
+        "node count",
+    );
 }
 
 #[test]
@@ -140,9 +208,15 @@ fn instanced_vertices_are_limited_before_the_scene_is_flattened() {
     // vertices in `Scene::geometry`, though each instance adds only one triangle.
     let mut d = doubling_dag(5, true);
     d["accessors"][0] = zeros(1_000_000, 5126, "VEC3");
-    d["accessors"].as_array_mut().unwrap().push(zeros(3, 5121, "SCALAR"));
+    d["accessors"]
+        .as_array_mut()
+        .unwrap()
+        .push(zeros(3, 5121, "SCALAR"));
     d["meshes"][0]["primitives"][0]["indices"] = json!(1);
-    let limits = Limits { max_vertices: 4_000_000, ..Limits::default() };
+    let limits = Limits {
+        max_vertices: 4_000_000,
+        ..Limits::default()
+    };
     let (value, _) = expect_limit(&d, limits, "vertex count (counting instances)");
     assert_eq!(value, 5_000_000);
 }
@@ -151,7 +225,14 @@ fn instanced_vertices_are_limited_before_the_scene_is_flattened() {
 fn file_size_is_limited() {
     let d = triangle();
     let n = bytes(&d).len() as u64;
-    expect_limit(&d, Limits { max_file_bytes: n - 1, ..Limits::default() }, "file size");
+    expect_limit(
+        &d,
+        Limits {
+            max_file_bytes: n - 1,
+            ..Limits::default()
+        },
+        "file size",
+    );
 }
 
 #[test]
@@ -172,10 +253,15 @@ fn nan_float_position_is_refused_naming_the_accessor() {
     let e = load_doc(&d, Limits::default()).unwrap_err();
     let m = e.to_string();
     assert!(matches!(e, Error::BadScene { .. }), "{m}");
-    assert!(m.contains("accessor 0 (POSITION)") && m.contains("vertex 1 is not finite"), "{m}");
+    assert!(
+        m.contains("accessor 0 (POSITION)") && m.contains("vertex 1 is not finite"),
+        "{m}"
+    );
     // The committed broken asset, too.
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/broken/nan_position.gltf");
-    let m = tuvcast::load(&p, &LoadOptions::default()).unwrap_err().to_string();
+    let m = tuvcast::load(&p, &LoadOptions::default())
+        .unwrap_err()
+        .to_string();
     assert!(m.contains("(POSITION)") && m.contains("not finite"), "{m}");
     // +inf too.
     let bin = f32_bytes(&[[0.0, 0.0, f32::INFINITY], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]);
@@ -196,7 +282,8 @@ fn quantized_positions_that_overflow_in_world_space_are_refused_naming_the_acces
         .collect();
     d["extensionsUsed"] = json!(["KHR_mesh_quantization"]);
     d["extensionsRequired"] = json!(["KHR_mesh_quantization"]);
-    d["accessors"][0] = json!({ "bufferView": 0, "componentType": 5122, "count": 3, "type": "VEC3" });
+    d["accessors"][0] =
+        json!({ "bufferView": 0, "componentType": 5122, "count": 3, "type": "VEC3" });
     d["bufferViews"][0] = json!({ "buffer": 0, "byteLength": 24, "byteStride": 8 });
     d["buffers"][0] = json!({ "byteLength": 24, "uri": data_uri(&bin) });
     let s = load_doc(&d, Limits::default()).unwrap();
@@ -205,7 +292,10 @@ fn quantized_positions_that_overflow_in_world_space_are_refused_naming_the_acces
     let e = load_doc(&d, Limits::default()).unwrap_err();
     let m = e.to_string();
     assert!(matches!(e, Error::BadScene { .. }), "{m}");
-    assert!(m.contains("node 0") && m.contains("accessor 0 (POSITION)") && m.contains("world space"), "{m}");
+    assert!(
+        m.contains("node 0") && m.contains("accessor 0 (POSITION)") && m.contains("world space"),
+        "{m}"
+    );
 }
 
 #[test]
@@ -256,7 +346,13 @@ fn refused(d: &Dir, uri: &str, why: &str) {
 #[test]
 fn relative_uris_inside_the_model_folder_load() {
     let d = dir();
-    for uri in ["tri.bin", "./tri.bin", "sub/tri.bin", "sub/./tri.bin", "sub%2Ftri.bin"] {
+    for uri in [
+        "tri.bin",
+        "./tri.bin",
+        "sub/tri.bin",
+        "sub/./tri.bin",
+        "sub%2Ftri.bin",
+    ] {
         assert_eq!(load_model(&d, uri).unwrap().triangle_count(), 1, "{uri}");
     }
 }
@@ -270,7 +366,11 @@ fn parent_absolute_and_scheme_uris_are_refused_even_when_the_file_exists() {
     refused(&d, "sub/../../secret.bin", "'..'");
     refused(&d, "%2E%2E/secret.bin", "'..'");
     refused(&d, secret.to_str().unwrap(), "absolute");
-    refused(&d, &format!("file://{}", secret.display()), "scheme \"file\"");
+    refused(
+        &d,
+        &format!("file://{}", secret.display()),
+        "scheme \"file\"",
+    );
     refused(&d, "http://127.0.0.1/secret.bin", "scheme \"http\"");
     refused(&d, "sub\\..\\..\\secret.bin", "backslash");
     refused(&d, "tri.bin%00.txt", "NUL");
@@ -296,13 +396,22 @@ fn symlinks_may_not_lead_out_of_the_model_folder() {
     refused(&d, "out.bin", "outside the model folder");
     symlink("/dev/zero", d.root.join("model/zero.bin")).unwrap();
     refused(&d, "zero.bin", "outside the model folder");
-    symlink(d.root.join("model/sub/tri.bin"), d.root.join("model/in.bin")).unwrap();
+    symlink(
+        d.root.join("model/sub/tri.bin"),
+        d.root.join("model/in.bin"),
+    )
+    .unwrap();
     assert_eq!(load_model(&d, "in.bin").unwrap().triangle_count(), 1);
     // The whole model folder through a link.
     symlink(d.root.join("model"), d.root.join("linked")).unwrap();
     let path = d.root.join("linked/l.gltf");
     std::fs::write(&path, bytes(&triangle_external("sub/tri.bin"))).unwrap();
-    assert_eq!(tuvcast::load(&path, &LoadOptions::default()).unwrap().triangle_count(), 1);
+    assert_eq!(
+        tuvcast::load(&path, &LoadOptions::default())
+            .unwrap()
+            .triangle_count(),
+        1
+    );
 }
 
 #[test]
@@ -314,8 +423,17 @@ fn external_files_count_their_real_size_against_the_buffer_limit() {
     std::fs::write(d.root.join("model/big.bin"), big).unwrap();
     let path = d.root.join("model/big.gltf");
     std::fs::write(&path, bytes(&triangle_external("big.bin"))).unwrap();
-    let limits = Limits { max_buffer_bytes: 1000, ..Limits::default() };
-    match tuvcast::load(&path, &LoadOptions { scene: None, limits }) {
+    let limits = Limits {
+        max_buffer_bytes: 1000,
+        ..Limits::default()
+    };
+    match tuvcast::load(
+        &path,
+        &LoadOptions {
+            scene: None,
+            limits,
+        },
+    ) {
         Err(Error::LimitExceeded { value, .. }) => assert_eq!(value, 4096),
         other => panic!("expected LimitExceeded, got {other:?}"),
     }
@@ -324,5 +442,9 @@ fn external_files_count_their_real_size_against_the_buffer_limit() {
 #[test]
 fn loading_from_memory_refuses_external_uris() {
     let e = load_doc(&triangle_external("tri.bin"), Limits::default()).unwrap_err();
-    assert!(e.to_string().contains("not allowed when loading from memory"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("not allowed when loading from memory"),
+        "{e}"
+    );
 }

@@ -34,6 +34,11 @@ pub struct Limits {
     pub max_nodes: u64,
     /// Depth of the node hierarchy.
     pub max_depth: u64,
+    /// Structural tokens of the JSON (`{`, `[`, `,` and `:` outside strings), counted in one
+    /// cheap pass before it is parsed. Parsing costs memory per value, not per byte: measured
+    /// up to ~250 bytes per token (6 MB of `{},` took 650 MB), so the file-size limit alone
+    /// would let a 2 GiB file need ~200 GB. Long strings (data URIs) cost no tokens.
+    pub max_json_tokens: u64,
 }
 
 impl Default for Limits {
@@ -45,6 +50,7 @@ impl Default for Limits {
             max_vertices: 150_000_000,
             max_nodes: 1_000_000,
             max_depth: 4096,
+            max_json_tokens: 32_000_000,
         }
     }
 }
@@ -116,7 +122,7 @@ pub fn load_slice(
             opts.limits.max_file_bytes,
         ));
     }
-    let (root, blob) = parse_document(bytes, name)?;
+    let (root, blob) = parse_document(bytes, name, &opts.limits)?;
     let mut loader = Loader {
         root: &root,
         blob: blob.as_deref(),
@@ -165,7 +171,11 @@ fn invalid(path: &Path, reason: impl Into<String>) -> Error {
 /// report for a required KHR_mesh_quantization is dropped, since this loader implements it.
 /// Every other validation error is kept. Required extensions outside [`SUPPORTED_REQUIRED`]
 /// are refused by name.
-fn parse_document(bytes: &[u8], name: &Path) -> Result<(json::Root, Option<Vec<u8>>)> {
+fn parse_document(
+    bytes: &[u8],
+    name: &Path,
+    limits: &Limits,
+) -> Result<(json::Root, Option<Vec<u8>>)> {
     let (json_bytes, blob): (std::borrow::Cow<[u8]>, Option<Vec<u8>>) =
         if bytes.starts_with(b"glTF") {
             let glb = gltf::binary::Glb::from_slice(bytes)
@@ -177,6 +187,15 @@ fn parse_document(bytes: &[u8], name: &Path) -> Result<(json::Root, Option<Vec<u
         } else {
             (std::borrow::Cow::Borrowed(bytes), None)
         };
+    let tokens = json_tokens(&json_bytes);
+    if tokens > limits.max_json_tokens {
+        return Err(limit(
+            name,
+            "JSON structural token count",
+            tokens,
+            limits.max_json_tokens,
+        ));
+    }
     let mut value: serde_json::Value =
         serde_json::from_slice(&json_bytes).map_err(|e| invalid(name, format!("JSON: {e}")))?;
     if !value.is_object() {
@@ -241,6 +260,30 @@ fn parse_document(bytes: &[u8], name: &Path) -> Result<(json::Root, Option<Vec<u
         return Err(invalid(name, format!("{}{more}", errors.join("; "))));
     }
     Ok((root, blob))
+}
+
+/// Counts `{`, `[`, `,` and `:` outside strings: a bound on the number of JSON values, which is
+/// what parsing allocates for.
+fn json_tokens(b: &[u8]) -> u64 {
+    let (mut n, mut in_str, mut esc) = (0u64, false, false);
+    for &c in b {
+        if in_str {
+            if esc {
+                esc = false;
+            } else if c == b'\\' {
+                esc = true;
+            } else if c == b'"' {
+                in_str = false;
+            }
+        } else {
+            match c {
+                b'"' => in_str = true,
+                b'{' | b'[' | b',' | b':' => n += 1,
+                _ => {}
+            }
+        }
+    }
+    n
 }
 
 /// The core schema requires every value of an `extensions` object to be a JSON object, known

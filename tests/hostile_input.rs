@@ -448,3 +448,24 @@ fn loading_from_memory_refuses_external_uris() {
         "{e}"
     );
 }
+
+#[test]
+fn json_token_count_is_limited_before_parsing() {
+    // 1M empty extras objects: 2M tokens in 3 MB of JSON, which would parse into ~300 MB.
+    let mut d = triangle();
+    d["extras"] = Value::Array(vec![json!({}); 1_000_000]);
+    let limits = Limits {
+        max_json_tokens: 1_000_000,
+        ..Limits::default()
+    };
+    let (value, _) = expect_limit(&d, limits, "JSON structural token count");
+    assert!(value > 2_000_000, "{value}");
+    // Punctuation inside strings is not structure: a name full of it costs nothing.
+    let mut d = triangle();
+    d["nodes"][0]["name"] = json!("{[,:\\\"]}".repeat(100_000));
+    let limits = Limits {
+        max_json_tokens: 100,
+        ..Limits::default()
+    };
+    assert_eq!(load_doc(&d, limits).unwrap().triangle_count(), 1);
+}

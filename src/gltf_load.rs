@@ -529,7 +529,7 @@ impl<'a> Loader<'a> {
                 if k & 4 == 0 { lo.z } else { hi.z } as f64,
             );
             let w = world.transform_point3(c);
-            if !(w.abs().max_element() <= max) {
+            if !w.is_finite() || w.abs().max_element() > max {
                 return Err(self.bad(format!(
                     "node {ni}: accessor {accessor} (POSITION) of mesh {} primitive {} is not finite in \
                      world space as f32 (a corner of its bounds maps to {w})",
@@ -869,7 +869,7 @@ impl<'a> Loader<'a> {
         let bi = v.buffer.value();
         let name = self.name;
         let data = self.buffer(bi)?;
-        let end = view_off.checked_add(view_len).unwrap_or(u64::MAX);
+        let end = view_off.saturating_add(view_len);
         if end > data.len() as u64 {
             return Err(Error::bad(
                 name,

@@ -33,7 +33,7 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = f32::INFINITY)]
     pub t_max: f32,
     #[command(flatten)]
-    pub limits: LimitArgs,
+    pub limits: Box<LimitArgs>,
     /// Refuse images of more pixels (width x height) than this (K/M/G suffixes) [default: 64M].
     #[arg(long, value_name = "N", value_parser = parse_count)]
     pub max_image_pixels: Option<u64>,

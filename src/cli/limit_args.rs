@@ -5,7 +5,7 @@ use tuvcast::Limits;
 
 #[derive(Args, Debug, Clone, Default)]
 pub struct LimitArgs {
-    /// Refuse scenes drawing more triangles than this, counting instances [default: 50M].
+    /// Refuse scenes drawing more triangles than this, counting instances (K/M/G suffixes are powers of 1024) [default: 50000000].
     #[arg(long, value_name = "N", value_parser = parse_count)]
     pub max_triangles: Option<u64>,
     /// Refuse files whose buffers (GLB chunk, data URIs, .bin files) total more bytes than this;

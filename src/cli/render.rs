@@ -34,7 +34,7 @@ pub struct RenderArgs {
     pub t_max: f32,
     #[command(flatten)]
     pub limits: Box<LimitArgs>,
-    /// Refuse images of more pixels (width x height) than this (K/M/G suffixes) [default: 64M].
+    /// Refuse images of more pixels (width x height) than this (K/M/G suffixes) [default: 64M = 67108864].
     #[arg(long, value_name = "N", value_parser = parse_count)]
     pub max_image_pixels: Option<u64>,
 }

@@ -176,17 +176,33 @@ fn parse_document(
     name: &Path,
     limits: &Limits,
 ) -> Result<(json::Root, Option<Vec<u8>>)> {
-    let (json_bytes, blob): (std::borrow::Cow<[u8]>, Option<Vec<u8>>) =
-        if bytes.starts_with(b"glTF") {
-            let glb = gltf::binary::Glb::from_slice(bytes)
-                .map_err(|e| invalid(name, format!("bad GLB container: {e}")))?;
-            (
-                std::borrow::Cow::Owned(glb.json.into_owned()),
-                glb.bin.map(|b| b.into_owned()),
-            )
-        } else {
-            (std::borrow::Cow::Borrowed(bytes), None)
-        };
+    let (json_bytes, blob): (std::borrow::Cow<[u8]>, Option<Vec<u8>>) = if bytes
+        .starts_with(b"glTF")
+    {
+        // `Glb::from_slice` subtracts the 12-byte header from the declared length
+        // unchecked (an overflow panic in debug builds; found by fuzzing).
+        let declared = bytes
+            .get(8..12)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as u64);
+        match declared {
+            None => return Err(invalid(name, "bad GLB container: the header is truncated")),
+            Some(n) if n < 12 => {
+                return Err(invalid(
+                    name,
+                    format!("bad GLB container: header length {n} is less than the 12-byte header"),
+                ))
+            }
+            Some(_) => {}
+        }
+        let glb = gltf::binary::Glb::from_slice(bytes)
+            .map_err(|e| invalid(name, format!("bad GLB container: {e}")))?;
+        (
+            std::borrow::Cow::Owned(glb.json.into_owned()),
+            glb.bin.map(|b| b.into_owned()),
+        )
+    } else {
+        (std::borrow::Cow::Borrowed(bytes), None)
+    };
     let tokens = json_tokens(&json_bytes);
     if tokens > limits.max_json_tokens {
         return Err(limit(

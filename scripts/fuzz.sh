@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Builds the seed corpora and runs tuvcast's cargo-fuzz targets (fuzz/), one at a time.
 #
-#   scripts/fuzz.sh --build-only        build both targets (what CI runs)
+#   scripts/fuzz.sh --check             type-check both targets against the main crate's
+#                                       target/ (fast; what CI runs on every change)
+#   scripts/fuzz.sh --build-only        build both targets with the sanitizer, as fuzzing does
 #   scripts/fuzz.sh [SECONDS] [TARGET…] seed, then fuzz each target for SECONDS (default 600)
 #
 # Needs `cargo install cargo-fuzz`. The toolchain is stable, so RUSTC_BOOTSTRAP=1 lets
@@ -12,6 +14,13 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 export RUSTC_BOOTSTRAP=1
 
+if [[ "${1:-}" == "--check" ]]; then
+    # Same dependency versions as the main crate (compare the two Cargo.lock files), so the
+    # main target/ dir's checked dependencies are reused: only libfuzzer-sys and the targets
+    # are compiled.
+    exec env -u RUSTC_BOOTSTRAP CARGO_TARGET_DIR="$PWD/target" \
+        cargo check --manifest-path fuzz/Cargo.toml --bins
+fi
 if [[ "${1:-}" == "--build-only" ]]; then
     cd fuzz && exec cargo fuzz build
 fi

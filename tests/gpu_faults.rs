@@ -215,3 +215,26 @@ fn identity_camera_matrix_is_invertible_sanity() {
     )
     .is_ok());
 }
+
+#[test]
+fn a_lost_device_gives_errors_not_panics() {
+    let mut r = default_renderer();
+    let scene = r.upload(&grid(4)).unwrap();
+    let cam = camera(16, 16);
+    r.render(&scene, &cam, &RenderOptions::default()).unwrap();
+    // `destroy` loses the device as a driver reset would, and fires the device-lost callback.
+    r.device().destroy();
+    let _ = r.device().poll(wgpu::PollType::wait_indefinitely());
+    for _ in 0..2 {
+        let e = r
+            .render(&scene, &cam, &RenderOptions::default())
+            .unwrap_err();
+        assert!(matches!(e, Error::Gpu(_)), "{e}");
+        assert!(e.to_string().contains("lost"), "{e}");
+    }
+    let e = r
+        .upload(&grid(4))
+        .err()
+        .expect("upload on a lost device must fail");
+    assert!(matches!(e, Error::Gpu(_)), "{e}");
+}

@@ -98,7 +98,10 @@ impl Renderer {
 
     /// Uploads geometry to this renderer's device.
     pub fn upload(&self, geometry: &Geometry) -> Result<GpuScene> {
-        GpuScene::upload(&self.ctx.device, &self.ctx.queue, geometry)
+        self.ctx.faults.check()?;
+        let scene = GpuScene::upload(&self.ctx.device, &self.ctx.queue, geometry)?;
+        self.ctx.faults.check()?;
+        Ok(scene)
     }
 
     /// Renders one view and reads it back. `z` is computed on the host in f64 from `t` and the

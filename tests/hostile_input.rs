@@ -469,3 +469,33 @@ fn json_token_count_is_limited_before_parsing() {
     };
     assert_eq!(load_doc(&d, limits).unwrap().triangle_count(), 1);
 }
+
+#[test]
+fn cli_limit_options_refuse_with_exit_2_naming_the_limit() {
+    let fan = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/fan.gltf");
+    let cases: &[(&[&str], &str)] = &[
+        (&["info", "--max-triangles", "1"], "triangle count"),
+        (&["info", "--max-buffer-bytes", "10"], "byteLength"),
+        (&["info", "--max-file-bytes", "1K"], "file size"),
+        (&["info", "--max-triangles", "12X"], "unknown suffix"),
+    ];
+    for (args, needle) in cases {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_tuvcast"))
+            .args(*args)
+            .arg(&fan)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(needle),
+            "{args:?}: stderr lacks {needle:?}: {err}"
+        );
+    }
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_tuvcast"))
+        .args(["info", "--max-triangles", "1M", "--max-buffer-bytes", "1G"])
+        .arg(&fan)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

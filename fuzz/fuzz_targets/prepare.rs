@@ -32,8 +32,14 @@ fuzz_target!(|data: &[u8]| {
     let limits = wgpu::Limits::default();
     if let Ok(packed) = tuvcast::gpu::scene::pack(&geometry, &limits) {
         let n = packed.positions.len() as u32;
-        assert!(packed.triangles.iter().all(|t| t[0] < n && t[1] < n && t[2] < n));
-        assert!(packed.positions.iter().all(|p| p.iter().all(|c| c.is_finite())));
-        assert!(packed.vertex_buffer_bytes() <= limits.max_storage_buffer_binding_size as u64);
+        assert!(packed
+            .triangles
+            .iter()
+            .all(|t| t[0] < n && t[1] < n && t[2] < n));
+        assert!(packed
+            .positions
+            .iter()
+            .all(|p| p.iter().all(|c| c.is_finite())));
+        assert!(packed.vertex_buffer_bytes() <= limits.max_storage_buffer_binding_size);
     }
 });

@@ -26,10 +26,10 @@ pub use camera::{look_at, Camera, Projection, Ray, RayGen};
 pub use error::{Error, Result};
 pub use frame::{Frame, MISS_ID};
 pub use gltf_load::{load, load_slice, Limits, LoadOptions};
-pub use gpu::context::GpuContext;
+pub use gpu::context::{GpuContext, GpuFaults};
 pub use gpu::pass::{DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
-pub use gpu::renderer::{RenderStats, Renderer};
 pub use gpu::rays::{RayBatch, RayDesc, RayHit, RayResults};
+pub use gpu::renderer::{RenderStats, Renderer, DEFAULT_MAX_IMAGE_PIXELS};
 pub use gpu::scene::GpuScene;
 pub use scene::{
     Bounds, Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource,

@@ -27,6 +27,23 @@ pub struct BenchArgs {
     /// Also write the results as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// `kernel` (default): throughput on UV spheres. `methods`: every intersection method on
+    /// the stability suite and on real scenes, with tables and charts (see src/cli/report.rs;
+    /// use a small image, e.g. --width 128 --height 96).
+    #[arg(long, default_value = "kernel")]
+    pub suite: String,
+    /// `--suite methods`: output folder for the CSV, JSON and charts.
+    #[arg(long, default_value = "docs")]
+    pub out: PathBuf,
+    /// `--suite methods`: the real scene [default: assimp's 2CylinderEngine.glb].
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// `--suite methods`: triangles of the procedural mesh.
+    #[arg(long, default_value_t = 100_000)]
+    pub procedural_triangles: usize,
+    /// `--suite methods`: a TTF font for the charts' text [default: DejaVuSans].
+    #[arg(long)]
+    pub font: Option<PathBuf>,
 }
 
 #[derive(serde::Serialize)]
@@ -47,6 +64,22 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 pub fn run(a: &BenchArgs) -> Result<()> {
+    match a.suite.as_str() {
+        "kernel" => {}
+        "methods" => {
+            return super::report::run(&super::report::MethodsArgs {
+                out: a.out.clone(),
+                width: a.width,
+                height: a.height,
+                repeat: a.repeat,
+                scene: a.scene.clone(),
+                procedural_triangles: a.procedural_triangles,
+                methods: a.method.clone(),
+                font: a.font.clone(),
+            })
+        }
+        s => anyhow::bail!("unknown suite {s:?}: kernel or methods"),
+    }
     let methods = if a.method.is_empty() { Method::ALL.to_vec() } else { a.method.clone() };
     let mut rows = Vec::new();
     let mut adapter = String::new();

@@ -5,6 +5,7 @@ pub mod camera_args;
 pub mod diff;
 pub mod info;
 pub mod render;
+pub mod report;
 
 use std::path::{Path, PathBuf};
 

@@ -7,6 +7,7 @@ pub mod info;
 pub mod limit_args;
 pub mod rays;
 pub mod render;
+pub mod report;
 
 use std::path::{Path, PathBuf};
 

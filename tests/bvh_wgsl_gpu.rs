@@ -1,5 +1,5 @@
-//! The WGSL slab test run on a real adapter (lavapipe on CI), against the CPU one. Skipped,
-//! with a note, where no adapter exists.
+//! The WGSL slab test run on a real adapter (lavapipe on CI), against the CPU one. Like every
+//! GPU test here it fails, rather than skips, where no adapter exists.
 
 use glam::Vec3;
 use tuvcast::accel::{ray_box::overlaps, BvhNode, RayBox, BVH_WGSL};
@@ -93,26 +93,26 @@ fn cases(n: usize) -> (Vec<Case>, Vec<BvhNode>) {
     (cs, bs)
 }
 
-fn adapter() -> Option<(wgpu::Device, wgpu::Queue, String)> {
+fn adapter() -> (wgpu::Device, wgpu::Queue, String) {
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
     desc.backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY);
     let instance = wgpu::Instance::new(desc);
     let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(
         &instance, None,
     ))
-    .ok()?;
+    .unwrap_or_else(|e| {
+        panic!("no GPU adapter (GPU tests fail, not skip; set WGPU_ADAPTER_NAME=llvmpipe): {e}")
+    });
     let name = adapter.get_info().name;
     let (device, queue) =
-        pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor::default())).ok()?;
-    Some((device, queue, name))
+        pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor::default()))
+            .unwrap_or_else(|e| panic!("cannot create a device on {name}: {e}"));
+    (device, queue, name)
 }
 
 #[test]
 fn wgsl_slab_matches_cpu() {
-    let Some((device, queue, name)) = adapter() else {
-        eprintln!("no GPU adapter: skipping the WGSL slab test");
-        return;
-    };
+    let (device, queue, name) = adapter();
     let scale = 4.5f32;
     let (cs, bs) = cases(4096);
     let src = format!("{BVH_WGSL}\n{KERNEL}");

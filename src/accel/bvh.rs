@@ -182,7 +182,7 @@ impl Bvh {
             .collect()
     }
 
-    /// The nearest hit with `t_min ≤ t ≤ t_max`, ties to the lower original id: bit-for-bit
+    /// The nearest hit with `t_min < t < t_max`, ties to the lower original id: bit-for-bit
     /// what [`brute_force`](super::brute_force) returns for the same `test`.
     pub fn intersect(
         &self,
@@ -241,7 +241,9 @@ impl Bvh {
                     ];
                     if let Some((t, u, v)) = test(&tri, origin, dir) {
                         let id = self.original_ids[k];
-                        if in_range(t, t_min, t_best) && Hit::beats(t, id, best.as_ref()) {
+                        // The range is the ray's; `beats` orders against the best so far
+                        // (`t_best` only culls boxes, inclusively, so that ties are visited).
+                        if in_range(t, t_min, t_max) && Hit::beats(t, id, best.as_ref()) {
                             best = Some(Hit { t, u, v, id });
                             t_best = t;
                         }

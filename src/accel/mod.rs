@@ -49,15 +49,15 @@ impl Hit {
 
 /// A ray/triangle test: vertices (A, B, C) in index order, ray origin, ray direction →
 /// `(t, u, v)` or `None`. It must be a pure function of its inputs; the range
-/// `t_min ≤ t ≤ t_max` is applied by the caller, so the test need not know it.
+/// `t_min < t < t_max` is applied by the caller, so the test need not know it.
 pub trait TriangleTest: Fn(&[Vec3; 3], Vec3, Vec3) -> Option<(f32, f32, f32)> {}
 impl<F: Fn(&[Vec3; 3], Vec3, Vec3) -> Option<(f32, f32, f32)>> TriangleTest for F {}
 
-/// Whether a hit at `t` is inside the ray's range: `t_min ≤ t ≤ t_max`, both ends included.
-/// A NaN `t` is never in range.
+/// Whether a hit at `t` is inside the ray's range: `t_min < t < t_max`, both ends excluded
+/// (the GPU shaders' convention). A NaN `t` is never in range.
 #[inline]
 pub fn in_range(t: f32, t_min: f32, t_max: f32) -> bool {
-    t >= t_min && t <= t_max
+    t > t_min && t < t_max
 }
 
 /// The reference: every triangle of `geom`, in id order, under the same acceptance rule as

@@ -16,7 +16,9 @@
 @group(0) @binding(3) var<storage, read_write> hits: array<Hit>;
 
 fn keep(h: Isect, id: u32, best: Hit) -> Hit {
-    if (h.hit && h.t > params.t_min && closer(h.t, id, best)) {
+    // t_min < t < t_max, both ends excluded (the explicit `< t_max`: `closer` alone would take
+    // t == t_max, since the start has t_max and the miss id).
+    if (h.hit && h.t > params.t_min && h.t < params.t_max && closer(h.t, id, best)) {
         return Hit(h.t, h.u, h.v, id);
     }
     return best;

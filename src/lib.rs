@@ -23,6 +23,7 @@ pub use camera::{look_at, Camera, Projection, Ray, RayGen};
 pub use error::{Error, Result};
 pub use frame::{Frame, MISS_ID};
 pub use gltf_load::{load, load_slice, Limits, LoadOptions};
+pub use gpu::bvh_scene::Accel;
 pub use gpu::context::GpuContext;
 pub use gpu::pass::{DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
 pub use gpu::renderer::{RenderStats, Renderer};

@@ -7,6 +7,8 @@
 pub const COMMON: &str = include_str!("../shaders/common.wgsl");
 /// Brute-force cast entry point (`cast`).
 pub const CAST_BRUTE: &str = include_str!("../shaders/cast_brute.wgsl");
+/// BVH cast entry point (`cast_bvh`): traversal of `src/accel`'s nodes, the method in leaves.
+pub const CAST_BVH: &str = include_str!("../shaders/cast_bvh.wgsl");
 /// Resolve entry point (`resolve`): carried hits → the caller's storage textures.
 pub const RESOLVE: &str = include_str!("../shaders/resolve.wgsl");
 /// Möller–Trumbore 1997.
@@ -57,11 +59,26 @@ impl Method {
     }
 }
 
-/// The full WGSL of the brute-force cast module for `method`.
-pub fn cast_module(method: Method) -> String {
+/// The method's WGSL followed by the `intersect` glue every cast entry point calls.
+fn method_with_glue(method: Method) -> String {
     let (src, call) = method.wgsl();
     format!(
-        "{COMMON}\n{src}\nfn intersect(orig: vec3<f32>, dir: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> Isect {{\n    return {call};\n}}\n{CAST_BRUTE}"
+        "{src}\nfn intersect(orig: vec3<f32>, dir: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> Isect {{\n    return {call};\n}}\n"
+    )
+}
+
+/// The full WGSL of the brute-force cast module for `method`.
+pub fn cast_module(method: Method) -> String {
+    format!("{COMMON}\n{}{CAST_BRUTE}", method_with_glue(method))
+}
+
+/// The full WGSL of the BVH cast module for `method`: common, the BVH node layout and slab
+/// test ([`crate::accel::BVH_WGSL`]), the method and its glue, then the traversal.
+pub fn bvh_module(method: Method) -> String {
+    format!(
+        "{COMMON}\n{}\n{}{CAST_BVH}",
+        crate::accel::BVH_WGSL,
+        method_with_glue(method)
     )
 }
 
@@ -74,7 +91,12 @@ pub fn resolve_module() -> String {
 pub fn all_modules() -> Vec<(String, String)> {
     let mut v: Vec<(String, String)> = Method::ALL
         .iter()
-        .map(|m| (format!("cast_brute+{}", m.name()), cast_module(*m)))
+        .flat_map(|m| {
+            [
+                (format!("cast_brute+{}", m.name()), cast_module(*m)),
+                (format!("cast_bvh+{}", m.name()), bvh_module(*m)),
+            ]
+        })
         .collect();
     v.push(("resolve".into(), resolve_module()));
     v

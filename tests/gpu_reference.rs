@@ -27,7 +27,11 @@ struct Check {
 }
 
 fn compare(gpu: &Frame, reference: &ReferenceFrame) -> Check {
-    let mut c = Check { compared: 0, excluded: 0, hits: 0 };
+    let mut c = Check {
+        compared: 0,
+        excluded: 0,
+        hits: 0,
+    };
     for i in 0..gpu.pixel_count() {
         if reference.near_edge[i] {
             c.excluded += 1;
@@ -36,15 +40,28 @@ fn compare(gpu: &Frame, reference: &ReferenceFrame) -> Check {
         c.compared += 1;
         let (col, row) = (i as u32 % gpu.width, i as u32 / gpu.width);
         match reference.hits[i] {
-            None => assert_eq!(gpu.ids[i], MISS_ID, "pixel ({col},{row}): GPU hit {} but the reference misses", gpu.ids[i]),
+            None => assert_eq!(
+                gpu.ids[i], MISS_ID,
+                "pixel ({col},{row}): GPU hit {} but the reference misses",
+                gpu.ids[i]
+            ),
             Some(h) => {
                 c.hits += 1;
                 assert_eq!(gpu.ids[i], h.id, "pixel ({col},{row}): id");
                 let rel = (gpu.t[i] as f64 - h.t).abs() / h.t.abs().max(1e-30);
-                assert!(rel <= 1e-5, "pixel ({col},{row}): t {} vs {} (rel {rel:e})", gpu.t[i], h.t);
+                assert!(
+                    rel <= 1e-5,
+                    "pixel ({col},{row}): t {} vs {} (rel {rel:e})",
+                    gpu.t[i],
+                    h.t
+                );
                 let [u, v] = gpu.uv[i];
-                assert!((u as f64 - h.u).abs() <= 1e-4 && (v as f64 - h.v).abs() <= 1e-4,
-                    "pixel ({col},{row}): uv ({u},{v}) vs ({},{})", h.u, h.v);
+                assert!(
+                    (u as f64 - h.u).abs() <= 1e-4 && (v as f64 - h.v).abs() <= 1e-4,
+                    "pixel ({col},{row}): uv ({u},{v}) vs ({},{})",
+                    h.u,
+                    h.v
+                );
             }
         }
     }
@@ -57,7 +74,11 @@ fn run(geom: &Geometry, camera: &Camera) -> Check {
     let gpu = r.render(&scene, camera, &RenderOptions::default()).unwrap();
     let reference = ReferenceFrame::render(geom, camera, 0.0, f64::INFINITY, EDGE_REL);
     let c = compare(&gpu, &reference);
-    assert!(c.excluded <= (gpu.pixel_count() / 20).max(2), "too many edge pixels excluded: {}", c.excluded);
+    assert!(
+        c.excluded <= (gpu.pixel_count() / 20).max(2),
+        "too many edge pixels excluded: {}",
+        c.excluded
+    );
     c
 }
 
@@ -69,20 +90,49 @@ fn cam(w: u32, h: u32, eye: DVec3, target: DVec3, vfov: f64) -> Camera {
 #[test]
 fn asymmetric_triangle_pins_u_v_order() {
     // A at the origin, B far along x, C near along y: u grows toward B, v toward C.
-    let g = Geometry::new(vec![Vec3::ZERO, Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)], vec![[0, 1, 2]]);
-    let camera = cam(64, 48, DVec3::new(0.7, 0.3, 1.6), DVec3::new(0.7, 0.3, 0.0), 60.0);
+    let g = Geometry::new(
+        vec![
+            Vec3::ZERO,
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        ],
+        vec![[0, 1, 2]],
+    );
+    let camera = cam(
+        64,
+        48,
+        DVec3::new(0.7, 0.3, 1.6),
+        DVec3::new(0.7, 0.3, 0.0),
+        60.0,
+    );
     let c = run(&g, &camera);
-    assert!(c.hits > 200, "the triangle should cover many pixels, got {}", c.hits);
+    assert!(
+        c.hits > 200,
+        "the triangle should cover many pixels, got {}",
+        c.hits
+    );
 
     // And directly: the pixel whose ray points at P = 0.5A + 0.25B + 0.25C must read u≈0.25, v≈0.25.
     let mut r = renderer();
     let s = r.upload(&g).unwrap();
     let p = DVec3::new(0.5, 0.25, 0.0);
-    let ortho = Camera::new(1, 1, tuvcast::Projection::Orthographic { width: 1e-3, height: 1e-3 },
-        DMat4::from_translation(p + DVec3::Z)).unwrap();
+    let ortho = Camera::new(
+        1,
+        1,
+        tuvcast::Projection::Orthographic {
+            width: 1e-3,
+            height: 1e-3,
+        },
+        DMat4::from_translation(p + DVec3::Z),
+    )
+    .unwrap();
     let f = r.render(&s, &ortho, &RenderOptions::default()).unwrap();
     assert_eq!(f.ids[0], 0);
-    assert!((f.uv[0][0] - 0.25).abs() < 1e-6 && (f.uv[0][1] - 0.25).abs() < 1e-6, "uv {:?}", f.uv[0]);
+    assert!(
+        (f.uv[0][0] - 0.25).abs() < 1e-6 && (f.uv[0][1] - 0.25).abs() < 1e-6,
+        "uv {:?}",
+        f.uv[0]
+    );
     assert!((f.t[0] - 1.0).abs() < 1e-6);
 }
 
@@ -103,7 +153,11 @@ fn soup(n: usize, seed: u64, size: f32) -> Geometry {
     let mut pos = Vec::new();
     let mut tris = Vec::new();
     for i in 0..n {
-        let c = Vec3::new(rng.next() * 2.0 - 1.0, rng.next() * 2.0 - 1.0, rng.next() * 2.0 - 1.0);
+        let c = Vec3::new(
+            rng.next() * 2.0 - 1.0,
+            rng.next() * 2.0 - 1.0,
+            rng.next() * 2.0 - 1.0,
+        );
         for _ in 0..3 {
             pos.push(c + Vec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * size);
         }
@@ -116,23 +170,54 @@ fn soup(n: usize, seed: u64, size: f32) -> Geometry {
 fn icosphere(subdiv: u32) -> Geometry {
     let t = (1.0 + 5f32.sqrt()) / 2.0;
     let mut pos: Vec<Vec3> = [
-        (-1.0, t, 0.0), (1.0, t, 0.0), (-1.0, -t, 0.0), (1.0, -t, 0.0),
-        (0.0, -1.0, t), (0.0, 1.0, t), (0.0, -1.0, -t), (0.0, 1.0, -t),
-        (t, 0.0, -1.0), (t, 0.0, 1.0), (-t, 0.0, -1.0), (-t, 0.0, 1.0),
-    ].iter().map(|&(x, y, z)| Vec3::new(x, y, z).normalize()).collect();
+        (-1.0, t, 0.0),
+        (1.0, t, 0.0),
+        (-1.0, -t, 0.0),
+        (1.0, -t, 0.0),
+        (0.0, -1.0, t),
+        (0.0, 1.0, t),
+        (0.0, -1.0, -t),
+        (0.0, 1.0, -t),
+        (t, 0.0, -1.0),
+        (t, 0.0, 1.0),
+        (-t, 0.0, -1.0),
+        (-t, 0.0, 1.0),
+    ]
+    .iter()
+    .map(|&(x, y, z)| Vec3::new(x, y, z).normalize())
+    .collect();
     let mut tris: Vec<[u32; 3]> = vec![
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4],
-        [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8],
-        [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
     ];
     for _ in 0..subdiv {
         let mut mid = std::collections::HashMap::new();
         let mut next = Vec::new();
         for [a, b, c] in tris {
-            let mut m = |i: u32, j: u32| *mid.entry((i.min(j), i.max(j))).or_insert_with(|| {
-                pos.push(((pos[i as usize] + pos[j as usize]) * 0.5).normalize());
-                pos.len() as u32 - 1
-            });
+            let mut m = |i: u32, j: u32| {
+                *mid.entry((i.min(j), i.max(j))).or_insert_with(|| {
+                    pos.push(((pos[i as usize] + pos[j as usize]) * 0.5).normalize());
+                    pos.len() as u32 - 1
+                })
+            };
             let (ab, bc, ca) = (m(a, b), m(b, c), m(c, a));
             next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
         }
@@ -156,7 +241,16 @@ fn closed_icosphere_perspective_and_orthographic() {
     let c = run(&g, &camera);
     assert!(c.hits > 400, "hits {}", c.hits);
     let c2w = tuvcast::look_at(DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, DVec3::Y).unwrap();
-    let ortho = Camera::new(40, 30, tuvcast::Projection::Orthographic { width: 2.6, height: 1.95 }, c2w).unwrap();
+    let ortho = Camera::new(
+        40,
+        30,
+        tuvcast::Projection::Orthographic {
+            width: 2.6,
+            height: 1.95,
+        },
+        c2w,
+    )
+    .unwrap();
     let c = run(&g, &ortho);
     assert!(c.hits > 500, "hits {}", c.hits);
 }
@@ -165,7 +259,12 @@ fn closed_icosphere_perspective_and_orthographic() {
 fn intrinsics_camera_off_centre() {
     let g = icosphere(1);
     let c2w = tuvcast::look_at(DVec3::new(0.0, 0.5, 3.0), DVec3::ZERO, DVec3::Y).unwrap();
-    let k = tuvcast::Projection::Perspective { fx: 40.0, fy: 46.0, cx: 20.5, cy: 13.0 };
+    let k = tuvcast::Projection::Perspective {
+        fx: 40.0,
+        fy: 46.0,
+        cx: 20.5,
+        cy: 13.0,
+    };
     let camera = Camera::new(50, 30, k, c2w).unwrap();
     let c = run(&g, &camera);
     assert!(c.hits > 300, "hits {}", c.hits);
@@ -173,8 +272,13 @@ fn intrinsics_camera_off_centre() {
 
 #[test]
 fn assimp_sample_model() {
-    let path = std::path::Path::new("/usr/share/assimp/models/glTF2/BoxTextured-glTF/BoxTextured.gltf");
-    assert!(path.exists(), "{} missing: run scripts/setup-lavapipe.sh --test-models", path.display());
+    let path =
+        std::path::Path::new("/usr/share/assimp/models/glTF2/BoxTextured-glTF/BoxTextured.gltf");
+    assert!(
+        path.exists(),
+        "{} missing: run scripts/setup-lavapipe.sh --test-models",
+        path.display()
+    );
     let scene = tuvcast::load(path, &Default::default()).unwrap();
     let g = scene.geometry();
     let camera = Camera::framing(&g.bounds(), 48, 36).unwrap();
@@ -187,17 +291,35 @@ fn assimp_sample_model() {
 fn tiles_and_chunks_do_not_change_the_answer() {
     let g = soup(500, 3, 0.5);
     let camera = cam(70, 45, DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, 60.0);
-    let mut whole = Renderer::new(tuvcast::RayCasterOptions { max_tests_per_dispatch: u64::MAX / 2, ..Default::default() }).unwrap();
+    let mut whole = Renderer::new(tuvcast::RayCasterOptions {
+        max_tests_per_dispatch: u64::MAX / 2,
+        accel: tuvcast::Accel::None,
+        ..Default::default()
+    })
+    .unwrap();
     let s = whole.upload(&g).unwrap();
-    let a = whole.render(&s, &camera, &RenderOptions::default()).unwrap();
+    let a = whole
+        .render(&s, &camera, &RenderOptions::default())
+        .unwrap();
     assert_eq!(whole.last_stats().dispatches, 2, "one cast and one resolve");
-    let mut split = Renderer::new(tuvcast::RayCasterOptions { max_chunk: 37, max_tests_per_dispatch: 64 * 37, ..Default::default() }).unwrap();
+    let mut split = Renderer::new(tuvcast::RayCasterOptions {
+        max_chunk: 37,
+        max_tests_per_dispatch: 64 * 37,
+        accel: tuvcast::Accel::None,
+        ..Default::default()
+    })
+    .unwrap();
     split.set_tests_per_submit(100_000);
     let s2 = split.upload(&g).unwrap();
-    let b = split.render(&s2, &camera, &RenderOptions::default()).unwrap();
+    let b = split
+        .render(&s2, &camera, &RenderOptions::default())
+        .unwrap();
     assert!(split.last_stats().dispatches > 100 && split.last_stats().submissions > 3);
     assert_eq!(a.ids, b.ids);
-    assert_eq!(bytemuck::cast_slice::<f32, u32>(&a.t), bytemuck::cast_slice::<f32, u32>(&b.t));
+    assert_eq!(
+        bytemuck::cast_slice::<f32, u32>(&a.t),
+        bytemuck::cast_slice::<f32, u32>(&b.t)
+    );
     assert_eq!(a.uv, b.uv);
 }
 
@@ -211,14 +333,27 @@ fn last_of_seventy_thousand_triangles_is_tested() {
     for i in 0..n - 1 {
         // Far off to the side: never in view.
         let x = 1000.0 + i as f32 * 0.01;
-        pos.extend([Vec3::new(x, 0.0, 0.0), Vec3::new(x + 0.005, 0.0, 0.0), Vec3::new(x, 0.005, 0.0)]);
+        pos.extend([
+            Vec3::new(x, 0.0, 0.0),
+            Vec3::new(x + 0.005, 0.0, 0.0),
+            Vec3::new(x, 0.005, 0.0),
+        ]);
         tris.push([3 * i, 3 * i + 1, 3 * i + 2]);
     }
-    pos.extend([Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)]);
+    pos.extend([
+        Vec3::new(-1.0, -1.0, 0.0),
+        Vec3::new(1.0, -1.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+    ]);
     tris.push([3 * (n - 1), 3 * (n - 1) + 1, 3 * (n - 1) + 2]);
     let g = Geometry::new(pos, tris);
     let camera = cam(16, 16, DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, 40.0);
-    let mut r = renderer();
+    // The plain list: the chunks are what is under test.
+    let mut r = Renderer::new(tuvcast::RayCasterOptions {
+        accel: tuvcast::Accel::None,
+        ..Default::default()
+    })
+    .unwrap();
     let s = r.upload(&g).unwrap();
     let f = r.render(&s, &camera, &RenderOptions::default()).unwrap();
     let hits = f.ids.iter().filter(|&&i| i == n - 1).count();
@@ -229,7 +364,13 @@ fn last_of_seventy_thousand_triangles_is_tested() {
 #[test]
 fn chunks_at_or_above_the_old_lavapipe_limit_are_refused() {
     let ctx = tuvcast::GpuContext::new().unwrap();
-    let e = tuvcast::RayCaster::new(&ctx.device, tuvcast::RayCasterOptions { max_chunk: 65_535, ..Default::default() });
+    let e = tuvcast::RayCaster::new(
+        &ctx.device,
+        tuvcast::RayCasterOptions {
+            max_chunk: 65_535,
+            ..Default::default()
+        },
+    );
     assert!(e.is_err());
 }
 
@@ -245,7 +386,10 @@ fn same_input_gives_bit_identical_output() {
     let s2 = r2.upload(&g).unwrap();
     let c = r2.render(&s2, &camera, &RenderOptions::default()).unwrap();
     for f in [&b, &c] {
-        assert_eq!(bytemuck::cast_slice::<f32, u32>(&a.t), bytemuck::cast_slice::<f32, u32>(&f.t));
+        assert_eq!(
+            bytemuck::cast_slice::<f32, u32>(&a.t),
+            bytemuck::cast_slice::<f32, u32>(&f.t)
+        );
         assert_eq!(a.ids, f.ids);
         assert_eq!(a.uv, f.uv);
     }
@@ -255,17 +399,50 @@ fn same_input_gives_bit_identical_output() {
 fn t_min_keeps_a_surface_from_hitting_itself() {
     // A ray that starts exactly on a triangle: with t_min = 1e-4 it passes through to the one behind.
     let g = Geometry::new(
-        vec![Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(0.0, 1.0, 0.0),
-             Vec3::new(-1.0, -1.0, -1.0), Vec3::new(1.0, -1.0, -1.0), Vec3::new(0.0, 1.0, -1.0)],
+        vec![
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(1.0, -1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(-1.0, -1.0, -1.0),
+            Vec3::new(1.0, -1.0, -1.0),
+            Vec3::new(0.0, 1.0, -1.0),
+        ],
         vec![[0, 1, 2], [3, 4, 5]],
     );
     let c2w = DMat4::from_translation(DVec3::new(0.0, 0.0, 0.0));
-    let ortho = Camera::new(4, 4, tuvcast::Projection::Orthographic { width: 0.2, height: 0.2 }, c2w).unwrap();
+    let ortho = Camera::new(
+        4,
+        4,
+        tuvcast::Projection::Orthographic {
+            width: 0.2,
+            height: 0.2,
+        },
+        c2w,
+    )
+    .unwrap();
     let mut r = renderer();
     let s = r.upload(&g).unwrap();
-    let f = r.render(&s, &ortho, &RenderOptions { t_min: 1e-4, ..Default::default() }).unwrap();
+    let f = r
+        .render(
+            &s,
+            &ortho,
+            &RenderOptions {
+                t_min: 1e-4,
+                ..Default::default()
+            },
+        )
+        .unwrap();
     assert!(f.ids.iter().all(|&i| i == 1), "{:?}", f.ids);
-    let f = r.render(&s, &ortho, &RenderOptions { t_max: 0.5, ..Default::default() }).unwrap();
+    let f = r
+        .render(
+            &s,
+            &ortho,
+            &RenderOptions {
+                t_max: 0.5,
+                ..Default::default()
+            },
+        )
+        .unwrap();
     assert!(f.ids.iter().all(|&i| i == MISS_ID || i == 0), "{:?}", f.ids);
 }
 
@@ -284,8 +461,16 @@ fn any_image_width_reads_back_correctly() {
 /// through their own glTF cameras, and ids mapped back to glTF.
 #[test]
 fn loaded_assets_through_their_cameras() {
-    for name in ["default.glb", "transforms.gltf", "triangle_asym.gltf", "quantized.gltf", "strip.gltf"] {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets").join(name);
+    for name in [
+        "default.glb",
+        "transforms.gltf",
+        "triangle_asym.gltf",
+        "quantized.gltf",
+        "strip.gltf",
+    ] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("assets")
+            .join(name);
         let scene = tuvcast::load(&path, &Default::default()).unwrap();
         let g = scene.geometry();
         let camera = match scene.cameras.first() {
@@ -299,16 +484,32 @@ fn loaded_assets_through_their_cameras() {
         let c = compare(&gpu, &reference);
         assert!(c.hits > 5, "{name}: {} hits", c.hits);
         for &id in gpu.ids.iter().filter(|&&i| i != MISS_ID) {
-            let src = scene.triangle_source(id).unwrap_or_else(|| panic!("{name}: id {id} maps to nothing"));
+            let src = scene
+                .triangle_source(id)
+                .unwrap_or_else(|| panic!("{name}: id {id} maps to nothing"));
             let inst = scene
                 .instances
                 .iter()
-                .find(|i| i.node == src.node && (scene.meshes[i.mesh].gltf_mesh, scene.meshes[i.mesh].primitive) == (src.mesh, src.primitive))
+                .find(|i| {
+                    i.node == src.node
+                        && (
+                            scene.meshes[i.mesh].gltf_mesh,
+                            scene.meshes[i.mesh].primitive,
+                        ) == (src.mesh, src.primitive)
+                })
                 .unwrap();
             let mesh = &scene.meshes[inst.mesh];
             let local = mesh.triangles[src.triangle as usize];
-            let world = local.map(|k| inst.world.transform_point3(mesh.positions[k as usize].as_dvec3()).as_vec3());
-            assert_eq!(world, g.triangle(id as usize), "{name}: id {id} maps to the wrong triangle");
+            let world = local.map(|k| {
+                inst.world
+                    .transform_point3(mesh.positions[k as usize].as_dvec3())
+                    .as_vec3()
+            });
+            assert_eq!(
+                world,
+                g.triangle(id as usize),
+                "{name}: id {id} maps to the wrong triangle"
+            );
         }
         assert!(scene.triangle_source(MISS_ID).is_none());
     }

@@ -1,6 +1,7 @@
 //! Everything that touches wgpu. Functions take `&Device, &Queue` from the caller; only
 //! [`context::GpuContext`] (used by the CLI, the [`renderer::Renderer`] and tests) creates them.
 
+pub mod bvh_scene;
 pub mod context;
 pub mod layout;
 pub mod pass;

@@ -12,8 +12,10 @@
 
 use std::ops::Range;
 
+use crate::accel::BuildConfig;
 use crate::camera::Camera;
 use crate::error::{Error, Result};
+use crate::gpu::bvh_scene::Accel;
 use crate::gpu::layout::{CastParams, Hit};
 use crate::gpu::scene::GpuScene;
 use crate::shaders::{self, Method};
@@ -24,6 +26,12 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 pub const BARY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Float;
 /// Format of the triangle-id target: `r32uint`.
 pub const IDS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+
+/// Pixels (x, y) one workgroup of `cast_bvh` covers.
+const BVH_GROUP_PIXELS: [u32; 2] = [8, 8];
+
+/// What a BVH ray is counted as in [`Plan`] (for splitting submissions only).
+pub const BVH_TESTS_PER_RAY: u64 = 64;
 
 /// Dynamic-offset stride of the parameter slots.
 const PARAM_STRIDE: u64 = 256;
@@ -36,6 +44,14 @@ pub struct RayCasterOptions {
     pub max_chunk: u32,
     /// Most ray–triangle tests one dispatch may do (bounds each dispatch's run time).
     pub max_tests_per_dispatch: u64,
+    /// The acceleration [`Renderer::upload`](crate::Renderer::upload) builds. The pass itself
+    /// casts with whatever the scene holds: a BVH scene ([`GpuScene::upload_accel`]) through
+    /// the `cast_bvh` entry point, a plain one through the brute-force chunks.
+    pub accel: Accel,
+    /// How [`Renderer::upload`](crate::Renderer::upload) builds a BVH.
+    pub bvh_build: BuildConfig,
+    /// Most pixels one BVH dispatch covers (square tiles, a multiple of 16 on a side).
+    pub max_bvh_pixels_per_dispatch: u32,
 }
 
 impl Default for RayCasterOptions {
@@ -44,6 +60,9 @@ impl Default for RayCasterOptions {
             method: Method::Mt97,
             max_chunk: 32_768,
             max_tests_per_dispatch: 1 << 28,
+            accel: Accel::Auto,
+            bvh_build: BuildConfig::default(),
+            max_bvh_pixels_per_dispatch: 1 << 18,
         }
     }
 }
@@ -135,8 +154,18 @@ impl Targets<'_> {
 }
 
 /// Creates three textures that satisfy [`Targets`], with `extra` usages added.
-pub fn create_targets(device: &wgpu::Device, width: u32, height: u32, extra: wgpu::TextureUsages) -> [wgpu::Texture; 3] {
-    [("tuvcast depth", DEPTH_FORMAT), ("tuvcast bary", BARY_FORMAT), ("tuvcast ids", IDS_FORMAT)].map(|(label, format)| {
+pub fn create_targets(
+    device: &wgpu::Device,
+    width: u32,
+    height: u32,
+    extra: wgpu::TextureUsages,
+) -> [wgpu::Texture; 3] {
+    [
+        ("tuvcast depth", DEPTH_FORMAT),
+        ("tuvcast bary", BARY_FORMAT),
+        ("tuvcast ids", IDS_FORMAT),
+    ]
+    .map(|(label, format)| {
         device.create_texture(&wgpu::TextureDescriptor {
             label: Some(label),
             size: wgpu::Extent3d {
@@ -157,6 +186,7 @@ pub fn create_targets(device: &wgpu::Device, width: u32, height: u32, extra: wgp
 #[derive(Clone, Copy, Debug)]
 enum Step {
     Cast { slot: u32, groups: [u32; 2] },
+    CastBvh { slot: u32, groups: [u32; 2] },
     Resolve { slot: u32, groups: [u32; 2] },
 }
 
@@ -171,7 +201,8 @@ impl Plan {
     pub fn dispatch_count(&self) -> usize {
         self.steps.len()
     }
-    /// Ray–triangle tests of the whole view (pixels × triangles).
+    /// Ray–triangle tests of the whole view (pixels × triangles). For a BVH scene this is an
+    /// estimate used to split submissions: [`BVH_TESTS_PER_RAY`] per pixel.
     pub fn total_tests(&self) -> u64 {
         self.tests.iter().sum()
     }
@@ -206,6 +237,8 @@ pub struct RayCaster {
     opts: RayCasterOptions,
     cast_pipeline: wgpu::ComputePipeline,
     resolve_pipeline: wgpu::ComputePipeline,
+    /// Created on the first BVH scene.
+    bvh_pipeline: Option<wgpu::ComputePipeline>,
     params: Option<wgpu::Buffer>,
     hits: Option<wgpu::Buffer>,
     prepared: Option<Prepared>,
@@ -220,16 +253,36 @@ impl RayCaster {
                 opts.max_chunk
             )));
         }
+        if opts.max_bvh_pixels_per_dispatch < 256 {
+            return Err(Error::InvalidArgument(format!(
+                "max_bvh_pixels_per_dispatch must be at least 256, got {}",
+                opts.max_bvh_pixels_per_dispatch
+            )));
+        }
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let cast_pipeline = compute_pipeline(device, "tuvcast cast", &shaders::cast_module(opts.method), "cast_primary");
-        let resolve_pipeline = compute_pipeline(device, "tuvcast resolve", &shaders::resolve_module(), "resolve");
+        let cast_pipeline = compute_pipeline(
+            device,
+            "tuvcast cast",
+            &shaders::cast_module(opts.method),
+            "cast_primary",
+        );
+        let resolve_pipeline = compute_pipeline(
+            device,
+            "tuvcast resolve",
+            &shaders::resolve_module(),
+            "resolve",
+        );
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!("creating the {} pipelines: {e}", opts.method.name())));
+            return Err(Error::Gpu(format!(
+                "creating the {} pipelines: {e}",
+                opts.method.name()
+            )));
         }
         Ok(RayCaster {
             opts,
             cast_pipeline,
             resolve_pipeline,
+            bvh_pipeline: None,
             params: None,
             hits: None,
             prepared: None,
@@ -264,7 +317,10 @@ impl RayCaster {
                 "image {w}x{h} exceeds the device's max_texture_dimension_2d of {max_dim}"
             )));
         }
-        if !(opts.t_min.is_finite() || opts.t_min == f32::NEG_INFINITY) || opts.t_max.is_nan() || opts.t_min.is_nan() {
+        if !(opts.t_min.is_finite() || opts.t_min == f32::NEG_INFINITY)
+            || opts.t_max.is_nan()
+            || opts.t_min.is_nan()
+        {
             return Err(Error::InvalidArgument(format!(
                 "t_min ({}) and t_max ({}) must not be NaN",
                 opts.t_min, opts.t_max
@@ -292,49 +348,111 @@ impl RayCaster {
             ..Default::default()
         };
 
-        // Chunks of triangles, and square tiles sized so tile pixels × chunk stays in budget.
-        let n = scene.triangle_count;
-        let chunk = n.clamp(1, self.opts.max_chunk);
-        let chunks: Vec<(u32, u32)> = if n == 0 {
-            vec![(0, 0)]
-        } else {
-            (0..n.div_ceil(chunk)).map(|c| (c * chunk, chunk.min(n - c * chunk))).collect()
-        };
-        let side = ((self.opts.max_tests_per_dispatch / chunk as u64) as f64).sqrt() as u32;
-        let side = (side / 16 * 16).clamp(16, 16 * 2048);
-        let (tw, th) = (side.min(w), side.min(h));
         let mut slots: Vec<CastParams> = Vec::new();
         let mut plan = Plan::default();
-        for ty in (0..h).step_by(th as usize) {
-            for tx in (0..w).step_by(tw as usize) {
-                let size = [tw.min(w - tx), th.min(h - ty)];
-                // The cast covers a 2x2 pixel quad per invocation, the resolve one pixel.
-                let groups = [size[0].div_ceil(16), size[1].div_ceil(16)];
-                let rgroups = [size[0].div_ceil(8), size[1].div_ceil(8)];
-                let first_slot = slots.len() as u32;
-                for (ci, &(first, count)) in chunks.iter().enumerate() {
+        if scene.bvh.is_some() {
+            // No triangle chunks: each ray's loop is bounded by the node count. Tiles bound the
+            // pixels per dispatch.
+            let side = (self.opts.max_bvh_pixels_per_dispatch as f64).sqrt() as u32 / 16 * 16;
+            let (tw, th) = (side.min(w), side.min(h));
+            let n = scene.triangle_count;
+            for ty in (0..h).step_by(th as usize) {
+                for tx in (0..w).step_by(tw as usize) {
+                    let size = [tw.min(w - tx), th.min(h - ty)];
                     slots.push(CastParams {
                         tile_origin: [tx, ty],
                         tile_size: size,
-                        tri_first: first,
-                        tri_count: count,
-                        first_chunk: u32::from(ci == 0),
+                        tri_first: 0,
+                        tri_count: n,
+                        first_chunk: 1,
                         ..base
                     });
-                    plan.steps.push(Step::Cast {
-                        slot: slots.len() as u32 - 1,
-                        groups,
+                    let slot = slots.len() as u32 - 1;
+                    let g = BVH_GROUP_PIXELS;
+                    plan.steps.push(Step::CastBvh {
+                        slot,
+                        groups: [size[0].div_ceil(g[0]), size[1].div_ceil(g[1])],
                     });
-                    plan.tests.push(size[0] as u64 * size[1] as u64 * count as u64);
+                    plan.tests
+                        .push(size[0] as u64 * size[1] as u64 * BVH_TESTS_PER_RAY);
+                    plan.steps.push(Step::Resolve {
+                        slot,
+                        groups: [size[0].div_ceil(8), size[1].div_ceil(8)],
+                    });
+                    plan.tests.push(0);
                 }
-                plan.steps.push(Step::Resolve { slot: first_slot, groups: rgroups });
-                plan.tests.push(0);
+            }
+            if self.bvh_pipeline.is_none() {
+                let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+                let p = compute_pipeline(
+                    device,
+                    "tuvcast cast bvh",
+                    &shaders::bvh_module(self.opts.method),
+                    "cast_bvh",
+                );
+                if let Some(e) = pollster::block_on(scope.pop()) {
+                    return Err(Error::Gpu(format!(
+                        "creating the {} BVH pipeline: {e}",
+                        self.opts.method.name()
+                    )));
+                }
+                self.bvh_pipeline = Some(p);
+            }
+        } else {
+            // Chunks of triangles, and square tiles sized so tile pixels × chunk stays in budget.
+            let n = scene.triangle_count;
+            let chunk = n.clamp(1, self.opts.max_chunk);
+            let chunks: Vec<(u32, u32)> = if n == 0 {
+                vec![(0, 0)]
+            } else {
+                (0..n.div_ceil(chunk))
+                    .map(|c| (c * chunk, chunk.min(n - c * chunk)))
+                    .collect()
+            };
+            let side = ((self.opts.max_tests_per_dispatch / chunk as u64) as f64).sqrt() as u32;
+            let side = (side / 16 * 16).clamp(16, 16 * 2048);
+            let (tw, th) = (side.min(w), side.min(h));
+            for ty in (0..h).step_by(th as usize) {
+                for tx in (0..w).step_by(tw as usize) {
+                    let size = [tw.min(w - tx), th.min(h - ty)];
+                    // The cast covers a 2x2 pixel quad per invocation, the resolve one pixel.
+                    let groups = [size[0].div_ceil(16), size[1].div_ceil(16)];
+                    let rgroups = [size[0].div_ceil(8), size[1].div_ceil(8)];
+                    let first_slot = slots.len() as u32;
+                    for (ci, &(first, count)) in chunks.iter().enumerate() {
+                        slots.push(CastParams {
+                            tile_origin: [tx, ty],
+                            tile_size: size,
+                            tri_first: first,
+                            tri_count: count,
+                            first_chunk: u32::from(ci == 0),
+                            ..base
+                        });
+                        plan.steps.push(Step::Cast {
+                            slot: slots.len() as u32 - 1,
+                            groups,
+                        });
+                        plan.tests
+                            .push(size[0] as u64 * size[1] as u64 * count as u64);
+                    }
+                    plan.steps.push(Step::Resolve {
+                        slot: first_slot,
+                        groups: rgroups,
+                    });
+                    plan.tests.push(0);
+                }
             }
         }
 
         let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let params_size = slots.len() as u64 * PARAM_STRIDE;
-        let params = grow(device, &mut self.params, "tuvcast params", params_size, wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST);
+        let params = grow(
+            device,
+            &mut self.params,
+            "tuvcast params",
+            params_size,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
         let hits_size = (w as u64 * h as u64 * std::mem::size_of::<Hit>() as u64).max(16);
         if hits_size > device.limits().max_storage_buffer_binding_size {
             return Err(Error::DeviceLimit(format!(
@@ -342,14 +460,23 @@ impl RayCaster {
                 device.limits().max_storage_buffer_binding_size
             )));
         }
-        let hits = grow(device, &mut self.hits, "tuvcast hits", hits_size, wgpu::BufferUsages::STORAGE);
+        let hits = grow(
+            device,
+            &mut self.hits,
+            "tuvcast hits",
+            hits_size,
+            wgpu::BufferUsages::STORAGE,
+        );
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!("out of memory allocating per-view buffers: {e}")));
+            return Err(Error::Gpu(format!(
+                "out of memory allocating per-view buffers: {e}"
+            )));
         }
         let mut bytes = vec![0u8; params_size as usize];
         for (i, s) in slots.iter().enumerate() {
             let at = i * PARAM_STRIDE as usize;
-            bytes[at..at + std::mem::size_of::<CastParams>()].copy_from_slice(bytemuck::bytes_of(s));
+            bytes[at..at + std::mem::size_of::<CastParams>()]
+                .copy_from_slice(bytemuck::bytes_of(s));
         }
         queue.write_buffer(&params, 0, &bytes);
 
@@ -358,30 +485,113 @@ impl RayCaster {
             offset: 0,
             size: wgpu::BufferSize::new(std::mem::size_of::<CastParams>() as u64),
         });
-        let cast_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("tuvcast cast"),
-            layout: &self.cast_pipeline.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: param_binding.clone() },
-                wgpu::BindGroupEntry { binding: 1, resource: scene.positions.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: scene.triangles.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: hits.as_entire_binding() },
-            ],
-        });
+        let cast_bg = match (&scene.bvh, &self.bvh_pipeline) {
+            (Some(b), Some(pipeline)) => device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("tuvcast cast bvh"),
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: param_binding.clone(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: scene.positions.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: scene.triangles.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: hits.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 5,
+                        resource: b.params.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 6,
+                        resource: b.ids.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 7,
+                        resource: b.nodes[0].as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 8,
+                        resource: b.nodes[1].as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 9,
+                        resource: b.nodes[2].as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 10,
+                        resource: b.triangles1.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 11,
+                        resource: b.positions1.as_entire_binding(),
+                    },
+                ],
+            }),
+            _ => device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("tuvcast cast"),
+                layout: &self.cast_pipeline.get_bind_group_layout(0),
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: param_binding.clone(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: scene.positions.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: scene.triangles.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: hits.as_entire_binding(),
+                    },
+                ],
+            }),
+        };
         let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
         let (dv, bv, iv) = (view(targets.depth), view(targets.bary), view(targets.ids));
         let resolve_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tuvcast resolve"),
             layout: &self.resolve_pipeline.get_bind_group_layout(0),
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: param_binding },
-                wgpu::BindGroupEntry { binding: 1, resource: hits.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&dv) },
-                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&bv) },
-                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&iv) },
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: param_binding,
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: hits.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&dv),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&bv),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::TextureView(&iv),
+                },
             ],
         });
-        self.prepared = Some(Prepared { cast_bg, resolve_bg, plan });
+        self.prepared = Some(Prepared {
+            cast_bg,
+            resolve_bg,
+            plan,
+        });
         Ok(&self.prepared.as_ref().unwrap().plan)
     }
 
@@ -404,10 +614,9 @@ impl RayCaster {
         range: Range<usize>,
         timestamps: Option<wgpu::ComputePassTimestampWrites<'_>>,
     ) -> Result<()> {
-        let p = self
-            .prepared
-            .as_ref()
-            .ok_or_else(|| Error::InvalidArgument("RayCaster::encode called before prepare".into()))?;
+        let p = self.prepared.as_ref().ok_or_else(|| {
+            Error::InvalidArgument("RayCaster::encode called before prepare".into())
+        })?;
         if range.end > p.plan.steps.len() {
             return Err(Error::InvalidArgument(format!(
                 "dispatch range {range:?} is beyond the plan's {} dispatches",
@@ -420,13 +629,23 @@ impl RayCaster {
         });
         let mut bound = None;
         for step in &p.plan.steps[range] {
-            let (is_cast, slot, groups) = match *step {
-                Step::Cast { slot, groups } => (true, slot, groups),
-                Step::Resolve { slot, groups } => (false, slot, groups),
+            // 0: brute-force cast, 1: BVH cast, 2: resolve.
+            let (kind, slot, groups) = match *step {
+                Step::Cast { slot, groups } => (0, slot, groups),
+                Step::CastBvh { slot, groups } => (1, slot, groups),
+                Step::Resolve { slot, groups } => (2, slot, groups),
             };
-            if bound != Some(is_cast) {
-                pass.set_pipeline(if is_cast { &self.cast_pipeline } else { &self.resolve_pipeline });
-                bound = Some(is_cast);
+            let is_cast = kind != 2;
+            if bound != Some(kind) {
+                let pipeline = match kind {
+                    0 => &self.cast_pipeline,
+                    1 => self.bvh_pipeline.as_ref().ok_or_else(|| {
+                        Error::InvalidArgument("BVH plan without a BVH pipeline".into())
+                    })?,
+                    _ => &self.resolve_pipeline,
+                };
+                pass.set_pipeline(pipeline);
+                bound = Some(kind);
             }
             let bg = if is_cast { &p.cast_bg } else { &p.resolve_bg };
             pass.set_bind_group(0, bg, &[slot * PARAM_STRIDE as u32]);
@@ -436,7 +655,12 @@ impl RayCaster {
     }
 }
 
-fn compute_pipeline(device: &wgpu::Device, label: &str, source: &str, entry: &str) -> wgpu::ComputePipeline {
+fn compute_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    source: &str,
+    entry: &str,
+) -> wgpu::ComputePipeline {
     let desc = wgpu::ShaderModuleDescriptor {
         label: Some(label),
         source: wgpu::ShaderSource::Wgsl(source.into()),
@@ -447,9 +671,12 @@ fn compute_pipeline(device: &wgpu::Device, label: &str, source: &str, entry: &st
     // vertex count; pixel and triangle ranges come from the host's plan, and buffers are sized
     // for them). (2) is unneeded because every loop runs over a count from the uniform
     // parameters. Together they cost about 2.5x in the brute-force loop on lavapipe.
-    let module = unsafe { device.create_shader_module_trusted(desc, wgpu::ShaderRuntimeChecks::unchecked()) };
+    let module = unsafe {
+        device.create_shader_module_trusted(desc, wgpu::ShaderRuntimeChecks::unchecked())
+    };
     let layout = match entry {
         "cast_primary" => cast_layout(device),
+        "cast_bvh" => bvh_layout(device),
         _ => resolve_layout(device),
     };
     let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -509,7 +736,39 @@ fn texture_entry(binding: u32, format: wgpu::TextureFormat) -> wgpu::BindGroupLa
 fn cast_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("tuvcast cast"),
-        entries: &[params_entry(), storage_entry(1, true), storage_entry(2, true), storage_entry(3, false)],
+        entries: &[
+            params_entry(),
+            storage_entry(1, true),
+            storage_entry(2, true),
+            storage_entry(3, false),
+        ],
+    })
+}
+
+fn bvh_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    let uniform5 = wgpu::BindGroupLayoutEntry {
+        binding: 5,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<
+                crate::gpu::bvh_scene::BvhParams,
+            >() as u64),
+        },
+        count: None,
+    };
+    let mut entries = vec![
+        params_entry(),
+        storage_entry(1, true),
+        storage_entry(2, true),
+        storage_entry(3, false),
+        uniform5,
+    ];
+    entries.extend((6..=11).map(|b| storage_entry(b, true)));
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("tuvcast cast bvh"),
+        entries: &entries,
     })
 }
 
@@ -527,15 +786,26 @@ fn resolve_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
 }
 
 /// Returns a buffer of at least `size` bytes, reusing `slot`'s when it is big enough.
-fn grow(device: &wgpu::Device, slot: &mut Option<wgpu::Buffer>, label: &str, size: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
+fn grow(
+    device: &wgpu::Device,
+    slot: &mut Option<wgpu::Buffer>,
+    label: &str,
+    size: u64,
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
     if let Some(b) = slot {
         if b.size() >= size {
             return b.clone();
         }
     }
     // Grow by half again, but never past what one binding may hold.
-    let max = device.limits().max_storage_buffer_binding_size.min(device.limits().max_buffer_size);
-    let cap = slot.as_ref().map_or(size, |b| size.max((b.size() + b.size() / 2).min(max)));
+    let max = device
+        .limits()
+        .max_storage_buffer_binding_size
+        .min(device.limits().max_buffer_size);
+    let cap = slot
+        .as_ref()
+        .map_or(size, |b| size.max((b.size() + b.size() / 2).min(max)));
     let b = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),
         size: cap,

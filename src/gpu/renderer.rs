@@ -80,14 +80,27 @@ impl Renderer {
         self.tests_per_submit = n.max(1);
     }
 
-    /// Uploads geometry to this renderer's device.
+    /// Uploads geometry to this renderer's device, with the acceleration of the options
+    /// ([`RayCasterOptions::accel`]; a BVH is built on the host first).
     pub fn upload(&self, geometry: &Geometry) -> Result<GpuScene> {
-        GpuScene::upload(&self.ctx.device, &self.ctx.queue, geometry)
+        let o = self.caster.options();
+        GpuScene::upload_accel(
+            &self.ctx.device,
+            &self.ctx.queue,
+            geometry,
+            o.accel,
+            &o.bvh_build,
+        )
     }
 
     /// Renders one view and reads it back. `z` is computed on the host in f64 from `t` and the
     /// camera's exact ray directions.
-    pub fn render(&mut self, scene: &GpuScene, camera: &Camera, opts: &RenderOptions) -> Result<Frame> {
+    pub fn render(
+        &mut self,
+        scene: &GpuScene,
+        camera: &Camera,
+        opts: &RenderOptions,
+    ) -> Result<Frame> {
         let (w, h) = (camera.width, camera.height);
         let max_dim = self.ctx.device.limits().max_texture_dimension_2d;
         if w == 0 || h == 0 || w > max_dim || h > max_dim {
@@ -109,12 +122,17 @@ impl Renderer {
             ..*opts
         };
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let plan = self.caster.prepare(device, queue, scene, camera, &targets, &opts)?.clone();
+        let plan = self
+            .caster
+            .prepare(device, queue, scene, camera, &targets, &opts)?
+            .clone();
 
         let start = Instant::now();
         let ranges = plan.split(self.tests_per_submit);
         for (i, r) in ranges.iter().enumerate() {
-            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("tuvcast") });
+            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("tuvcast"),
+            });
             self.caster.encode_range(&mut enc, r.clone(), None)?;
             if i + 1 == ranges.len() {
                 copy_out(&mut enc, set);
@@ -138,7 +156,11 @@ impl Renderer {
     }
 
     fn ensure_targets(&mut self, width: u32, height: u32) {
-        if self.targets.as_ref().is_some_and(|t| t.width == width && t.height == height) {
+        if self
+            .targets
+            .as_ref()
+            .is_some_and(|t| t.width == width && t.height == height)
+        {
             return;
         }
         let device = &self.ctx.device;
@@ -196,7 +218,13 @@ fn wait(device: &wgpu::Device) -> Result<()> {
 }
 
 /// Maps a readback buffer and strips the row padding, giving tightly packed rows, top-down.
-fn read_rows(device: &wgpu::Device, buf: &wgpu::Buffer, width: u32, height: u32, bpp: u32) -> Result<Vec<u8>> {
+fn read_rows(
+    device: &wgpu::Device,
+    buf: &wgpu::Buffer,
+    width: u32,
+    height: u32,
+    bpp: u32,
+) -> Result<Vec<u8>> {
     let slice = buf.slice(..);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -224,10 +252,19 @@ fn read_rows(device: &wgpu::Device, buf: &wgpu::Buffer, width: u32, height: u32,
 fn read_frame(device: &wgpu::Device, set: &TargetSet, camera: &Camera) -> Result<Frame> {
     let (w, h) = (set.width, set.height);
     let t: Vec<f32> = bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[0], w, h, 4)?);
-    let uv: Vec<[f32; 2]> = bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[1], w, h, 8)?);
-    let ids: Vec<u32> = bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[2], w, h, 4)?);
+    let uv: Vec<[f32; 2]> =
+        bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[1], w, h, 8)?);
+    let ids: Vec<u32> =
+        bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[2], w, h, 4)?);
     let z = camera_z(camera, &t, &ids);
-    Ok(Frame { width: w, height: h, t, z, uv, ids })
+    Ok(Frame {
+        width: w,
+        height: h,
+        t,
+        z,
+        uv,
+        ids,
+    })
 }
 
 /// Camera-space z from ray distance t, in f64 with the camera's exact ray directions.

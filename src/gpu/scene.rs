@@ -20,12 +20,19 @@ pub struct GpuScene {
     pub(crate) triangle_count: u32,
     /// Bumped on every re-allocation, so casters know to rebuild their bind groups.
     pub(crate) generation: u64,
+    /// With a BVH ([`GpuScene::upload_accel`]): `positions` and `triangles` are then the first
+    /// bindings of the positions and of the reordered triangles, and the rest is here.
+    pub(crate) bvh: Option<crate::gpu::bvh_scene::BvhBuffers>,
 }
 
 impl GpuScene {
     /// Uploads `geometry`. Fails with [`Error::DeviceLimit`], naming the sizes, where a buffer
     /// would exceed the device's `max_storage_buffer_binding_size` or `max_buffer_size`.
-    pub fn upload(device: &wgpu::Device, queue: &wgpu::Queue, geometry: &Geometry) -> Result<GpuScene> {
+    pub fn upload(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        geometry: &Geometry,
+    ) -> Result<GpuScene> {
         let (vb, tb) = Self::sizes(device, geometry)?;
         let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let positions = storage_buffer(device, "tuvcast positions", vb);
@@ -41,6 +48,7 @@ impl GpuScene {
             vertex_count: 0,
             triangle_count: 0,
             generation: next_generation(),
+            bvh: None,
         };
         s.write(queue, geometry);
         Ok(s)
@@ -48,20 +56,48 @@ impl GpuScene {
 
     /// Replaces the geometry (changed transforms or meshes), reusing the buffers where the new
     /// data fits.
-    pub fn update(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, geometry: &Geometry) -> Result<()> {
+    /// A scene with a BVH is rebuilt and re-uploaded with the default [`BuildConfig`].
+    ///
+    /// [`BuildConfig`]: crate::accel::BuildConfig
+    pub fn update(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        geometry: &Geometry,
+    ) -> Result<()> {
+        if self.bvh.is_some() {
+            *self = GpuScene::upload_accel(
+                device,
+                queue,
+                geometry,
+                crate::gpu::bvh_scene::Accel::Bvh,
+                &Default::default(),
+            )?;
+            return Ok(());
+        }
         let (vb, tb) = Self::sizes(device, geometry)?;
         if vb > self.positions.size() || tb > self.triangles.size() {
             let grow = |need: u64, have: u64| need.max(have + have / 2);
             let max = device.limits().max_storage_buffer_binding_size;
             let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
             if vb > self.positions.size() {
-                self.positions = storage_buffer(device, "tuvcast positions", grow(vb, self.positions.size()).min(max));
+                self.positions = storage_buffer(
+                    device,
+                    "tuvcast positions",
+                    grow(vb, self.positions.size()).min(max),
+                );
             }
             if tb > self.triangles.size() {
-                self.triangles = storage_buffer(device, "tuvcast triangles", grow(tb, self.triangles.size()).min(max));
+                self.triangles = storage_buffer(
+                    device,
+                    "tuvcast triangles",
+                    grow(tb, self.triangles.size()).min(max),
+                );
             }
             if let Some(e) = pollster::block_on(scope.pop()) {
-                return Err(Error::Gpu(format!("out of memory growing scene buffers: {e}")));
+                return Err(Error::Gpu(format!(
+                    "out of memory growing scene buffers: {e}"
+                )));
             }
             self.generation = next_generation();
         }
@@ -71,15 +107,22 @@ impl GpuScene {
 
     /// The shaders run without naga's bounds checks (see `gpu::pass`), so every index is
     /// checked here, and non-finite positions (which would give NaN hits) are refused.
-    fn validate(g: &Geometry) -> Result<()> {
+    pub(crate) fn validate(g: &Geometry) -> Result<()> {
         let n = g.positions.len() as u64;
-        if let Some((i, t)) = g.triangles.iter().enumerate().find(|(_, t)| t.iter().any(|&k| k as u64 >= n)) {
+        if let Some((i, t)) = g
+            .triangles
+            .iter()
+            .enumerate()
+            .find(|(_, t)| t.iter().any(|&k| k as u64 >= n))
+        {
             return Err(Error::InvalidArgument(format!(
                 "triangle {i} has indices {t:?}, but there are only {n} vertices"
             )));
         }
         if let Some((i, p)) = g.positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
-            return Err(Error::InvalidArgument(format!("vertex {i} is not finite: {p}")));
+            return Err(Error::InvalidArgument(format!(
+                "vertex {i} is not finite: {p}"
+            )));
         }
         Ok(())
     }
@@ -135,9 +178,13 @@ impl GpuScene {
     pub fn vertex_count(&self) -> u32 {
         self.vertex_count
     }
-    /// Bytes the scene's data occupies on the GPU (not counting buffer slack).
+    /// Bytes the scene's data occupies on the GPU (not counting buffer slack), all in: with
+    /// a BVH, also its nodes and id map.
     pub fn gpu_bytes(&self) -> u64 {
-        self.vertex_count as u64 * VERTEX_BYTES + self.triangle_count as u64 * TRIANGLE_BYTES
+        let bvh = self.bvh.as_ref().map_or(0, |b| {
+            b.info.node_count as u64 * 32 + self.triangle_count as u64 * 4
+        });
+        self.vertex_count as u64 * VERTEX_BYTES + self.triangle_count as u64 * TRIANGLE_BYTES + bvh
     }
 }
 
@@ -150,7 +197,7 @@ fn storage_buffer(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer
     })
 }
 
-fn next_generation() -> u64 {
+pub(crate) fn next_generation() -> u64 {
     use std::sync::atomic::{AtomicU64, Ordering};
     static NEXT: AtomicU64 = AtomicU64::new(1);
     NEXT.fetch_add(1, Ordering::Relaxed)

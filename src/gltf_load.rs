@@ -85,7 +85,12 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Scene> {
         ));
     }
     if meta.len() > opts.limits.max_file_bytes {
-        return Err(limit(path, "file size", meta.len(), opts.limits.max_file_bytes));
+        return Err(limit(
+            path,
+            "file size",
+            meta.len(),
+            opts.limits.max_file_bytes,
+        ));
     }
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let base = path.parent().map(Path::to_path_buf);
@@ -169,8 +174,8 @@ fn parse_document(bytes: &[u8], name: &Path) -> Result<(json::Root, Option<Vec<u
         } else {
             (std::borrow::Cow::Borrowed(bytes), None)
         };
-    let mut value: serde_json::Value = serde_json::from_slice(&json_bytes)
-        .map_err(|e| invalid(name, format!("JSON: {e}")))?;
+    let mut value: serde_json::Value =
+        serde_json::from_slice(&json_bytes).map_err(|e| invalid(name, format!("JSON: {e}")))?;
     if !value.is_object() {
         return Err(invalid(name, "the top level is not a JSON object"));
     }
@@ -330,7 +335,10 @@ impl<'a> Loader<'a> {
         let index = match choice.or(root.scene.map(|s| s.value())) {
             Some(i) => i,
             None if root.scenes.is_empty() => {
-                log::warn!("{}: the file has no scenes; nothing is drawn", self.name.display());
+                log::warn!(
+                    "{}: the file has no scenes; nothing is drawn",
+                    self.name.display()
+                );
                 return Ok(Scene::default());
             }
             None => 0,
@@ -363,9 +371,7 @@ impl<'a> Loader<'a> {
                 .get(ni)
                 .ok_or_else(|| self.bad(format!("node {ni} does not exist")))?;
             if on_path[ni] {
-                return Err(self.bad(format!(
-                    "node hierarchy has a cycle through node {ni}"
-                )));
+                return Err(self.bad(format!("node hierarchy has a cycle through node {ni}")));
             }
             if depth as u64 >= self.limits.max_depth {
                 return Err(limit(
@@ -480,7 +486,10 @@ impl<'a> Loader<'a> {
             Checked::Invalid => return Err(self.bad(format!("{here}: invalid mode"))),
         };
         use json::mesh::Mode;
-        if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
+        if !matches!(
+            mode,
+            Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+        ) {
             self.skipped_modes += 1;
             return Ok(None);
         }
@@ -539,7 +548,8 @@ impl<'a> Loader<'a> {
         if acc.type_ != Checked::Valid(json::accessor::Type::Vec3) {
             return Err(self.bad(format!("{here}: type must be VEC3")));
         }
-        let ct = component_type(acc).ok_or_else(|| self.bad(format!("{here}: bad componentType")))?;
+        let ct =
+            component_type(acc).ok_or_else(|| self.bad(format!("{here}: bad componentType")))?;
         use json::accessor::ComponentType as C;
         if ct == C::U32 {
             return Err(self.bad(format!("{here}: UNSIGNED_INT positions are not allowed")));
@@ -551,7 +561,12 @@ impl<'a> Loader<'a> {
                 C::I8 => dequant(b[0] as i8 as f32, norm, 127.0, true),
                 C::U8 => dequant(b[0] as f32, norm, 255.0, false),
                 C::I16 => dequant(i16::from_le_bytes([b[0], b[1]]) as f32, norm, 32767.0, true),
-                C::U16 => dequant(u16::from_le_bytes([b[0], b[1]]) as f32, norm, 65535.0, false),
+                C::U16 => dequant(
+                    u16::from_le_bytes([b[0], b[1]]) as f32,
+                    norm,
+                    65535.0,
+                    false,
+                ),
                 C::U32 => unreachable!(),
             }
         };
@@ -576,7 +591,8 @@ impl<'a> Loader<'a> {
         if acc.type_ != Checked::Valid(json::accessor::Type::Scalar) {
             return Err(self.bad(format!("{here}: type must be SCALAR")));
         }
-        let ct = component_type(acc).ok_or_else(|| self.bad(format!("{here}: bad componentType")))?;
+        let ct =
+            component_type(acc).ok_or_else(|| self.bad(format!("{here}: bad componentType")))?;
         use json::accessor::ComponentType as C;
         if !matches!(ct, C::U8 | C::U16 | C::U32) {
             return Err(self.bad(format!(
@@ -611,7 +627,13 @@ impl<'a> Loader<'a> {
         let mut out: Vec<T>;
         match acc.buffer_view {
             Some(bv) => {
-                let view = self.view(ai, bv.value(), acc.byte_offset.map_or(0, |o| o.0), elem, count as u64)?;
+                let view = self.view(
+                    ai,
+                    bv.value(),
+                    acc.byte_offset.map_or(0, |o| o.0),
+                    elem,
+                    count as u64,
+                )?;
                 out = Vec::with_capacity(count * dims);
                 for e in 0..count {
                     let at = view.offset + e * view.stride;
@@ -636,11 +658,23 @@ impl<'a> Loader<'a> {
                 }
             };
             let isz = component_size(ict) as u64;
-            let iv = self.view(ai, sparse.indices.buffer_view.value(), sparse.indices.byte_offset.0, isz, n)?;
+            let iv = self.view(
+                ai,
+                sparse.indices.buffer_view.value(),
+                sparse.indices.byte_offset.0,
+                isz,
+                n,
+            )?;
             let idx: Vec<usize> = (0..n as usize)
                 .map(|k| read_uint(&iv.bytes[iv.offset + k * isz as usize..], ict) as usize)
                 .collect();
-            let vv = self.view(ai, sparse.values.buffer_view.value(), sparse.values.byte_offset.0, elem, n)?;
+            let vv = self.view(
+                ai,
+                sparse.values.buffer_view.value(),
+                sparse.values.byte_offset.0,
+                elem,
+                n,
+            )?;
             for (k, &i) in idx.iter().enumerate() {
                 if i >= count {
                     return Err(self.bad(format!(
@@ -658,12 +692,18 @@ impl<'a> Loader<'a> {
 
     /// Resolves a buffer view for `count` elements of `elem` bytes, and checks that the last
     /// element ends inside both the view and the buffer.
-    fn view(&mut self, ai: usize, vi: usize, offset: u64, elem: u64, count: u64) -> Result<View<'_>> {
-        let v = self
-            .root
-            .buffer_views
-            .get(vi)
-            .ok_or_else(|| self.bad(format!("accessor {ai}: buffer view {vi} does not exist")))?;
+    fn view(
+        &mut self,
+        ai: usize,
+        vi: usize,
+        offset: u64,
+        elem: u64,
+        count: u64,
+    ) -> Result<View<'_>> {
+        let v =
+            self.root.buffer_views.get(vi).ok_or_else(|| {
+                self.bad(format!("accessor {ai}: buffer view {vi} does not exist"))
+            })?;
         let stride = match v.byte_stride {
             Some(s) if (s.0 as u64) < elem => {
                 return Err(self.bad(format!(
@@ -731,7 +771,10 @@ impl<'a> Loader<'a> {
             path: self.name.to_path_buf(),
             index: bi,
             uri: if uri.len() > 80 {
-                format!("{}…", &uri[..uri.char_indices().nth(60).map_or(uri.len(), |c| c.0)])
+                format!(
+                    "{}…",
+                    &uri[..uri.char_indices().nth(60).map_or(uri.len(), |c| c.0)]
+                )
             } else {
                 uri.clone()
             },
@@ -787,7 +830,8 @@ impl<'a> Loader<'a> {
                         self.limits.max_buffer_bytes,
                     ));
                 }
-                std::fs::read(&path).map_err(|e| err(format!("cannot read {}: {e}", path.display())))?
+                std::fs::read(&path)
+                    .map_err(|e| err(format!("cannot read {}: {e}", path.display())))?
             }
         };
         if (data.len() as u64) < declared {
@@ -855,7 +899,11 @@ fn percent_decode(s: &str) -> std::result::Result<String, String> {
     Ok(s)
 }
 
-fn read_uints(l: &mut Loader<'_>, ai: usize, ct: json::accessor::ComponentType) -> Result<Vec<u32>> {
+fn read_uints(
+    l: &mut Loader<'_>,
+    ai: usize,
+    ct: json::accessor::ComponentType,
+) -> Result<Vec<u32>> {
     l.read_elements(ai, 1, component_size(ct), move |b| read_uint(b, ct), 0)
 }
 
@@ -919,7 +967,9 @@ fn local_transform(node: &json::Node) -> DMat4 {
     if let Some(m) = node.matrix {
         return DMat4::from_cols_array(&m.map(f64::from));
     }
-    let t = node.translation.map_or(DVec3::ZERO, |t| DVec3::from_array(t.map(f64::from)));
+    let t = node
+        .translation
+        .map_or(DVec3::ZERO, |t| DVec3::from_array(t.map(f64::from)));
     let r = node.rotation.map_or(DQuat::IDENTITY, |q| {
         let q = DQuat::from_array(q.0.map(f64::from));
         // Exporters round quaternions; an unnormalised one would scale the node.
@@ -929,7 +979,9 @@ fn local_transform(node: &json::Node) -> DMat4 {
             DQuat::IDENTITY
         }
     });
-    let s = node.scale.map_or(DVec3::ONE, |s| DVec3::from_array(s.map(f64::from)));
+    let s = node
+        .scale
+        .map_or(DVec3::ONE, |s| DVec3::from_array(s.map(f64::from)));
     DMat4::from_scale_rotation_translation(s, r, t)
 }
 
@@ -954,7 +1006,10 @@ mod tests {
     #[test]
     fn uris_cannot_escape_the_model_folder() {
         let base = Path::new("/models/x");
-        assert_eq!(resolve_uri(Some(base), "a%20b.bin").unwrap(), base.join("a b.bin"));
+        assert_eq!(
+            resolve_uri(Some(base), "a%20b.bin").unwrap(),
+            base.join("a b.bin")
+        );
         assert!(resolve_uri(Some(base), "../secret.bin").is_err());
         assert!(resolve_uri(Some(base), "sub/../../secret.bin").is_err());
         assert!(resolve_uri(Some(base), "/etc/passwd").is_err());

@@ -26,9 +26,12 @@ pub use gltf_load::{load, load_slice, Limits, LoadOptions};
 pub use gpu::bvh_scene::Accel;
 pub use gpu::context::GpuContext;
 pub use gpu::pass::{DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
+pub use gpu::rays::{RayBatch, RayDesc, RayHit, RayResults};
 pub use gpu::renderer::{RenderStats, Renderer};
 pub use gpu::scene::GpuScene;
 pub use scene::{
     Bounds, Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource,
 };
 pub use shaders::Method;
+#[doc(hidden)]
+pub mod example_support;

@@ -47,7 +47,11 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 pub fn run(a: &BenchArgs) -> Result<()> {
-    let methods = if a.method.is_empty() { Method::ALL.to_vec() } else { a.method.clone() };
+    let methods = if a.method.is_empty() {
+        Method::ALL.to_vec()
+    } else {
+        a.method.clone()
+    };
     let mut rows = Vec::new();
     let mut adapter = String::new();
     for &n in &a.triangles {
@@ -56,7 +60,10 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         let c2w = tuvcast::look_at(DVec3::new(0.0, 0.3, 2.6), DVec3::ZERO, DVec3::Y)?;
         let camera = Camera::perspective_vfov(a.width, a.height, 50.0, c2w)?;
         for &m in &methods {
-            let mut r = Renderer::new(RayCasterOptions { method: m, ..Default::default() })?;
+            let mut r = Renderer::new(RayCasterOptions {
+                method: m,
+                ..Default::default()
+            })?;
             adapter = r.adapter_name();
             let s = r.upload(&g)?;
             r.render(&s, &camera, &RenderOptions::default())?;
@@ -81,12 +88,20 @@ pub fn run(a: &BenchArgs) -> Result<()> {
             };
             println!(
                 "{:<18} {:<10} {:>9.1} ms gpu {:>9.1} ms wall {:>7.3} G tests/s {:>8.2} Mrays/s",
-                row.scene, row.method, row.median_gpu_ms, row.median_wall_ms, row.g_tests_per_s, row.mrays_per_s
+                row.scene,
+                row.method,
+                row.median_gpu_ms,
+                row.median_wall_ms,
+                row.g_tests_per_s,
+                row.mrays_per_s
             );
             rows.push(row);
         }
     }
-    println!("adapter: {adapter}; {}x{}, median of {}", a.width, a.height, a.repeat);
+    println!(
+        "adapter: {adapter}; {}x{}, median of {}",
+        a.width, a.height, a.repeat
+    );
     if let Some(p) = &a.json {
         let v = serde_json::json!({ "adapter": adapter, "width": a.width, "height": a.height, "repeat": a.repeat, "rows": rows });
         std::fs::write(p, serde_json::to_string_pretty(&v)?)?;

@@ -27,7 +27,8 @@ pub fn run(a: &InfoArgs) -> Result<()> {
     let methods: Vec<serde_json::Value> = Method::ALL
         .iter()
         .map(|m| {
-            let total = verts * VERTEX_BYTES + tris * (TRIANGLE_BYTES + m.extra_bytes_per_triangle() as u64);
+            let total = verts * VERTEX_BYTES
+                + tris * (TRIANGLE_BYTES + m.extra_bytes_per_triangle() as u64);
             serde_json::json!({
                 "method": m.name(),
                 "gpu_bytes": total,
@@ -65,17 +66,33 @@ pub fn run(a: &InfoArgs) -> Result<()> {
     println!("file:       {}", name.display());
     println!("triangles:  {tris}");
     println!("vertices:   {verts}");
-    println!("instances:  {} (of {} distinct primitives)", scene.instances.len(), scene.meshes.len());
+    println!(
+        "instances:  {} (of {} distinct primitives)",
+        scene.instances.len(),
+        scene.meshes.len()
+    );
     if b.is_empty() {
         println!("bounds:     (empty)");
     } else {
-        println!("bounds:     min {:?}\n            max {:?}", b.min.to_array(), b.max.to_array());
+        println!(
+            "bounds:     min {:?}\n            max {:?}",
+            b.min.to_array(),
+            b.max.to_array()
+        );
     }
     println!("cameras:    {}", scene.cameras.len());
     for c in &cameras {
-        println!("  [{}] {} at {}: {}", c["index"], c["name"].as_str().unwrap_or("(unnamed)"), c["position"], c["projection"].as_str().unwrap_or(""));
+        println!(
+            "  [{}] {} at {}: {}",
+            c["index"],
+            c["name"].as_str().unwrap_or("(unnamed)"),
+            c["position"],
+            c["projection"].as_str().unwrap_or("")
+        );
     }
-    println!("GPU bytes ({VERTEX_BYTES} B/vertex, {TRIANGLE_BYTES} B/triangle + the method's own):");
+    println!(
+        "GPU bytes ({VERTEX_BYTES} B/vertex, {TRIANGLE_BYTES} B/triangle + the method's own):"
+    );
     for m in &methods {
         println!(
             "  {:<12} {:>12} bytes  ({:.1} B/triangle; precomputes {})",

@@ -140,8 +140,14 @@ fn rows(m: glam::DMat4) -> [[f64; 4]; 4] {
 
 pub fn camera_json(c: &Camera) -> serde_json::Value {
     let (kind, extra) = match c.projection {
-        Projection::Perspective { fx, fy, cx, cy } => ("perspective", json!({ "fx": fx, "fy": fy, "cx": cx, "cy": cy })),
-        Projection::Orthographic { width, height } => ("orthographic", json!({ "view_width": width, "view_height": height })),
+        Projection::Perspective { fx, fy, cx, cy } => (
+            "perspective",
+            json!({ "fx": fx, "fy": fy, "cx": cx, "cy": cy }),
+        ),
+        Projection::Orthographic { width, height } => (
+            "orthographic",
+            json!({ "view_width": width, "view_height": height }),
+        ),
     };
     json!({
         "projection": kind,

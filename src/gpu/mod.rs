@@ -5,5 +5,6 @@ pub mod bvh_scene;
 pub mod context;
 pub mod layout;
 pub mod pass;
+pub mod rays;
 pub mod renderer;
 pub mod scene;

@@ -9,6 +9,8 @@ pub const COMMON: &str = include_str!("../shaders/common.wgsl");
 pub const CAST_BRUTE: &str = include_str!("../shaders/cast_brute.wgsl");
 /// BVH cast entry point (`cast_bvh`): traversal of `src/accel`'s nodes, the method in leaves.
 pub const CAST_BVH: &str = include_str!("../shaders/cast_bvh.wgsl");
+/// The BVH traversal (`bvh_trace`) and its bindings, shared by `cast_bvh` and BVH `cast_rays`.
+pub const BVH_TRAVERSE: &str = include_str!("../shaders/bvh_traverse.wgsl");
 /// Resolve entry point (`resolve`): carried hits → the caller's storage textures.
 pub const RESOLVE: &str = include_str!("../shaders/resolve.wgsl");
 /// Ray-batch entry point (`cast_rays`): arbitrary rays from a storage buffer.
@@ -78,7 +80,7 @@ pub fn cast_module(method: Method) -> String {
 /// test ([`crate::accel::BVH_WGSL`]), the method and its glue, then the traversal.
 pub fn bvh_module(method: Method) -> String {
     format!(
-        "{COMMON}\n{}\n{}{CAST_BVH}",
+        "{COMMON}\n{}\n{}{BVH_TRAVERSE}\n{CAST_BVH}",
         crate::accel::BVH_WGSL,
         method_with_glue(method)
     )
@@ -87,9 +89,38 @@ pub fn bvh_module(method: Method) -> String {
 /// The full WGSL of the ray-batch module for `method`: common + method + `intersect` glue +
 /// `cast_rays.wgsl`, composed exactly like [`cast_module`].
 pub fn rays_module(method: Method) -> String {
-    let (src, call) = method.wgsl();
+    format!("{COMMON}\n{}{CAST_RAYS}", method_with_glue(method))
+}
+
+/// The pieces of `cast_rays.wgsl` that [`rays_bvh_module`] replaces: the brute-force loop's
+/// call, and the hit triangle's lookup for the normal (by reordered index with a BVH).
+const RAYS_BVH_EDITS: [(&str, &str); 2] = [
+    (
+        "best = nearest_in_range(o, dir, t_min, best, rparams.tri_first, rparams.tri_count);",
+        "let traced = bvh_trace(o, dir, t_min, t_max, best);\n    best = traced.hit;",
+    ),
+    (
+        "let tri = triangles[best.id];\n    let a = positions[tri.x].xyz;\n    let b = positions[tri.y].xyz;\n    let c = positions[tri.z].xyz;",
+        "let tri = load_tri(traced.slot);\n    let a = load_pos(tri.x);\n    let b = load_pos(tri.y);\n    let c = load_pos(tri.z);",
+    ),
+];
+
+/// The ray-batch module over a BVH scene: [`rays_module`] with the triangle loop replaced by
+/// the BVH traversal (`bvh_traverse.wgsl`, bindings 5..11) in one dispatch per ray block.
+/// Panics if `cast_rays.wgsl` no longer contains the replaced lines (the naga test sees it).
+pub fn rays_bvh_module(method: Method) -> String {
+    let mut body = CAST_RAYS.to_string();
+    for (from, to) in RAYS_BVH_EDITS {
+        assert!(
+            body.contains(from),
+            "cast_rays.wgsl changed: {from:?} not found"
+        );
+        body = body.replace(from, to);
+    }
     format!(
-        "{COMMON}\n{src}\nfn intersect(orig: vec3<f32>, dir: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> Isect {{\n    return {call};\n}}\n{CAST_RAYS}"
+        "{COMMON}\n{}\n{}{BVH_TRAVERSE}\n{body}",
+        crate::accel::BVH_WGSL,
+        method_with_glue(method)
     )
 }
 
@@ -109,11 +140,12 @@ pub fn all_modules() -> Vec<(String, String)> {
             ]
         })
         .collect();
-    v.extend(
-        Method::ALL
-            .iter()
-            .map(|m| (format!("cast_rays+{}", m.name()), rays_module(*m))),
-    );
+    v.extend(Method::ALL.iter().flat_map(|m| {
+        [
+            (format!("cast_rays+{}", m.name()), rays_module(*m)),
+            (format!("cast_rays_bvh+{}", m.name()), rays_bvh_module(*m)),
+        ]
+    }));
     v.push(("resolve".into(), resolve_module()));
     v
 }

@@ -235,3 +235,50 @@ fn auto_picks_by_triangle_count_and_bvh_scenes_update() {
     s.update(r.device(), r.queue(), &moved).unwrap();
     assert_eq!(s.accel(), Accel::Bvh);
 }
+
+#[test]
+fn ray_batches_match_the_plain_list() {
+    use tuvcast::gpu::rays::RayDesc;
+    let soup = procedural::random_soup(30_000, 5, 0.12);
+    let mut rng = procedural::SplitMix64(77);
+    let mut f = || rng.next_f32() * 2.0 - 1.0;
+    let mut rays = Vec::new();
+    for i in 0..6000 {
+        let o = [f() * 3.0, f() * 3.0, f() * 3.0];
+        // Aim near the soup's centre, with any length of direction.
+        let target = [f() * 0.8, f() * 0.8, f() * 0.8];
+        let s = 0.25 + (i % 7) as f32;
+        let mut r = RayDesc::new(
+            o,
+            [
+                (target[0] - o[0]) * s,
+                (target[1] - o[1]) * s,
+                (target[2] - o[2]) * s,
+            ],
+        );
+        if i % 3 == 1 {
+            r.t_min = 0.05 / s;
+            r.t_max = 0.9 / s;
+        }
+        rays.push(r);
+    }
+    for &m in Method::ALL {
+        let mut plain = renderer(m, Accel::None);
+        let mut bvh = renderer(m, Accel::Bvh);
+        let sp = plain.upload(&soup).unwrap();
+        let sb = bvh.upload(&soup).unwrap();
+        let a = plain.cast_rays(&sp, &rays).unwrap();
+        let b = bvh.cast_rays(&sb, &rays).unwrap();
+        let mut hits = 0;
+        for (i, (x, y)) in a.hits.iter().zip(&b.hits).enumerate() {
+            assert_eq!(
+                bytemuck::bytes_of(x),
+                bytemuck::bytes_of(y),
+                "{}: ray {i}: plain {x:?}, BVH {y:?}",
+                m.name()
+            );
+            hits += x.is_hit() as usize;
+        }
+        assert!(hits > 1500, "{hits} hits");
+    }
+}

@@ -130,6 +130,54 @@ pub(crate) struct BvhBuffers {
     pub info: BvhInfo,
 }
 
+impl BvhBuffers {
+    /// Bind-group entries 5..=11 (`bvh_traverse.wgsl`).
+    pub fn bind_entries(&self) -> Vec<wgpu::BindGroupEntry<'_>> {
+        let bufs = [
+            &self.params,
+            &self.ids,
+            &self.nodes[0],
+            &self.nodes[1],
+            &self.nodes[2],
+            &self.triangles1,
+            &self.positions1,
+        ];
+        bufs.into_iter()
+            .zip(5u32..)
+            .map(|(b, binding)| wgpu::BindGroupEntry {
+                binding,
+                resource: b.as_entire_binding(),
+            })
+            .collect()
+    }
+}
+
+/// Layout entries 5..=11 of `bvh_traverse.wgsl`: the `BvhParams` uniform, then read-only
+/// storage (id map, 3 node bindings, second triangle and position bindings).
+pub fn bvh_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
+    let mut v = vec![wgpu::BindGroupLayoutEntry {
+        binding: 5,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: wgpu::BufferSize::new(size_of::<BvhParams>() as u64),
+        },
+        count: None,
+    }];
+    v.extend((6..=11).map(|binding| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }));
+    v
+}
+
 /// GPU bytes of a BVH scene, all in: positions, reordered triangles, nodes and the id map.
 pub fn bvh_gpu_bytes(vertices: usize, bvh: &Bvh) -> u64 {
     vertices as u64 * VERTEX_BYTES

@@ -494,10 +494,8 @@ impl RayCaster {
             size: wgpu::BufferSize::new(std::mem::size_of::<CastParams>() as u64),
         });
         let cast_bg = match (&scene.bvh, &self.bvh_pipeline) {
-            (Some(b), Some(pipeline)) => device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("tuvcast cast bvh"),
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &[
+            (Some(b), Some(pipeline)) => {
+                let mut entries = vec![
                     wgpu::BindGroupEntry {
                         binding: 0,
                         resource: param_binding.clone(),
@@ -514,36 +512,14 @@ impl RayCaster {
                         binding: 3,
                         resource: hits.as_entire_binding(),
                     },
-                    wgpu::BindGroupEntry {
-                        binding: 5,
-                        resource: b.params.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 6,
-                        resource: b.ids.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 7,
-                        resource: b.nodes[0].as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 8,
-                        resource: b.nodes[1].as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 9,
-                        resource: b.nodes[2].as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 10,
-                        resource: b.triangles1.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 11,
-                        resource: b.positions1.as_entire_binding(),
-                    },
-                ],
-            }),
+                ];
+                entries.extend(b.bind_entries());
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("tuvcast cast bvh"),
+                    layout: &pipeline.get_bind_group_layout(0),
+                    entries: &entries,
+                })
+            }
             _ => device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("tuvcast cast"),
                 layout: &self.cast_pipeline.get_bind_group_layout(0),
@@ -764,26 +740,13 @@ fn cast_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
 }
 
 fn bvh_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let uniform5 = wgpu::BindGroupLayoutEntry {
-        binding: 5,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<
-                crate::gpu::bvh_scene::BvhParams,
-            >() as u64),
-        },
-        count: None,
-    };
     let mut entries = vec![
         params_entry(),
         storage_entry(1, true),
         storage_entry(2, true),
         storage_entry(3, false),
-        uniform5,
     ];
-    entries.extend((6..=11).map(|b| storage_entry(b, true)));
+    entries.extend(crate::gpu::bvh_scene::bvh_layout_entries());
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("tuvcast cast bvh"),
         entries: &entries,

@@ -52,10 +52,12 @@
 //!
 //! # Acceleration
 //!
-//! This is the brute-force path: every ray is tested against every triangle. The hook for an
-//! acceleration structure is `nearest_in_range` in `shaders/cast_rays.wgsl` (same signature,
-//! traversal instead of the loop) and [`RayBatch::prepare`]'s plan (one chunk covering the
-//! whole scene when the traversal bounds its own loop iterations).
+//! A plain scene is searched brute force: every ray against every triangle, in chunks. A scene
+//! uploaded with a BVH ([`GpuScene::upload_accel`]) is traversed instead: the module is
+//! [`shaders::rays_bvh_module`] (the triangle loop replaced by `bvh_trace`), and the plan has
+//! one "chunk" covering the whole scene, since the traversal bounds its own loop iterations.
+//! Answers are bit-identical to the plain list (same method, same acceptance rule); `id` is
+//! the original triangle id.
 
 use crate::error::{Error, Result};
 use crate::gpu::pass::RayCasterOptions;
@@ -162,6 +164,7 @@ struct PreparedBatch {
     bind_group: Option<wgpu::BindGroup>,
     /// (param slot, workgroups) per dispatch.
     steps: Vec<(u32, u32)>,
+    bvh: bool,
 }
 
 /// The ray-batch pipeline plus its parameter buffer (grown as needed, reused).
@@ -172,6 +175,8 @@ struct PreparedBatch {
 pub struct RayBatch {
     opts: RayCasterOptions,
     pipeline: wgpu::ComputePipeline,
+    /// For BVH scenes; created on the first one.
+    bvh_pipeline: Option<wgpu::ComputePipeline>,
     params: Option<wgpu::Buffer>,
     prepared: Option<PreparedBatch>,
 }
@@ -186,7 +191,7 @@ impl RayBatch {
             )));
         }
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let pipeline = rays_pipeline(device, opts);
+        let pipeline = rays_pipeline(device, opts, false);
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu(format!(
                 "creating the {} ray-batch pipeline: {e}",
@@ -196,6 +201,7 @@ impl RayBatch {
         Ok(RayBatch {
             opts,
             pipeline,
+            bvh_pipeline: None,
             params: None,
             prepared: None,
         })
@@ -255,14 +261,20 @@ impl RayBatch {
             self.prepared = Some(PreparedBatch {
                 bind_group: None,
                 steps: Vec::new(),
+                bvh: false,
             });
             return Ok(());
         }
-        // Triangle chunks × ray blocks.
+        // Triangle chunks × ray blocks. A BVH scene is one chunk: the traversal bounds itself.
         let n = scene.triangle_count;
-        let chunk = n.clamp(1, self.opts.max_chunk);
-        let chunks: Vec<(u32, u32)> = if n == 0 {
-            vec![(0, 0)]
+        let bvh = scene.bvh.is_some();
+        let chunk = if bvh {
+            crate::gpu::pass::BVH_TESTS_PER_RAY as u32
+        } else {
+            n.clamp(1, self.opts.max_chunk)
+        };
+        let chunks: Vec<(u32, u32)> = if n == 0 || bvh {
+            vec![(0, n)]
         } else {
             (0..n.div_ceil(chunk))
                 .map(|c| (c * chunk, chunk.min(n - c * chunk)))
@@ -325,39 +337,60 @@ impl RayBatch {
                 size: wgpu::BufferSize::new(bytes),
             })
         }
+        if bvh && self.bvh_pipeline.is_none() {
+            let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+            let p = rays_pipeline(device, self.opts, true);
+            if let Some(e) = pollster::block_on(scope.pop()) {
+                return Err(Error::Gpu(format!(
+                    "creating the {} BVH ray-batch pipeline: {e}",
+                    self.opts.method.name()
+                )));
+            }
+            self.bvh_pipeline = Some(p);
+        }
+        let pipeline = if bvh {
+            self.bvh_pipeline.as_ref().unwrap()
+        } else {
+            &self.pipeline
+        };
+        let mut entries = vec![
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &params,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(std::mem::size_of::<RayParams>() as u64),
+                }),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: scene.positions.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: scene.triangles.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: binding(rays, count as u64 * RAY_BYTES),
+            },
+            wgpu::BindGroupEntry {
+                binding: 4,
+                resource: binding(hits, count as u64 * HIT_BYTES),
+            },
+        ];
+        if let Some(b) = &scene.bvh {
+            entries.extend(b.bind_entries());
+        }
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tuvcast rays"),
-            layout: &self.pipeline.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                        buffer: &params,
-                        offset: 0,
-                        size: wgpu::BufferSize::new(std::mem::size_of::<RayParams>() as u64),
-                    }),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: scene.positions.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: scene.triangles.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: binding(rays, count as u64 * RAY_BYTES),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: binding(hits, count as u64 * HIT_BYTES),
-                },
-            ],
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &entries,
         });
         self.prepared = Some(PreparedBatch {
             bind_group: Some(bind_group),
             steps,
+            bvh,
         });
         Ok(())
     }
@@ -374,7 +407,11 @@ impl RayBatch {
             label: Some("tuvcast rays"),
             timestamp_writes: None,
         });
-        pass.set_pipeline(&self.pipeline);
+        let pipeline = match (p.bvh, &self.bvh_pipeline) {
+            (true, Some(b)) => b,
+            _ => &self.pipeline,
+        };
+        pass.set_pipeline(pipeline);
         for &(slot, groups) in &p.steps {
             pass.set_bind_group(0, bind_group, &[slot * PARAM_STRIDE as u32]);
             pass.dispatch_workgroups(groups, 1, 1);
@@ -383,10 +420,19 @@ impl RayBatch {
     }
 }
 
-fn rays_pipeline(device: &wgpu::Device, opts: RayCasterOptions) -> wgpu::ComputePipeline {
+fn rays_pipeline(
+    device: &wgpu::Device,
+    opts: RayCasterOptions,
+    bvh: bool,
+) -> wgpu::ComputePipeline {
+    let source = if bvh {
+        shaders::rays_bvh_module(opts.method)
+    } else {
+        shaders::rays_module(opts.method)
+    };
     let desc = wgpu::ShaderModuleDescriptor {
         label: Some("tuvcast cast_rays"),
-        source: wgpu::ShaderSource::Wgsl(shaders::rays_module(opts.method).into()),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
     };
     // SAFETY: as in `gpu::pass`: every index the shader reads is validated on the host. Ray
     // indices are below `count`, and `prepare` checks that both buffers hold `count` elements;
@@ -405,10 +451,10 @@ fn rays_pipeline(device: &wgpu::Device, opts: RayCasterOptions) -> wgpu::Compute
         },
         count: None,
     };
-    let layout =
-        device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("tuvcast rays"),
-            entries: &[
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("tuvcast rays"),
+        entries:
+            &[
                 wgpu::BindGroupLayoutEntry {
                     binding: 0,
                     visibility: wgpu::ShaderStages::COMPUTE,
@@ -425,8 +471,15 @@ fn rays_pipeline(device: &wgpu::Device, opts: RayCasterOptions) -> wgpu::Compute
                 storage(2, true),
                 storage(3, true),
                 storage(4, false),
-            ],
-        });
+            ]
+            .into_iter()
+            .chain(
+                bvh.then(crate::gpu::bvh_scene::bvh_layout_entries)
+                    .into_iter()
+                    .flatten(),
+            )
+            .collect::<Vec<_>>(),
+    });
     let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("tuvcast rays"),
         bind_group_layouts: &[Some(&layout)],
@@ -482,7 +535,11 @@ impl SliceCaster {
         let max_binding = device.limits().max_storage_buffer_binding_size;
         // Rays per host batch: one binding's worth, and at most 1 Mi rays (32 MiB per buffer).
         let per_batch = (max_binding / RAY_BYTES).clamp(1, 1 << 20) as usize;
-        let tris = (scene.triangle_count as u64).max(1);
+        let tris = if scene.bvh.is_some() {
+            crate::gpu::pass::BVH_TESTS_PER_RAY
+        } else {
+            (scene.triangle_count as u64).max(1)
+        };
         let per_submit = (tests_per_submit / tris).clamp(WORKGROUP as u64, 1 << 20) as usize;
         let per_batch = per_batch.min(per_submit);
         let mut hits = Vec::with_capacity(rays.len());

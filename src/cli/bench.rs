@@ -27,6 +27,12 @@ pub struct BenchArgs {
     /// Also write the results as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// kernel: brute-force G tests/s on UV spheres (--triangles); accel: the BVH on scenes from
+    /// 1k to 1M triangles, with the plain list for the crossover (see docs/accel.md).
+    #[arg(long, default_value = "kernel", value_parser = ["kernel", "accel"])]
+    pub suite: String,
+    #[command(flatten)]
+    pub accel: super::bench_accel::AccelBenchArgs,
 }
 
 #[derive(serde::Serialize)]
@@ -47,6 +53,9 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 pub fn run(a: &BenchArgs) -> Result<()> {
+    if a.suite == "accel" {
+        return super::bench_accel::run(a);
+    }
     let methods = if a.method.is_empty() {
         Method::ALL.to_vec()
     } else {
@@ -62,6 +71,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         for &m in &methods {
             let mut r = Renderer::new(RayCasterOptions {
                 method: m,
+                accel: tuvcast::Accel::None,
                 ..Default::default()
             })?;
             adapter = r.adapter_name();

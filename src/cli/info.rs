@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use tuvcast::gpu::scene::{TRIANGLE_BYTES, VERTEX_BYTES};
-use tuvcast::{GltfProjection, Method};
+use tuvcast::{Accel, GltfProjection, Method};
 
 #[derive(Args, Debug)]
 pub struct InfoArgs {
@@ -14,6 +14,9 @@ pub struct InfoArgs {
     /// Which glTF scene to load [default: the file's default scene].
     #[arg(long = "scene", value_name = "N")]
     pub scene_index: Option<usize>,
+    /// Which accelerations to size [default: none and bvh; auto also says which it picks].
+    #[arg(long, value_delimiter = ',', value_parser = super::render::parse_accel)]
+    pub accel: Vec<tuvcast::Accel>,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -24,19 +27,63 @@ pub fn run(a: &InfoArgs) -> Result<()> {
     let tris = scene.triangle_count() as u64;
     let verts = scene.vertex_count() as u64;
     let b = scene.bounds();
-    let methods: Vec<serde_json::Value> = Method::ALL
+    let mut accels: Vec<Accel> = if a.accel.is_empty() {
+        vec![Accel::None, Accel::Bvh]
+    } else {
+        a.accel.clone()
+    };
+    accels.dedup();
+    // The BVH is built only if asked about (its node count sets its size).
+    let needs_bvh = accels
         .iter()
-        .map(|m| {
-            let total = verts * VERTEX_BYTES
-                + tris * (TRIANGLE_BYTES + m.extra_bytes_per_triangle() as u64);
-            serde_json::json!({
+        .any(|x| x.resolve(tris as usize) == Accel::Bvh);
+    let bvh = if needs_bvh {
+        Some(tuvcast::accel::Bvh::build(
+            &scene.geometry(),
+            &Default::default(),
+        )?)
+    } else {
+        None
+    };
+    let mut methods: Vec<serde_json::Value> = Vec::new();
+    for &acc in &accels {
+        let used = acc.resolve(tris as usize);
+        for m in Method::ALL {
+            let extra = tris * m.extra_bytes_per_triangle() as u64;
+            let (total, parts) = match (&bvh, used) {
+                (Some(bvh), Accel::Bvh) => {
+                    let nodes = 32 * bvh.nodes().len() as u64;
+                    let total = tuvcast::gpu::bvh_scene::bvh_gpu_bytes(verts as usize, bvh) + extra;
+                    (
+                        total,
+                        serde_json::json!({
+                            "vertices": verts * VERTEX_BYTES, "triangles": tris * TRIANGLE_BYTES,
+                            "nodes": nodes, "node_count": bvh.nodes().len(), "id_map": 4 * tris, "method": extra,
+                            "build_ms": bvh.stats().build_time.as_secs_f64() * 1e3, "depth": bvh.depth(),
+                        }),
+                    )
+                }
+                _ => {
+                    let total = verts * VERTEX_BYTES + tris * TRIANGLE_BYTES + extra;
+                    (
+                        total,
+                        serde_json::json!({
+                            "vertices": verts * VERTEX_BYTES, "triangles": tris * TRIANGLE_BYTES, "method": extra,
+                        }),
+                    )
+                }
+            };
+            methods.push(serde_json::json!({
                 "method": m.name(),
+                "accel": acc.name(),
+                "accel_used": used.name(),
                 "gpu_bytes": total,
                 "bytes_per_triangle": if tris > 0 { total as f64 / tris as f64 } else { 0.0 },
+                "parts": parts,
                 "precomputes": m.precomputes(),
-            })
-        })
-        .collect();
+            }));
+        }
+    }
     let cameras: Vec<serde_json::Value> = scene
         .cameras
         .iter()
@@ -91,12 +138,31 @@ pub fn run(a: &InfoArgs) -> Result<()> {
         );
     }
     println!(
-        "GPU bytes ({VERTEX_BYTES} B/vertex, {TRIANGLE_BYTES} B/triangle + the method's own):"
+        "GPU bytes, all in ({VERTEX_BYTES} B/vertex, {TRIANGLE_BYTES} B/triangle, the method's own; \
+         with a BVH also 32 B/node and a 4 B/triangle id map):"
     );
     for m in &methods {
+        let accel = if m["accel"] == m["accel_used"] {
+            m["accel"].as_str().unwrap_or("").to_string()
+        } else {
+            format!(
+                "{} ({})",
+                m["accel"].as_str().unwrap_or(""),
+                m["accel_used"].as_str().unwrap_or("")
+            )
+        };
+        let nodes = match m["parts"]["node_count"].as_u64() {
+            Some(n) => format!(
+                ", {n} nodes, depth {}, built in {:.1} ms",
+                m["parts"]["depth"],
+                m["parts"]["build_ms"].as_f64().unwrap_or(0.0)
+            ),
+            None => String::new(),
+        };
         println!(
-            "  {:<12} {:>12} bytes  ({:.1} B/triangle; precomputes {})",
+            "  {:<12} {:<12} {:>12} bytes  ({:.1} B/triangle{nodes}; precomputes {})",
             m["method"].as_str().unwrap_or(""),
+            accel,
             m["gpu_bytes"],
             m["bytes_per_triangle"].as_f64().unwrap_or(0.0),
             m["precomputes"].as_str().unwrap_or("")

@@ -1,6 +1,7 @@
 //! Subcommands of the `tuvcast` binary.
 
 pub mod bench;
+pub mod bench_accel;
 pub mod camera_args;
 pub mod diff;
 pub mod info;

@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::Result;
 use clap::Args;
 use serde_json::json;
-use tuvcast::{Camera, Method, Projection, RayCasterOptions, RenderOptions, Renderer};
+use tuvcast::{Accel, Camera, Method, Projection, RayCasterOptions, RenderOptions, Renderer};
 
 use super::camera_args::CameraArgs;
 
@@ -25,6 +25,10 @@ pub struct RenderArgs {
     /// Ray/triangle intersection method.
     #[arg(long, default_value = "mt97", value_parser = parse_method)]
     pub method: Method,
+    /// Acceleration: none (every ray tests every triangle), bvh (binned-SAH BVH built on the
+    /// host), or auto (the plain list below the measured crossover triangle count, else bvh).
+    #[arg(long, default_value = "auto", value_parser = parse_accel)]
+    pub accel: Accel,
     /// Hits need t > T_MIN.
     #[arg(long, default_value_t = 0.0)]
     pub t_min: f32,
@@ -40,6 +44,13 @@ pub fn parse_method(s: &str) -> Result<Method, String> {
     })
 }
 
+pub fn parse_accel(s: &str) -> Result<Accel, String> {
+    Accel::from_name(s).ok_or_else(|| {
+        let names: Vec<&str> = Accel::ALL.iter().map(|m| m.name()).collect();
+        format!("unknown accel {s:?}; one of: {}", names.join(", "))
+    })
+}
+
 pub fn run(a: &RenderArgs) -> Result<()> {
     let t0 = Instant::now();
     let (scene, name) = super::load_scene(a.scene.as_deref(), a.scene_index)?;
@@ -50,6 +61,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     let geometry = scene.geometry();
     let mut renderer = Renderer::new(RayCasterOptions {
         method: a.method,
+        accel: a.accel,
         ..Default::default()
     })?;
     let gpu = renderer.upload(&geometry)?;
@@ -73,7 +85,9 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         "conventions": conventions(),
         "camera": camera_json(&camera),
         "method": a.method.name(),
-        "accel": "none",
+        "accel": gpu.accel().name(),
+        "accel_requested": a.accel.name(),
+        "bvh": gpu.bvh_info(),
         "adapter": renderer.adapter_name(),
         "t_min": a.t_min,
         "t_max": if a.t_max.is_finite() { json!(a.t_max) } else { json!("inf") },

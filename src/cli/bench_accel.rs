@@ -1,0 +1,317 @@
+//! `tuvcast bench --suite accel`: the BVH from 1k to 1M+ triangles (UV spheres, random soups,
+//! a real model) at 1024×768 primary rays, the plain list on small spheres for the `auto`
+//! crossover, and `--export DIR` to hand identical scenes and rays to benches/embree.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use glam::{DVec3, Vec3};
+use tuvcast::accel::{BuildConfig, Bvh, TraversalStats};
+use tuvcast::{
+    procedural, Accel, Camera, Geometry, GpuScene, RayCasterOptions, RenderOptions, Renderer,
+};
+
+use super::bench::BenchArgs;
+
+/// The benchmark's real model (assimp's test models; `scripts/setup-lavapipe.sh --test-models`).
+pub const ENGINE: &str =
+    "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
+
+#[derive(Args, Debug)]
+pub struct AccelBenchArgs {
+    /// Scenes for --suite accel: sphere-N, soup-N (N with an optional k/m suffix) or a glTF
+    /// path; "engine" is assimp's 2CylinderEngine.glb.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "sphere-1k,sphere-10k,sphere-100k,sphere-1m,soup-100k,soup-1m,engine"
+    )]
+    pub scenes: Vec<String>,
+    /// UV-sphere sizes rendered with both --accel none and bvh, for the crossover (empty: skip).
+    #[arg(long, value_delimiter = ',', default_value = "16,64,256,1024")]
+    pub crossover: Vec<usize>,
+    /// Write each scene's positions, triangles, rays and tuvcast's answers (NPY) under DIR.
+    #[arg(long, value_name = "DIR")]
+    pub export: Option<PathBuf>,
+    /// BVH leaf size (max triangles per leaf).
+    #[arg(long, default_value_t = 4)]
+    pub max_leaf: usize,
+    /// SAH bins per axis.
+    #[arg(long, default_value_t = 16)]
+    pub bins: usize,
+}
+
+#[derive(serde::Serialize, Clone)]
+struct Row {
+    scene: String,
+    triangles: usize,
+    accel: &'static str,
+    pixels: u64,
+    build_ms: f64,
+    nodes: usize,
+    depth: u32,
+    median_wall_ms: f64,
+    median_gpu_ms: f64,
+    mrays_per_s: f64,
+    hit_pixels: usize,
+    /// CPU traversal of a sample of the same rays: average work per ray.
+    nodes_per_ray: f64,
+    triangles_per_ray: f64,
+}
+
+fn parse_count(s: &str) -> Result<usize> {
+    let (num, mul) = match s.chars().last() {
+        Some('k') | Some('K') => (&s[..s.len() - 1], 1_000),
+        Some('m') | Some('M') => (&s[..s.len() - 1], 1_000_000),
+        _ => (s, 1),
+    };
+    Ok(num
+        .parse::<usize>()
+        .with_context(|| format!("scene size {s:?}"))?
+        * mul)
+}
+
+/// The scene's geometry and the camera it is viewed with.
+fn scene(name: &str, w: u32, h: u32) -> Result<(Geometry, Camera)> {
+    let view = |g: Geometry| -> Result<(Geometry, Camera)> {
+        // As `bench --suite kernel`: the object fills most of the view.
+        let c2w = tuvcast::look_at(DVec3::new(0.0, 0.3, 2.6), DVec3::ZERO, DVec3::Y)?;
+        Ok((g, Camera::perspective_vfov(w, h, 50.0, c2w)?))
+    };
+    if let Some(n) = name.strip_prefix("sphere-") {
+        return view(procedural::uv_sphere_about(parse_count(n)?));
+    }
+    if let Some(n) = name.strip_prefix("soup-") {
+        let n = parse_count(n)?;
+        // Triangles shrink as 1/sqrt(n), so every soup has the same depth complexity.
+        let size = 30.0 / (n.max(1) as f32).sqrt();
+        return view(procedural::random_soup(n, 0x5EED, size));
+    }
+    let path = if name == "engine" {
+        Path::new(ENGINE)
+    } else {
+        Path::new(name)
+    };
+    if !path.exists() {
+        bail!(
+            "{} missing (scripts/setup-lavapipe.sh --test-models)",
+            path.display()
+        );
+    }
+    let g = tuvcast::load(path, &Default::default())?.geometry();
+    let camera = Camera::framing(&g.bounds(), w, h)?;
+    Ok((g, camera))
+}
+
+fn short_name(name: &str) -> String {
+    if name == "engine" {
+        return "2CylinderEngine".into();
+    }
+    Path::new(name)
+        .file_stem()
+        .map_or(name.into(), |s| s.to_string_lossy().into_owned())
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// The primary rays exactly as the shader forms them (f32, `RayGen`).
+fn rays(camera: &Camera) -> (Vec<Vec3>, Vec<Vec3>) {
+    let g = camera.ray_gen();
+    let (mut o, mut d) = (Vec::new(), Vec::new());
+    for row in 0..camera.height {
+        for col in 0..camera.width {
+            let (fx, fy) = (col as f32, row as f32);
+            o.push(g.o0 + fx * g.o_dx + fy * g.o_dy);
+            d.push((g.d0 + fx * g.d_dx + fy * g.d_dy).normalize());
+        }
+    }
+    (o, d)
+}
+
+/// CPU traversal work per ray on every 61st ray (MT97 in f32).
+fn work(bvh: &Bvh, g: &Geometry, o: &[Vec3], d: &[Vec3]) -> (f64, f64) {
+    let mut s = TraversalStats::default();
+    let mut n = 0u64;
+    for i in (0..o.len()).step_by(61) {
+        let test =
+            |t: &[Vec3; 3], o: Vec3, d: Vec3| tuvcast::reference::mt97_f32(o, d, t[0], t[1], t[2]);
+        bvh.intersect_counted(&g.positions, o[i], d[i], 0.0, f32::INFINITY, test, &mut s);
+        n += 1;
+    }
+    (
+        s.nodes_visited as f64 / n as f64,
+        s.triangles_tested as f64 / n as f64,
+    )
+}
+
+fn time_renders(
+    r: &mut Renderer,
+    s: &GpuScene,
+    camera: &Camera,
+    repeat: usize,
+) -> Result<(f64, f64, tuvcast::Frame)> {
+    let opts = RenderOptions::default();
+    let mut frame = r.render(s, camera, &opts)?;
+    let (mut wall, mut gpu) = (Vec::new(), Vec::new());
+    for _ in 0..repeat.max(1) {
+        frame = r.render(s, camera, &opts)?;
+        wall.push(r.last_stats().wall_ms);
+        gpu.push(r.last_stats().gpu_wall_ms);
+    }
+    Ok((median(wall), median(gpu), frame))
+}
+
+fn write_npy<T: tuvcast::output::NpyElement>(
+    path: PathBuf,
+    shape: &[usize],
+    data: &[T],
+) -> Result<()> {
+    let f = std::io::BufWriter::new(
+        std::fs::File::create(&path).with_context(|| path.display().to_string())?,
+    );
+    tuvcast::output::write_npy(f, shape, data)?;
+    Ok(())
+}
+
+pub fn run(a: &BenchArgs) -> Result<()> {
+    let x = &a.accel;
+    let (w, h) = (a.width, a.height);
+    let pixels = w as u64 * h as u64;
+    let config = BuildConfig {
+        max_leaf: x.max_leaf,
+        bins: x.bins,
+        ..Default::default()
+    };
+    let mut r = Renderer::new(RayCasterOptions {
+        accel: Accel::Bvh,
+        bvh_build: config,
+        ..Default::default()
+    })?;
+    let adapter = r.adapter_name();
+    let mut rows: Vec<Row> = Vec::new();
+    let threads = rayon::current_num_threads();
+
+    // Crossover: the plain list against the BVH on small spheres.
+    let mut plain_r = Renderer::new(RayCasterOptions {
+        accel: Accel::None,
+        ..Default::default()
+    })?;
+    for &n in &x.crossover {
+        let (g, camera) = scene(&format!("sphere-{n}"), w, h)?;
+        let sp = plain_r.upload(&g)?;
+        let (pw, pg, _) = time_renders(&mut plain_r, &sp, &camera, a.repeat)?;
+        let bvh = Bvh::build(&g, &config)?;
+        let sb = GpuScene::upload_bvh(r.device(), r.queue(), &g, &bvh)?;
+        let (bw, bg, _) = time_renders(&mut r, &sb, &camera, a.repeat)?;
+        for (accel, wall, gpu) in [("none", pw, pg), ("bvh", bw, bg)] {
+            println!(
+                "crossover sphere-{:<8} {:<5} {:>8.1} ms wall {:>8.2} Mrays/s",
+                g.triangle_count(),
+                accel,
+                wall,
+                pixels as f64 / (wall * 1e-3) / 1e6
+            );
+            rows.push(Row {
+                scene: format!("crossover-sphere-{}", g.triangle_count()),
+                triangles: g.triangle_count(),
+                accel,
+                pixels,
+                build_ms: if accel == "bvh" {
+                    bvh.stats().build_time.as_secs_f64() * 1e3
+                } else {
+                    0.0
+                },
+                nodes: if accel == "bvh" { bvh.nodes().len() } else { 0 },
+                depth: bvh.depth(),
+                median_wall_ms: wall,
+                median_gpu_ms: gpu,
+                mrays_per_s: pixels as f64 / (wall * 1e-3) / 1e6,
+                hit_pixels: 0,
+                nodes_per_ray: 0.0,
+                triangles_per_ray: 0.0,
+            });
+        }
+    }
+
+    for name in &x.scenes {
+        let (g, camera) = scene(name, w, h)?;
+        let label = short_name(name);
+        let t0 = Instant::now();
+        let bvh = Bvh::build(&g, &config)?;
+        let build_ms = bvh.stats().build_time.as_secs_f64() * 1e3;
+        let s = GpuScene::upload_bvh(r.device(), r.queue(), &g, &bvh)?;
+        let upload_ms = t0.elapsed().as_secs_f64() * 1e3 - build_ms;
+        let (wall, gpu, frame) = time_renders(&mut r, &s, &camera, a.repeat)?;
+        let (o, d) = rays(&camera);
+        let (npr, tpr) = work(&bvh, &g, &o, &d);
+        let row = Row {
+            scene: label.clone(),
+            triangles: g.triangle_count(),
+            accel: "bvh",
+            pixels,
+            build_ms,
+            nodes: bvh.nodes().len(),
+            depth: bvh.depth(),
+            median_wall_ms: wall,
+            median_gpu_ms: gpu,
+            mrays_per_s: pixels as f64 / (wall * 1e-3) / 1e6,
+            hit_pixels: frame.hit_count(),
+            nodes_per_ray: npr,
+            triangles_per_ray: tpr,
+        };
+        println!(
+            "{:<16} {:>9} tris  build {:>8.1} ms ({threads} threads, upload {:.0} ms)  {:>8.1} ms wall {:>8.1} ms gpu  {:>6.2} Mrays/s  {:.1} nodes {:.1} tris/ray",
+            row.scene, row.triangles, build_ms, upload_ms, wall, gpu, row.mrays_per_s, npr, tpr
+        );
+        if let Some(dir) = &x.export {
+            let dir = dir.join(&label);
+            std::fs::create_dir_all(&dir)?;
+            let pos: Vec<f32> = g.positions.iter().flat_map(|p| p.to_array()).collect();
+            let tris: Vec<u32> = g.triangles.iter().flatten().copied().collect();
+            write_npy(dir.join("positions.npy"), &[g.positions.len(), 3], &pos)?;
+            write_npy(dir.join("triangles.npy"), &[g.triangles.len(), 3], &tris)?;
+            let flat = |v: &[Vec3]| -> Vec<f32> { v.iter().flat_map(|p| p.to_array()).collect() };
+            write_npy(dir.join("origins.npy"), &[o.len(), 3], &flat(&o))?;
+            write_npy(dir.join("dirs.npy"), &[d.len(), 3], &flat(&d))?;
+            write_npy(dir.join("t.npy"), &[h as usize, w as usize], &frame.t)?;
+            write_npy(dir.join("ids.npy"), &[h as usize, w as usize], &frame.ids)?;
+            std::fs::write(
+                dir.join("tuvcast.json"),
+                serde_json::to_string_pretty(&row)?,
+            )?;
+        }
+        rows.push(row);
+    }
+
+    // Growth: time at ~1M over time at ~10k (spheres).
+    let time_of = |n: usize| {
+        rows.iter()
+            .filter(|r| r.scene.starts_with("uv-sphere") || r.scene.starts_with("sphere"))
+            .min_by_key(|r| r.triangles.abs_diff(n))
+            .map(|r| (r.triangles, r.median_wall_ms))
+    };
+    let growth = match (time_of(10_000), time_of(1_000_000)) {
+        (Some((a_n, a_t)), Some((b_n, b_t))) if a_n < b_n => Some(b_t / a_t),
+        _ => None,
+    };
+    if let Some(g) = growth {
+        println!("growth: time at ~1M / time at ~10k triangles (spheres) = {g:.2}");
+    }
+    println!("adapter: {adapter}; {w}x{h} primary rays, median of {} (render + readback); build on {threads} threads", a.repeat);
+    let v = serde_json::json!({
+        "adapter": adapter, "width": w, "height": h, "repeat": a.repeat, "build_threads": threads,
+        "max_leaf": x.max_leaf, "bins": x.bins, "growth_1m_over_10k": growth, "rows": rows,
+    });
+    if let Some(p) = &a.json {
+        std::fs::write(p, serde_json::to_string_pretty(&v)?)?;
+    }
+    if let Some(dir) = &x.export {
+        std::fs::write(dir.join("tuvcast.json"), serde_json::to_string_pretty(&v)?)?;
+    }
+    Ok(())
+}

@@ -25,7 +25,7 @@ pub use frame::{Frame, MISS_ID};
 pub use gltf_load::{load, load_slice, Limits, LoadOptions};
 pub use gpu::bvh_scene::Accel;
 pub use gpu::context::GpuContext;
-pub use gpu::pass::{DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
+pub use gpu::pass::{BvhKernel, DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
 pub use gpu::rays::{RayBatch, RayDesc, RayHit, RayResults};
 pub use gpu::renderer::{RenderStats, Renderer};
 pub use gpu::scene::GpuScene;

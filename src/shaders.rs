@@ -9,6 +9,8 @@ pub const COMMON: &str = include_str!("../shaders/common.wgsl");
 pub const CAST_BRUTE: &str = include_str!("../shaders/cast_brute.wgsl");
 /// BVH cast entry point (`cast_bvh`): traversal of `src/accel`'s nodes, the method in leaves.
 pub const CAST_BVH: &str = include_str!("../shaders/cast_bvh.wgsl");
+/// BVH cast entry point with subgroup-shared traversal (`cast_bvh_subgroup`).
+pub const CAST_BVH_SUBGROUP: &str = include_str!("../shaders/cast_bvh_subgroup.wgsl");
 /// The BVH traversal (`bvh_trace`) and its bindings, shared by `cast_bvh` and BVH `cast_rays`.
 pub const BVH_TRAVERSE: &str = include_str!("../shaders/bvh_traverse.wgsl");
 /// Resolve entry point (`resolve`): carried hits → the caller's storage textures.
@@ -92,6 +94,16 @@ pub fn rays_module(method: Method) -> String {
     format!("{COMMON}\n{}{CAST_RAYS}", method_with_glue(method))
 }
 
+/// [`bvh_module`] with the subgroup-shared traversal as entry point `cast_bvh_subgroup`
+/// (needs `wgpu::Features::SUBGROUP`).
+pub fn bvh_subgroup_module(method: Method) -> String {
+    format!(
+        "{COMMON}\n{}\n{}{BVH_TRAVERSE}\n{CAST_BVH_SUBGROUP}",
+        crate::accel::BVH_WGSL,
+        method_with_glue(method)
+    )
+}
+
 /// The pieces of `cast_rays.wgsl` that [`rays_bvh_module`] replaces: the brute-force loop's
 /// call, and the hit triangle's lookup for the normal (by reordered index with a BVH).
 const RAYS_BVH_EDITS: [(&str, &str); 2] = [
@@ -137,6 +149,10 @@ pub fn all_modules() -> Vec<(String, String)> {
             [
                 (format!("cast_brute+{}", m.name()), cast_module(*m)),
                 (format!("cast_bvh+{}", m.name()), bvh_module(*m)),
+                (
+                    format!("cast_bvh_subgroup+{}", m.name()),
+                    bvh_subgroup_module(*m),
+                ),
             ]
         })
         .collect();

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use glam::{DVec3, Vec3};
 use tuvcast::{
-    procedural, Accel, Camera, Frame, Geometry, Method, Projection, RayCasterOptions,
+    procedural, Accel, BvhKernel, Camera, Frame, Geometry, Method, Projection, RayCasterOptions,
     RenderOptions, Renderer, MISS_ID,
 };
 
@@ -52,19 +52,28 @@ fn same(label: &str, plain: &Frame, bvh: &Frame) -> usize {
     hits
 }
 
-/// Renders `geom` through both paths with every method; returns the hits of the last.
+/// Renders `geom` through the plain list and both BVH kernels with every method; returns the
+/// hits of the last.
 fn check(label: &str, geom: &Geometry, camera: &Camera, opts: &RenderOptions) -> usize {
     let mut hits = 0;
     for &m in Method::ALL {
         let mut plain = renderer(m, Accel::None);
-        let mut bvh = renderer(m, Accel::Bvh);
         let sp = plain.upload(geom).unwrap();
-        let sb = bvh.upload(geom).unwrap();
         assert_eq!(sp.accel(), Accel::None);
-        assert_eq!(sb.accel(), Accel::Bvh);
         let a = plain.render(&sp, camera, opts).unwrap();
-        let b = bvh.render(&sb, camera, opts).unwrap();
-        hits = same(&format!("{label} / {}", m.name()), &a, &b);
+        for kernel in [BvhKernel::Plain, BvhKernel::Subgroup] {
+            let mut bvh = Renderer::new(RayCasterOptions {
+                method: m,
+                accel: Accel::Bvh,
+                bvh_kernel: kernel,
+                ..Default::default()
+            })
+            .unwrap();
+            let sb = bvh.upload(geom).unwrap();
+            assert_eq!(sb.accel(), Accel::Bvh);
+            let b = bvh.render(&sb, camera, opts).unwrap();
+            hits = same(&format!("{label} / {} / {kernel:?}", m.name()), &a, &b);
+        }
     }
     hits
 }

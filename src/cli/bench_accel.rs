@@ -10,7 +10,8 @@ use clap::Args;
 use glam::{DVec3, Vec3};
 use tuvcast::accel::{BuildConfig, Bvh, TraversalStats};
 use tuvcast::{
-    procedural, Accel, Camera, Geometry, GpuScene, RayCasterOptions, RenderOptions, Renderer,
+    procedural, Accel, BvhKernel, Camera, Geometry, GpuScene, RayCasterOptions, RenderOptions,
+    Renderer,
 };
 
 use super::bench::BenchArgs;
@@ -29,8 +30,9 @@ pub struct AccelBenchArgs {
         default_value = "sphere-1k,sphere-10k,sphere-100k,sphere-1m,soup-100k,soup-1m,engine"
     )]
     pub scenes: Vec<String>,
-    /// UV-sphere sizes rendered with both --accel none and bvh, for the crossover (empty: skip).
-    #[arg(long, value_delimiter = ',', default_value = "16,64,256,1024")]
+    /// UV-sphere sizes rendered with both --accel none and bvh, for the crossover (given
+    /// with no value: skip).
+    #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "16,32,48,64,128,256")]
     pub crossover: Vec<usize>,
     /// Write each scene's positions, triangles, rays and tuvcast's answers (NPY) under DIR.
     #[arg(long, value_name = "DIR")]
@@ -41,6 +43,14 @@ pub struct AccelBenchArgs {
     /// SAH bins per axis.
     #[arg(long, default_value_t = 16)]
     pub bins: usize,
+    /// BVH kernels to time, side by side (auto, plain, subgroup).
+    #[arg(long, value_delimiter = ',', default_value = "auto", value_parser = parse_kernel)]
+    pub kernels: Vec<BvhKernel>,
+}
+
+fn parse_kernel(s: &str) -> Result<BvhKernel, String> {
+    BvhKernel::from_name(s)
+        .ok_or_else(|| format!("unknown BVH kernel {s:?}: auto, plain or subgroup"))
 }
 
 #[derive(serde::Serialize, Clone)]
@@ -48,13 +58,18 @@ struct Row {
     scene: String,
     triangles: usize,
     accel: &'static str,
+    kernel: &'static str,
     pixels: u64,
     build_ms: f64,
     nodes: usize,
     depth: u32,
     median_wall_ms: f64,
     median_gpu_ms: f64,
+    /// Process CPU time per render (all threads).
+    median_cpu_ms: f64,
     mrays_per_s: f64,
+    /// Rays per CPU second: robust to other load on the cores.
+    mrays_per_cpu_s: f64,
     hit_pixels: usize,
     /// CPU traversal of a sample of the same rays: average work per ray.
     nodes_per_ray: f64,
@@ -149,21 +164,35 @@ fn work(bvh: &Bvh, g: &Geometry, o: &[Vec3], d: &[Vec3]) -> (f64, f64) {
     )
 }
 
+/// CPU time of this process so far (all threads, lavapipe's included), in ms, from
+/// /proc/self/stat (10 ms ticks). Throughput per CPU second is robust to other processes
+/// sharing the cores, which wall time is not.
+pub fn process_cpu_ms() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let rest = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let tick = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    (tick(11) + tick(12)) * 10.0
+}
+
 fn time_renders(
     r: &mut Renderer,
     s: &GpuScene,
     camera: &Camera,
     repeat: usize,
-) -> Result<(f64, f64, tuvcast::Frame)> {
+) -> Result<(f64, f64, f64, tuvcast::Frame)> {
     let opts = RenderOptions::default();
     let mut frame = r.render(s, camera, &opts)?;
-    let (mut wall, mut gpu) = (Vec::new(), Vec::new());
+    let (mut wall, mut gpu, mut cpu) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..repeat.max(1) {
+        let c0 = process_cpu_ms();
         frame = r.render(s, camera, &opts)?;
+        cpu.push(process_cpu_ms() - c0);
         wall.push(r.last_stats().wall_ms);
         gpu.push(r.last_stats().gpu_wall_ms);
     }
-    Ok((median(wall), median(gpu), frame))
+    Ok((median(wall), median(gpu), median(cpu), frame))
 }
 
 fn write_npy<T: tuvcast::output::NpyElement>(
@@ -187,12 +216,21 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         bins: x.bins,
         ..Default::default()
     };
-    let mut r = Renderer::new(RayCasterOptions {
-        accel: Accel::Bvh,
-        bvh_build: config,
-        ..Default::default()
-    })?;
-    let adapter = r.adapter_name();
+    let mut kernels: Vec<(BvhKernel, Renderer)> = Vec::new();
+    for &k in &x.kernels {
+        let r = Renderer::new(RayCasterOptions {
+            accel: Accel::Bvh,
+            bvh_build: config,
+            bvh_kernel: k,
+            ..Default::default()
+        })?;
+        kernels.push((k.resolve(r.device()), r));
+    }
+    if kernels.is_empty() {
+        bail!("--kernels is empty");
+    }
+    let first_kernel = kernels[0].0.name();
+    let adapter = kernels[0].1.adapter_name();
     let mut rows: Vec<Row> = Vec::new();
     let threads = rayon::current_num_threads();
 
@@ -201,25 +239,29 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         accel: Accel::None,
         ..Default::default()
     })?;
+    let r = &mut kernels[0].1;
     for &n in &x.crossover {
         let (g, camera) = scene(&format!("sphere-{n}"), w, h)?;
         let sp = plain_r.upload(&g)?;
-        let (pw, pg, _) = time_renders(&mut plain_r, &sp, &camera, a.repeat)?;
+        let (pw, pg, pc, _) = time_renders(&mut plain_r, &sp, &camera, a.repeat)?;
         let bvh = Bvh::build(&g, &config)?;
         let sb = GpuScene::upload_bvh(r.device(), r.queue(), &g, &bvh)?;
-        let (bw, bg, _) = time_renders(&mut r, &sb, &camera, a.repeat)?;
-        for (accel, wall, gpu) in [("none", pw, pg), ("bvh", bw, bg)] {
+        let (bw, bg, bc, _) = time_renders(r, &sb, &camera, a.repeat)?;
+        for (accel, wall, gpu, cpu) in [("none", pw, pg, pc), ("bvh", bw, bg, bc)] {
             println!(
-                "crossover sphere-{:<8} {:<5} {:>8.1} ms wall {:>8.2} Mrays/s",
+                "crossover sphere-{:<8} {:<5} {:>8.1} ms wall {:>8.1} ms cpu {:>8.2} Mrays/s {:>8.2} Mrays/cpu-s",
                 g.triangle_count(),
                 accel,
                 wall,
-                pixels as f64 / (wall * 1e-3) / 1e6
+                cpu,
+                pixels as f64 / (wall * 1e-3) / 1e6,
+                pixels as f64 / (cpu.max(1.0) * 1e-3) / 1e6
             );
             rows.push(Row {
                 scene: format!("crossover-sphere-{}", g.triangle_count()),
                 triangles: g.triangle_count(),
                 accel,
+                kernel: if accel == "bvh" { first_kernel } else { "-" },
                 pixels,
                 build_ms: if accel == "bvh" {
                     bvh.stats().build_time.as_secs_f64() * 1e3
@@ -230,7 +272,9 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                 depth: bvh.depth(),
                 median_wall_ms: wall,
                 median_gpu_ms: gpu,
+                median_cpu_ms: cpu,
                 mrays_per_s: pixels as f64 / (wall * 1e-3) / 1e6,
+                mrays_per_cpu_s: pixels as f64 / (cpu.max(1.0) * 1e-3) / 1e6,
                 hit_pixels: 0,
                 nodes_per_ray: 0.0,
                 triangles_per_ray: 0.0,
@@ -241,33 +285,52 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     for name in &x.scenes {
         let (g, camera) = scene(name, w, h)?;
         let label = short_name(name);
-        let t0 = Instant::now();
         let bvh = Bvh::build(&g, &config)?;
         let build_ms = bvh.stats().build_time.as_secs_f64() * 1e3;
-        let s = GpuScene::upload_bvh(r.device(), r.queue(), &g, &bvh)?;
-        let upload_ms = t0.elapsed().as_secs_f64() * 1e3 - build_ms;
-        let (wall, gpu, frame) = time_renders(&mut r, &s, &camera, a.repeat)?;
         let (o, d) = rays(&camera);
         let (npr, tpr) = work(&bvh, &g, &o, &d);
-        let row = Row {
-            scene: label.clone(),
-            triangles: g.triangle_count(),
-            accel: "bvh",
-            pixels,
-            build_ms,
-            nodes: bvh.nodes().len(),
-            depth: bvh.depth(),
-            median_wall_ms: wall,
-            median_gpu_ms: gpu,
-            mrays_per_s: pixels as f64 / (wall * 1e-3) / 1e6,
-            hit_pixels: frame.hit_count(),
-            nodes_per_ray: npr,
-            triangles_per_ray: tpr,
-        };
-        println!(
-            "{:<16} {:>9} tris  build {:>8.1} ms ({threads} threads, upload {:.0} ms)  {:>8.1} ms wall {:>8.1} ms gpu  {:>6.2} Mrays/s  {:.1} nodes {:.1} tris/ray",
-            row.scene, row.triangles, build_ms, upload_ms, wall, gpu, row.mrays_per_s, npr, tpr
-        );
+        let mut first: Option<tuvcast::Frame> = None;
+        for (kernel, r) in kernels.iter_mut() {
+            let t0 = Instant::now();
+            let s = GpuScene::upload_bvh(r.device(), r.queue(), &g, &bvh)?;
+            let upload_ms = t0.elapsed().as_secs_f64() * 1e3;
+            let (wall, gpu, cpu, frame) = time_renders(r, &s, &camera, a.repeat)?;
+            drop(s);
+            if let Some(f) = &first {
+                let same_t =
+                    f.t.iter()
+                        .zip(&frame.t)
+                        .all(|(a, b)| a.to_bits() == b.to_bits());
+                if f.ids != frame.ids || !same_t {
+                    bail!("{label}: the BVH kernels disagree");
+                }
+            }
+            let row = Row {
+                scene: label.clone(),
+                triangles: g.triangle_count(),
+                accel: "bvh",
+                kernel: kernel.name(),
+                pixels,
+                build_ms,
+                nodes: bvh.nodes().len(),
+                depth: bvh.depth(),
+                median_wall_ms: wall,
+                median_gpu_ms: gpu,
+                median_cpu_ms: cpu,
+                mrays_per_s: pixels as f64 / (wall * 1e-3) / 1e6,
+                mrays_per_cpu_s: pixels as f64 / (cpu.max(1.0) * 1e-3) / 1e6,
+                hit_pixels: frame.hit_count(),
+                nodes_per_ray: npr,
+                triangles_per_ray: tpr,
+            };
+            println!(
+                "{:<16} {:>9} tris {:<8} build {:>7.1} ms ({threads} thr, upload {:.0} ms) {:>7.1} ms wall {:>7.1} ms cpu {:>6.2} Mrays/s {:>6.2} Mrays/cpu-s {:.1} nodes {:.1} tris/ray",
+                row.scene, row.triangles, row.kernel, build_ms, upload_ms, wall, cpu, row.mrays_per_s, row.mrays_per_cpu_s, npr, tpr
+            );
+            rows.push(row);
+            first.get_or_insert(frame);
+        }
+        let frame = first.unwrap();
         if let Some(dir) = &x.export {
             let dir = dir.join(&label);
             std::fs::create_dir_all(&dir)?;
@@ -280,23 +343,18 @@ pub fn run(a: &BenchArgs) -> Result<()> {
             write_npy(dir.join("dirs.npy"), &[d.len(), 3], &flat(&d))?;
             write_npy(dir.join("t.npy"), &[h as usize, w as usize], &frame.t)?;
             write_npy(dir.join("ids.npy"), &[h as usize, w as usize], &frame.ids)?;
-            std::fs::write(
-                dir.join("tuvcast.json"),
-                serde_json::to_string_pretty(&row)?,
-            )?;
         }
-        rows.push(row);
     }
 
     // Growth: time at ~1M over time at ~10k (spheres).
     let time_of = |n: usize| {
         rows.iter()
-            .filter(|r| r.scene.starts_with("uv-sphere") || r.scene.starts_with("sphere"))
-            .min_by_key(|r| r.triangles.abs_diff(n))
-            .map(|r| (r.triangles, r.median_wall_ms))
+            .filter(|r| r.scene.starts_with("sphere") && r.accel == "bvh")
+            .find(|r| r.triangles.abs_diff(n) * 5 < n)
+            .map(|r| r.median_wall_ms)
     };
     let growth = match (time_of(10_000), time_of(1_000_000)) {
-        (Some((a_n, a_t)), Some((b_n, b_t))) if a_n < b_n => Some(b_t / a_t),
+        (Some(a_t), Some(b_t)) => Some(b_t / a_t),
         _ => None,
     };
     if let Some(g) = growth {

@@ -52,6 +52,45 @@ pub struct RayCasterOptions {
     pub bvh_build: BuildConfig,
     /// Most pixels one BVH dispatch covers (square tiles, a multiple of 16 on a side).
     pub max_bvh_pixels_per_dispatch: u32,
+    /// Which BVH traversal kernel casts primary rays (same answers, bit for bit).
+    pub bvh_kernel: BvhKernel,
+}
+
+/// The BVH traversal kernels. All give bit-identical answers; they differ in speed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
+pub enum BvhKernel {
+    /// [`BvhKernel::Subgroup`] where the device has `Features::SUBGROUP`, else
+    /// [`BvhKernel::Plain`].
+    #[default]
+    Auto,
+    /// One ray per invocation, its own stack (`cast_bvh`): the reference traversal.
+    Plain,
+    /// The lanes of a subgroup share one traversal (`cast_bvh_subgroup`).
+    Subgroup,
+}
+
+impl BvhKernel {
+    pub const ALL: &'static [BvhKernel] = &[BvhKernel::Auto, BvhKernel::Plain, BvhKernel::Subgroup];
+    pub fn name(self) -> &'static str {
+        match self {
+            BvhKernel::Auto => "auto",
+            BvhKernel::Plain => "plain",
+            BvhKernel::Subgroup => "subgroup",
+        }
+    }
+    pub fn from_name(s: &str) -> Option<BvhKernel> {
+        BvhKernel::ALL.iter().copied().find(|k| k.name() == s)
+    }
+    /// `Plain` or `Subgroup` on `device`.
+    pub fn resolve(self, device: &wgpu::Device) -> BvhKernel {
+        match self {
+            BvhKernel::Auto if device.features().contains(wgpu::Features::SUBGROUP) => {
+                BvhKernel::Subgroup
+            }
+            BvhKernel::Auto => BvhKernel::Plain,
+            k => k,
+        }
+    }
 }
 
 impl Default for RayCasterOptions {
@@ -63,6 +102,7 @@ impl Default for RayCasterOptions {
             accel: Accel::Auto,
             bvh_build: BuildConfig::default(),
             max_bvh_pixels_per_dispatch: 1 << 18,
+            bvh_kernel: BvhKernel::Auto,
         }
     }
 }
@@ -392,12 +432,27 @@ impl RayCaster {
             }
             if self.bvh_pipeline.is_none() {
                 let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-                let p = compute_pipeline(
-                    device,
-                    "tuvcast cast bvh",
-                    &shaders::bvh_module(self.opts.method),
-                    "cast_bvh",
-                );
+                let p = match self.opts.bvh_kernel.resolve(device) {
+                    BvhKernel::Subgroup => {
+                        if !device.features().contains(wgpu::Features::SUBGROUP) {
+                            return Err(Error::DeviceLimit(
+                                "BvhKernel::Subgroup needs wgpu::Features::SUBGROUP, which this device lacks".into(),
+                            ));
+                        }
+                        compute_pipeline(
+                            device,
+                            "tuvcast cast bvh subgroup",
+                            &shaders::bvh_subgroup_module(self.opts.method),
+                            "cast_bvh_subgroup",
+                        )
+                    }
+                    _ => compute_pipeline(
+                        device,
+                        "tuvcast cast bvh",
+                        &shaders::bvh_module(self.opts.method),
+                        "cast_bvh",
+                    ),
+                };
                 if let Some(e) = pollster::block_on(scope.pop()) {
                     return Err(Error::Gpu(format!(
                         "creating the {} BVH pipeline: {e}",
@@ -670,7 +725,7 @@ fn compute_pipeline(
     };
     let layout = match entry {
         "cast_primary" => cast_layout(device),
-        "cast_bvh" => bvh_layout(device),
+        "cast_bvh" | "cast_bvh_subgroup" => bvh_layout(device),
         _ => resolve_layout(device),
     };
     let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

@@ -1,7 +1,9 @@
 // tuvcast BVH traversal, shared by the cast_bvh and cast_rays (BVH) entry points. Composed
 // after common.wgsl, src/accel/bvh.wgsl (node struct, slab test) and the intersection method
 // with its `intersect` glue; the entry point declares `positions` (binding 1) and `triangles`
-// (binding 2, the REORDERED triangles), this file the BVH's own bindings 5..11.
+// (binding 2, the REORDERED triangles) and `tri_data` (the method's, computed from the
+// reordered triangles: `intersect`'s `tri` is the reordered index), this file the BVH's own
+// bindings 6..12.
 //
 // Same answers as the plain triangle loop, bit for bit: the leaves run the same `intersect`, a
 // hit is accepted under the same rule (t_min < t < t_max, then `closer` on the ORIGINAL id
@@ -29,13 +31,13 @@ struct BvhParams {
     _pad2: u32,
 }
 
-@group(0) @binding(5) var<uniform> bvh: BvhParams;
-@group(0) @binding(6) var<storage, read> tri_ids: array<u32>;
-@group(0) @binding(7) var<storage, read> nodes: array<BvhNode>;
-@group(0) @binding(8) var<storage, read> nodes1: array<BvhNode>;
-@group(0) @binding(9) var<storage, read> nodes2: array<BvhNode>;
-@group(0) @binding(10) var<storage, read> triangles1: array<vec4<u32>>;
-@group(0) @binding(11) var<storage, read> positions1: array<vec4<f32>>;
+@group(0) @binding(6) var<uniform> bvh: BvhParams;
+@group(0) @binding(7) var<storage, read> tri_ids: array<u32>;
+@group(0) @binding(8) var<storage, read> nodes: array<BvhNode>;
+@group(0) @binding(9) var<storage, read> nodes1: array<BvhNode>;
+@group(0) @binding(10) var<storage, read> nodes2: array<BvhNode>;
+@group(0) @binding(11) var<storage, read> triangles1: array<vec4<u32>>;
+@group(0) @binding(12) var<storage, read> positions1: array<vec4<f32>>;
 
 fn load_node(i: u32) -> BvhNode {
     if (i < bvh.node_split) {
@@ -88,7 +90,7 @@ fn bvh_trace(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32, start: Hit) -> 
             let end = n.index + n.count;
             for (var k = n.index; k < end; k = k + 1u) {
                 let tri = load_tri(k);
-                let h = intersect(o, d, load_pos(tri.x), load_pos(tri.y), load_pos(tri.z));
+                let h = intersect(o, d, k, load_pos(tri.x), load_pos(tri.y), load_pos(tri.z));
                 if (h.hit && h.t > t_min && h.t < t_max) {
                     let id = tri_ids[k];
                     if (closer(h.t, id, best)) {

@@ -6,6 +6,7 @@
 @group(0) @binding(1) var<storage, read> positions: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read> triangles: array<vec4<u32>>;
 @group(0) @binding(3) var<storage, read_write> hits: array<Hit>;
+@group(0) @binding(4) var<storage, read> tri_data: array<vec4<f32>>;
 
 @compute @workgroup_size(8, 8, 1)
 fn cast_bvh(@builtin(global_invocation_id) gid: vec3<u32>) {

@@ -15,6 +15,7 @@
 @group(0) @binding(1) var<storage, read> positions: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read> triangles: array<vec4<u32>>;
 @group(0) @binding(3) var<storage, read_write> hits: array<Hit>;
+@group(0) @binding(4) var<storage, read> tri_data: array<vec4<f32>>;
 
 const SG_INF: f32 = 0x1p+127f;
 
@@ -33,7 +34,7 @@ fn bvh_trace_subgroup(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32, start:
             let end = n.index + n.count;
             for (var k = n.index; k < end; k = k + 1u) {
                 let tri = load_tri(k);
-                let h = intersect(o, d, load_pos(tri.x), load_pos(tri.y), load_pos(tri.z));
+                let h = intersect(o, d, k, load_pos(tri.x), load_pos(tri.y), load_pos(tri.z));
                 if (live && h.hit && h.t > t_min && h.t < t_max) {
                     let id = tri_ids[k];
                     if (closer(h.t, id, best)) {

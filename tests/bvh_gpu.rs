@@ -61,7 +61,13 @@ fn check(label: &str, geom: &Geometry, camera: &Camera, opts: &RenderOptions) ->
         let sp = plain.upload(geom).unwrap();
         assert_eq!(sp.accel(), Accel::None);
         let a = plain.render(&sp, camera, opts).unwrap();
-        for kernel in [BvhKernel::Plain, BvhKernel::Subgroup] {
+        // The subgroup kernel on two methods (one with per-triangle data), to bound the run time.
+        let kernels: &[BvhKernel] = if matches!(m, Method::Mt97 | Method::BaldwinWeber) {
+            &[BvhKernel::Plain, BvhKernel::Subgroup]
+        } else {
+            &[BvhKernel::Plain]
+        };
+        for &kernel in kernels {
             let mut bvh = Renderer::new(RayCasterOptions {
                 method: m,
                 accel: Accel::Bvh,

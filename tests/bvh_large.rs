@@ -50,9 +50,15 @@ fn ten_million_triangles_render() {
         // f64 MT on the triangle the GPU reports.
         let tri = g.triangle(id as usize).map(|p| p.as_dvec3());
         let ray = camera.pixel_ray(col, row);
-        let (t, u, v) = tuvcast::reference::mt_f64(&ray, tri[0], tri[1], tri[2])
-            .unwrap_or_else(|| panic!("pixel ({col}, {row}): the f64 ray misses GPU triangle {id}"));
-        assert!((f.t[i] as f64 - t).abs() <= 1e-5 * t, "pixel ({col}, {row}): t {} vs f64 {t}", f.t[i]);
+        let (t, u, v) =
+            tuvcast::reference::mt_f64(&ray, tri[0], tri[1], tri[2]).unwrap_or_else(|| {
+                panic!("pixel ({col}, {row}): the f64 ray misses GPU triangle {id}")
+            });
+        assert!(
+            (f.t[i] as f64 - t).abs() <= 1e-5 * t,
+            "pixel ({col}, {row}): t {} vs f64 {t}",
+            f.t[i]
+        );
         assert!((f.uv[i][0] as f64 - u).abs() <= 1e-3 && (f.uv[i][1] as f64 - v).abs() <= 1e-3);
         // The CPU traversal of the same BVH with the f32 ray the shader forms finds the same
         // triangle (or, on a shared edge, one at the same distance).
@@ -60,8 +66,12 @@ fn ten_million_triangles_render() {
             let (fx, fy) = (col as f32, row as f32);
             let o = rg.o0 + fx * rg.o_dx + fy * rg.o_dy;
             let d = (rg.d0 + fx * rg.d_dx + fy * rg.d_dy).normalize();
-            let test = |t: &[Vec3; 3], o: Vec3, d: Vec3| tuvcast::reference::mt97_f32(o, d, t[0], t[1], t[2]);
-            let h = bvh.intersect(&g.positions, o, d, 0.0, f32::INFINITY, test).expect("CPU BVH misses");
+            let test = |t: &[Vec3; 3], o: Vec3, d: Vec3| {
+                tuvcast::reference::mt97_f32(o, d, t[0], t[1], t[2])
+            };
+            let h = bvh
+                .intersect(&g.positions, o, d, 0.0, f32::INFINITY, test)
+                .expect("CPU BVH misses");
             assert!(
                 h.id == id || (h.t - f.t[i]).abs() <= 1e-5 * h.t,
                 "pixel ({col}, {row}): CPU BVH id {} t {}, GPU id {id} t {}",

@@ -245,7 +245,8 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         let sp = plain_r.upload(&g)?;
         let (pw, pg, pc, _) = time_renders(&mut plain_r, &sp, &camera, a.repeat)?;
         let bvh = Bvh::build(&g, &config)?;
-        let sb = GpuScene::upload_bvh(r.device(), r.queue(), &g, &bvh)?;
+        let sb =
+            GpuScene::upload_bvh_for(r.device(), r.queue(), &g, &bvh, tuvcast::Method::default())?;
         let (bw, bg, bc, _) = time_renders(r, &sb, &camera, a.repeat)?;
         for (accel, wall, gpu, cpu) in [("none", pw, pg, pc), ("bvh", bw, bg, bc)] {
             println!(
@@ -292,7 +293,13 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         let mut first: Option<tuvcast::Frame> = None;
         for (kernel, r) in kernels.iter_mut() {
             let t0 = Instant::now();
-            let s = GpuScene::upload_bvh(r.device(), r.queue(), &g, &bvh)?;
+            let s = GpuScene::upload_bvh_for(
+                r.device(),
+                r.queue(),
+                &g,
+                &bvh,
+                tuvcast::Method::default(),
+            )?;
             let upload_ms = t0.elapsed().as_secs_f64() * 1e3;
             let (wall, gpu, cpu, frame) = time_renders(r, &s, &camera, a.repeat)?;
             drop(s);

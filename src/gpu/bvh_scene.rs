@@ -28,6 +28,7 @@ use crate::accel::{BuildConfig, BuildStats, Bvh, BvhNode, MAX_STACK};
 use crate::error::{Error, Result};
 use crate::gpu::scene::{GpuScene, TRIANGLE_BYTES, VERTEX_BYTES};
 use crate::scene::Geometry;
+use crate::shaders::Method;
 
 /// Bindings per split array, in the order of the table above (mirrored in cast_bvh.wgsl).
 pub const NODE_BINDINGS: u64 = 3;
@@ -131,7 +132,7 @@ pub(crate) struct BvhBuffers {
 }
 
 impl BvhBuffers {
-    /// Bind-group entries 5..=11 (`bvh_traverse.wgsl`).
+    /// Bind-group entries 6..=12 (`bvh_traverse.wgsl`).
     pub fn bind_entries(&self) -> Vec<wgpu::BindGroupEntry<'_>> {
         let bufs = [
             &self.params,
@@ -143,7 +144,7 @@ impl BvhBuffers {
             &self.positions1,
         ];
         bufs.into_iter()
-            .zip(5u32..)
+            .zip(6u32..)
             .map(|(b, binding)| wgpu::BindGroupEntry {
                 binding,
                 resource: b.as_entire_binding(),
@@ -152,11 +153,11 @@ impl BvhBuffers {
     }
 }
 
-/// Layout entries 5..=11 of `bvh_traverse.wgsl`: the `BvhParams` uniform, then read-only
+/// Layout entries 6..=12 of `bvh_traverse.wgsl`: the `BvhParams` uniform, then read-only
 /// storage (id map, 3 node bindings, second triangle and position bindings).
 pub fn bvh_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
     let mut v = vec![wgpu::BindGroupLayoutEntry {
-        binding: 5,
+        binding: 6,
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::Buffer {
             ty: wgpu::BufferBindingType::Uniform,
@@ -165,7 +166,7 @@ pub fn bvh_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
         },
         count: None,
     }];
-    v.extend((6..=11).map(|binding| wgpu::BindGroupLayoutEntry {
+    v.extend((7..=12).map(|binding| wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::Buffer {
@@ -178,7 +179,8 @@ pub fn bvh_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
     v
 }
 
-/// GPU bytes of a BVH scene, all in: positions, reordered triangles, nodes and the id map.
+/// GPU bytes of a BVH scene, all in: positions, reordered triangles, nodes and the id map
+/// (add the method's own, [`Method::extra_bytes_per_triangle`]).
 pub fn bvh_gpu_bytes(vertices: usize, bvh: &Bvh) -> u64 {
     vertices as u64 * VERTEX_BYTES
         + bvh.triangle_count() as u64 * TRIANGLE_BYTES
@@ -219,23 +221,36 @@ impl GpuScene {
         geometry: &Geometry,
         accel: Accel,
         config: &BuildConfig,
+        method: Method,
     ) -> Result<GpuScene> {
         match accel.resolve(geometry.triangle_count()) {
             Accel::Bvh => {
                 let bvh = Bvh::build(geometry, config)?;
-                Self::upload_bvh(device, queue, geometry, &bvh)
+                Self::upload_bvh_for(device, queue, geometry, &bvh, method)
             }
-            _ => Self::upload(device, queue, geometry),
+            _ => Self::upload_for(device, queue, geometry, method),
         }
     }
 
-    /// Uploads `geometry` with a BVH already built over it (by [`Bvh::build`] on this
-    /// geometry).
+    /// [`GpuScene::upload_bvh_for`] for the default method ([`Method::Mt97`]).
     pub fn upload_bvh(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         geometry: &Geometry,
         bvh: &Bvh,
+    ) -> Result<GpuScene> {
+        Self::upload_bvh_for(device, queue, geometry, bvh, Method::default())
+    }
+
+    /// Uploads `geometry` with a BVH already built over it (by [`Bvh::build`] on this
+    /// geometry), and `method`'s per-triangle data computed from the REORDERED triangles (the
+    /// shader's `intersect` gets the reordered index as `tri`).
+    pub fn upload_bvh_for(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        geometry: &Geometry,
+        bvh: &Bvh,
+        method: Method,
     ) -> Result<GpuScene> {
         Self::validate(geometry)?;
         if bvh.triangle_count() != geometry.triangle_count() {
@@ -264,6 +279,28 @@ impl GpuScene {
         let (tri_split, _) = split("triangles", nt, TRIANGLE_BYTES, TRIANGLE_BINDINGS, limit)?;
         let (vert_split, _) = split("vertices", nv, VERTEX_BYTES, VERTEX_BINDINGS, limit)?;
         let (_, _) = split("id map", nt, 4, 1, limit)?;
+        // Methods that index per-triangle data (or the flags, `triangles[tri].w`) read one
+        // binding: only scenes whose triangles fit one binding can use them.
+        let indexes_triangles = method.vec4s_per_triangle() > 0 || method == Method::Mt97Cull;
+        if indexes_triangles && nt > tri_split {
+            return Err(Error::DeviceLimit(format!(
+                "the {} method reads per-triangle data from one storage binding, which holds {tri_split} \
+                 triangles on this device; this scene has {nt} (use mt97, watertight or mt-f64, whose \
+                 data is split over bindings)",
+                method.name()
+            )));
+        }
+        let method_data = if method.vec4s_per_triangle() > 0 {
+            let reordered = Geometry {
+                positions: geometry.positions.clone(),
+                triangles: bvh.triangles().to_vec(),
+                mirrored: bvh.reorder(&geometry.mirrored),
+            };
+            method.precompute(&reordered)
+        } else {
+            Vec::new()
+        };
+        let (_, _) = split("method data", method_data.len() as u64, 16, 1, limit)?;
 
         let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let pos: Vec<[f32; 4]> = geometry
@@ -313,6 +350,12 @@ impl GpuScene {
             "tuvcast bvh ids",
             bytemuck::cast_slice(bvh.original_ids()),
         );
+        let method_data = upload_bytes(
+            device,
+            queue,
+            "tuvcast method data",
+            bytemuck::cast_slice(&method_data),
+        );
         let params = BvhParams {
             scene_scale: bvh.scene_scale(),
             node_count: nn as u32,
@@ -337,6 +380,8 @@ impl GpuScene {
         Ok(GpuScene {
             positions,
             triangles,
+            method_data,
+            method,
             vertex_count: nv as u32,
             triangle_count: nt as u32,
             generation: super::scene::next_generation(),

@@ -3,6 +3,7 @@
 
 pub mod bvh_scene;
 pub mod context;
+pub mod count;
 pub mod layout;
 pub mod pass;
 pub mod rays;

@@ -299,6 +299,7 @@ impl RayCaster {
                 opts.max_bvh_pixels_per_dispatch
             )));
         }
+        opts.method.check(device)?;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let cast_pipeline = compute_pipeline(
             device,
@@ -353,6 +354,15 @@ impl RayCaster {
         opts: &RenderOptions,
     ) -> Result<&Plan> {
         let (w, h) = targets.validate()?;
+        if !scene.serves(self.opts.method) {
+            return Err(Error::InvalidArgument(format!(
+                "the scene was uploaded for the {} method, but this caster runs {}, which needs its own \
+                 per-triangle data: upload with GpuScene::upload_for(.., Method::{:?})",
+                scene.method().name(),
+                self.opts.method.name(),
+                self.opts.method
+            )));
+        }
         if (w, h) != (camera.width, camera.height) {
             return Err(Error::InvalidArgument(format!(
                 "camera is {}x{} but the targets are {w}x{h}",
@@ -548,26 +558,31 @@ impl RayCaster {
             offset: 0,
             size: wgpu::BufferSize::new(std::mem::size_of::<CastParams>() as u64),
         });
+        let base_entries = [
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: param_binding.clone(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: scene.positions.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: scene.triangles.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: hits.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 4,
+                resource: scene.method_data.as_entire_binding(),
+            },
+        ];
         let cast_bg = match (&scene.bvh, &self.bvh_pipeline) {
             (Some(b), Some(pipeline)) => {
-                let mut entries = vec![
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: param_binding.clone(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: scene.positions.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: scene.triangles.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: hits.as_entire_binding(),
-                    },
-                ];
+                let mut entries = base_entries.to_vec();
                 entries.extend(b.bind_entries());
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("tuvcast cast bvh"),
@@ -578,24 +593,7 @@ impl RayCaster {
             _ => device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("tuvcast cast"),
                 layout: &self.cast_pipeline.get_bind_group_layout(0),
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: param_binding.clone(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: scene.positions.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: scene.triangles.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: hits.as_entire_binding(),
-                    },
-                ],
+                entries: &base_entries,
             }),
         };
         let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
@@ -743,20 +741,25 @@ fn compute_pipeline(
     })
 }
 
-fn params_entry() -> wgpu::BindGroupLayoutEntry {
+pub(crate) fn params_entry() -> wgpu::BindGroupLayoutEntry {
+    params_entry_sized(std::mem::size_of::<CastParams>() as u64)
+}
+
+/// A dynamic-offset uniform at binding 0 of `size` bytes.
+pub(crate) fn params_entry_sized(size: u64) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding: 0,
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::Buffer {
             ty: wgpu::BufferBindingType::Uniform,
             has_dynamic_offset: true,
-            min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<CastParams>() as u64),
+            min_binding_size: wgpu::BufferSize::new(size),
         },
         count: None,
     }
 }
 
-fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+pub(crate) fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
@@ -790,6 +793,7 @@ fn cast_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             storage_entry(1, true),
             storage_entry(2, true),
             storage_entry(3, false),
+            storage_entry(4, true),
         ],
     })
 }
@@ -800,6 +804,7 @@ fn bvh_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
         storage_entry(1, true),
         storage_entry(2, true),
         storage_entry(3, false),
+        storage_entry(4, true),
     ];
     entries.extend(crate::gpu::bvh_scene::bvh_layout_entries());
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

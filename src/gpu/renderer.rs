@@ -85,7 +85,8 @@ impl Renderer {
     }
 
     /// Uploads geometry to this renderer's device, with the acceleration of the options
-    /// ([`RayCasterOptions::accel`]; a BVH is built on the host first).
+    /// ([`RayCasterOptions::accel`]; a BVH is built on the host first) and the per-triangle
+    /// data of this renderer's method.
     pub fn upload(&self, geometry: &Geometry) -> Result<GpuScene> {
         let o = self.caster.options();
         GpuScene::upload_accel(
@@ -94,6 +95,7 @@ impl Renderer {
             geometry,
             o.accel,
             &o.bvh_build,
+            o.method,
         )
     }
 

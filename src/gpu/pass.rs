@@ -56,40 +56,29 @@ pub struct RayCasterOptions {
     pub bvh_kernel: BvhKernel,
 }
 
-/// The BVH traversal kernels. All give bit-identical answers; they differ in speed.
+/// The BVH traversal kernels. All give bit-identical answers; they differ in speed. On Mesa 25
+/// lavapipe the subgroup-shared traversal measured no faster than the plain one (docs/accel.md),
+/// so `Plain` is the default.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum BvhKernel {
-    /// [`BvhKernel::Subgroup`] where the device has `Features::SUBGROUP`, else
-    /// [`BvhKernel::Plain`].
-    #[default]
-    Auto,
     /// One ray per invocation, its own stack (`cast_bvh`): the reference traversal.
+    #[default]
     Plain,
-    /// The lanes of a subgroup share one traversal (`cast_bvh_subgroup`).
+    /// The lanes of a subgroup share one traversal (`cast_bvh_subgroup`); needs
+    /// `Features::SUBGROUP`.
     Subgroup,
 }
 
 impl BvhKernel {
-    pub const ALL: &'static [BvhKernel] = &[BvhKernel::Auto, BvhKernel::Plain, BvhKernel::Subgroup];
+    pub const ALL: &'static [BvhKernel] = &[BvhKernel::Plain, BvhKernel::Subgroup];
     pub fn name(self) -> &'static str {
         match self {
-            BvhKernel::Auto => "auto",
             BvhKernel::Plain => "plain",
             BvhKernel::Subgroup => "subgroup",
         }
     }
     pub fn from_name(s: &str) -> Option<BvhKernel> {
         BvhKernel::ALL.iter().copied().find(|k| k.name() == s)
-    }
-    /// `Plain` or `Subgroup` on `device`.
-    pub fn resolve(self, device: &wgpu::Device) -> BvhKernel {
-        match self {
-            BvhKernel::Auto if device.features().contains(wgpu::Features::SUBGROUP) => {
-                BvhKernel::Subgroup
-            }
-            BvhKernel::Auto => BvhKernel::Plain,
-            k => k,
-        }
     }
 }
 
@@ -102,7 +91,7 @@ impl Default for RayCasterOptions {
             accel: Accel::Auto,
             bvh_build: BuildConfig::default(),
             max_bvh_pixels_per_dispatch: 1 << 18,
-            bvh_kernel: BvhKernel::Auto,
+            bvh_kernel: BvhKernel::Plain,
         }
     }
 }
@@ -442,7 +431,7 @@ impl RayCaster {
             }
             if self.bvh_pipeline.is_none() {
                 let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-                let p = match self.opts.bvh_kernel.resolve(device) {
+                let p = match self.opts.bvh_kernel {
                     BvhKernel::Subgroup => {
                         if !device.features().contains(wgpu::Features::SUBGROUP) {
                             return Err(Error::DeviceLimit(

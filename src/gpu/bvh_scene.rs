@@ -24,7 +24,7 @@ use std::mem::size_of;
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::accel::{BuildConfig, BuildStats, Bvh, BvhNode, MAX_STACK};
+use crate::accel::{BuildConfig, BuildStats, Bvh, MAX_STACK};
 use crate::error::{Error, Result};
 use crate::gpu::scene::{GpuScene, TRIANGLE_BYTES, VERTEX_BYTES};
 use crate::scene::Geometry;
@@ -184,7 +184,7 @@ pub fn bvh_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
 pub fn bvh_gpu_bytes(vertices: usize, bvh: &Bvh) -> u64 {
     vertices as u64 * VERTEX_BYTES
         + bvh.triangle_count() as u64 * TRIANGLE_BYTES
-        + (size_of::<BvhNode>() * bvh.nodes().len()) as u64
+        + std::mem::size_of_val(bvh.nodes()) as u64
         + 4 * bvh.original_ids().len() as u64
 }
 

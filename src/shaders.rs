@@ -38,6 +38,8 @@ pub const CAST_BRUTE: &str = include_str!("../shaders/cast_brute.wgsl");
 pub const CAST_BVH: &str = include_str!("../shaders/cast_bvh.wgsl");
 /// BVH cast entry point with subgroup-shared traversal (`cast_bvh_subgroup`).
 pub const CAST_BVH_SUBGROUP: &str = include_str!("../shaders/cast_bvh_subgroup.wgsl");
+/// BVH cast entry point with a 2x2 quad of rays per invocation (`cast_bvh_quad`).
+pub const CAST_BVH_QUAD: &str = include_str!("../shaders/cast_bvh_quad.wgsl");
 /// The BVH traversal (`bvh_trace`) and its bindings, shared by `cast_bvh` and BVH `cast_rays`.
 pub const BVH_TRAVERSE: &str = include_str!("../shaders/bvh_traverse.wgsl");
 /// Resolve entry point (`resolve`): carried hits → the caller's storage textures.
@@ -231,6 +233,17 @@ pub fn bvh_subgroup_module(method: Method) -> String {
     )
 }
 
+/// [`bvh_module`] with the 2x2-quad traversal as entry point `cast_bvh_quad`.
+pub fn bvh_quad_module(method: Method) -> String {
+    compose(
+        method,
+        &format!(
+            "{}\n{BVH_TRAVERSE}\n{CAST_BVH_QUAD}",
+            crate::accel::BVH_WGSL
+        ),
+    )
+}
+
 /// The pieces of `cast_rays.wgsl` that [`rays_bvh_module`] replaces: the brute-force loop's
 /// call, and the hit triangle's lookup for the normal (by reordered index with a BVH).
 const RAYS_BVH_EDITS: [(&str, &str); 2] = [
@@ -280,6 +293,7 @@ pub fn all_modules() -> Vec<(String, String)> {
                     format!("cast_bvh_subgroup+{}", m.name()),
                     bvh_subgroup_module(*m),
                 ),
+                (format!("cast_bvh_quad+{}", m.name()), bvh_quad_module(*m)),
             ]
         })
         .collect();

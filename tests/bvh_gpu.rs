@@ -61,11 +61,12 @@ fn check(label: &str, geom: &Geometry, camera: &Camera, opts: &RenderOptions) ->
         let sp = plain.upload(geom).unwrap();
         assert_eq!(sp.accel(), Accel::None);
         let a = plain.render(&sp, camera, opts).unwrap();
-        // The subgroup kernel on two methods (one with per-triangle data), to bound the run time.
+        // Every kernel on two methods (one with per-triangle data), the default (quad) on all
+        // methods, to bound the run time.
         let kernels: &[BvhKernel] = if matches!(m, Method::Mt97 | Method::BaldwinWeber) {
-            &[BvhKernel::Plain, BvhKernel::Subgroup]
+            &[BvhKernel::Plain, BvhKernel::Quad, BvhKernel::Subgroup]
         } else {
-            &[BvhKernel::Plain]
+            &[BvhKernel::Quad]
         };
         for &kernel in kernels {
             let mut bvh = Renderer::new(RayCasterOptions {

@@ -43,14 +43,14 @@ pub struct AccelBenchArgs {
     /// SAH bins per axis.
     #[arg(long, default_value_t = 16)]
     pub bins: usize,
-    /// BVH kernels to time, side by side (plain, subgroup); answers must agree bit for bit.
-    #[arg(long, value_delimiter = ',', default_value = "plain", value_parser = parse_kernel)]
+    /// BVH kernels to time, side by side (plain, subgroup, quad); answers must agree bit for bit.
+    #[arg(long, value_delimiter = ',', default_value = "quad", value_parser = parse_kernel)]
     pub kernels: Vec<BvhKernel>,
 }
 
 fn parse_kernel(s: &str) -> Result<BvhKernel, String> {
     BvhKernel::from_name(s)
-        .ok_or_else(|| format!("unknown BVH kernel {s:?}: plain or subgroup"))
+        .ok_or_else(|| format!("unknown BVH kernel {s:?}: plain, subgroup or quad"))
 }
 
 #[derive(serde::Serialize, Clone)]

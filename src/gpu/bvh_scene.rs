@@ -37,7 +37,7 @@ pub const VERTEX_BINDINGS: u64 = 2;
 
 /// The scene size below which [`Accel::Auto`] keeps the plain triangle list: the crossover
 /// measured with `tuvcast bench --suite accel` at 1024×768 on lavapipe (see docs/accel.md).
-pub const AUTO_BVH_MIN_TRIANGLES: usize = 64;
+pub const AUTO_BVH_MIN_TRIANGLES: usize = 16;
 
 /// How a scene's triangles are searched.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]

@@ -27,9 +27,6 @@ pub const BARY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Float;
 /// Format of the triangle-id target: `r32uint`.
 pub const IDS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 
-/// Pixels (x, y) one workgroup of `cast_bvh` covers.
-const BVH_GROUP_PIXELS: [u32; 2] = [8, 8];
-
 /// What a BVH ray is counted as in [`Plan`] (for splitting submissions only).
 pub const BVH_TESTS_PER_RAY: u64 = 64;
 
@@ -57,24 +54,34 @@ pub struct RayCasterOptions {
 }
 
 /// The BVH traversal kernels. All give bit-identical answers; they differ in speed. On Mesa 25
-/// lavapipe the subgroup-shared traversal measured no faster than the plain one (docs/accel.md),
-/// so `Plain` is the default.
+/// lavapipe the 2x2 quad is the fastest (1.3–1.7x the plain kernel per CPU second), and the
+/// subgroup-shared traversal measured no faster than the plain one (docs/accel.md).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum BvhKernel {
     /// One ray per invocation, its own stack (`cast_bvh`): the reference traversal.
-    #[default]
     Plain,
     /// The lanes of a subgroup share one traversal (`cast_bvh_subgroup`); needs
     /// `Features::SUBGROUP`.
     Subgroup,
+    /// A 2x2 pixel quad per invocation, the four rays sharing one traversal (`cast_bvh_quad`).
+    #[default]
+    Quad,
 }
 
 impl BvhKernel {
-    pub const ALL: &'static [BvhKernel] = &[BvhKernel::Plain, BvhKernel::Subgroup];
+    pub const ALL: &'static [BvhKernel] = &[BvhKernel::Plain, BvhKernel::Subgroup, BvhKernel::Quad];
     pub fn name(self) -> &'static str {
         match self {
             BvhKernel::Plain => "plain",
             BvhKernel::Subgroup => "subgroup",
+            BvhKernel::Quad => "quad",
+        }
+    }
+    /// Pixels (x, y) one workgroup covers.
+    fn group_pixels(self) -> [u32; 2] {
+        match self {
+            BvhKernel::Quad => [16, 16],
+            _ => [8, 8],
         }
     }
     pub fn from_name(s: &str) -> Option<BvhKernel> {
@@ -91,7 +98,7 @@ impl Default for RayCasterOptions {
             accel: Accel::Auto,
             bvh_build: BuildConfig::default(),
             max_bvh_pixels_per_dispatch: 1 << 18,
-            bvh_kernel: BvhKernel::Plain,
+            bvh_kernel: BvhKernel::Quad,
         }
     }
 }
@@ -415,7 +422,7 @@ impl RayCaster {
                         ..base
                     });
                     let slot = slots.len() as u32 - 1;
-                    let g = BVH_GROUP_PIXELS;
+                    let g = self.opts.bvh_kernel.group_pixels();
                     plan.steps.push(Step::CastBvh {
                         slot,
                         groups: [size[0].div_ceil(g[0]), size[1].div_ceil(g[1])],
@@ -445,7 +452,13 @@ impl RayCaster {
                             "cast_bvh_subgroup",
                         )
                     }
-                    _ => compute_pipeline(
+                    BvhKernel::Quad => compute_pipeline(
+                        device,
+                        "tuvcast cast bvh quad",
+                        &shaders::bvh_quad_module(self.opts.method),
+                        "cast_bvh_quad",
+                    ),
+                    BvhKernel::Plain => compute_pipeline(
                         device,
                         "tuvcast cast bvh",
                         &shaders::bvh_module(self.opts.method),
@@ -712,7 +725,7 @@ fn compute_pipeline(
     };
     let layout = match entry {
         "cast_primary" => cast_layout(device),
-        "cast_bvh" | "cast_bvh_subgroup" => bvh_layout(device),
+        "cast_bvh" | "cast_bvh_subgroup" | "cast_bvh_quad" => bvh_layout(device),
         _ => resolve_layout(device),
     };
     let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

@@ -20,9 +20,11 @@ def main():
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     for ax, key, title in [(axes[0], "mrays_per_s", "wall time"), (axes[1], "mrays_per_cpu_s", "per CPU second")]:
         for family, marker in [("sphere", "o"), ("soup", "s"), ("2CylinderEngine", "*")]:
+            bvh = [r for r in t if r["accel"] == "bvh" and not r["scene"].startswith("crossover")]
             for rows, label, colour in [
-                ([r for r in t if r["accel"] == "bvh" and r.get("kernel", "plain") == "plain" and not r["scene"].startswith("crossover")], "tuvcast BVH (lavapipe)", "C0"),
-                ([r for r in t if r["accel"] == "bvh" and r.get("kernel") == "subgroup" and not r["scene"].startswith("crossover")], "tuvcast BVH subgroup", "C2"),
+                ([r for r in bvh if r.get("kernel", "plain") == "quad"], "tuvcast BVH quad (lavapipe)", "C0"),
+                ([r for r in bvh if r.get("kernel", "plain") == "plain"], "tuvcast BVH plain", "C9"),
+                ([r for r in bvh if r.get("kernel") == "subgroup"], "tuvcast BVH subgroup", "C2"),
                 (e, "Embree robust (embreex)", "C1"),
             ]:
                 pts = sorted((r["triangles"], r[key]) for r in rows if r["scene"].startswith(family))

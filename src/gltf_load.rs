@@ -23,14 +23,22 @@ pub struct Limits {
     pub max_file_bytes: u64,
     /// Total bytes of the buffers that are read (external, embedded or GLB chunk).
     pub max_buffer_bytes: u64,
-    /// Triangles drawn, counting instances.
+    /// Triangles drawn, counting instances. Checked for each primitive from its accessor
+    /// counts before the primitive is decoded.
     pub max_triangles: u64,
-    /// Vertices of any one accessor.
+    /// Elements of any one accessor, and vertices of the whole scene counting instances (what
+    /// [`Scene::geometry`] allocates). Checked before decoding.
     pub max_vertices: u64,
-    /// Nodes in the file.
+    /// Nodes in the file, and node visits while walking the scene (a node reachable along
+    /// several paths, which the spec forbids but a hostile file may do, counts each time).
     pub max_nodes: u64,
     /// Depth of the node hierarchy.
     pub max_depth: u64,
+    /// Structural tokens of the JSON (`{`, `[`, `,` and `:` outside strings), counted in one
+    /// cheap pass before it is parsed. Parsing costs memory per value, not per byte: measured
+    /// up to ~250 bytes per token (6 MB of `{},` took 650 MB), so the file-size limit alone
+    /// would let a 2 GiB file need ~200 GB. Long strings (data URIs) cost no tokens.
+    pub max_json_tokens: u64,
 }
 
 impl Default for Limits {
@@ -42,6 +50,7 @@ impl Default for Limits {
             max_vertices: 150_000_000,
             max_nodes: 1_000_000,
             max_depth: 4096,
+            max_json_tokens: 32_000_000,
         }
     }
 }
@@ -113,7 +122,7 @@ pub fn load_slice(
             opts.limits.max_file_bytes,
         ));
     }
-    let (root, blob) = parse_document(bytes, name)?;
+    let (root, blob) = parse_document(bytes, name, &opts.limits)?;
     let mut loader = Loader {
         root: &root,
         blob: blob.as_deref(),
@@ -162,18 +171,47 @@ fn invalid(path: &Path, reason: impl Into<String>) -> Error {
 /// report for a required KHR_mesh_quantization is dropped, since this loader implements it.
 /// Every other validation error is kept. Required extensions outside [`SUPPORTED_REQUIRED`]
 /// are refused by name.
-fn parse_document(bytes: &[u8], name: &Path) -> Result<(json::Root, Option<Vec<u8>>)> {
-    let (json_bytes, blob): (std::borrow::Cow<[u8]>, Option<Vec<u8>>) =
-        if bytes.starts_with(b"glTF") {
-            let glb = gltf::binary::Glb::from_slice(bytes)
-                .map_err(|e| invalid(name, format!("bad GLB container: {e}")))?;
-            (
-                std::borrow::Cow::Owned(glb.json.into_owned()),
-                glb.bin.map(|b| b.into_owned()),
-            )
-        } else {
-            (std::borrow::Cow::Borrowed(bytes), None)
-        };
+fn parse_document(
+    bytes: &[u8],
+    name: &Path,
+    limits: &Limits,
+) -> Result<(json::Root, Option<Vec<u8>>)> {
+    let (json_bytes, blob): (std::borrow::Cow<[u8]>, Option<Vec<u8>>) = if bytes
+        .starts_with(b"glTF")
+    {
+        // `Glb::from_slice` subtracts the 12-byte header from the declared length
+        // unchecked (an overflow panic in debug builds; found by fuzzing).
+        let declared = bytes
+            .get(8..12)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as u64);
+        match declared {
+            None => return Err(invalid(name, "bad GLB container: the header is truncated")),
+            Some(n) if n < 12 => {
+                return Err(invalid(
+                    name,
+                    format!("bad GLB container: header length {n} is less than the 12-byte header"),
+                ))
+            }
+            Some(_) => {}
+        }
+        let glb = gltf::binary::Glb::from_slice(bytes)
+            .map_err(|e| invalid(name, format!("bad GLB container: {e}")))?;
+        (
+            std::borrow::Cow::Owned(glb.json.into_owned()),
+            glb.bin.map(|b| b.into_owned()),
+        )
+    } else {
+        (std::borrow::Cow::Borrowed(bytes), None)
+    };
+    let tokens = json_tokens(&json_bytes);
+    if tokens > limits.max_json_tokens {
+        return Err(limit(
+            name,
+            "JSON structural token count",
+            tokens,
+            limits.max_json_tokens,
+        ));
+    }
     let mut value: serde_json::Value =
         serde_json::from_slice(&json_bytes).map_err(|e| invalid(name, format!("JSON: {e}")))?;
     if !value.is_object() {
@@ -238,6 +276,30 @@ fn parse_document(bytes: &[u8], name: &Path) -> Result<(json::Root, Option<Vec<u
         return Err(invalid(name, format!("{}{more}", errors.join("; "))));
     }
     Ok((root, blob))
+}
+
+/// Counts `{`, `[`, `,` and `:` outside strings: a bound on the number of JSON values, which is
+/// what parsing allocates for.
+fn json_tokens(b: &[u8]) -> u64 {
+    let (mut n, mut in_str, mut esc) = (0u64, false, false);
+    for &c in b {
+        if in_str {
+            if esc {
+                esc = false;
+            } else if c == b'\\' {
+                esc = true;
+            } else if c == b'"' {
+                in_str = false;
+            }
+        } else {
+            match c {
+                b'"' => in_str = true,
+                b'{' | b'[' | b',' | b':' => n += 1,
+                _ => {}
+            }
+        }
+    }
+    n
 }
 
 /// The core schema requires every value of an `extensions` object to be a JSON object, known
@@ -354,6 +416,8 @@ impl<'a> Loader<'a> {
         let mut out = Scene::default();
         let mut mesh_ids: HashMap<(usize, usize), usize> = HashMap::new();
         let mut triangles: u64 = 0;
+        let mut vertices: u64 = 0;
+        let mut visits: u64 = 0;
         // Depth-first, pre-order, children in file order: this order defines triangle ids.
         // `on_path` finds cycles; the explicit stack keeps hostile depths off the call stack.
         let mut on_path = vec![false; root.nodes.len()];
@@ -372,6 +436,15 @@ impl<'a> Loader<'a> {
                 .ok_or_else(|| self.bad(format!("node {ni} does not exist")))?;
             if on_path[ni] {
                 return Err(self.bad(format!("node hierarchy has a cycle through node {ni}")));
+            }
+            visits += 1;
+            if visits > self.limits.max_nodes {
+                return Err(limit(
+                    self.name,
+                    "node visits (nodes reachable along several paths count each time)",
+                    visits,
+                    self.limits.max_nodes,
+                ));
             }
             if depth as u64 >= self.limits.max_depth {
                 return Err(limit(
@@ -398,7 +471,7 @@ impl<'a> Loader<'a> {
                 for pi in 0..mesh.primitives.len() {
                     let id = match mesh_ids.get(&(mi, pi)) {
                         Some(&id) => Some(id),
-                        None => match self.primitive(mi, pi)? {
+                        None => match self.primitive(mi, pi, triangles, vertices)? {
                             Some(geom) => {
                                 out.meshes.push(geom);
                                 mesh_ids.insert((mi, pi), out.meshes.len() - 1);
@@ -409,6 +482,15 @@ impl<'a> Loader<'a> {
                     };
                     if let Some(id) = id {
                         triangles += out.meshes[id].triangles.len() as u64;
+                        vertices += out.meshes[id].positions.len() as u64;
+                        if vertices > self.limits.max_vertices {
+                            return Err(limit(
+                                self.name,
+                                "vertex count (counting instances)",
+                                vertices,
+                                self.limits.max_vertices,
+                            ));
+                        }
                         if triangles > self.limits.max_triangles {
                             return Err(limit(
                                 self.name,
@@ -417,6 +499,7 @@ impl<'a> Loader<'a> {
                                 self.limits.max_triangles,
                             ));
                         }
+                        self.check_world_range(&out.meshes[id], ni, world, pos_accessor(mesh, pi))?;
                         out.instances.push(Instance {
                             node: ni,
                             mesh: id,
@@ -433,6 +516,44 @@ impl<'a> Loader<'a> {
             }
         }
         Ok(out)
+    }
+
+    /// World-space positions are rounded to f32 by [`Scene::geometry`]; a finite local position
+    /// under a huge transform would become ±inf there. Affine maps keep points inside the hull of
+    /// the transformed bounding box, so checking its 8 corners covers every vertex.
+    fn check_world_range(
+        &self,
+        mesh: &Mesh,
+        ni: usize,
+        world: DMat4,
+        accessor: usize,
+    ) -> Result<()> {
+        let Some((lo, hi)) = mesh
+            .positions
+            .iter()
+            .fold(None, |acc: Option<(Vec3, Vec3)>, p| {
+                Some(acc.map_or((*p, *p), |(lo, hi)| (lo.min(*p), hi.max(*p))))
+            })
+        else {
+            return Ok(());
+        };
+        let max = f32::MAX as f64;
+        for k in 0..8 {
+            let c = DVec3::new(
+                if k & 1 == 0 { lo.x } else { hi.x } as f64,
+                if k & 2 == 0 { lo.y } else { hi.y } as f64,
+                if k & 4 == 0 { lo.z } else { hi.z } as f64,
+            );
+            let w = world.transform_point3(c);
+            if !w.is_finite() || w.abs().max_element() > max {
+                return Err(self.bad(format!(
+                    "node {ni}: accessor {accessor} (POSITION) of mesh {} primitive {} is not finite in \
+                     world space as f32 (a corner of its bounds maps to {w})",
+                    mesh.gltf_mesh, mesh.primitive
+                )));
+            }
+        }
+        Ok(())
     }
 
     fn camera(&self, ci: usize, ni: usize, node: &json::Node, world: DMat4) -> Result<SceneCamera> {
@@ -477,8 +598,16 @@ impl<'a> Loader<'a> {
         })
     }
 
-    /// Decodes one primitive; `None` for points and lines.
-    fn primitive(&mut self, mi: usize, pi: usize) -> Result<Option<Mesh>> {
+    /// Decodes one primitive; `None` for points and lines. `triangles` and `vertices` are the
+    /// scene's totals so far: the primitive's own are computed from its accessor counts and
+    /// checked against the limits before anything is decoded.
+    fn primitive(
+        &mut self,
+        mi: usize,
+        pi: usize,
+        triangles: u64,
+        vertices: u64,
+    ) -> Result<Option<Mesh>> {
         let prim = &self.root.meshes[mi].primitives[pi];
         let here = format!("meshes[{mi}].primitives[{pi}]");
         let mode = match prim.mode {
@@ -498,6 +627,35 @@ impl<'a> Loader<'a> {
             .get(&Checked::Valid(json::mesh::Semantic::Positions))
             .ok_or_else(|| self.bad(format!("{here}: no POSITION attribute")))?
             .value();
+        let n_pos = self.accessor(pos_acc)?.count.0;
+        let n_corners = match prim.indices {
+            Some(ia) => self.accessor(ia.value())?.count.0,
+            None => n_pos,
+        };
+        let n_tris = match mode {
+            Mode::Triangles => n_corners / 3,
+            _ => n_corners.saturating_sub(2),
+        };
+        let (t, v) = (
+            triangles.saturating_add(n_tris),
+            vertices.saturating_add(n_pos),
+        );
+        if v > self.limits.max_vertices {
+            return Err(limit(
+                self.name,
+                &format!("vertex count (counting instances) with {here}"),
+                v,
+                self.limits.max_vertices,
+            ));
+        }
+        if t > self.limits.max_triangles {
+            return Err(limit(
+                self.name,
+                &format!("triangle count with {here}"),
+                t,
+                self.limits.max_triangles,
+            ));
+        }
         let positions = self.read_positions(pos_acc)?;
         let n = positions.len() as u64;
         let corners: Vec<u32> = match prim.indices {
@@ -555,7 +713,8 @@ impl<'a> Loader<'a> {
             return Err(self.bad(format!("{here}: UNSIGNED_INT positions are not allowed")));
         }
         let norm = acc.normalized;
-        let decode = move |b: &[u8]| -> f32 {
+        let comp = component_size(ct);
+        let one = move |b: &[u8]| -> f32 {
             match ct {
                 C::F32 => f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
                 C::I8 => dequant(b[0] as i8 as f32, norm, 127.0, true),
@@ -570,17 +729,13 @@ impl<'a> Loader<'a> {
                 C::U32 => unreachable!(),
             }
         };
-        let flat = self.read_elements(ai, 3, component_size(ct), decode, 0.0)?;
-        let mut out = Vec::with_capacity(flat.len() / 3);
-        for (k, p) in flat.chunks_exact(3).enumerate() {
-            let v = Vec3::new(p[0], p[1], p[2]);
-            if !v.is_finite() {
-                return Err(self.bad(format!(
-                    "{here}: vertex {k} is not finite ({}, {}, {})",
-                    p[0], p[1], p[2]
-                )));
-            }
-            out.push(v);
+        let decode = move |b: &[u8]| Vec3::new(one(b), one(&b[comp..]), one(&b[2 * comp..]));
+        let out = self.read_elements(ai, 3 * comp, decode, Vec3::ZERO)?;
+        if let Some((k, v)) = out.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(self.bad(format!(
+                "{here}: vertex {k} is not finite ({}, {}, {})",
+                v.x, v.y, v.z
+            )));
         }
         Ok(out)
     }
@@ -602,13 +757,13 @@ impl<'a> Loader<'a> {
         read_uints(self, ai, ct)
     }
 
-    /// Reads `count × dims` components through `decode`, applying sparse substitution.
-    /// All bounds are checked, in u64, before the output is allocated.
+    /// Reads `count` elements of `elem` bytes each through `decode` (which gets exactly one
+    /// element's bytes), applying sparse substitution. The count is checked against
+    /// `max_vertices`, and every offset in u64, before the output is allocated.
     fn read_elements<T: Copy>(
         &mut self,
         ai: usize,
-        dims: usize,
-        comp: usize,
+        elem: usize,
         decode: impl Fn(&[u8]) -> T,
         zero: T,
     ) -> Result<Vec<T>> {
@@ -623,7 +778,8 @@ impl<'a> Loader<'a> {
             ));
         }
         let count = count as usize;
-        let elem = (dims * comp) as u64;
+        let elem_u = elem;
+        let elem = elem as u64;
         let mut out: Vec<T>;
         match acc.buffer_view {
             Some(bv) => {
@@ -634,15 +790,13 @@ impl<'a> Loader<'a> {
                     elem,
                     count as u64,
                 )?;
-                out = Vec::with_capacity(count * dims);
+                out = Vec::with_capacity(count);
                 for e in 0..count {
                     let at = view.offset + e * view.stride;
-                    for c in 0..dims {
-                        out.push(decode(&view.bytes[at + c * comp..at + (c + 1) * comp]));
-                    }
+                    out.push(decode(&view.bytes[at..at + elem_u]));
                 }
             }
-            None => out = vec![zero; count * dims],
+            None => out = vec![zero; count],
         }
         if let Some(sparse) = &acc.sparse {
             let n = sparse.count.0;
@@ -681,10 +835,8 @@ impl<'a> Loader<'a> {
                         "accessor {ai}: sparse index {i} is out of range for {count} elements"
                     )));
                 }
-                let at = vv.offset + k * elem as usize;
-                for c in 0..dims {
-                    out[i * dims + c] = decode(&vv.bytes[at + c * comp..at + (c + 1) * comp]);
-                }
+                let at = vv.offset + k * elem_u;
+                out[i] = decode(&vv.bytes[at..at + elem_u]);
             }
         }
         Ok(out)
@@ -733,7 +885,7 @@ impl<'a> Loader<'a> {
         let bi = v.buffer.value();
         let name = self.name;
         let data = self.buffer(bi)?;
-        let end = view_off.checked_add(view_len).unwrap_or(u64::MAX);
+        let end = view_off.saturating_add(view_len);
         if end > data.len() as u64 {
             return Err(Error::bad(
                 name,
@@ -820,15 +972,21 @@ impl<'a> Loader<'a> {
             }
             Some(u) => {
                 let path = resolve_uri(self.base_dir, u).map_err(err)?;
+                let path =
+                    stay_inside(self.base_dir.unwrap_or(Path::new(".")), &path).map_err(err)?;
                 let meta = std::fs::metadata(&path)
                     .map_err(|e| err(format!("cannot read {}: {e}", path.display())))?;
-                if meta.len() > self.limits.max_buffer_bytes {
+                let with_file = self.buffer_bytes.saturating_add(meta.len().max(declared));
+                if with_file > self.limits.max_buffer_bytes {
                     return Err(limit(
                         self.name,
-                        &format!("buffer {bi} file size"),
-                        meta.len(),
+                        &format!("buffer {bi} file size (with the buffers before it)"),
+                        with_file,
                         self.limits.max_buffer_bytes,
                     ));
+                }
+                if !meta.is_file() {
+                    return Err(err(format!("{} is not a regular file", path.display())));
                 }
                 std::fs::read(&path)
                     .map_err(|e| err(format!("cannot read {}: {e}", path.display())))?
@@ -840,7 +998,10 @@ impl<'a> Loader<'a> {
                 data.len()
             )));
         }
-        self.buffer_bytes = total;
+        // Count what was read, which may be more than declared.
+        self.buffer_bytes = self
+            .buffer_bytes
+            .saturating_add((data.len() as u64).max(declared));
         Ok(data)
     }
 }
@@ -875,6 +1036,31 @@ fn resolve_uri(base: Option<&Path>, uri: &str) -> std::result::Result<PathBuf, S
     Ok(base.join(rel))
 }
 
+/// Resolves symbolic links in `path` and checks that the file it names is still inside `base`
+/// (both canonicalised, so a model folder reached through a link is fine). A link inside the
+/// model folder that points elsewhere (say, one unpacked from a hostile archive) is refused,
+/// like a `..` in the URI.
+fn stay_inside(base: &Path, path: &Path) -> std::result::Result<PathBuf, String> {
+    let base = if base.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        base
+    };
+    let real =
+        std::fs::canonicalize(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let root = std::fs::canonicalize(base)
+        .map_err(|e| format!("cannot resolve the model folder {}: {e}", base.display()))?;
+    if !real.starts_with(&root) {
+        return Err(format!(
+            "{} resolves (through a symbolic link) to {}, outside the model folder {}",
+            path.display(),
+            real.display(),
+            root.display()
+        ));
+    }
+    Ok(real)
+}
+
 fn percent_decode(s: &str) -> std::result::Result<String, String> {
     let b = s.as_bytes();
     let mut out = Vec::with_capacity(b.len());
@@ -904,7 +1090,7 @@ fn read_uints(
     ai: usize,
     ct: json::accessor::ComponentType,
 ) -> Result<Vec<u32>> {
-    l.read_elements(ai, 1, component_size(ct), move |b| read_uint(b, ct), 0)
+    l.read_elements(ai, component_size(ct), move |b| read_uint(b, ct), 0)
 }
 
 fn read_uint(b: &[u8], ct: json::accessor::ComponentType) -> u32 {
@@ -961,6 +1147,14 @@ fn unroll(mode: json::mesh::Mode, c: &[u32]) -> Vec<[u32; 3]> {
             .collect(),
         _ => Vec::new(),
     }
+}
+
+/// The POSITION accessor index of a primitive (for messages; 0 where there is none).
+fn pos_accessor(mesh: &json::Mesh, pi: usize) -> usize {
+    mesh.primitives[pi]
+        .attributes
+        .get(&Checked::Valid(json::mesh::Semantic::Positions))
+        .map_or(0, |a| a.value())
 }
 
 fn local_transform(node: &json::Node) -> DMat4 {

@@ -14,9 +14,9 @@ pub mod error;
 pub mod frame;
 pub mod gltf_load;
 pub mod gpu;
-pub mod methods;
 pub mod output;
 pub mod procedural;
+pub mod methods;
 pub mod reference;
 pub mod scene;
 pub mod shaders;
@@ -27,10 +27,10 @@ pub use error::{Error, Result};
 pub use frame::{Frame, MISS_ID};
 pub use gltf_load::{load, load_slice, Limits, LoadOptions};
 pub use gpu::bvh_scene::Accel;
-pub use gpu::context::GpuContext;
+pub use gpu::context::{GpuContext, GpuFaults};
 pub use gpu::pass::{BvhKernel, DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
 pub use gpu::rays::{RayBatch, RayDesc, RayHit, RayResults};
-pub use gpu::renderer::{RenderStats, Renderer};
+pub use gpu::renderer::{RenderStats, Renderer, DEFAULT_MAX_IMAGE_PIXELS};
 pub use gpu::scene::GpuScene;
 pub use scene::{
     Bounds, Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource,

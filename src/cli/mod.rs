@@ -5,6 +5,7 @@ pub mod bench_accel;
 pub mod camera_args;
 pub mod diff;
 pub mod info;
+pub mod limit_args;
 pub mod rays;
 pub mod render;
 
@@ -14,22 +15,23 @@ use std::path::{Path, PathBuf};
 pub const DEFAULT_SCENE: &[u8] = include_bytes!("../../assets/default.glb");
 
 /// Loads `path`, or the bundled default scene when `None`.
-pub fn load_scene(
+#[allow(dead_code)] // kept for callers without limit options
+pub fn load_scene(path: Option<&Path>, scene: Option<usize>) -> tuvcast::Result<(tuvcast::Scene, PathBuf)> {
+    load_scene_with(path, scene, tuvcast::Limits::default())
+}
+
+/// [`load_scene`] with resource limits (`--max-triangles` etc., see [`limit_args`]).
+pub fn load_scene_with(
     path: Option<&Path>,
     scene: Option<usize>,
+    limits: tuvcast::Limits,
 ) -> tuvcast::Result<(tuvcast::Scene, PathBuf)> {
-    let opts = tuvcast::LoadOptions {
-        scene,
-        ..Default::default()
-    };
+    let opts = tuvcast::LoadOptions { scene, limits };
     match path {
         Some(p) => Ok((tuvcast::load(p, &opts)?, p.to_path_buf())),
         None => {
             let name = PathBuf::from("<bundled assets/default.glb>");
-            Ok((
-                tuvcast::load_slice(DEFAULT_SCENE, None, &name, &opts)?,
-                name,
-            ))
+            Ok((tuvcast::load_slice(DEFAULT_SCENE, None, &name, &opts)?, name))
         }
     }
 }
@@ -52,10 +54,7 @@ fn parse_list(s: &str, n: usize) -> Result<Vec<f64>, String> {
         .map(|p| p.trim().parse::<f64>().map_err(|e| format!("{p:?}: {e}")))
         .collect::<Result<_, _>>()?;
     if v.len() != n {
-        return Err(format!(
-            "expected {n} comma-separated numbers, got {}",
-            v.len()
-        ));
+        return Err(format!("expected {n} comma-separated numbers, got {}", v.len()));
     }
     if v.iter().any(|x| !x.is_finite()) {
         return Err("numbers must be finite".into());

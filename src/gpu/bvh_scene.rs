@@ -252,7 +252,7 @@ impl GpuScene {
         bvh: &Bvh,
         method: Method,
     ) -> Result<GpuScene> {
-        Self::validate(geometry)?;
+        validate(geometry)?;
         if bvh.triangle_count() != geometry.triangle_count() {
             return Err(Error::InvalidArgument(format!(
                 "the BVH has {} triangles but the geometry {}",
@@ -409,6 +409,28 @@ impl GpuScene {
     pub fn bvh_info(&self) -> Option<BvhInfo> {
         self.bvh.as_ref().map(|b| b.info)
     }
+}
+
+/// The shaders run without naga's bounds checks, so every index is checked here, and
+/// non-finite positions (which would give NaN hits) are refused.
+fn validate(g: &Geometry) -> Result<()> {
+    let n = g.positions.len() as u64;
+    if let Some((i, t)) = g
+        .triangles
+        .iter()
+        .enumerate()
+        .find(|(_, t)| t.iter().any(|&k| k as u64 >= n))
+    {
+        return Err(Error::InvalidArgument(format!(
+            "triangle {i} has indices {t:?}, but there are only {n} vertices"
+        )));
+    }
+    if let Some((i, p)) = g.positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+        return Err(Error::InvalidArgument(format!(
+            "vertex {i} is not finite: {p}"
+        )));
+    }
+    Ok(())
 }
 
 /// Uploads `data` into one buffer if it fits `per` bytes, else into two (the second holding

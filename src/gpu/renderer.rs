@@ -15,6 +15,10 @@ use crate::scene::Geometry;
 /// Bounds on one submission's work, so no single submission runs for seconds on lavapipe.
 pub const DEFAULT_TESTS_PER_SUBMIT: u64 = 1 << 29;
 
+/// Default bound on the pixels of one render (width × height): 64 Mpx, about 1.3 GiB of targets
+/// and readback and more again for the host-side frame and its encoded files.
+pub const DEFAULT_MAX_IMAGE_PIXELS: u64 = 1 << 26;
+
 /// Timings and counts of the last [`Renderer::render`].
 #[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct RenderStats {
@@ -42,6 +46,7 @@ pub struct Renderer {
     caster: RayCaster,
     targets: Option<TargetSet>,
     tests_per_submit: u64,
+    max_image_pixels: u64,
     stats: RenderStats,
     /// The ray-batch pipeline and buffers, created on the first [`Renderer::cast_rays`].
     rays: Option<SliceCaster>,
@@ -60,6 +65,7 @@ impl Renderer {
             caster,
             targets: None,
             tests_per_submit: DEFAULT_TESTS_PER_SUBMIT,
+            max_image_pixels: DEFAULT_MAX_IMAGE_PIXELS,
             stats: RenderStats::default(),
             rays: None,
         })
@@ -83,38 +89,50 @@ impl Renderer {
     pub fn set_tests_per_submit(&mut self, n: u64) {
         self.tests_per_submit = n.max(1);
     }
+    /// Bounds the pixel count (width × height) of a render; a larger image fails with
+    /// [`Error::LimitExceeded`] before anything is allocated. Default
+    /// [`DEFAULT_MAX_IMAGE_PIXELS`]; each side is also bounded by the device's
+    /// `max_texture_dimension_2d` ([`Error::DeviceLimit`]).
+    pub fn set_max_image_pixels(&mut self, n: u64) {
+        self.max_image_pixels = n;
+    }
+    pub fn max_image_pixels(&self) -> u64 {
+        self.max_image_pixels
+    }
 
-    /// Uploads geometry to this renderer's device, with the acceleration of the options
-    /// ([`RayCasterOptions::accel`]; a BVH is built on the host first) and the per-triangle
-    /// data of this renderer's method.
+    /// Uploads geometry to this renderer's device, with the per-triangle data of this
+    /// renderer's method.
     pub fn upload(&self, geometry: &Geometry) -> Result<GpuScene> {
+        self.ctx.faults.check()?;
+        // The acceleration of the options (`RayCasterOptions::accel`; a BVH is built on the
+        // host first) and the per-triangle data of this renderer's method.
         let o = self.caster.options();
-        GpuScene::upload_accel(
-            &self.ctx.device,
-            &self.ctx.queue,
-            geometry,
-            o.accel,
-            &o.bvh_build,
-            o.method,
-        )
+        let scene = GpuScene::upload_accel(&self.ctx.device, &self.ctx.queue, geometry, o.accel, &o.bvh_build, o.method)?;
+        self.ctx.faults.check()?;
+        Ok(scene)
     }
 
     /// Renders one view and reads it back. `z` is computed on the host in f64 from `t` and the
     /// camera's exact ray directions.
-    pub fn render(
-        &mut self,
-        scene: &GpuScene,
-        camera: &Camera,
-        opts: &RenderOptions,
-    ) -> Result<Frame> {
+    pub fn render(&mut self, scene: &GpuScene, camera: &Camera, opts: &RenderOptions) -> Result<Frame> {
         let (w, h) = (camera.width, camera.height);
+        self.ctx.faults.check()?;
         let max_dim = self.ctx.device.limits().max_texture_dimension_2d;
         if w == 0 || h == 0 || w > max_dim || h > max_dim {
             return Err(Error::DeviceLimit(format!(
                 "image {w}x{h}: each side must be in 1..={max_dim} on this device"
             )));
         }
-        self.ensure_targets(w, h);
+        let pixels = w as u64 * h as u64;
+        if pixels > self.max_image_pixels {
+            return Err(Error::LimitExceeded {
+                path: "<render>".into(),
+                what: format!("image {w}x{h} pixel count"),
+                value: pixels,
+                limit: self.max_image_pixels,
+            });
+        }
+        self.ensure_targets(w, h)?;
         let device = &self.ctx.device;
         let queue = &self.ctx.queue;
         let set = self.targets.as_ref().unwrap();
@@ -128,17 +146,12 @@ impl Renderer {
             ..*opts
         };
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let plan = self
-            .caster
-            .prepare(device, queue, scene, camera, &targets, &opts)?
-            .clone();
+        let plan = self.caster.prepare(device, queue, scene, camera, &targets, &opts)?.clone();
 
         let start = Instant::now();
         let ranges = plan.split(self.tests_per_submit);
         for (i, r) in ranges.iter().enumerate() {
-            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("tuvcast"),
-            });
+            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("tuvcast") });
             self.caster.encode_range(&mut enc, r.clone(), None)?;
             if i + 1 == ranges.len() {
                 copy_out(&mut enc, set);
@@ -151,6 +164,7 @@ impl Renderer {
             return Err(Error::Gpu(e.to_string()));
         }
         let frame = read_frame(device, set, camera)?;
+        self.ctx.faults.check()?;
         self.stats = RenderStats {
             wall_ms: start.elapsed().as_secs_f64() * 1e3,
             gpu_wall_ms,
@@ -171,13 +185,7 @@ impl Renderer {
             self.rays = Some(SliceCaster::new(&self.ctx.device, *self.caster.options())?);
         }
         let caster = self.rays.as_mut().unwrap();
-        caster.cast(
-            &self.ctx.device,
-            &self.ctx.queue,
-            scene,
-            rays,
-            self.tests_per_submit,
-        )
+        caster.cast(&self.ctx.device, &self.ctx.queue, scene, rays, self.tests_per_submit)
     }
 
     /// Bytes of internal GPU buffers held for [`Renderer::cast_rays`] (0 before the first call).
@@ -185,15 +193,14 @@ impl Renderer {
         self.rays.as_ref().map_or(0, |r| r.scratch_bytes())
     }
 
-    fn ensure_targets(&mut self, width: u32, height: u32) {
-        if self
-            .targets
-            .as_ref()
-            .is_some_and(|t| t.width == width && t.height == height)
-        {
-            return;
+    fn ensure_targets(&mut self, width: u32, height: u32) -> Result<()> {
+        if self.targets.as_ref().is_some_and(|t| t.width == width && t.height == height) {
+            return Ok(());
         }
+        // Free the old targets first, so a resize never holds both sets.
+        self.targets = None;
         let device = &self.ctx.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let textures = create_targets(device, width, height, wgpu::TextureUsages::COPY_SRC);
         let readback = [4u32, 8, 4].map(|bpp| {
             device.create_buffer(&wgpu::BufferDescriptor {
@@ -203,12 +210,18 @@ impl Renderer {
                 mapped_at_creation: false,
             })
         });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!(
+                "out of memory allocating the {width}x{height} targets and readback buffers: {e}"
+            )));
+        }
         self.targets = Some(TargetSet {
             width,
             height,
             textures,
             readback,
         });
+        Ok(())
     }
 }
 
@@ -248,13 +261,7 @@ fn wait(device: &wgpu::Device) -> Result<()> {
 }
 
 /// Maps a readback buffer and strips the row padding, giving tightly packed rows, top-down.
-fn read_rows(
-    device: &wgpu::Device,
-    buf: &wgpu::Buffer,
-    width: u32,
-    height: u32,
-    bpp: u32,
-) -> Result<Vec<u8>> {
+fn read_rows(device: &wgpu::Device, buf: &wgpu::Buffer, width: u32, height: u32, bpp: u32) -> Result<Vec<u8>> {
     let slice = buf.slice(..);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -282,19 +289,10 @@ fn read_rows(
 fn read_frame(device: &wgpu::Device, set: &TargetSet, camera: &Camera) -> Result<Frame> {
     let (w, h) = (set.width, set.height);
     let t: Vec<f32> = bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[0], w, h, 4)?);
-    let uv: Vec<[f32; 2]> =
-        bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[1], w, h, 8)?);
-    let ids: Vec<u32> =
-        bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[2], w, h, 4)?);
+    let uv: Vec<[f32; 2]> = bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[1], w, h, 8)?);
+    let ids: Vec<u32> = bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[2], w, h, 4)?);
     let z = camera_z(camera, &t, &ids);
-    Ok(Frame {
-        width: w,
-        height: h,
-        t,
-        z,
-        uv,
-        ids,
-    })
+    Ok(Frame { width: w, height: h, t, z, uv, ids })
 }
 
 /// Camera-space z from ray distance t, in f64 with the camera's exact ray directions.

@@ -37,20 +37,12 @@ pub struct ExactHit {
 }
 
 fn c3(v: DVec3) -> robust::Coord3D<f64> {
-    robust::Coord3D {
-        x: v.x,
-        y: v.y,
-        z: v.z,
-    }
+    robust::Coord3D { x: v.x, y: v.y, z: v.z }
 }
 
 fn degenerate(a: DVec3, b: DVec3, c: DVec3) -> bool {
     let o2 = |p: DVec3, q: DVec3, r: DVec3, i: usize, j: usize| {
-        robust::orient2d(
-            robust::Coord { x: p[i], y: p[j] },
-            robust::Coord { x: q[i], y: q[j] },
-            robust::Coord { x: r[i], y: r[j] },
-        )
+        robust::orient2d(robust::Coord { x: p[i], y: p[j] }, robust::Coord { x: q[i], y: q[j] }, robust::Coord { x: r[i], y: r[j] })
     };
     o2(a, b, c, 0, 1) == 0.0 && o2(a, b, c, 1, 2) == 0.0 && o2(a, b, c, 2, 0) == 0.0
 }
@@ -70,8 +62,7 @@ pub fn exact_hits(geom: &Geometry, ray: &Ray32, t_min: f64, t_max: f64) -> Vec<E
             robust::orient3d(c3(d), c3(pb), c3(pc), zero),
             robust::orient3d(c3(d), c3(pc), c3(pa), zero),
         ];
-        let inside = (s.iter().all(|&x| x >= 0.0) || s.iter().all(|&x| x <= 0.0))
-            && s.iter().any(|&x| x != 0.0);
+        let inside = (s.iter().all(|&x| x >= 0.0) || s.iter().all(|&x| x <= 0.0)) && s.iter().any(|&x| x != 0.0);
         if !inside || degenerate(a, b, c) {
             continue;
         }
@@ -91,21 +82,11 @@ pub fn exact_hits(geom: &Geometry, ray: &Ray32, t_min: f64, t_max: f64) -> Vec<E
         // robust's orient3d(p, q, r, s) is (p − s)·((q − s) × (r − s)), so `side` = (A − o)·n
         // and t = side / (d·n) has the exact sign `t_sign`. With t_min = 0 that sign decides;
         // otherwise the f64 t is compared.
-        let t_ok = if t_min == 0.0 {
-            t_sign > 0.0
-        } else {
-            t > t_min
-        };
+        let t_ok = if t_min == 0.0 { t_sign > 0.0 } else { t > t_min };
         if t_ok && t < t_max {
             let mirrored = geom.mirrored.get(id).copied().unwrap_or(false);
             // Σ s = d·n; front face where d·n < 0.
-            out.push(ExactHit {
-                id: id as u32,
-                front: (dn < 0.0) != mirrored,
-                t,
-                u,
-                v,
-            });
+            out.push(ExactHit { id: id as u32, front: (dn < 0.0) != mirrored, t, u, v });
         }
     }
     out
@@ -128,22 +109,12 @@ pub fn crossings(hits: &[ExactHit]) -> usize {
 }
 
 /// The CPU mirror of `shaders/cast_count.wgsl` for `method`, rounding as `A` says.
-pub fn count_cpu<A: Arith + Sync>(
-    method: Method,
-    geom: &Geometry,
-    rays: &[Ray32],
-    t_min: f32,
-    t_max: f32,
-) -> Vec<CountOut> {
+pub fn count_cpu<A: Arith + Sync>(method: Method, geom: &Geometry, rays: &[Ray32], t_min: f32, t_max: f32) -> Vec<CountOut> {
     let data = method.precompute(geom);
     let k = method.vec4s_per_triangle();
     rays.par_iter()
         .map(|r| {
-            let mut best = CountOut {
-                t: t_max,
-                id: MISS_ID,
-                ..Default::default()
-            };
+            let mut best = CountOut { t: t_max, id: MISS_ID, ..Default::default() };
             for i in 0..geom.triangle_count() {
                 let [a, b, c] = geom.triangle(i);
                 let tri = TriInput {
@@ -153,9 +124,7 @@ pub fn count_cpu<A: Arith + Sync>(
                     mirrored: geom.mirrored.get(i).copied().unwrap_or(false),
                     data: if k == 0 { &[] } else { &data[k * i..k * i + k] },
                 };
-                let Some(h) = methods::intersect::<A>(method, r.orig, r.dir, &tri) else {
-                    continue;
-                };
+                let Some(h) = methods::intersect::<A>(method, r.orig, r.dir, &tri) else { continue };
                 if !(h.t.is_finite() && h.u.is_finite() && h.v.is_finite()) {
                     best.nonfinite += 1;
                     continue;
@@ -188,12 +157,7 @@ impl Dist {
         }
         v.sort_by(f64::total_cmp);
         let q = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
-        Dist {
-            p50: q(0.5),
-            p99: q(0.99),
-            max: *v.last().unwrap(),
-            n: v.len(),
-        }
+        Dist { p50: q(0.5), p99: q(0.99), max: *v.last().unwrap(), n: v.len() }
     }
 }
 
@@ -243,12 +207,8 @@ pub fn ulp(x: f64) -> f64 {
 /// Scores `out` (one per ray) against the exact reference `exact` (one hit list per ray).
 /// With `cull`, only the reference's front-face hits count (for culling methods).
 pub fn measure(out: &[CountOut], exact: &[Vec<ExactHit>], cull: bool) -> Metrics {
-    let mut m = Metrics {
-        rays: out.len(),
-        ..Default::default()
-    };
-    let (mut t_rel, mut t_ulps, mut t_abs, mut uv) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut m = Metrics { rays: out.len(), ..Default::default() };
+    let (mut t_rel, mut t_ulps, mut t_abs, mut uv) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for (o, ex) in out.iter().zip(exact) {
         m.nonfinite += o.nonfinite as u64;
         let ex: Vec<ExactHit> = ex.iter().copied().filter(|h| !cull || h.front).collect();
@@ -261,9 +221,7 @@ pub fn measure(out: &[CountOut], exact: &[Vec<ExactHit>], cull: bool) -> Metrics
         m.ref_hit_rays += 1;
         let mut ts: Vec<f64> = ex.iter().map(|h| h.t).collect();
         ts.sort_by(f64::total_cmp);
-        let silhouette = ts
-            .windows(2)
-            .any(|w| w[1] - w[0] > 1e-9 * w[1].abs() && w[1] - w[0] < 1e-4 * w[1].abs());
+        let silhouette = ts.windows(2).any(|w| w[1] - w[0] > 1e-9 * w[1].abs() && w[1] - w[0] < 1e-4 * w[1].abs());
         if silhouette {
             m.silhouette += 1;
         } else if !hit || (o.count as usize) < cross {
@@ -297,9 +255,7 @@ pub fn measure(out: &[CountOut], exact: &[Vec<ExactHit>], cull: bool) -> Metrics
 
 /// The reference for every ray, in parallel.
 pub fn exact_all(geom: &Geometry, rays: &[Ray32], t_min: f64, t_max: f64) -> Vec<Vec<ExactHit>> {
-    rays.par_iter()
-        .map(|r| exact_hits(geom, r, t_min, t_max))
-        .collect()
+    rays.par_iter().map(|r| exact_hits(geom, r, t_min, t_max)).collect()
 }
 
 /// How two runs of the same method compare, ray by ray.
@@ -314,17 +270,11 @@ pub struct Agreement {
 
 impl Agreement {
     pub fn of(x: &[CountOut], y: &[CountOut]) -> Agreement {
-        let mut a = Agreement {
-            rays: x.len(),
-            ..Default::default()
-        };
+        let mut a = Agreement { rays: x.len(), ..Default::default() };
         for (p, q) in x.iter().zip(y) {
             if p.id == q.id && p.count == q.count {
                 a.classification += 1;
-                if p.t.to_bits() == q.t.to_bits()
-                    && p.u.to_bits() == q.u.to_bits()
-                    && p.v.to_bits() == q.v.to_bits()
-                {
+                if p.t.to_bits() == q.t.to_bits() && p.u.to_bits() == q.u.to_bits() && p.v.to_bits() == q.v.to_bits() {
                     a.bitwise += 1;
                 }
             }
@@ -358,10 +308,7 @@ pub fn probe_fma(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<FmaReport
     let input: [f32; 4] = [a, a, p, 0.0];
     let src = include_str!("../shaders/fma_probe.wgsl");
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("tuvcast fma probe"),
-        source: wgpu::ShaderSource::Wgsl(src.into()),
-    });
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("tuvcast fma probe"), source: wgpu::ShaderSource::Wgsl(src.into()) });
     let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some("tuvcast fma probe"),
         layout: None,
@@ -370,39 +317,17 @@ pub fn probe_fma(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<FmaReport
         compilation_options: Default::default(),
         cache: None,
     });
-    let buf = |usage, size| {
-        device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("tuvcast fma probe"),
-            size,
-            usage,
-            mapped_at_creation: false,
-        })
-    };
-    let inb = buf(
-        wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-        16,
-    );
+    let buf = |usage, size| device.create_buffer(&wgpu::BufferDescriptor { label: Some("tuvcast fma probe"), size, usage, mapped_at_creation: false });
+    let inb = buf(wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST, 16);
     queue.write_buffer(&inb, 0, bytemuck::cast_slice(&input));
-    let outb = buf(
-        wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        16,
-    );
-    let rb = buf(
-        wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        16,
-    );
+    let outb = buf(wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, 16);
+    let rb = buf(wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, 16);
     let bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: None,
         layout: &pipeline.get_bind_group_layout(0),
         entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: inb.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: outb.as_entire_binding(),
-            },
+            wgpu::BindGroupEntry { binding: 0, resource: inb.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 1, resource: outb.as_entire_binding() },
         ],
     });
     let mut enc = device.create_command_encoder(&Default::default());
@@ -418,19 +343,12 @@ pub fn probe_fma(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<FmaReport
         return Err(Error::Gpu(format!("fma probe: {e}")));
     }
     let out: Vec<f32> = bytemuck::pod_collect_to_vec(&crate::gpu::count::read_buffer(device, &rb)?);
-    Ok(FmaReport {
-        fma_is_fused: out[0] != 0.0,
-        plain_mul_sub_is_contracted: out[1] != 0.0,
-        dot_is_fused: out[2] != 0.0,
-    })
+    Ok(FmaReport { fma_is_fused: out[0] != 0.0, plain_mul_sub_is_contracted: out[1] != 0.0, dot_is_fused: out[2] != 0.0 })
 }
 
 /// Convenience: f32 ray from f64 origin and target (direction normalised in f64, rounded).
 pub fn ray_to(orig: DVec3, target: DVec3) -> Ray32 {
-    Ray32 {
-        orig: orig.as_vec3(),
-        dir: (target - orig).normalize().as_vec3(),
-    }
+    Ray32 { orig: orig.as_vec3(), dir: (target - orig).normalize().as_vec3() }
 }
 
 /// Convenience: an f32 ray from f32 parts.

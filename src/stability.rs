@@ -33,12 +33,7 @@ pub struct Case {
 
 fn unit(rng: &mut SplitMix64) -> DVec3 {
     loop {
-        let v = DVec3::new(
-            rng.next_f32() as f64,
-            rng.next_f32() as f64,
-            rng.next_f32() as f64,
-        ) * 2.0
-            - 1.0;
+        let v = DVec3::new(rng.next_f32() as f64, rng.next_f32() as f64, rng.next_f32() as f64) * 2.0 - 1.0;
         let l = v.length();
         if l > 0.1 && l <= 1.0 {
             return v / l;
@@ -69,9 +64,7 @@ fn interior(g: &Geometry) -> (Vec<(u32, u32)>, Vec<u32>) {
         }
     }
     let edges = order.into_iter().filter(|e| uses[e] == 2).collect();
-    let verts = (0..g.positions.len() as u32)
-        .filter(|&v| !boundary[v as usize])
-        .collect();
+    let verts = (0..g.positions.len() as u32).filter(|&v| !boundary[v as usize]).collect();
     (edges, verts)
 }
 
@@ -145,21 +138,10 @@ pub fn fan(n: u32) -> Geometry {
 
 /// Suite 1.
 pub fn watertight() -> Vec<Case> {
-    let eyes = [
-        DVec3::new(0.31, 0.47, 3.1),
-        DVec3::new(-2.3, 1.7, 1.9),
-        DVec3::new(1.3, -2.9, -0.7),
-    ];
+    let eyes = [DVec3::new(0.31, 0.47, 3.1), DVec3::new(-2.3, 1.7, 1.9), DVec3::new(1.3, -2.9, -0.7)];
     let mut out = Vec::new();
     let ico = icosphere(3);
-    out.push(Case {
-        suite: "watertight",
-        name: "icosphere-1280".into(),
-        param: 0.0,
-        rays: edge_and_vertex_rays(&ico, &eyes, 4000),
-        geometry: ico,
-        t_min: 0.0,
-    });
+    out.push(Case { suite: "watertight", name: "icosphere-1280".into(), param: 0.0, rays: edge_and_vertex_rays(&ico, &eyes, 4000), geometry: ico, t_min: 0.0 });
     let cube = split_cube(8);
     let mut rays = edge_and_vertex_rays(&cube, &eyes, 3000);
     // Axis-aligned rays along the grid lines: exact ties in the reference.
@@ -168,57 +150,27 @@ pub fn watertight() -> Vec<Case> {
             let (x, y) = (i as f32 / 8.0 - 1.0, j as f32 / 8.0 - 1.0);
             rays.push(ray(Vec3::new(x * 0.999, y, 5.0), Vec3::new(0.0, 0.0, -1.0)));
             rays.push(ray(Vec3::new(x, y * 0.999, 5.0), Vec3::new(0.0, 0.0, -1.0)));
-            rays.push(ray(
-                Vec3::new(x * 0.75, 5.0, y * 0.75),
-                Vec3::new(0.0, -1.0, 0.0),
-            ));
+            rays.push(ray(Vec3::new(x * 0.75, 5.0, y * 0.75), Vec3::new(0.0, -1.0, 0.0)));
         }
     }
-    out.push(Case {
-        suite: "watertight",
-        name: "split-cube-768".into(),
-        param: 0.0,
-        rays,
-        geometry: cube,
-        t_min: 0.0,
-    });
+    out.push(Case { suite: "watertight", name: "split-cube-768".into(), param: 0.0, rays, geometry: cube, t_min: 0.0 });
     let f = fan(64);
-    let fan_eyes = [
-        DVec3::new(0.11, 0.07, 2.0),
-        DVec3::new(-0.4, 0.3, 1.5),
-        DVec3::new(0.2, -0.1, -1.8),
-    ];
+    let fan_eyes = [DVec3::new(0.11, 0.07, 2.0), DVec3::new(-0.4, 0.3, 1.5), DVec3::new(0.2, -0.1, -1.8)];
     let mut rays = edge_and_vertex_rays(&f, &fan_eyes, 2000);
     for k in 0..16 {
         // The centre vertex, straight down and from many sides.
-        let eye = DVec3::new(
-            (k as f64 * 0.7).cos(),
-            (k as f64 * 0.7).sin(),
-            1.0 + k as f64 * 0.1,
-        );
+        let eye = DVec3::new((k as f64 * 0.7).cos(), (k as f64 * 0.7).sin(), 1.0 + k as f64 * 0.1);
         rays.push(ray_to(eye, DVec3::ZERO));
     }
     rays.push(ray(Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.0, 0.0, -1.0)));
-    out.push(Case {
-        suite: "watertight",
-        name: "fan-64".into(),
-        param: 0.0,
-        rays,
-        geometry: f,
-        t_min: 0.0,
-    });
+    out.push(Case { suite: "watertight", name: "fan-64".into(), param: 0.0, rays, geometry: f, t_min: 0.0 });
     out
 }
 
 /// Suite 2: a quad in z = 0 split along its diagonal, hit at angle θ from its plane.
 pub fn grazing() -> Vec<Case> {
     let g = Geometry::new(
-        vec![
-            Vec3::new(-1.0, -1.0, 0.0),
-            Vec3::new(1.0, -1.0, 0.0),
-            Vec3::new(1.0, 1.0, 0.0),
-            Vec3::new(-1.0, 1.0, 0.0),
-        ],
+        vec![Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0), Vec3::new(-1.0, 1.0, 0.0)],
         vec![[0, 1, 2], [0, 2, 3]],
     );
     let mut out = Vec::new();
@@ -227,29 +179,14 @@ pub fn grazing() -> Vec<Case> {
         let mut rng = SplitMix64(e as u64);
         let mut rays = Vec::new();
         for k in 0..400 {
-            let p = DVec3::new(
-                rng.next_f32() as f64 * 1.6 - 0.8,
-                rng.next_f32() as f64 * 1.6 - 0.8,
-                0.0,
-            );
+            let p = DVec3::new(rng.next_f32() as f64 * 1.6 - 0.8, rng.next_f32() as f64 * 1.6 - 0.8, 0.0);
             // Every fourth ray aims at the shared diagonal.
-            let p = if k % 4 == 0 {
-                DVec3::new(p.x, p.x, 0.0)
-            } else {
-                p
-            };
+            let p = if k % 4 == 0 { DVec3::new(p.x, p.x, 0.0) } else { p };
             let az = rng.next_f32() as f64 * std::f64::consts::TAU;
             let d = DVec3::new(th.cos() * az.cos(), th.cos() * az.sin(), -th.sin());
             rays.push(ray((p - d * 0.5).as_vec3(), d.as_vec3()));
         }
-        out.push(Case {
-            suite: "grazing",
-            name: format!("theta-1e-{e}"),
-            param: th,
-            geometry: g.clone(),
-            rays,
-            t_min: 0.0,
-        });
+        out.push(Case { suite: "grazing", name: format!("theta-1e-{e}"), param: th, geometry: g.clone(), rays, t_min: 0.0 });
     }
     out
 }
@@ -258,9 +195,7 @@ fn sphere_rays(g: &Geometry, centre: DVec3, radius: f64, n: usize, seed: u64) ->
     let mut rng = SplitMix64(seed);
     let eye = centre + DVec3::new(0.3, 0.4, 3.0) * radius;
     let _ = g;
-    (0..n)
-        .map(|_| ray_to(eye, centre + unit(&mut rng) * radius * 0.9))
-        .collect()
+    (0..n).map(|_| ray_to(eye, centre + unit(&mut rng) * radius * 0.9)).collect()
 }
 
 /// Suite 3: the icosphere and the viewpoint translated by 10^k, k = 0, 2 … 7.
@@ -276,14 +211,7 @@ pub fn far() -> Vec<Case> {
                 *p = (p.as_dvec3() + shift).as_vec3();
             }
             let rays = sphere_rays(&g, shift, 1.0, 500, k as u64);
-            Case {
-                suite: "far",
-                name: format!("offset-1e{k}"),
-                param: off,
-                geometry: g,
-                rays,
-                t_min: 0.0,
-            }
+            Case { suite: "far", name: format!("offset-1e{k}"), param: off, geometry: g, rays, t_min: 0.0 }
         })
         .collect()
 }
@@ -300,14 +228,7 @@ pub fn scale() -> Vec<Case> {
                 *p = (p.as_dvec3() * s).as_vec3();
             }
             let rays = sphere_rays(&g, DVec3::ZERO, s, 500, (100 + k) as u64);
-            Case {
-                suite: "scale",
-                name: format!("scale-1e{k}"),
-                param: s,
-                geometry: g,
-                rays,
-                t_min: 0.0,
-            }
+            Case { suite: "scale", name: format!("scale-1e{k}"), param: s, geometry: g, rays, t_min: 0.0 }
         })
         .collect()
 }
@@ -330,10 +251,7 @@ pub fn degenerate() -> Vec<Case> {
         p(3.0002, 0.0, 0.0),
         p(3.0, 0.0002, 0.0),
     ];
-    let g = Geometry::new(
-        pos,
-        vec![[0, 0, 0], [1, 2, 3], [4, 5, 5], [4, 4, 5], [6, 7, 8]],
-    );
+    let g = Geometry::new(pos, vec![[0, 0, 0], [1, 2, 3], [4, 5, 5], [4, 4, 5], [6, 7, 8]]);
     let mut rays = Vec::new();
     let down = Vec3::new(0.0, 0.0, -1.0);
     for k in 0..64 {
@@ -341,31 +259,14 @@ pub fn degenerate() -> Vec<Case> {
         // Along the degenerate segments, straight down and slanted.
         rays.push(ray(p(f, f, 1.0), down));
         rays.push(ray(p(-f, f, 1.0), down));
-        rays.push(ray_to(
-            DVec3::new(0.3, -0.2, 1.0),
-            DVec3::new(f as f64, f as f64, 0.0),
-        ));
+        rays.push(ray_to(DVec3::new(0.3, -0.2, 1.0), DVec3::new(f as f64, f as f64, 0.0)));
     }
     rays.push(ray(p(0.0, 0.0, 1.0), down));
     let dead_centre = rays.len();
     let c = (g.positions[6] + g.positions[7] + g.positions[8]) / 3.0;
     rays.push(ray(c + Vec3::Z, down));
-    let mut out = vec![Case {
-        suite: "degenerate",
-        name: "zero-area-collinear-repeated".into(),
-        param: 0.0,
-        geometry: g.clone(),
-        rays: rays[..dead_centre].to_vec(),
-        t_min: 0.0,
-    }];
-    out.push(Case {
-        suite: "degenerate",
-        name: "right-triangle-2e-4".into(),
-        param: 2e-4,
-        geometry: g,
-        rays: rays[dead_centre..].to_vec(),
-        t_min: 0.0,
-    });
+    let mut out = vec![Case { suite: "degenerate", name: "zero-area-collinear-repeated".into(), param: 0.0, geometry: g.clone(), rays: rays[..dead_centre].to_vec(), t_min: 0.0 }];
+    out.push(Case { suite: "degenerate", name: "right-triangle-2e-4".into(), param: 2e-4, geometry: g, rays: rays[dead_centre..].to_vec(), t_min: 0.0 });
     out
 }
 
@@ -388,14 +289,7 @@ pub fn surface() -> Vec<Case> {
         }
         rays.push(ray(pnt, d.as_vec3()));
     }
-    vec![Case {
-        suite: "surface",
-        name: "start-on-icosphere".into(),
-        param: 0.0,
-        geometry: g,
-        rays,
-        t_min: 0.0,
-    }]
+    vec![Case { suite: "surface", name: "start-on-icosphere".into(), param: 0.0, geometry: g, rays, t_min: 0.0 }]
 }
 
 /// The triangle ray `i` of [`surface`] starts on.
@@ -435,8 +329,7 @@ pub struct CaseResult {
 /// whether the f32 start point lies a hair in front of or behind it is not what the suite
 /// asks; a hit on it is counted as a self-intersection instead.
 pub fn reference(case: &Case) -> Vec<Vec<crate::accuracy::ExactHit>> {
-    let mut r =
-        crate::accuracy::exact_all(&case.geometry, &case.rays, case.t_min as f64, f64::INFINITY);
+    let mut r = crate::accuracy::exact_all(&case.geometry, &case.rays, case.t_min as f64, f64::INFINITY);
     if case.suite == "surface" {
         for (i, hits) in r.iter_mut().enumerate() {
             let start = surface_start_triangle(case, i);
@@ -459,25 +352,10 @@ pub fn run_case(
     let method = counter.method();
     let scene = crate::GpuScene::upload_for(device, queue, &case.geometry, method)?;
     let gpu = counter.run(device, queue, &scene, &case.rays, case.t_min, f32::INFINITY)?;
-    let plain = count_cpu::<Plain>(
-        method,
-        &case.geometry,
-        &case.rays,
-        case.t_min,
-        f32::INFINITY,
-    );
-    let fused = count_cpu::<Fused>(
-        method,
-        &case.geometry,
-        &case.rays,
-        case.t_min,
-        f32::INFINITY,
-    );
+    let plain = count_cpu::<Plain>(method, &case.geometry, &case.rays, case.t_min, f32::INFINITY);
+    let fused = count_cpu::<Fused>(method, &case.geometry, &case.rays, case.t_min, f32::INFINITY);
     let self_hits = if case.suite == "surface" {
-        gpu.iter()
-            .enumerate()
-            .filter(|(i, o)| o.id == surface_start_triangle(case, *i) && o.t < 1e-3)
-            .count()
+        gpu.iter().enumerate().filter(|(i, o)| o.id == surface_start_triangle(case, *i) && o.t < 1e-3).count()
     } else {
         0
     };

@@ -7,10 +7,7 @@ use tuvcast::accuracy::count_cpu;
 use tuvcast::gpu::count::{Ray32, RayCounter};
 use tuvcast::methods::Plain;
 use tuvcast::reference::ReferenceFrame;
-use tuvcast::{
-    procedural, Camera, Geometry, GpuContext, GpuScene, Method, RayCasterOptions, RenderOptions,
-    Renderer, MISS_ID,
-};
+use tuvcast::{procedural, Camera, Geometry, GpuContext, GpuScene, Method, RayCasterOptions, RenderOptions, Renderer, MISS_ID};
 
 fn camera() -> Camera {
     let c2w = tuvcast::look_at(DVec3::new(0.4, 0.5, 2.4), DVec3::ZERO, DVec3::Y).unwrap();
@@ -28,10 +25,7 @@ fn names_round_trip_and_features_are_declared() {
         assert_eq!(m.extra_bytes_per_triangle(), 16 * m.vec4s_per_triangle());
         assert!(!m.precomputes().is_empty());
         let g = scene();
-        assert_eq!(
-            m.precompute(&g).len(),
-            m.vec4s_per_triangle() * g.triangle_count()
-        );
+        assert_eq!(m.precompute(&g).len(), m.vec4s_per_triangle() * g.triangle_count());
     }
     assert!(Method::Watertight.requires_f64() && Method::MtF64.requires_f64());
     assert!(!Method::WatertightNoF64.requires_f64() && !Method::Mt97.requires_f64());
@@ -39,8 +33,7 @@ fn names_round_trip_and_features_are_declared() {
 
 #[test]
 fn every_method_matches_the_f64_reference_through_the_cast_pass() {
-    let ctx = GpuContext::new()
-        .unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
+    let ctx = GpuContext::new().unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
     let g = scene();
     let cam = camera();
     let reference = ReferenceFrame::render(&g, &cam, 0.0, f64::INFINITY, 2e-6);
@@ -49,14 +42,7 @@ fn every_method_matches_the_f64_reference_through_the_cast_pass() {
             continue;
         }
         let ctx2 = GpuContext::new().unwrap();
-        let mut r = Renderer::with_context(
-            ctx2,
-            RayCasterOptions {
-                method: m,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        let mut r = Renderer::with_context(ctx2, RayCasterOptions { method: m, ..Default::default() }).unwrap();
         let s = r.upload(&g).unwrap();
         let f = r.render(&s, &cam, &RenderOptions::default()).unwrap();
         let mut compared = 0;
@@ -72,19 +58,8 @@ fn every_method_matches_the_f64_reference_through_the_cast_pass() {
                 }
                 Some(h) => {
                     assert_eq!(f.ids[i], h.id, "{}: pixel {i} id", m.name());
-                    assert!(
-                        (f.t[i] as f64 - h.t).abs() <= 1e-5 * h.t,
-                        "{}: pixel {i} t {} vs {}",
-                        m.name(),
-                        f.t[i],
-                        h.t
-                    );
-                    assert!(
-                        (f.uv[i][0] as f64 - h.u).abs() <= 1e-4
-                            && (f.uv[i][1] as f64 - h.v).abs() <= 1e-4,
-                        "{}: pixel {i} uv",
-                        m.name()
-                    );
+                    assert!((f.t[i] as f64 - h.t).abs() <= 1e-5 * h.t, "{}: pixel {i} t {} vs {}", m.name(), f.t[i], h.t);
+                    assert!((f.uv[i][0] as f64 - h.u).abs() <= 1e-4 && (f.uv[i][1] as f64 - h.v).abs() <= 1e-4, "{}: pixel {i} uv", m.name());
                 }
             }
         }
@@ -94,18 +69,14 @@ fn every_method_matches_the_f64_reference_through_the_cast_pass() {
 
 #[test]
 fn gpu_matches_the_cpu_mirror_per_pixel() {
-    let ctx = GpuContext::new()
-        .unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
+    let ctx = GpuContext::new().unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
     let g = scene();
     let cam = camera();
     let rays: Vec<Ray32> = (0..cam.height)
         .flat_map(|row| (0..cam.width).map(move |col| (col, row)))
         .map(|(col, row)| {
             let r = cam.pixel_ray(col, row);
-            Ray32 {
-                orig: r.origin.as_vec3(),
-                dir: r.dir.as_vec3(),
-            }
+            Ray32 { orig: r.origin.as_vec3(), dir: r.dir.as_vec3() }
         })
         .collect();
     for &m in Method::ALL {
@@ -114,104 +85,47 @@ fn gpu_matches_the_cpu_mirror_per_pixel() {
         }
         let counter = RayCounter::new(&ctx.device, m).unwrap();
         let s = GpuScene::upload_for(&ctx.device, &ctx.queue, &g, m).unwrap();
-        let gpu = counter
-            .run(&ctx.device, &ctx.queue, &s, &rays, 0.0, f32::INFINITY)
-            .unwrap();
+        let gpu = counter.run(&ctx.device, &ctx.queue, &s, &rays, 0.0, f32::INFINITY).unwrap();
         let cpu = count_cpu::<Plain>(m, &g, &rays, 0.0, f32::INFINITY);
-        let same = gpu
-            .iter()
-            .zip(&cpu)
-            .filter(|(a, b)| a.id == b.id && a.count == b.count)
-            .count();
+        let same = gpu.iter().zip(&cpu).filter(|(a, b)| a.id == b.id && a.count == b.count).count();
         let bits = gpu.iter().zip(&cpu).filter(|(a, b)| a == b).count();
-        eprintln!(
-            "{}: {same}/{} same classification, {bits} bit-identical",
-            m.name(),
-            rays.len()
-        );
-        assert!(
-            same * 100 >= rays.len() * 99,
-            "{}: only {same}/{} pixels agree",
-            m.name(),
-            rays.len()
-        );
+        eprintln!("{}: {same}/{} same classification, {bits} bit-identical", m.name(), rays.len());
+        assert!(same * 100 >= rays.len() * 99, "{}: only {same}/{} pixels agree", m.name(), rays.len());
     }
 }
 
 #[test]
 fn culling_honours_mirrored_instances() {
-    let ctx = GpuContext::new()
-        .unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
+    let ctx = GpuContext::new().unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
     // One triangle, counter-clockwise seen from +z; the ray comes from -z (its back).
-    let mut g = Geometry::new(
-        vec![
-            Vec3::ZERO,
-            Vec3::new(2.0, 0.0, 0.0),
-            Vec3::new(0.0, 1.0, 0.0),
-        ],
-        vec![[0, 1, 2]],
-    );
-    let rays = [Ray32 {
-        orig: Vec3::new(0.5, 0.25, -1.0),
-        dir: Vec3::Z,
-    }];
+    let mut g = Geometry::new(vec![Vec3::ZERO, Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)], vec![[0, 1, 2]]);
+    let rays = [Ray32 { orig: Vec3::new(0.5, 0.25, -1.0), dir: Vec3::Z }];
     let counter = RayCounter::new(&ctx.device, Method::Mt97Cull).unwrap();
     let s = GpuScene::upload_for(&ctx.device, &ctx.queue, &g, Method::Mt97Cull).unwrap();
-    assert_eq!(
-        counter
-            .run(&ctx.device, &ctx.queue, &s, &rays, 0.0, f32::INFINITY)
-            .unwrap()[0]
-            .id,
-        MISS_ID
-    );
+    assert_eq!(counter.run(&ctx.device, &ctx.queue, &s, &rays, 0.0, f32::INFINITY).unwrap()[0].id, MISS_ID);
     g.mirrored = vec![true];
     let s = GpuScene::upload_for(&ctx.device, &ctx.queue, &g, Method::Mt97Cull).unwrap();
-    assert_eq!(
-        counter
-            .run(&ctx.device, &ctx.queue, &s, &rays, 0.0, f32::INFINITY)
-            .unwrap()[0]
-            .id,
-        0
-    );
+    assert_eq!(counter.run(&ctx.device, &ctx.queue, &s, &rays, 0.0, f32::INFINITY).unwrap()[0].id, 0);
 }
 
 #[test]
 fn scene_and_caster_methods_must_match() {
-    let mut r = Renderer::new(RayCasterOptions {
-        method: Method::BaldwinWeber,
-        ..Default::default()
-    })
-    .unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
+    let mut r = Renderer::new(RayCasterOptions { method: Method::BaldwinWeber, ..Default::default() })
+        .unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
     let g = scene();
     let plain = GpuScene::upload(r.device(), r.queue(), &g).unwrap();
-    let e = r
-        .render(&plain, &camera(), &RenderOptions::default())
-        .unwrap_err()
-        .to_string();
+    let e = r.render(&plain, &camera(), &RenderOptions::default()).unwrap_err().to_string();
     assert!(e.contains("upload_for"), "{e}");
 }
 
 #[test]
 fn f64_methods_need_shader_f64() {
     // A device created without SHADER_F64 refuses the f64 methods with a clear error.
-    let ctx = GpuContext::new()
-        .unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
-    let (device, _queue) = pollster::block_on(
-        ctx.adapter
-            .request_device(&wgpu::DeviceDescriptor::default()),
-    )
-    .unwrap();
+    let ctx = GpuContext::new().unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
+    let (device, _queue) = pollster::block_on(ctx.adapter.request_device(&wgpu::DeviceDescriptor::default())).unwrap();
     for m in [Method::Watertight, Method::MtF64] {
         assert!(!m.available(&device));
-        let e = tuvcast::RayCaster::new(
-            &device,
-            RayCasterOptions {
-                method: m,
-                ..Default::default()
-            },
-        )
-        .err()
-        .unwrap();
+        let e = tuvcast::RayCaster::new(&device, RayCasterOptions { method: m, ..Default::default() }).err().unwrap();
         assert!(matches!(e, tuvcast::Error::MissingFeature(_)), "{e}");
         assert!(e.to_string().contains("SHADER_F64"), "{e}");
     }

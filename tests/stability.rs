@@ -17,10 +17,7 @@ fn run_all() -> Vec<CaseResult> {
     let mut out = Vec::new();
     for &m in Method::ALL {
         if !m.available(&ctx.device) {
-            eprintln!(
-                "{}: not available on this device (needs SHADER_F64), skipped",
-                m.name()
-            );
+            eprintln!("{}: not available on this device (needs SHADER_F64), skipped", m.name());
             continue;
         }
         let counter = RayCounter::new(&ctx.device, m).unwrap();
@@ -37,37 +34,16 @@ fn stability_suite_holds_each_methods_promises() {
     let find = |m: &str, case: &str| results.iter().find(|r| r.method == m && r.case == case);
     for r in &results {
         // No method returns NaN or infinity, on the GPU or in its mirror.
-        assert_eq!(
-            r.gpu.nonfinite, 0,
-            "{} {}: non-finite GPU output",
-            r.method, r.case
-        );
-        assert_eq!(
-            r.cpu.nonfinite, 0,
-            "{} {}: non-finite CPU output",
-            r.method, r.case
-        );
+        assert_eq!(r.gpu.nonfinite, 0, "{} {}: non-finite GPU output", r.method, r.case);
+        assert_eq!(r.cpu.nonfinite, 0, "{} {}: non-finite CPU output", r.method, r.case);
         // Degenerate triangles are never hit.
         if r.case == "zero-area-collinear-repeated" {
-            assert_eq!(
-                r.gpu.false_hits + r.cpu.false_hits,
-                0,
-                "{}: hit a degenerate triangle",
-                r.method
-            );
+            assert_eq!(r.gpu.false_hits + r.cpu.false_hits, 0, "{}: hit a degenerate triangle", r.method);
         }
         // The watertight methods leave no holes on closed meshes or around a shared vertex.
         if r.suite == "watertight" && r.method.starts_with("watertight") {
-            assert_eq!(
-                r.gpu.holes, 0,
-                "{} {}: {} holes on the GPU",
-                r.method, r.case, r.gpu.holes
-            );
-            assert_eq!(
-                r.cpu.holes, 0,
-                "{} {}: {} holes in the mirror",
-                r.method, r.case, r.cpu.holes
-            );
+            assert_eq!(r.gpu.holes, 0, "{} {}: {} holes on the GPU", r.method, r.case, r.gpu.holes);
+            assert_eq!(r.cpu.holes, 0, "{} {}: {} holes in the mirror", r.method, r.case, r.cpu.holes);
         }
         // The GPU and the f32 mirror agree on classification (measured: 99.2% for mt97 and
         // 100% for the others on Mesa 25.0.7 lavapipe; see docs/methods.md).
@@ -86,22 +62,14 @@ fn stability_suite_holds_each_methods_promises() {
     // MT97's absolute epsilon drops a right triangle with legs 2e-4 hit dead centre
     // (det = 4e-8 < 1e-6); methods without a fixed epsilon hit it.
     let mt = find("mt97", "right-triangle-2e-4").unwrap();
-    assert_eq!(
-        (mt.gpu.holes, mt.cpu.holes),
-        (1, 1),
-        "mt97 should drop the 2e-4 triangle"
-    );
+    assert_eq!((mt.gpu.holes, mt.cpu.holes), (1, 1), "mt97 should drop the 2e-4 triangle");
     for m in ["watertight-nof64", "baldwin-weber", "havel-herout"] {
         let r = find(m, "right-triangle-2e-4").unwrap();
         assert_eq!(r.gpu.holes, 0, "{m} should hit the 2e-4 triangle");
     }
     // MT97 is not watertight: rays aimed at shared edges and vertices find holes (a property
     // of the method; the count is reported in docs/methods.md).
-    let mt_holes: usize = results
-        .iter()
-        .filter(|r| r.method == "mt97" && r.suite == "watertight")
-        .map(|r| r.gpu.holes)
-        .sum();
+    let mt_holes: usize = results.iter().filter(|r| r.method == "mt97" && r.suite == "watertight").map(|r| r.gpu.holes).sum();
     assert!(mt_holes > 0, "mt97 unexpectedly watertight");
 }
 
@@ -112,8 +80,5 @@ fn lavapipe_fma_report_is_consistent_with_the_mirrors() {
     let ctx = context();
     let r = tuvcast::accuracy::probe_fma(&ctx.device, &ctx.queue).unwrap();
     eprintln!("{r:?}");
-    assert!(
-        !r.plain_mul_sub_is_contracted,
-        "the device contracts a*b - c; the Plain mirrors assume it does not"
-    );
+    assert!(!r.plain_mul_sub_is_contracted, "the device contracts a*b - c; the Plain mirrors assume it does not");
 }

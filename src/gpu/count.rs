@@ -66,10 +66,7 @@ impl RayCounter {
         // the host, triangle indices are validated by GpuScene), and every loop is bounded.
         let module = unsafe {
             device.create_shader_module_trusted(
-                wgpu::ShaderModuleDescriptor {
-                    label: Some("tuvcast count"),
-                    source: wgpu::ShaderSource::Wgsl(src.into()),
-                },
+                wgpu::ShaderModuleDescriptor { label: Some("tuvcast count"), source: wgpu::ShaderSource::Wgsl(src.into()) },
                 wgpu::ShaderRuntimeChecks::unchecked(),
             )
         };
@@ -98,10 +95,7 @@ impl RayCounter {
             cache: None,
         });
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!(
-                "creating the {} count pipeline: {e}",
-                method.name()
-            )));
+            return Err(Error::Gpu(format!("creating the {} count pipeline: {e}", method.name())));
         }
         Ok(RayCounter { method, pipeline })
     }
@@ -111,15 +105,7 @@ impl RayCounter {
     }
 
     /// Casts `rays` against `scene` (uploaded for this method) and reads the results back.
-    pub fn run(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        scene: &GpuScene,
-        rays: &[Ray32],
-        t_min: f32,
-        t_max: f32,
-    ) -> Result<Vec<CountOut>> {
+    pub fn run(&self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &GpuScene, rays: &[Ray32], t_min: f32, t_max: f32) -> Result<Vec<CountOut>> {
         if !scene.serves(self.method) {
             return Err(Error::InvalidArgument(format!(
                 "the scene was uploaded for {}, not {}",
@@ -129,68 +115,31 @@ impl RayCounter {
         }
         let n = rays.len().max(1) as u64;
         let storage = |label, size, usage| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size,
-                usage,
-                mapped_at_creation: false,
-            })
+            device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false })
         };
         let ray_data: Vec<[f32; 4]> = rays
             .iter()
-            .flat_map(|r| {
-                [
-                    [r.orig.x, r.orig.y, r.orig.z, 0.0],
-                    [r.dir.x, r.dir.y, r.dir.z, 0.0],
-                ]
-            })
+            .flat_map(|r| [[r.orig.x, r.orig.y, r.orig.z, 0.0], [r.dir.x, r.dir.y, r.dir.z, 0.0]])
             .collect();
-        let ray_buf = storage(
-            "tuvcast count rays",
-            n * 32,
-            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-        );
+        let ray_buf = storage("tuvcast count rays", n * 32, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST);
         if !ray_data.is_empty() {
             queue.write_buffer(&ray_buf, 0, bytemuck::cast_slice(&ray_data));
         }
         let out_size = n * std::mem::size_of::<CountOut>() as u64;
-        let out = storage(
-            "tuvcast count out",
-            out_size,
-            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        );
-        let readback = storage(
-            "tuvcast count readback",
-            out_size,
-            wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        );
+        let out = storage("tuvcast count out", out_size, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
+        let readback = storage("tuvcast count readback", out_size, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST);
         let tris = scene.triangle_count();
         let chunks: Vec<(u32, u32)> = if tris == 0 {
             vec![(0, 0)]
         } else {
-            (0..tris.div_ceil(CHUNK))
-                .map(|c| (c * CHUNK, CHUNK.min(tris - c * CHUNK)))
-                .collect()
+            (0..tris.div_ceil(CHUNK)).map(|c| (c * CHUNK, CHUNK.min(tris - c * CHUNK))).collect()
         };
         let mut bytes = vec![0u8; chunks.len() * STRIDE as usize];
         for (i, &(first, count)) in chunks.iter().enumerate() {
-            let p = CountParams {
-                ray_count: rays.len() as u32,
-                tri_first: first,
-                tri_count: count,
-                first_chunk: u32::from(i == 0),
-                t_min,
-                t_max,
-                _pad: [0; 2],
-            };
-            bytes[i * STRIDE as usize..][..std::mem::size_of::<CountParams>()]
-                .copy_from_slice(bytemuck::bytes_of(&p));
+            let p = CountParams { ray_count: rays.len() as u32, tri_first: first, tri_count: count, first_chunk: u32::from(i == 0), t_min, t_max, _pad: [0; 2] };
+            bytes[i * STRIDE as usize..][..std::mem::size_of::<CountParams>()].copy_from_slice(bytemuck::bytes_of(&p));
         }
-        let params = storage(
-            "tuvcast count params",
-            bytes.len() as u64,
-            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        );
+        let params = storage("tuvcast count params", bytes.len() as u64, wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST);
         queue.write_buffer(&params, 0, &bytes);
         let bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tuvcast count"),
@@ -204,38 +153,18 @@ impl RayCounter {
                         size: wgpu::BufferSize::new(std::mem::size_of::<CountParams>() as u64),
                     }),
                 },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: scene.positions.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: scene.triangles.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: out.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: scene.method_data.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 5,
-                    resource: ray_buf.as_entire_binding(),
-                },
+                wgpu::BindGroupEntry { binding: 1, resource: scene.positions.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: scene.triangles.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 3, resource: out.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 4, resource: scene.method_data.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 5, resource: ray_buf.as_entire_binding() },
             ],
         });
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         for i in 0..chunks.len() {
-            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("tuvcast count"),
-            });
+            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("tuvcast count") });
             {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("tuvcast count"),
-                    timestamp_writes: None,
-                });
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("tuvcast count"), timestamp_writes: None });
                 pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, &bg, &[(i as u64 * STRIDE) as u32]);
                 pass.dispatch_workgroups((rays.len() as u32).div_ceil(64).max(1), 1, 1);
@@ -244,9 +173,7 @@ impl RayCounter {
                 enc.copy_buffer_to_buffer(&out, 0, &readback, 0, out_size);
             }
             queue.submit([enc.finish()]);
-            device
-                .poll(wgpu::PollType::wait_indefinitely())
-                .map_err(|e| Error::Gpu(format!("waiting for the GPU: {e}")))?;
+            device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| Error::Gpu(format!("waiting for the GPU: {e}")))?;
         }
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu(e.to_string()));
@@ -265,16 +192,11 @@ pub(crate) fn read_buffer(device: &wgpu::Device, buf: &wgpu::Buffer) -> Result<V
     slice.map_async(wgpu::MapMode::Read, move |r| {
         let _ = tx.send(r);
     });
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| Error::Gpu(format!("waiting for the GPU: {e}")))?;
+    device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| Error::Gpu(format!("waiting for the GPU: {e}")))?;
     rx.recv()
         .map_err(|_| Error::Gpu("readback callback dropped".into()))?
         .map_err(|e| Error::Gpu(format!("mapping the readback buffer: {e}")))?;
-    let out = slice
-        .get_mapped_range()
-        .map_err(|e| Error::Gpu(format!("reading the readback buffer: {e:?}")))?
-        .to_vec();
+    let out = slice.get_mapped_range().map_err(|e| Error::Gpu(format!("reading the readback buffer: {e:?}")))?.to_vec();
     buf.unmap();
     Ok(out)
 }

@@ -33,11 +33,7 @@ impl Arith for Plain {
         a.x * b.x + a.y * b.y + a.z * b.z
     }
     fn cross(a: Vec3, b: Vec3) -> Vec3 {
-        Vec3::new(
-            a.y * b.z - a.z * b.y,
-            a.z * b.x - a.x * b.z,
-            a.x * b.y - a.y * b.x,
-        )
+        Vec3::new(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x)
     }
     fn sub_mul(a: f32, s: f32, b: f32) -> f32 {
         a - s * b
@@ -120,22 +116,11 @@ pub fn mt97<A: Arith>(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Optio
     if v < 0.0 || u + v > 1.0 {
         return None;
     }
-    Some(Isect {
-        t: A::dot(e2, qv) * inv_det,
-        u,
-        v,
-    })
+    Some(Isect { t: A::dot(e2, qv) * inv_det, u, v })
 }
 
 /// KEEP IN SYNC with shaders/mt97_cull.wgsl.
-pub fn mt97_cull<A: Arith>(
-    orig: Vec3,
-    dir: Vec3,
-    a: Vec3,
-    b: Vec3,
-    c: Vec3,
-    mirrored: bool,
-) -> Option<Isect> {
+pub fn mt97_cull<A: Arith>(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3, mirrored: bool) -> Option<Isect> {
     const EPSILON: f32 = 0.000001;
     let s = if mirrored { -1.0f32 } else { 1.0 };
     let e1 = b - a;
@@ -156,11 +141,7 @@ pub fn mt97_cull<A: Arith>(
         return None;
     }
     let inv_det = 1.0 / det;
-    Some(Isect {
-        t: s * A::dot(e2, qv) * inv_det,
-        u: u * inv_det,
-        v: v * inv_det,
-    })
+    Some(Isect { t: s * A::dot(e2, qv) * inv_det, u: u * inv_det, v: v * inv_det })
 }
 
 fn gamma(n: f32) -> f32 {
@@ -191,14 +172,7 @@ pub fn edge_exact_sign(a: f32, b: f32, c: f32, d: f32) -> f32 {
 
 /// KEEP IN SYNC with shaders/watertight_common.wgsl + watertight.wgsl (`f64_fallback`) or
 /// watertight_nof64.wgsl.
-pub fn watertight<A: Arith>(
-    orig: Vec3,
-    dir: Vec3,
-    a: Vec3,
-    b: Vec3,
-    c: Vec3,
-    f64_fallback: bool,
-) -> Option<Isect> {
+pub fn watertight<A: Arith>(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3, f64_fallback: bool) -> Option<Isect> {
     // wt_ray
     let ad = dir.abs();
     let mut kz = 0usize;
@@ -215,13 +189,7 @@ pub fn watertight<A: Arith>(
     }
     let s = Vec3::new(dir[kx] / dir[kz], dir[ky] / dir[kz], 1.0 / dir[kz]);
     // wt_vertex
-    let vert = |p: Vec3| {
-        Vec3::new(
-            A::sub_mul(p[kx], s.x, p[kz]),
-            A::sub_mul(p[ky], s.y, p[kz]),
-            s.z * p[kz],
-        )
-    };
+    let vert = |p: Vec3| Vec3::new(A::sub_mul(p[kx], s.x, p[kz]), A::sub_mul(p[ky], s.y, p[kz]), s.z * p[kz]);
     let pa = vert(a - orig);
     let pb = vert(b - orig);
     let pc = vert(c - orig);
@@ -232,19 +200,8 @@ pub fn watertight<A: Arith>(
             A::diff_prod(pb.x, pa.y, pb.y, pa.x),
         );
         if e.0 == 0.0 || e.1 == 0.0 || e.2 == 0.0 {
-            let (ax, ay, bx, by, cx, cy) = (
-                pa.x as f64,
-                pa.y as f64,
-                pb.x as f64,
-                pb.y as f64,
-                pc.x as f64,
-                pc.y as f64,
-            );
-            e = (
-                (cx * by - cy * bx) as f32,
-                (ax * cy - ay * cx) as f32,
-                (bx * ay - by * ax) as f32,
-            );
+            let (ax, ay, bx, by, cx, cy) = (pa.x as f64, pa.y as f64, pb.x as f64, pb.y as f64, pc.x as f64, pc.y as f64);
+            e = ((cx * by - cy * bx) as f32, (ax * cy - ay * cx) as f32, (bx * ay - by * ax) as f32);
         }
         e
     } else {
@@ -276,16 +233,11 @@ pub fn watertight<A: Arith>(
     let delta_y = gamma(5.0) * (max_yt + max_zt);
     let delta_e = 2.0 * (gamma(2.0) * max_xt * max_yt + delta_y * max_xt + delta_x * max_yt);
     let max_e = e0.abs().max(e1.abs().max(e2.abs()));
-    let delta_t =
-        3.0 * (gamma(3.0) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv_det.abs();
+    let delta_t = 3.0 * (gamma(3.0) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv_det.abs();
     if t <= delta_t {
         return None;
     }
-    Some(Isect {
-        t,
-        u: e1 * inv_det,
-        v: e2 * inv_det,
-    })
+    Some(Isect { t, u: e1 * inv_det, v: e2 * inv_det })
 }
 
 fn xyz(v: [f32; 4]) -> Vec3 {
@@ -340,11 +292,7 @@ pub fn havel_herout<A: Arith>(orig: Vec3, dir: Vec3, data: &[[f32; 4]]) -> Optio
     let w = det - u - v;
     if (u >= 0.0 && v >= 0.0 && w >= 0.0) || (u <= 0.0 && v <= 0.0 && w <= 0.0) {
         let inv_det = 1.0 / det;
-        return Some(Isect {
-            t: tt * inv_det,
-            u: u * inv_det,
-            v: v * inv_det,
-        });
+        return Some(Isect { t: tt * inv_det, u: u * inv_det, v: v * inv_det });
     }
     None
 }
@@ -372,11 +320,7 @@ pub fn mt_f64(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<Isect>
     if v < 0.0 || u + v > 1.0 {
         return None;
     }
-    Some(Isect {
-        t: (e2.dot(qv) * inv_det) as f32,
-        u: u as f32,
-        v: v as f32,
-    })
+    Some(Isect { t: (e2.dot(qv) * inv_det) as f32, u: u as f32, v: v as f32 })
 }
 
 /// [`crate::Method::precompute`].
@@ -426,11 +370,7 @@ pub fn baldwin_weber_precompute(a: DVec3, b: DVec3, c: DVec3) -> [[f32; 4]; 3] {
     let r0 = e2.cross(f) / n[k];
     let r1 = f.cross(e1) / n[k];
     let r2 = n / n[k];
-    let rows = [
-        row(r0, -r0.dot(a)),
-        row(r1, -r1.dot(a)),
-        row(r2, -r2.dot(a)),
-    ];
+    let rows = [row(r0, -r0.dot(a)), row(r1, -r1.dot(a)), row(r2, -r2.dot(a))];
     if all_finite(&rows) {
         rows
     } else {
@@ -463,13 +403,7 @@ mod tests {
     use super::*;
 
     fn tri<'a>(data: &'a [[f32; 4]]) -> TriInput<'a> {
-        TriInput {
-            a: Vec3::ZERO,
-            b: Vec3::new(2.0, 0.0, 0.0),
-            c: Vec3::new(0.0, 1.0, 0.0),
-            mirrored: false,
-            data,
-        }
+        TriInput { a: Vec3::ZERO, b: Vec3::new(2.0, 0.0, 0.0), c: Vec3::new(0.0, 1.0, 0.0), mirrored: false, data }
     }
 
     #[test]
@@ -485,36 +419,14 @@ mod tests {
                 Method::HavelHerout => &hh,
                 _ => &[],
             };
-            let h = intersect::<Plain>(m, o, d, &TriInput { data, ..t })
-                .unwrap_or_else(|| panic!("{m:?} misses"));
-            assert!(
-                (h.t - 1.0).abs() < 1e-6 && (h.u - 0.25).abs() < 1e-6 && (h.v - 0.25).abs() < 1e-6,
-                "{m:?}: {h:?}"
-            );
+            let h = intersect::<Plain>(m, o, d, &TriInput { data, ..t }).unwrap_or_else(|| panic!("{m:?} misses"));
+            assert!((h.t - 1.0).abs() < 1e-6 && (h.u - 0.25).abs() < 1e-6 && (h.v - 0.25).abs() < 1e-6, "{m:?}: {h:?}");
         }
         // From behind, only the culling method misses; mirrored, it hits again.
         let (o2, d2) = (Vec3::new(0.5, 0.25, -1.0), Vec3::new(0.0, 0.0, 1.0));
         assert!(intersect::<Plain>(Method::Mt97Cull, o2, d2, &t).is_none());
-        assert!(intersect::<Plain>(
-            Method::Mt97Cull,
-            o2,
-            d2,
-            &TriInput {
-                mirrored: true,
-                ..t
-            }
-        )
-        .is_some());
-        assert!(intersect::<Plain>(
-            Method::Mt97Cull,
-            o,
-            d,
-            &TriInput {
-                mirrored: true,
-                ..t
-            }
-        )
-        .is_none());
+        assert!(intersect::<Plain>(Method::Mt97Cull, o2, d2, &TriInput { mirrored: true, ..t }).is_some());
+        assert!(intersect::<Plain>(Method::Mt97Cull, o, d, &TriInput { mirrored: true, ..t }).is_none());
     }
 
     #[test]

@@ -183,9 +183,12 @@ fn a_large_render_is_split_into_several_submissions_with_the_same_result() {
     let whole = r.render(&scene, &cam, &RenderOptions::default()).unwrap();
     assert_eq!(r.last_stats().submissions, 1);
     // 96 × 64 × 300 = 1.8M tests; at most 200k per submission, over small dispatches.
+    // The plain list: its chunks and tiles are what is under test (the default `auto` would
+    // take the BVH, which has no triangle chunks).
     let opts = tuvcast::RayCasterOptions {
         max_chunk: 100,
         max_tests_per_dispatch: 64 * 64 * 100,
+        accel: tuvcast::Accel::None,
         ..Default::default()
     };
     let mut r =

@@ -34,6 +34,14 @@ use crate::scene::Geometry;
 pub const COMMON: &str = include_str!("../shaders/common.wgsl");
 /// Brute-force cast entry point (`cast`).
 pub const CAST_BRUTE: &str = include_str!("../shaders/cast_brute.wgsl");
+/// BVH cast entry point (`cast_bvh`): traversal of `src/accel`'s nodes, the method in leaves.
+pub const CAST_BVH: &str = include_str!("../shaders/cast_bvh.wgsl");
+/// BVH cast entry point with subgroup-shared traversal (`cast_bvh_subgroup`).
+pub const CAST_BVH_SUBGROUP: &str = include_str!("../shaders/cast_bvh_subgroup.wgsl");
+/// BVH cast entry point with a 2x2 quad of rays per invocation (`cast_bvh_quad`).
+pub const CAST_BVH_QUAD: &str = include_str!("../shaders/cast_bvh_quad.wgsl");
+/// The BVH traversal (`bvh_trace`) and its bindings, shared by `cast_bvh` and BVH `cast_rays`.
+pub const BVH_TRAVERSE: &str = include_str!("../shaders/bvh_traverse.wgsl");
 /// Resolve entry point (`resolve`): carried hits → the caller's storage textures.
 pub const RESOLVE: &str = include_str!("../shaders/resolve.wgsl");
 /// Ray-batch entry point (`cast_rays`): arbitrary rays from a storage buffer.
@@ -110,8 +118,14 @@ impl Method {
         match self {
             Method::Mt97 => (&[MT97], "intersect_mt97(orig, dir, a, b, c)"),
             Method::Mt97Cull => (&[MT97_CULL], "intersect_mt97_cull(orig, dir, tri, a, b, c)"),
-            Method::Watertight => (&[WATERTIGHT_COMMON, WATERTIGHT], "intersect_watertight(orig, dir, a, b, c)"),
-            Method::WatertightNoF64 => (&[WATERTIGHT_COMMON, WATERTIGHT_NOF64], "intersect_watertight_nof64(orig, dir, a, b, c)"),
+            Method::Watertight => (
+                &[WATERTIGHT_COMMON, WATERTIGHT],
+                "intersect_watertight(orig, dir, a, b, c)",
+            ),
+            Method::WatertightNoF64 => (
+                &[WATERTIGHT_COMMON, WATERTIGHT_NOF64],
+                "intersect_watertight_nof64(orig, dir, a, b, c)",
+            ),
             Method::BaldwinWeber => (&[BALDWIN_WEBER], "intersect_baldwin_weber(orig, dir, tri)"),
             Method::HavelHerout => (&[HAVEL_HEROUT], "intersect_havel_herout(orig, dir, tri)"),
             Method::MtF64 => (&[MT_F64], "intersect_mt_f64(orig, dir, a, b, c)"),
@@ -135,9 +149,13 @@ impl Method {
     /// What the method precomputes per triangle, in words.
     pub fn precomputes(self) -> &'static str {
         match self {
-            Method::Mt97 | Method::Mt97Cull | Method::MtF64 => "nothing (vertices and indices only)",
+            Method::Mt97 | Method::Mt97Cull | Method::MtF64 => {
+                "nothing (vertices and indices only)"
+            }
             Method::Watertight | Method::WatertightNoF64 => "nothing (the shear is per ray)",
-            Method::BaldwinWeber => "the 3x4 world-to-barycentric transform with the free column (3 vec4)",
+            Method::BaldwinWeber => {
+                "the 3x4 world-to-barycentric transform with the free column (3 vec4)"
+            }
             Method::HavelHerout => "the plane (n, d) and two barycentric edge planes (3 vec4)",
         }
     }
@@ -187,10 +205,74 @@ pub fn cast_module(method: Method) -> String {
     compose(method, CAST_BRUTE)
 }
 
+/// The full WGSL of the BVH cast module for `method`: common, the method and its glue, the
+/// BVH node layout and slab test ([`crate::accel::BVH_WGSL`]), the traversal
+/// (`bvh_traverse.wgsl`), then the entry point. `intersect`'s `tri` is the REORDERED index.
+pub fn bvh_module(method: Method) -> String {
+    compose(
+        method,
+        &format!("{}\n{BVH_TRAVERSE}\n{CAST_BVH}", crate::accel::BVH_WGSL),
+    )
+}
+
 /// The full WGSL of the ray-batch module for `method`: common + method + `intersect` glue +
 /// `cast_rays.wgsl`, composed exactly like [`cast_module`].
 pub fn rays_module(method: Method) -> String {
     compose(method, CAST_RAYS)
+}
+
+/// [`bvh_module`] with the subgroup-shared traversal as entry point `cast_bvh_subgroup`
+/// (needs `wgpu::Features::SUBGROUP`).
+pub fn bvh_subgroup_module(method: Method) -> String {
+    compose(
+        method,
+        &format!(
+            "{}\n{BVH_TRAVERSE}\n{CAST_BVH_SUBGROUP}",
+            crate::accel::BVH_WGSL
+        ),
+    )
+}
+
+/// [`bvh_module`] with the 2x2-quad traversal as entry point `cast_bvh_quad`.
+pub fn bvh_quad_module(method: Method) -> String {
+    compose(
+        method,
+        &format!(
+            "{}\n{BVH_TRAVERSE}\n{CAST_BVH_QUAD}",
+            crate::accel::BVH_WGSL
+        ),
+    )
+}
+
+/// The pieces of `cast_rays.wgsl` that [`rays_bvh_module`] replaces: the brute-force loop's
+/// call, and the hit triangle's lookup for the normal (by reordered index with a BVH).
+const RAYS_BVH_EDITS: [(&str, &str); 2] = [
+    (
+        "best = nearest_in_range(o, dir, t_min, best, rparams.tri_first, rparams.tri_count);",
+        "let traced = bvh_trace(o, dir, t_min, t_max, best);\n    best = traced.hit;",
+    ),
+    (
+        "let tri = triangles[best.id];\n    let a = positions[tri.x].xyz;\n    let b = positions[tri.y].xyz;\n    let c = positions[tri.z].xyz;",
+        "let tri = load_tri(traced.slot);\n    let a = load_pos(tri.x);\n    let b = load_pos(tri.y);\n    let c = load_pos(tri.z);",
+    ),
+];
+
+/// The ray-batch module over a BVH scene: [`rays_module`] with the triangle loop replaced by
+/// the BVH traversal (`bvh_traverse.wgsl`, bindings 6..12) in one dispatch per ray block.
+/// Panics if `cast_rays.wgsl` no longer contains the replaced lines (the naga test sees it).
+pub fn rays_bvh_module(method: Method) -> String {
+    let mut body = CAST_RAYS.to_string();
+    for (from, to) in RAYS_BVH_EDITS {
+        assert!(
+            body.contains(from),
+            "cast_rays.wgsl changed: {from:?} not found"
+        );
+        body = body.replace(from, to);
+    }
+    compose(
+        method,
+        &format!("{}\n{BVH_TRAVERSE}\n{body}", crate::accel::BVH_WGSL),
+    )
 }
 
 /// The full WGSL of the resolve module.
@@ -206,10 +288,21 @@ pub fn all_modules() -> Vec<(String, String)> {
             [
                 (format!("cast_brute+{}", m.name()), cast_module(*m)),
                 (format!("cast_count+{}", m.name()), compose(*m, CAST_COUNT)),
+                (format!("cast_bvh+{}", m.name()), bvh_module(*m)),
+                (
+                    format!("cast_bvh_subgroup+{}", m.name()),
+                    bvh_subgroup_module(*m),
+                ),
+                (format!("cast_bvh_quad+{}", m.name()), bvh_quad_module(*m)),
             ]
         })
         .collect();
-    v.extend(Method::ALL.iter().map(|m| (format!("cast_rays+{}", m.name()), rays_module(*m))));
+    v.extend(Method::ALL.iter().flat_map(|m| {
+        [
+            (format!("cast_rays+{}", m.name()), rays_module(*m)),
+            (format!("cast_rays_bvh+{}", m.name()), rays_bvh_module(*m)),
+        ]
+    }));
     v.push(("resolve".into(), resolve_module()));
     v
 }

@@ -293,6 +293,7 @@ fn tiles_and_chunks_do_not_change_the_answer() {
     let camera = cam(70, 45, DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, 60.0);
     let mut whole = Renderer::new(tuvcast::RayCasterOptions {
         max_tests_per_dispatch: u64::MAX / 2,
+        accel: tuvcast::Accel::None,
         ..Default::default()
     })
     .unwrap();
@@ -304,6 +305,7 @@ fn tiles_and_chunks_do_not_change_the_answer() {
     let mut split = Renderer::new(tuvcast::RayCasterOptions {
         max_chunk: 37,
         max_tests_per_dispatch: 64 * 37,
+        accel: tuvcast::Accel::None,
         ..Default::default()
     })
     .unwrap();
@@ -346,7 +348,12 @@ fn last_of_seventy_thousand_triangles_is_tested() {
     tris.push([3 * (n - 1), 3 * (n - 1) + 1, 3 * (n - 1) + 2]);
     let g = Geometry::new(pos, tris);
     let camera = cam(16, 16, DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, 40.0);
-    let mut r = renderer();
+    // The plain list: the chunks are what is under test.
+    let mut r = Renderer::new(tuvcast::RayCasterOptions {
+        accel: tuvcast::Accel::None,
+        ..Default::default()
+    })
+    .unwrap();
     let s = r.upload(&g).unwrap();
     let f = r.render(&s, &camera, &RenderOptions::default()).unwrap();
     let hits = f.ids.iter().filter(|&&i| i == n - 1).count();

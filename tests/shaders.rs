@@ -74,3 +74,29 @@ fn host_structs_match_wgsl_layout() {
     );
     check(&module, "Hit", std::mem::size_of::<Hit>(), hit_fields());
 }
+
+#[test]
+fn bvh_params_match_wgsl_layout() {
+    use tuvcast::gpu::bvh_scene::{bvh_params_fields, BvhParams};
+    let module = parse(
+        "cast_bvh",
+        &tuvcast::shaders::bvh_module(tuvcast::Method::Mt97),
+    );
+    check(
+        &module,
+        "BvhParams",
+        std::mem::size_of::<BvhParams>(),
+        bvh_params_fields(),
+    );
+    check(
+        &module,
+        "BvhNode",
+        std::mem::size_of::<tuvcast::accel::BvhNode>(),
+        vec![
+            ("aabb_min", 0),
+            ("index", 12),
+            ("aabb_max", 16),
+            ("count", 28),
+        ],
+    );
+}

@@ -27,10 +27,12 @@ pub struct BenchArgs {
     /// Also write the results as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
-    /// `kernel` (default): throughput on UV spheres. `methods`: every intersection method on
-    /// the stability suite and on real scenes, with tables and charts (see src/cli/report.rs;
-    /// use a small image, e.g. --width 128 --height 96).
-    #[arg(long, default_value = "kernel")]
+    /// `kernel` (default): brute-force G tests/s on UV spheres (--triangles). `methods`: every
+    /// intersection method on the stability suite and on real scenes, with tables and charts
+    /// (see src/cli/report.rs; use a small image, e.g. --width 128 --height 96). `accel`: the
+    /// BVH on scenes from 1k to 1M triangles, with the plain list for the crossover (see
+    /// docs/accel.md).
+    #[arg(long, default_value = "kernel", value_parser = ["kernel", "methods", "accel"])]
     pub suite: String,
     /// `--suite methods`: output folder for the CSV, JSON and charts.
     #[arg(long, default_value = "docs")]
@@ -44,6 +46,8 @@ pub struct BenchArgs {
     /// `--suite methods`: a TTF font for the charts' text [default: DejaVuSans].
     #[arg(long)]
     pub font: Option<PathBuf>,
+    #[command(flatten)]
+    pub accel: super::bench_accel::AccelBenchArgs,
 }
 
 #[derive(serde::Serialize)]
@@ -66,6 +70,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 pub fn run(a: &BenchArgs) -> Result<()> {
     match a.suite.as_str() {
         "kernel" => {}
+        "accel" => return super::bench_accel::run(a),
         "methods" => {
             return super::report::run(&super::report::MethodsArgs {
                 out: a.out.clone(),
@@ -78,7 +83,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                 font: a.font.clone(),
             })
         }
-        s => anyhow::bail!("unknown suite {s:?}: kernel or methods"),
+        s => anyhow::bail!("unknown suite {s:?}: kernel, methods or accel"),
     }
     let methods = if a.method.is_empty() { Method::ALL.to_vec() } else { a.method.clone() };
     let mut rows = Vec::new();
@@ -89,7 +94,11 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         let c2w = tuvcast::look_at(DVec3::new(0.0, 0.3, 2.6), DVec3::ZERO, DVec3::Y)?;
         let camera = Camera::perspective_vfov(a.width, a.height, 50.0, c2w)?;
         for &m in &methods {
-            let mut r = Renderer::new(RayCasterOptions { method: m, ..Default::default() })?;
+            let mut r = Renderer::new(RayCasterOptions {
+                method: m,
+                accel: tuvcast::Accel::None,
+                ..Default::default()
+            })?;
             adapter = r.adapter_name();
             let s = r.upload(&g)?;
             r.render(&s, &camera, &RenderOptions::default())?;
@@ -114,12 +123,20 @@ pub fn run(a: &BenchArgs) -> Result<()> {
             };
             println!(
                 "{:<18} {:<10} {:>9.1} ms gpu {:>9.1} ms wall {:>7.3} G tests/s {:>8.2} Mrays/s",
-                row.scene, row.method, row.median_gpu_ms, row.median_wall_ms, row.g_tests_per_s, row.mrays_per_s
+                row.scene,
+                row.method,
+                row.median_gpu_ms,
+                row.median_wall_ms,
+                row.g_tests_per_s,
+                row.mrays_per_s
             );
             rows.push(row);
         }
     }
-    println!("adapter: {adapter}; {}x{}, median of {}", a.width, a.height, a.repeat);
+    println!(
+        "adapter: {adapter}; {}x{}, median of {}",
+        a.width, a.height, a.repeat
+    );
     if let Some(p) = &a.json {
         let v = serde_json::json!({ "adapter": adapter, "width": a.width, "height": a.height, "repeat": a.repeat, "rows": rows });
         std::fs::write(p, serde_json::to_string_pretty(&v)?)?;

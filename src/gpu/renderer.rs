@@ -104,7 +104,10 @@ impl Renderer {
     /// renderer's method.
     pub fn upload(&self, geometry: &Geometry) -> Result<GpuScene> {
         self.ctx.faults.check()?;
-        let scene = GpuScene::upload_for(&self.ctx.device, &self.ctx.queue, geometry, self.caster.options().method)?;
+        // The acceleration of the options (`RayCasterOptions::accel`; a BVH is built on the
+        // host first) and the per-triangle data of this renderer's method.
+        let o = self.caster.options();
+        let scene = GpuScene::upload_accel(&self.ctx.device, &self.ctx.queue, geometry, o.accel, &o.bvh_build, o.method)?;
         self.ctx.faults.check()?;
         Ok(scene)
     }

@@ -25,6 +25,9 @@ pub struct GpuScene {
     pub(crate) triangle_count: u32,
     /// Bumped on every re-allocation, so casters know to rebuild their bind groups.
     pub(crate) generation: u64,
+    /// With a BVH ([`GpuScene::upload_accel`]): `positions` and `triangles` are then the first
+    /// bindings of the positions and of the reordered triangles, and the rest is here.
+    pub(crate) bvh: Option<crate::gpu::bvh_scene::BvhBuffers>,
 }
 
 /// The CPU side of an upload: the validated contents of the two storage buffers, as
@@ -140,6 +143,7 @@ impl GpuScene {
             vertex_count: 0,
             triangle_count: 0,
             generation: next_generation(),
+            bvh: None,
         };
         s.write(queue, &packed);
         s.write_method_data(queue, &data);
@@ -160,7 +164,20 @@ impl GpuScene {
     /// Replaces the geometry (changed transforms or meshes), reusing the buffers where the new
     /// data fits, and recomputes the method data of the method this scene was uploaded for.
     /// On an error the previous geometry stays in place.
+    /// A scene with a BVH is rebuilt and re-uploaded with the default
+    /// [`BuildConfig`](crate::accel::BuildConfig).
     pub fn update(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, geometry: &Geometry) -> Result<()> {
+        if self.bvh.is_some() {
+            *self = GpuScene::upload_accel(
+                device,
+                queue,
+                geometry,
+                crate::gpu::bvh_scene::Accel::Bvh,
+                &Default::default(),
+                self.method,
+            )?;
+            return Ok(());
+        }
         let packed = pack(geometry, &device.limits())?;
         let (vb, tb) = (packed.vertex_buffer_bytes(), packed.triangle_buffer_bytes());
         let data = self.method.precompute(geometry);
@@ -240,11 +257,13 @@ impl GpuScene {
     pub fn vertex_count(&self) -> u32 {
         self.vertex_count
     }
-    /// Bytes the scene's data occupies on the GPU (not counting buffer slack), the method's
-    /// per-triangle data included.
+    /// Bytes the scene's data occupies on the GPU (not counting buffer slack), all in: the
+    /// method's per-triangle data, and with a BVH its nodes and id map.
     pub fn gpu_bytes(&self) -> u64 {
+        let bvh = self.bvh.as_ref().map_or(0, |b| b.info.node_count as u64 * 32 + self.triangle_count as u64 * 4);
         self.vertex_count as u64 * VERTEX_BYTES
             + self.triangle_count as u64 * (TRIANGLE_BYTES + self.method.extra_bytes_per_triangle() as u64)
+            + bvh
     }
 }
 
@@ -257,7 +276,7 @@ fn storage_buffer(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer
     })
 }
 
-fn next_generation() -> u64 {
+pub(crate) fn next_generation() -> u64 {
     use std::sync::atomic::{AtomicU64, Ordering};
     static NEXT: AtomicU64 = AtomicU64::new(1);
     NEXT.fetch_add(1, Ordering::Relaxed)

@@ -139,7 +139,12 @@ fn check_size(width: u32, height: u32) -> Result<()> {
 impl Camera {
     /// Checks the camera and builds it. Fails on a zero size, non-finite or non-positive
     /// parameters, or a cam-to-world that is not finite and invertible.
-    pub fn new(width: u32, height: u32, projection: Projection, cam_to_world: DMat4) -> Result<Self> {
+    pub fn new(
+        width: u32,
+        height: u32,
+        projection: Projection,
+        cam_to_world: DMat4,
+    ) -> Result<Self> {
         check_size(width, height)?;
         match projection {
             Projection::Perspective { fx, fy, cx, cy } => {
@@ -177,7 +182,12 @@ impl Camera {
     }
 
     /// A pinhole from a vertical field of view in degrees.
-    pub fn perspective_vfov(width: u32, height: u32, vfov_deg: f64, cam_to_world: DMat4) -> Result<Self> {
+    pub fn perspective_vfov(
+        width: u32,
+        height: u32,
+        vfov_deg: f64,
+        cam_to_world: DMat4,
+    ) -> Result<Self> {
         if !(vfov_deg.is_finite() && vfov_deg > 0.0 && vfov_deg < 180.0) {
             return Err(Error::InvalidArgument(format!(
                 "vertical field of view must be in (0, 180) degrees, got {vfov_deg}"
@@ -263,7 +273,13 @@ impl Camera {
                 let sx = width / self.width as f64;
                 let sy = height / self.height as f64;
                 RayGen {
-                    o0: (eye + m * DVec3::new((0.5 / self.width as f64 - 0.5) * width, (0.5 - 0.5 / self.height as f64) * height, 0.0)).as_vec3(),
+                    o0: (eye
+                        + m * DVec3::new(
+                            (0.5 / self.width as f64 - 0.5) * width,
+                            (0.5 - 0.5 / self.height as f64) * height,
+                            0.0,
+                        ))
+                    .as_vec3(),
                     o_dx: (m * DVec3::new(sx, 0.0, 0.0)).as_vec3(),
                     o_dy: (m * DVec3::new(0.0, -sy, 0.0)).as_vec3(),
                     d0: fwd.as_vec3(),

@@ -63,7 +63,10 @@ pub struct SceneCamera {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum GltfProjection {
     /// Vertical field of view (radians) and the file's aspect ratio, if it gives one.
-    Perspective { yfov: f64, aspect_ratio: Option<f64> },
+    Perspective {
+        yfov: f64,
+        aspect_ratio: Option<f64>,
+    },
     /// Half-width and half-height of the view, in scene units.
     Orthographic { xmag: f64, ymag: f64 },
 }

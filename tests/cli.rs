@@ -146,8 +146,7 @@ fn numpy_reads_the_arrays_as_is() {
         "--height",
         "24",
     ]));
-    let script = format!(
-        r#"
+    let script = r#"
 import numpy as np, sys
 d = sys.argv[1]
 t = np.load(d + "/t.npy"); z = np.load(d + "/z.npy"); uv = np.load(d + "/uv.npy")
@@ -163,8 +162,7 @@ assert (np.isfinite(t) == hit).all() and (m.astype(bool) == hit).all()
 assert (np.isinf(t[~hit])).all() and (uv[~hit] == 0).all()
 assert (uv[hit] >= 0).all() and (uv[hit].sum(axis=-1) <= 1 + 1e-6).all()
 print("numpy ok", int(hit.sum()))
-"#
-    );
+"#;
     let out = Command::new("python3")
         .arg("-c")
         .arg(script)

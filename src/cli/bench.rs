@@ -85,7 +85,11 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         }
         s => anyhow::bail!("unknown suite {s:?}: kernel, methods or accel"),
     }
-    let methods = if a.method.is_empty() { Method::ALL.to_vec() } else { a.method.clone() };
+    let methods = if a.method.is_empty() {
+        Method::ALL.to_vec()
+    } else {
+        a.method.clone()
+    };
     let mut rows = Vec::new();
     let mut adapter = String::new();
     for &n in &a.triangles {

@@ -25,7 +25,8 @@ pub struct InfoArgs {
 }
 
 pub fn run(a: &InfoArgs) -> Result<()> {
-    let (scene, name) = super::load_scene_with(a.scene.as_deref(), a.scene_index, a.limits.limits())?;
+    let (scene, name) =
+        super::load_scene_with(a.scene.as_deref(), a.scene_index, a.limits.limits())?;
     let tris = scene.triangle_count() as u64;
     let verts = scene.vertex_count() as u64;
     let b = scene.bounds();

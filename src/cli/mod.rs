@@ -17,7 +17,10 @@ pub const DEFAULT_SCENE: &[u8] = include_bytes!("../../assets/default.glb");
 
 /// Loads `path`, or the bundled default scene when `None`.
 #[allow(dead_code)] // kept for callers without limit options
-pub fn load_scene(path: Option<&Path>, scene: Option<usize>) -> tuvcast::Result<(tuvcast::Scene, PathBuf)> {
+pub fn load_scene(
+    path: Option<&Path>,
+    scene: Option<usize>,
+) -> tuvcast::Result<(tuvcast::Scene, PathBuf)> {
     load_scene_with(path, scene, tuvcast::Limits::default())
 }
 
@@ -32,7 +35,10 @@ pub fn load_scene_with(
         Some(p) => Ok((tuvcast::load(p, &opts)?, p.to_path_buf())),
         None => {
             let name = PathBuf::from("<bundled assets/default.glb>");
-            Ok((tuvcast::load_slice(DEFAULT_SCENE, None, &name, &opts)?, name))
+            Ok((
+                tuvcast::load_slice(DEFAULT_SCENE, None, &name, &opts)?,
+                name,
+            ))
         }
     }
 }
@@ -55,7 +61,10 @@ fn parse_list(s: &str, n: usize) -> Result<Vec<f64>, String> {
         .map(|p| p.trim().parse::<f64>().map_err(|e| format!("{p:?}: {e}")))
         .collect::<Result<_, _>>()?;
     if v.len() != n {
-        return Err(format!("expected {n} comma-separated numbers, got {}", v.len()));
+        return Err(format!(
+            "expected {n} comma-separated numbers, got {}",
+            v.len()
+        ));
     }
     if v.iter().any(|x| !x.is_finite()) {
         return Err("numbers must be finite".into());

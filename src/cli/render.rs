@@ -59,9 +59,12 @@ pub fn parse_accel(s: &str) -> Result<Accel, String> {
 
 pub fn run(a: &RenderArgs) -> Result<()> {
     let t0 = Instant::now();
-    let (scene, name) = super::load_scene_with(a.scene.as_deref(), a.scene_index, a.limits.limits())?;
+    let (scene, name) =
+        super::load_scene_with(a.scene.as_deref(), a.scene_index, a.limits.limits())?;
     let camera = a.camera.resolve(&scene)?;
-    let max_pixels = a.max_image_pixels.unwrap_or(tuvcast::DEFAULT_MAX_IMAGE_PIXELS);
+    let max_pixels = a
+        .max_image_pixels
+        .unwrap_or(tuvcast::DEFAULT_MAX_IMAGE_PIXELS);
     let pixels = camera.width as u64 * camera.height as u64;
     if pixels > max_pixels {
         anyhow::bail!(

@@ -107,14 +107,26 @@ impl Renderer {
         // The acceleration of the options (`RayCasterOptions::accel`; a BVH is built on the
         // host first) and the per-triangle data of this renderer's method.
         let o = self.caster.options();
-        let scene = GpuScene::upload_accel(&self.ctx.device, &self.ctx.queue, geometry, o.accel, &o.bvh_build, o.method)?;
+        let scene = GpuScene::upload_accel(
+            &self.ctx.device,
+            &self.ctx.queue,
+            geometry,
+            o.accel,
+            &o.bvh_build,
+            o.method,
+        )?;
         self.ctx.faults.check()?;
         Ok(scene)
     }
 
     /// Renders one view and reads it back. `z` is computed on the host in f64 from `t` and the
     /// camera's exact ray directions.
-    pub fn render(&mut self, scene: &GpuScene, camera: &Camera, opts: &RenderOptions) -> Result<Frame> {
+    pub fn render(
+        &mut self,
+        scene: &GpuScene,
+        camera: &Camera,
+        opts: &RenderOptions,
+    ) -> Result<Frame> {
         let (w, h) = (camera.width, camera.height);
         self.ctx.faults.check()?;
         let max_dim = self.ctx.device.limits().max_texture_dimension_2d;
@@ -146,12 +158,17 @@ impl Renderer {
             ..*opts
         };
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let plan = self.caster.prepare(device, queue, scene, camera, &targets, &opts)?.clone();
+        let plan = self
+            .caster
+            .prepare(device, queue, scene, camera, &targets, &opts)?
+            .clone();
 
         let start = Instant::now();
         let ranges = plan.split(self.tests_per_submit);
         for (i, r) in ranges.iter().enumerate() {
-            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("tuvcast") });
+            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("tuvcast"),
+            });
             self.caster.encode_range(&mut enc, r.clone(), None)?;
             if i + 1 == ranges.len() {
                 copy_out(&mut enc, set);
@@ -185,7 +202,13 @@ impl Renderer {
             self.rays = Some(SliceCaster::new(&self.ctx.device, *self.caster.options())?);
         }
         let caster = self.rays.as_mut().unwrap();
-        caster.cast(&self.ctx.device, &self.ctx.queue, scene, rays, self.tests_per_submit)
+        caster.cast(
+            &self.ctx.device,
+            &self.ctx.queue,
+            scene,
+            rays,
+            self.tests_per_submit,
+        )
     }
 
     /// Bytes of internal GPU buffers held for [`Renderer::cast_rays`] (0 before the first call).
@@ -194,7 +217,11 @@ impl Renderer {
     }
 
     fn ensure_targets(&mut self, width: u32, height: u32) -> Result<()> {
-        if self.targets.as_ref().is_some_and(|t| t.width == width && t.height == height) {
+        if self
+            .targets
+            .as_ref()
+            .is_some_and(|t| t.width == width && t.height == height)
+        {
             return Ok(());
         }
         // Free the old targets first, so a resize never holds both sets.
@@ -261,7 +288,13 @@ fn wait(device: &wgpu::Device) -> Result<()> {
 }
 
 /// Maps a readback buffer and strips the row padding, giving tightly packed rows, top-down.
-fn read_rows(device: &wgpu::Device, buf: &wgpu::Buffer, width: u32, height: u32, bpp: u32) -> Result<Vec<u8>> {
+fn read_rows(
+    device: &wgpu::Device,
+    buf: &wgpu::Buffer,
+    width: u32,
+    height: u32,
+    bpp: u32,
+) -> Result<Vec<u8>> {
     let slice = buf.slice(..);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -289,10 +322,19 @@ fn read_rows(device: &wgpu::Device, buf: &wgpu::Buffer, width: u32, height: u32,
 fn read_frame(device: &wgpu::Device, set: &TargetSet, camera: &Camera) -> Result<Frame> {
     let (w, h) = (set.width, set.height);
     let t: Vec<f32> = bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[0], w, h, 4)?);
-    let uv: Vec<[f32; 2]> = bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[1], w, h, 8)?);
-    let ids: Vec<u32> = bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[2], w, h, 4)?);
+    let uv: Vec<[f32; 2]> =
+        bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[1], w, h, 8)?);
+    let ids: Vec<u32> =
+        bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[2], w, h, 4)?);
     let z = camera_z(camera, &t, &ids);
-    Ok(Frame { width: w, height: h, t, z, uv, ids })
+    Ok(Frame {
+        width: w,
+        height: h,
+        t,
+        z,
+        uv,
+        ids,
+    })
 }
 
 /// Camera-space z from ray distance t, in f64 with the camera's exact ray directions.

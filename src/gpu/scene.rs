@@ -114,14 +114,23 @@ impl GpuScene {
     /// nothing). Fails with [`Error::DeviceLimit`], naming the sizes, where a buffer would
     /// exceed the device's `max_storage_buffer_binding_size` or `max_buffer_size`, and with
     /// [`Error::Gpu`] where the device runs out of memory allocating them.
-    pub fn upload(device: &wgpu::Device, queue: &wgpu::Queue, geometry: &Geometry) -> Result<GpuScene> {
+    pub fn upload(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        geometry: &Geometry,
+    ) -> Result<GpuScene> {
         Self::upload_for(device, queue, geometry, Method::default())
     }
 
     /// Uploads `geometry` with `method`'s per-triangle data ([`Method::precompute`]), for a
     /// [`crate::RayCaster`] of that method. Methods that precompute nothing share one layout,
     /// so such a scene serves any of them.
-    pub fn upload_for(device: &wgpu::Device, queue: &wgpu::Queue, geometry: &Geometry, method: Method) -> Result<GpuScene> {
+    pub fn upload_for(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        geometry: &Geometry,
+        method: Method,
+    ) -> Result<GpuScene> {
         let packed = pack(geometry, &device.limits())?;
         let (vb, tb) = (packed.vertex_buffer_bytes(), packed.triangle_buffer_bytes());
         let data = method.precompute(geometry);
@@ -129,7 +138,11 @@ impl GpuScene {
         let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let positions = storage_buffer(device, "tuvcast positions", vb);
         let triangles = storage_buffer(device, "tuvcast triangles", tb);
-        let method_data = storage_buffer(device, "tuvcast method data", (data.len() as u64 * 16).max(16));
+        let method_data = storage_buffer(
+            device,
+            "tuvcast method data",
+            (data.len() as u64 * 16).max(16),
+        );
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu(format!(
                 "out of memory allocating {vb} + {tb} bytes of scene buffers: {e}"
@@ -151,7 +164,11 @@ impl GpuScene {
     }
 
     /// Uploads a loaded [`Scene`](crate::Scene): [`GpuScene::upload`] of [`Scene::geometry`](crate::Scene::geometry).
-    pub fn from_scene(device: &wgpu::Device, queue: &wgpu::Queue, scene: &crate::Scene) -> Result<GpuScene> {
+    pub fn from_scene(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &crate::Scene,
+    ) -> Result<GpuScene> {
         Self::upload(device, queue, &scene.geometry())
     }
 
@@ -166,7 +183,12 @@ impl GpuScene {
     /// On an error the previous geometry stays in place.
     /// A scene with a BVH is rebuilt and re-uploaded with the default
     /// [`BuildConfig`](crate::accel::BuildConfig).
-    pub fn update(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, geometry: &Geometry) -> Result<()> {
+    pub fn update(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        geometry: &Geometry,
+    ) -> Result<()> {
         if self.bvh.is_some() {
             *self = GpuScene::upload_accel(
                 device,
@@ -187,11 +209,21 @@ impl GpuScene {
         let max = l.max_storage_buffer_binding_size.min(l.max_buffer_size);
         let grow = |need: u64, have: u64| need.max(have + have / 2).min(max);
         let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-        let positions = (vb > self.positions.size()).then(|| storage_buffer(device, "tuvcast positions", grow(vb, self.positions.size())));
-        let triangles = (tb > self.triangles.size()).then(|| storage_buffer(device, "tuvcast triangles", grow(tb, self.triangles.size())));
-        let method_data = (db > self.method_data.size()).then(|| storage_buffer(device, "tuvcast method data", grow(db, self.method_data.size())));
+        let positions = (vb > self.positions.size())
+            .then(|| storage_buffer(device, "tuvcast positions", grow(vb, self.positions.size())));
+        let triangles = (tb > self.triangles.size())
+            .then(|| storage_buffer(device, "tuvcast triangles", grow(tb, self.triangles.size())));
+        let method_data = (db > self.method_data.size()).then(|| {
+            storage_buffer(
+                device,
+                "tuvcast method data",
+                grow(db, self.method_data.size()),
+            )
+        });
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!("out of memory growing scene buffers: {e}")));
+            return Err(Error::Gpu(format!(
+                "out of memory growing scene buffers: {e}"
+            )));
         }
         let grew = positions.is_some() || triangles.is_some() || method_data.is_some();
         if let Some(p) = positions {
@@ -237,7 +269,8 @@ impl GpuScene {
     /// Whether a caster of `method` can use this scene: the same method, or two methods that
     /// both precompute nothing.
     pub fn serves(&self, method: Method) -> bool {
-        self.method == method || (self.method.vec4s_per_triangle() == 0 && method.vec4s_per_triangle() == 0)
+        self.method == method
+            || (self.method.vec4s_per_triangle() == 0 && method.vec4s_per_triangle() == 0)
     }
 
     fn write(&mut self, queue: &wgpu::Queue, p: &Packed) {
@@ -260,9 +293,12 @@ impl GpuScene {
     /// Bytes the scene's data occupies on the GPU (not counting buffer slack), all in: the
     /// method's per-triangle data, and with a BVH its nodes and id map.
     pub fn gpu_bytes(&self) -> u64 {
-        let bvh = self.bvh.as_ref().map_or(0, |b| b.info.node_count as u64 * 32 + self.triangle_count as u64 * 4);
+        let bvh = self.bvh.as_ref().map_or(0, |b| {
+            b.info.node_count as u64 * 32 + self.triangle_count as u64 * 4
+        });
         self.vertex_count as u64 * VERTEX_BYTES
-            + self.triangle_count as u64 * (TRIANGLE_BYTES + self.method.extra_bytes_per_triangle() as u64)
+            + self.triangle_count as u64
+                * (TRIANGLE_BYTES + self.method.extra_bytes_per_triangle() as u64)
             + bvh
     }
 }

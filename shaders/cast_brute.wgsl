@@ -5,10 +5,12 @@
 // Mesa 22.3 lavapipe silently ends an invocation after 65,535 loop iterations; the nearest hit
 // is carried between chunks in `hits`.
 //
-// Each invocation casts the 4 rays of a 2x2 pixel quad, so each triangle is loaded once per 4
+// Each invocation casts the 8 rays of a 4x2 pixel block, so each triangle is loaded once per 8
 // rays and the method's per-triangle terms (edges, and with a shared origin the origin terms
-// too) are common subexpressions of the 4 inlined tests. The same per-ray arithmetic runs as
-// with one ray per invocation, so results are bit-identical to it.
+// too) are common subexpressions of the 8 inlined tests. The same per-ray arithmetic runs as
+// with one ray per invocation, so results are bit-identical to it. Measured on Mesa 25
+// lavapipe at 1024x768: 1 ray per invocation 0.26, 2x2 quads 0.89-0.92, 4x2 blocks
+// 1.21-1.27 G tests/s (`tuvcast bench`).
 
 @group(0) @binding(0) var<uniform> params: CastParams;
 @group(0) @binding(1) var<storage, read> positions: array<vec4<f32>>;
@@ -36,30 +38,47 @@ fn start(pixel: u32, inside: bool) -> Hit {
 
 @compute @workgroup_size(8, 8, 1)
 fn cast_primary(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let q = params.tile_origin + 2u * gid.xy;
+    let q = params.tile_origin + vec2<u32>(4u, 2u) * gid.xy;
     let tile_end = params.tile_origin + params.tile_size;
     if (q.x >= tile_end.x || q.y >= tile_end.y) {
         return;
     }
-    let p0 = q;
-    let p1 = q + vec2<u32>(1u, 0u);
-    let p2 = q + vec2<u32>(0u, 1u);
-    let p3 = q + vec2<u32>(1u, 1u);
-    let in1 = p1.x < tile_end.x;
-    let in2 = p2.y < tile_end.y;
-    let in3 = in1 && in2;
     let w = params.image_size.x;
+    let p0 = q + vec2<u32>(0u, 0u);
+    let in0 = p0.x < tile_end.x && p0.y < tile_end.y;
+    let p1 = q + vec2<u32>(1u, 0u);
+    let in1 = p1.x < tile_end.x && p1.y < tile_end.y;
+    let p2 = q + vec2<u32>(2u, 0u);
+    let in2 = p2.x < tile_end.x && p2.y < tile_end.y;
+    let p3 = q + vec2<u32>(3u, 0u);
+    let in3 = p3.x < tile_end.x && p3.y < tile_end.y;
+    let p4 = q + vec2<u32>(0u, 1u);
+    let in4 = p4.x < tile_end.x && p4.y < tile_end.y;
+    let p5 = q + vec2<u32>(1u, 1u);
+    let in5 = p5.x < tile_end.x && p5.y < tile_end.y;
+    let p6 = q + vec2<u32>(2u, 1u);
+    let in6 = p6.x < tile_end.x && p6.y < tile_end.y;
+    let p7 = q + vec2<u32>(3u, 1u);
+    let in7 = p7.x < tile_end.x && p7.y < tile_end.y;
     let d0 = ray_dir(params, p0);
     let d1 = ray_dir(params, p1);
     let d2 = ray_dir(params, p2);
     let d3 = ray_dir(params, p3);
-    var b0 = start(p0.y * w + p0.x, true);
+    let d4 = ray_dir(params, p4);
+    let d5 = ray_dir(params, p5);
+    let d6 = ray_dir(params, p6);
+    let d7 = ray_dir(params, p7);
+    var b0 = start(p0.y * w + p0.x, in0);
     var b1 = start(p1.y * w + p1.x, in1);
     var b2 = start(p2.y * w + p2.x, in2);
     var b3 = start(p3.y * w + p3.x, in3);
+    var b4 = start(p4.y * w + p4.x, in4);
+    var b5 = start(p5.y * w + p5.x, in5);
+    var b6 = start(p6.y * w + p6.x, in6);
+    var b7 = start(p7.y * w + p7.x, in7);
     let end = params.tri_first + params.tri_count;
     if (params.shared_origin != 0u) {
-        // Pinhole: one origin for all four rays.
+        // Pinhole: one origin for all eight rays.
         let o = ray_origin(params, p0);
         for (var i = params.tri_first; i < end; i = i + 1u) {
             let tri = triangles[i];
@@ -70,12 +89,20 @@ fn cast_primary(@builtin(global_invocation_id) gid: vec3<u32>) {
             b1 = keep(intersect(o, d1, i, a, b, c), i, b1);
             b2 = keep(intersect(o, d2, i, a, b, c), i, b2);
             b3 = keep(intersect(o, d3, i, a, b, c), i, b3);
+            b4 = keep(intersect(o, d4, i, a, b, c), i, b4);
+            b5 = keep(intersect(o, d5, i, a, b, c), i, b5);
+            b6 = keep(intersect(o, d6, i, a, b, c), i, b6);
+            b7 = keep(intersect(o, d7, i, a, b, c), i, b7);
         }
     } else {
         let o0 = ray_origin(params, p0);
         let o1 = ray_origin(params, p1);
         let o2 = ray_origin(params, p2);
         let o3 = ray_origin(params, p3);
+        let o4 = ray_origin(params, p4);
+        let o5 = ray_origin(params, p5);
+        let o6 = ray_origin(params, p6);
+        let o7 = ray_origin(params, p7);
         for (var i = params.tri_first; i < end; i = i + 1u) {
             let tri = triangles[i];
             let a = positions[tri.x].xyz;
@@ -85,9 +112,15 @@ fn cast_primary(@builtin(global_invocation_id) gid: vec3<u32>) {
             b1 = keep(intersect(o1, d1, i, a, b, c), i, b1);
             b2 = keep(intersect(o2, d2, i, a, b, c), i, b2);
             b3 = keep(intersect(o3, d3, i, a, b, c), i, b3);
+            b4 = keep(intersect(o4, d4, i, a, b, c), i, b4);
+            b5 = keep(intersect(o5, d5, i, a, b, c), i, b5);
+            b6 = keep(intersect(o6, d6, i, a, b, c), i, b6);
+            b7 = keep(intersect(o7, d7, i, a, b, c), i, b7);
         }
     }
-    hits[p0.y * w + p0.x] = b0;
+    if (in0) {
+        hits[p0.y * w + p0.x] = b0;
+    }
     if (in1) {
         hits[p1.y * w + p1.x] = b1;
     }
@@ -96,5 +129,17 @@ fn cast_primary(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     if (in3) {
         hits[p3.y * w + p3.x] = b3;
+    }
+    if (in4) {
+        hits[p4.y * w + p4.x] = b4;
+    }
+    if (in5) {
+        hits[p5.y * w + p5.x] = b5;
+    }
+    if (in6) {
+        hits[p6.y * w + p6.x] = b6;
+    }
+    if (in7) {
+        hits[p7.y * w + p7.x] = b7;
     }
 }

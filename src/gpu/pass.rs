@@ -490,8 +490,8 @@ impl RayCaster {
             for ty in (0..h).step_by(th as usize) {
                 for tx in (0..w).step_by(tw as usize) {
                     let size = [tw.min(w - tx), th.min(h - ty)];
-                    // The cast covers a 2x2 pixel quad per invocation, the resolve one pixel.
-                    let groups = [size[0].div_ceil(16), size[1].div_ceil(16)];
+                    // The cast covers a 4x2 pixel block per invocation, the resolve one pixel.
+                    let groups = [size[0].div_ceil(32), size[1].div_ceil(16)];
                     let rgroups = [size[0].div_ceil(8), size[1].div_ceil(8)];
                     let first_slot = slots.len() as u32;
                     for (ci, &(first, count)) in chunks.iter().enumerate() {

@@ -72,7 +72,10 @@ fn nearest_in_range(orig: vec3<f32>, dir: vec3<f32>, t_min: f32, start: Hit, fir
     for (var i = first; i < end; i = i + 1u) {
         let tri = triangles[i];
         let h = intersect(orig, dir, i, positions[tri.x].xyz, positions[tri.y].xyz, positions[tri.z].xyz);
-        if (h.hit && h.t > t_min && closer(h.t, i, best)) {
+        // `closer` alone would accept t == t_max against the starting miss (t_max, MISS_ID);
+        // the range is exclusive at both ends, as in the image and BVH paths.
+        let in_range = h.t > t_min && (best.id != MISS_ID || h.t < best.t);
+        if (h.hit && in_range && closer(h.t, i, best)) {
             best = Hit(h.t, h.u, h.v, i);
         }
     }

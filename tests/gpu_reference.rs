@@ -136,94 +136,12 @@ fn asymmetric_triangle_pins_u_v_order() {
     assert!((f.t[0] - 1.0).abs() < 1e-6);
 }
 
-/// A deterministic PRNG for generated scenes (SplitMix64).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f32 {
-        self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
-    }
-}
-
 fn soup(n: usize, seed: u64, size: f32) -> Geometry {
-    let mut rng = Rng(seed);
-    let mut pos = Vec::new();
-    let mut tris = Vec::new();
-    for i in 0..n {
-        let c = Vec3::new(
-            rng.next() * 2.0 - 1.0,
-            rng.next() * 2.0 - 1.0,
-            rng.next() * 2.0 - 1.0,
-        );
-        for _ in 0..3 {
-            pos.push(c + Vec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * size);
-        }
-        tris.push([3 * i as u32, 3 * i as u32 + 1, 3 * i as u32 + 2]);
-    }
-    Geometry::new(pos, tris)
+    tuvcast::procedural::random_soup(n, seed, size)
 }
 
-/// A closed icosphere: shared vertices and edges everywhere.
 fn icosphere(subdiv: u32) -> Geometry {
-    let t = (1.0 + 5f32.sqrt()) / 2.0;
-    let mut pos: Vec<Vec3> = [
-        (-1.0, t, 0.0),
-        (1.0, t, 0.0),
-        (-1.0, -t, 0.0),
-        (1.0, -t, 0.0),
-        (0.0, -1.0, t),
-        (0.0, 1.0, t),
-        (0.0, -1.0, -t),
-        (0.0, 1.0, -t),
-        (t, 0.0, -1.0),
-        (t, 0.0, 1.0),
-        (-t, 0.0, -1.0),
-        (-t, 0.0, 1.0),
-    ]
-    .iter()
-    .map(|&(x, y, z)| Vec3::new(x, y, z).normalize())
-    .collect();
-    let mut tris: Vec<[u32; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..subdiv {
-        let mut mid = std::collections::HashMap::new();
-        let mut next = Vec::new();
-        for [a, b, c] in tris {
-            let mut m = |i: u32, j: u32| {
-                *mid.entry((i.min(j), i.max(j))).or_insert_with(|| {
-                    pos.push(((pos[i as usize] + pos[j as usize]) * 0.5).normalize());
-                    pos.len() as u32 - 1
-                })
-            };
-            let (ab, bc, ca) = (m(a, b), m(b, c), m(c, a));
-            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        tris = next;
-    }
-    Geometry::new(pos, tris)
+    tuvcast::procedural::icosphere(subdiv)
 }
 
 #[test]

@@ -89,6 +89,26 @@ impl BvhKernel {
     }
 }
 
+impl RayCasterOptions {
+    /// Checks the options every pipeline that takes them relies on: chunks must stay below
+    /// Mesa 22.3's 65,535 loop iterations per invocation, and BVH tiles must not be tiny.
+    pub fn validate(&self) -> Result<()> {
+        if self.max_chunk == 0 || self.max_chunk >= 65_535 {
+            return Err(Error::InvalidArgument(format!(
+                "max_chunk must be in 1..65535, got {}",
+                self.max_chunk
+            )));
+        }
+        if self.max_bvh_pixels_per_dispatch < 256 {
+            return Err(Error::InvalidArgument(format!(
+                "max_bvh_pixels_per_dispatch must be at least 256, got {}",
+                self.max_bvh_pixels_per_dispatch
+            )));
+        }
+        Ok(())
+    }
+}
+
 impl Default for RayCasterOptions {
     fn default() -> Self {
         RayCasterOptions {
@@ -283,18 +303,7 @@ pub struct RayCaster {
 impl RayCaster {
     /// Builds the pipelines for `opts.method`.
     pub fn new(device: &wgpu::Device, opts: RayCasterOptions) -> Result<RayCaster> {
-        if opts.max_chunk == 0 || opts.max_chunk >= 65_535 {
-            return Err(Error::InvalidArgument(format!(
-                "max_chunk must be in 1..65535, got {}",
-                opts.max_chunk
-            )));
-        }
-        if opts.max_bvh_pixels_per_dispatch < 256 {
-            return Err(Error::InvalidArgument(format!(
-                "max_bvh_pixels_per_dispatch must be at least 256, got {}",
-                opts.max_bvh_pixels_per_dispatch
-            )));
-        }
+        opts.validate()?;
         opts.method.check(device)?;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let cast_pipeline = compute_pipeline(

@@ -184,12 +184,7 @@ pub struct RayBatch {
 impl RayBatch {
     /// Builds the `cast_rays` pipeline for `opts.method`.
     pub fn new(device: &wgpu::Device, opts: RayCasterOptions) -> Result<RayBatch> {
-        if opts.max_chunk == 0 || opts.max_chunk >= 65_535 {
-            return Err(Error::InvalidArgument(format!(
-                "max_chunk must be in 1..65535, got {}",
-                opts.max_chunk
-            )));
-        }
+        opts.validate()?;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let pipeline = rays_pipeline(device, opts, false);
         if let Some(e) = pollster::block_on(scope.pop()) {

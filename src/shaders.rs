@@ -62,6 +62,9 @@ pub const BALDWIN_WEBER: &str = include_str!("../shaders/baldwin_weber.wgsl");
 pub const HAVEL_HEROUT: &str = include_str!("../shaders/havel_herout.wgsl");
 /// Möller–Trumbore in f64.
 pub const MT_F64: &str = include_str!("../shaders/mt_f64.wgsl");
+/// Ray-query entry point (`cast_ray_query`): primary rays through the driver's acceleration
+/// structure (`EXPERIMENTAL_RAY_QUERY`), for `bench --suite accel --ray-query`. Self-contained.
+pub const RAY_QUERY: &str = include_str!("../shaders/ray_query.wgsl");
 /// All-hits count entry point over explicit rays (`cast_count`), for the accuracy suite.
 pub const CAST_COUNT: &str = include_str!("../shaders/cast_count.wgsl");
 
@@ -304,5 +307,6 @@ pub fn all_modules() -> Vec<(String, String)> {
         ]
     }));
     v.push(("resolve".into(), resolve_module()));
+    v.push(("ray_query".into(), RAY_QUERY.to_string()));
     v
 }

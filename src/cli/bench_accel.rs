@@ -46,6 +46,13 @@ pub struct AccelBenchArgs {
     /// BVH kernels to time, side by side (plain, subgroup, quad); answers must agree bit for bit.
     #[arg(long, value_delimiter = ',', default_value = "quad", value_parser = parse_kernel)]
     pub kernels: Vec<BvhKernel>,
+    /// Also run wgpu's EXPERIMENTAL_RAY_QUERY (the driver's BVH) on each scene and compare
+    /// it with tuvcast (src/cli/bench_rayquery.rs).
+    #[arg(long)]
+    pub ray_query: bool,
+    /// Ray-query time budget per scene (build + frames), in seconds.
+    #[arg(long, default_value_t = 60.0)]
+    pub rq_timeout_s: f64,
 }
 
 fn parse_kernel(s: &str) -> Result<BvhKernel, String> {
@@ -233,6 +240,12 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     let adapter = kernels[0].1.adapter_name();
     let mut rows: Vec<Row> = Vec::new();
     let threads = rayon::current_num_threads();
+    let mut rq = if x.ray_query {
+        super::bench_rayquery::RayQueryBench::new(x.rq_timeout_s)?
+    } else {
+        None
+    };
+    let mut rq_rows = Vec::new();
 
     // Crossover: the plain list against the BVH on small spheres.
     let mut plain_r = Renderer::new(RayCasterOptions {
@@ -338,6 +351,11 @@ pub fn run(a: &BenchArgs) -> Result<()> {
             first.get_or_insert(frame);
         }
         let frame = first.unwrap();
+        if let Some(q) = rq.as_mut() {
+            let row = q.scene(&label, &g, &camera, &frame)?;
+            super::bench_rayquery::print_row(&row);
+            rq_rows.push(row);
+        }
         if let Some(dir) = &x.export {
             let dir = dir.join(&label);
             std::fs::create_dir_all(&dir)?;
@@ -371,12 +389,19 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     let v = serde_json::json!({
         "adapter": adapter, "width": w, "height": h, "repeat": a.repeat, "build_threads": threads,
         "max_leaf": x.max_leaf, "bins": x.bins, "growth_1m_over_10k": growth, "rows": rows,
+        "ray_query": rq.as_ref().map(|q| serde_json::json!({
+            "adapter": q.adapter_name(), "timeout_s": x.rq_timeout_s, "rows": rq_rows,
+        })),
     });
     if let Some(p) = &a.json {
         std::fs::write(p, serde_json::to_string_pretty(&v)?)?;
     }
     if let Some(dir) = &x.export {
         std::fs::write(dir.join("tuvcast.json"), serde_json::to_string_pretty(&v)?)?;
+    }
+    // A timed-out ray query may still run on the device; dropping it would wait for it.
+    if let Some(q) = rq.filter(|q| q.is_stopped()) {
+        std::mem::forget(q);
     }
     Ok(())
 }

@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod bench_accel;
+pub mod bench_rayquery;
 pub mod camera_args;
 pub mod diff;
 pub mod info;

@@ -37,8 +37,14 @@ pub struct RqRow {
     pub frames_done: usize,
     pub mask_agreement_pct: Option<f64>,
     pub common_hits: Option<usize>,
+    /// Pixels only the ray query hits / only tuvcast hits.
+    pub rq_only_hits: Option<usize>,
+    pub tuvcast_only_hits: Option<usize>,
     pub t_rel_err_median: Option<f64>,
     pub t_rel_err_max: Option<f64>,
+    /// Common hits whose t differs by more than 1e-3 relative (a different surface: a ray
+    /// that slipped through one answer's mesh and hit a farther triangle).
+    pub t_outliers: Option<usize>,
     /// "did not finish in N s (...)", or "skipped: ..." for scenes after a timeout.
     pub note: String,
 }
@@ -182,8 +188,11 @@ impl RayQueryBench {
             frames_done: 0,
             mask_agreement_pct: None,
             common_hits: None,
+            rq_only_hits: None,
+            tuvcast_only_hits: None,
             t_rel_err_median: None,
             t_rel_err_max: None,
+            t_outliers: None,
             note: String::new(),
         };
         if let Some(why) = &self.stopped {
@@ -192,7 +201,10 @@ impl RayQueryBench {
         }
         let max_prims = self.device.limits().max_blas_primitive_count as usize;
         if g.triangle_count() > max_prims {
-            row.note = format!("skipped: {} triangles > max_blas_primitive_count {max_prims}", g.triangle_count());
+            row.note = format!(
+                "skipped: {} triangles > max_blas_primitive_count {max_prims}",
+                g.triangle_count()
+            );
             return Ok(row);
         }
         let (w, h) = (camera.width, camera.height);
@@ -379,13 +391,15 @@ impl RayQueryBench {
 /// Hit mask agreement and t relative error over pixels both call a hit.
 fn compare(row: &mut RqRow, t: &[f32], reference: &Frame) {
     let n = t.len().min(reference.t.len());
-    let mut agree = 0usize;
+    let (mut agree, mut rq_only, mut tv_only) = (0usize, 0usize, 0usize);
     let mut rel = Vec::new();
     for i in 0..n {
         let a = t[i].is_finite();
         let b = reference.ids[i] != tuvcast::MISS_ID;
-        if a == b {
-            agree += 1;
+        match (a, b) {
+            (true, false) => rq_only += 1,
+            (false, true) => tv_only += 1,
+            _ => agree += 1,
         }
         if a && b {
             let r = reference.t[i] as f64;
@@ -394,6 +408,9 @@ fn compare(row: &mut RqRow, t: &[f32], reference: &Frame) {
     }
     row.mask_agreement_pct = Some(100.0 * agree as f64 / n.max(1) as f64);
     row.common_hits = Some(rel.len());
+    row.rq_only_hits = Some(rq_only);
+    row.tuvcast_only_hits = Some(tv_only);
+    row.t_outliers = Some(rel.iter().filter(|&&e| e > 1e-3).count());
     if !rel.is_empty() {
         rel.sort_by(f64::total_cmp);
         row.t_rel_err_median = Some(rel[rel.len() / 2]);
@@ -406,7 +423,7 @@ pub fn print_row(r: &RqRow) {
     let opt = |v: Option<f64>, p: usize| v.map_or("-".into(), |v| format!("{v:.p$}"));
     let e = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.2e}"));
     println!(
-        "ray-query {:<16} {:>9} tris build {:>9} ms {:>9} ms/frame {:>7} Mrays/s mask {:>8}% ({} common hits) t rel err median {} max {} {}",
+        "ray-query {:<16} {:>9} tris build {:>9} ms {:>9} ms/frame {:>7} Mrays/s mask {:>8}% ({} common hits, {}/{} only ray query/tuvcast) t rel err median {} max {} (>1e-3: {}) {}",
         r.scene,
         r.triangles,
         opt(r.build_ms, 1),
@@ -414,8 +431,11 @@ pub fn print_row(r: &RqRow) {
         opt(r.mrays_per_s, 3),
         opt(r.mask_agreement_pct, 4),
         r.common_hits.map_or("-".into(), |c| c.to_string()),
+        r.rq_only_hits.map_or("-".into(), |c| c.to_string()),
+        r.tuvcast_only_hits.map_or("-".into(), |c| c.to_string()),
         e(r.t_rel_err_median),
         e(r.t_rel_err_max),
+        r.t_outliers.map_or("-".into(), |c| c.to_string()),
         r.note
     );
 }

@@ -393,17 +393,17 @@ fn compare(row: &mut RqRow, t: &[f32], reference: &Frame) {
     let n = t.len().min(reference.t.len());
     let (mut agree, mut rq_only, mut tv_only) = (0usize, 0usize, 0usize);
     let mut rel = Vec::new();
-    for i in 0..n {
-        let a = t[i].is_finite();
-        let b = reference.ids[i] != tuvcast::MISS_ID;
+    for ((&tq, &rt), &id) in t.iter().zip(&reference.t).zip(&reference.ids).take(n) {
+        let a = tq.is_finite();
+        let b = id != tuvcast::MISS_ID;
         match (a, b) {
             (true, false) => rq_only += 1,
             (false, true) => tv_only += 1,
             _ => agree += 1,
         }
         if a && b {
-            let r = reference.t[i] as f64;
-            rel.push(((t[i] as f64 - r) / r.abs().max(f64::MIN_POSITIVE)).abs());
+            let r = rt as f64;
+            rel.push(((tq as f64 - r) / r.abs().max(f64::MIN_POSITIVE)).abs());
         }
     }
     row.mask_agreement_pct = Some(100.0 * agree as f64 / n.max(1) as f64);

@@ -1,7 +1,7 @@
 //! glTF 2.0 → [`Scene`]: only the positions and indices of what the chosen scene draws.
 //!
 //! The `gltf` crate parses and validates, with two of its limits worked around here (see
-//! [`parse_document`]): it refuses files that require KHR_mesh_quantization, and a scene with no
+//! `parse_document`): it refuses files that require KHR_mesh_quantization, and a scene with no
 //! `nodes` field. Accessors are decoded here rather than with the crate's reader, because that
 //! reader has no normalised-integer positions; every offset, stride and count is bounds-checked
 //! before anything is read or allocated. Images and textures are never loaded.

@@ -148,6 +148,32 @@ pub fn icosphere(subdiv: u32) -> Geometry {
     Geometry::new(pos, tris)
 }
 
+/// `n` triangles of which only the last is in view of a camera near the z axis looking at the
+/// origin (it is a unit-size triangle in the z = 0 plane around the origin); the others lie
+/// far off along +x. A loop that stops before the last triangle (Mesa 22.3 lavapipe ends an
+/// invocation after 65,535 iterations) returns misses on this scene.
+pub fn last_one_visible(n: u32) -> Geometry {
+    let n = n.max(1);
+    let mut pos = Vec::with_capacity(3 * n as usize);
+    let mut tris = Vec::with_capacity(n as usize);
+    for i in 0..n - 1 {
+        let x = 1000.0 + i as f32 * 0.01;
+        pos.extend([
+            Vec3::new(x, 0.0, 0.0),
+            Vec3::new(x + 0.005, 0.0, 0.0),
+            Vec3::new(x, 0.005, 0.0),
+        ]);
+        tris.push([3 * i, 3 * i + 1, 3 * i + 2]);
+    }
+    pos.extend([
+        Vec3::new(-1.0, -1.0, 0.0),
+        Vec3::new(1.0, -1.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+    ]);
+    tris.push([3 * (n - 1), 3 * (n - 1) + 1, 3 * (n - 1) + 2]);
+    Geometry::new(pos, tris)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

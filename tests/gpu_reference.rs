@@ -246,25 +246,7 @@ fn tiles_and_chunks_do_not_change_the_answer() {
 #[test]
 fn last_of_seventy_thousand_triangles_is_tested() {
     let n = 70_000u32;
-    let mut pos = Vec::new();
-    let mut tris = Vec::new();
-    for i in 0..n - 1 {
-        // Far off to the side: never in view.
-        let x = 1000.0 + i as f32 * 0.01;
-        pos.extend([
-            Vec3::new(x, 0.0, 0.0),
-            Vec3::new(x + 0.005, 0.0, 0.0),
-            Vec3::new(x, 0.005, 0.0),
-        ]);
-        tris.push([3 * i, 3 * i + 1, 3 * i + 2]);
-    }
-    pos.extend([
-        Vec3::new(-1.0, -1.0, 0.0),
-        Vec3::new(1.0, -1.0, 0.0),
-        Vec3::new(0.0, 1.0, 0.0),
-    ]);
-    tris.push([3 * (n - 1), 3 * (n - 1) + 1, 3 * (n - 1) + 2]);
-    let g = Geometry::new(pos, tris);
+    let g = tuvcast::procedural::last_one_visible(n);
     let camera = cam(16, 16, DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, 40.0);
     // The plain list: the chunks are what is under test.
     let mut r = Renderer::new(tuvcast::RayCasterOptions {

@@ -320,24 +320,7 @@ fn chunks_and_blocks_do_not_change_the_answer() {
 #[test]
 fn last_of_seventy_thousand_triangles_is_tested() {
     let n = 70_000u32;
-    let mut pos = Vec::new();
-    let mut tris = Vec::new();
-    for i in 0..n - 1 {
-        let x = 1000.0 + i as f32 * 0.01;
-        pos.extend([
-            Vec3::new(x, 0.0, 0.0),
-            Vec3::new(x + 0.005, 0.0, 0.0),
-            Vec3::new(x, 0.005, 0.0),
-        ]);
-        tris.push([3 * i, 3 * i + 1, 3 * i + 2]);
-    }
-    pos.extend([
-        Vec3::new(-1.0, -1.0, 0.0),
-        Vec3::new(1.0, -1.0, 0.0),
-        Vec3::new(0.0, 1.0, 0.0),
-    ]);
-    tris.push([3 * (n - 1), 3 * (n - 1) + 1, 3 * (n - 1) + 2]);
-    let g = Geometry::new(pos, tris);
+    let g = tuvcast::procedural::last_one_visible(n);
     let mut r = renderer(Default::default());
     let s = r.upload(&g).unwrap();
     let rays: Vec<RayDesc> = (0..64)

@@ -49,10 +49,10 @@ const RAY_INVALID: u32 = 1u;
 @group(0) @binding(0) var<uniform> rparams: RayParams;
 @group(0) @binding(1) var<storage, read> positions: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read> triangles: array<vec4<u32>>;
-@group(0) @binding(3) var<storage, read> rays: array<RayDesc>;
-@group(0) @binding(4) var<storage, read_write> out_hits: array<RayHit>;
+@group(0) @binding(3) var<storage, read_write> out_hits: array<RayHit>;
 // The method's per-triangle data (see src/shaders.rs `Method::precompute`).
-@group(0) @binding(5) var<storage, read> tri_data: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read> tri_data: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read> rays: array<RayDesc>;
 
 // Exponent all ones: +-inf or NaN. Bit tests, so fast-math assumptions cannot drop them.
 fn not_finite(x: f32) -> bool {

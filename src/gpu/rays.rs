@@ -376,15 +376,15 @@ impl RayBatch {
             },
             wgpu::BindGroupEntry {
                 binding: 3,
-                resource: binding(rays, count as u64 * RAY_BYTES),
-            },
-            wgpu::BindGroupEntry {
-                binding: 4,
                 resource: binding(hits, count as u64 * HIT_BYTES),
             },
             wgpu::BindGroupEntry {
-                binding: 5,
+                binding: 4,
                 resource: scene.method_data.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 5,
+                resource: binding(rays, count as u64 * RAY_BYTES),
             },
         ];
         if let Some(b) = &scene.bvh {
@@ -477,8 +477,8 @@ fn rays_pipeline(
                 },
                 storage(1, true),
                 storage(2, true),
-                storage(3, true),
-                storage(4, false),
+                storage(3, false),
+                storage(4, true),
                 storage(5, true),
             ]
             .into_iter()

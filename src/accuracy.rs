@@ -20,9 +20,9 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::frame::MISS_ID;
 use crate::gpu::count::{CountOut, Ray32};
+use crate::methods::Method;
 use crate::methods::{self, Arith, TriInput};
 use crate::scene::Geometry;
-use crate::shaders::Method;
 
 /// One triangle the exact reference says the ray hits.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -22,19 +22,19 @@ pub mod scene;
 pub mod shaders;
 pub mod stability;
 
+pub use accel::Accel;
 pub use camera::{look_at, Camera, Projection, Ray, RayGen};
 pub use error::{Error, Result};
 pub use frame::{Frame, MISS_ID};
 pub use gltf_load::{load, load_slice, Limits, LoadOptions};
-pub use gpu::bvh_scene::Accel;
 pub use gpu::context::{GpuContext, GpuFaults};
 pub use gpu::pass::{BvhKernel, DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
 pub use gpu::rays::{RayBatch, RayDesc, RayHit, RayResults};
 pub use gpu::renderer::{RenderStats, Renderer, DEFAULT_MAX_IMAGE_PIXELS};
 pub use gpu::scene::GpuScene;
+pub use methods::Method;
 pub use scene::{
     Bounds, Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource,
 };
-pub use shaders::Method;
 #[doc(hidden)]
 pub mod example_support;

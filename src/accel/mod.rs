@@ -9,6 +9,7 @@
 
 pub mod build;
 pub mod bvh;
+pub mod policy;
 pub mod ray_box;
 
 use glam::Vec3;
@@ -17,6 +18,7 @@ use crate::scene::Geometry;
 
 pub use build::{BuildConfig, BuildStats};
 pub use bvh::{Bvh, BvhNode, TraversalStats, MAX_STACK};
+pub use policy::{Accel, AUTO_BVH_MIN_TRIANGLES};
 pub use ray_box::RayBox;
 
 /// WGSL declarations mirroring this module: the node struct, the constants and the ray/box

@@ -24,55 +24,16 @@ use std::mem::size_of;
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::accel::{BuildConfig, BuildStats, Bvh, MAX_STACK};
+use crate::accel::{Accel, BuildConfig, BuildStats, Bvh, MAX_STACK};
 use crate::error::{Error, Result};
 use crate::gpu::scene::{GpuScene, TRIANGLE_BYTES, VERTEX_BYTES};
+use crate::methods::Method;
 use crate::scene::Geometry;
-use crate::shaders::Method;
 
 /// Bindings per split array, in the order of the table above (mirrored in cast_bvh.wgsl).
 pub const NODE_BINDINGS: u64 = 3;
 pub const TRIANGLE_BINDINGS: u64 = 2;
 pub const VERTEX_BINDINGS: u64 = 2;
-
-/// The scene size below which [`Accel::Auto`] keeps the plain triangle list: the crossover
-/// measured with `tuvcast bench --suite accel` at 1024×768 on lavapipe (see docs/accel.md).
-pub const AUTO_BVH_MIN_TRIANGLES: usize = 16;
-
-/// How a scene's triangles are searched.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
-pub enum Accel {
-    /// Every ray tests every triangle (the brute-force reference).
-    None,
-    /// A binned-SAH BVH built on the host, traversed in WGSL.
-    Bvh,
-    /// [`Accel::None`] below [`AUTO_BVH_MIN_TRIANGLES`] triangles, else [`Accel::Bvh`].
-    #[default]
-    Auto,
-}
-
-impl Accel {
-    pub const ALL: &'static [Accel] = &[Accel::None, Accel::Bvh, Accel::Auto];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Accel::None => "none",
-            Accel::Bvh => "bvh",
-            Accel::Auto => "auto",
-        }
-    }
-    pub fn from_name(s: &str) -> Option<Accel> {
-        Accel::ALL.iter().copied().find(|a| a.name() == s)
-    }
-    /// `None` or `Bvh`: what `Auto` means for a scene of `triangles`.
-    pub fn resolve(self, triangles: usize) -> Accel {
-        match self {
-            Accel::Auto if triangles < AUTO_BVH_MIN_TRIANGLES => Accel::None,
-            Accel::Auto => Accel::Bvh,
-            a => a,
-        }
-    }
-}
 
 /// Host mirror of WGSL `BvhParams` (cast_bvh.wgsl).
 #[repr(C)]

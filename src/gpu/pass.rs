@@ -12,10 +12,10 @@
 
 use std::ops::Range;
 
+use crate::accel::Accel;
 use crate::accel::BuildConfig;
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::gpu::bvh_scene::Accel;
 use crate::gpu::layout::{CastParams, Hit};
 use crate::gpu::scene::GpuScene;
 use crate::shaders::{self, Method};

@@ -1,8 +1,8 @@
 //! [`GpuScene`]: a [`Geometry`] in storage buffers.
 
 use crate::error::{Error, Result};
+use crate::methods::Method;
 use crate::scene::Geometry;
-use crate::shaders::Method;
 
 /// Bytes per vertex on the GPU: one `vec4<f32>` (xyz, w unused), because 16-byte loads are
 /// markedly faster than three scalar loads on lavapipe (0.48 vs 0.36 G tests/s measured).
@@ -194,7 +194,7 @@ impl GpuScene {
                 device,
                 queue,
                 geometry,
-                crate::gpu::bvh_scene::Accel::Bvh,
+                crate::accel::Accel::Bvh,
                 &Default::default(),
                 self.method,
             )?;

@@ -8,10 +8,13 @@
 //! `cross` and `a - s*b` with single-rounding `mul_add` where a compiler that contracts would
 //! (explicit WGSL `fma` is `mul_add` in both).
 
+pub mod method;
+
+pub use method::Method;
+
 use glam::{DVec3, Vec3};
 
 use crate::scene::Geometry;
-use crate::shaders::Method;
 
 /// How the mirror rounds the products inside `dot`, `cross` and `a - s*b`.
 pub trait Arith {

@@ -14,4 +14,4 @@ export WGPU_ADAPTER_NAME="${WGPU_ADAPTER_NAME:-llvmpipe}"
 cargo test --locked "$@"
 # The GPU-vs-reference tests again on Debian 12's stock Mesa 22.3 lavapipe, whose 65,535-loop-
 # iteration limit per invocation the chunked dispatches must survive.
-scripts/with-stock-mesa.sh cargo test --locked --test gpu_reference "$@"
+scripts/with-stock-mesa.sh cargo test --locked --test gpu gpu_reference:: "$@"

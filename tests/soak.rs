@@ -3,6 +3,10 @@
 //! bit-identical outputs, and the resident set must not grow: RSS after the last iteration is
 //! within `RSS_BOUND_MIB` of RSS after iteration 100 (by then every buffer size has been seen
 //! and the allocators have warmed up). Fails, never skips, without an adapter.
+//!
+//! A test binary of its own, not a module of `tests/gpu`: RSS is the whole process's, so any
+//! test running beside it in the same process (the harness runs tests in parallel threads)
+//! would add its own allocations to the measurement and could fail the bound.
 
 use std::collections::HashMap;
 use std::hash::{Hash, Hasher};

@@ -10,7 +10,7 @@
 //! Each classification below was made by reading the file (they are JSON, or GLB with a JSON
 //! chunk); the comment on each entry says what decided it.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};

@@ -2,7 +2,7 @@
 //! URIs that try to leave the model's folder, non-finite numbers. Every case must fail with a
 //! clear error, before allocating anything large, and never panic.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -1,7 +1,7 @@
 //! Self-test of the golden-image harness (tests/common/golden.rs), on a synthetic frame and
 //! temporary folders: it never writes into tests/golden.
 
-mod common;
+use crate::common;
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;

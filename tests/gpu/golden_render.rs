@@ -2,7 +2,7 @@
 //! `tests/golden/<name>/` (`t.npy`, `uv.npy`, `ids.npy`), headless on lavapipe.
 //!
 //! The references were blessed on lavapipe, Mesa 25.0.7 (LLVM 15), with
-//! `WGPU_ADAPTER_NAME=llvmpipe TUVCAST_BLESS=1 cargo test --test golden_render`.
+//! `WGPU_ADAPTER_NAME=llvmpipe TUVCAST_BLESS=1 cargo test --test gpu golden_render::`.
 //!
 //! Each test first renders twice and asserts the two renders are **bit-identical** (the pass is
 //! deterministic: a fixed nearest-hit order, no atomics, no races), then compares with the
@@ -20,7 +20,7 @@
 //! On a mismatch the harness writes the actual frame and heat maps under
 //! `target/golden-failures/` (see tests/common/golden.rs).
 
-mod common;
+use crate::common;
 
 use common::golden::check_golden;
 use glam::DVec3;

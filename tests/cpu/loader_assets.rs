@@ -7,7 +7,7 @@
 //! dequantised values, sparse substitution, transforms, scene choice and cameras. The expected
 //! values here are written out from the script's inputs, not read back from the files.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeSet;
 use std::f64::consts::FRAC_PI_2;

@@ -1,0 +1,7 @@
+//! The integration tests of the `tuvcast` binary end to end (`render`, `diff`, output files,
+//! exit codes, no half-written output), in one binary. They spawn the CLI as a child process,
+//! so they are apart from the in-process library tests in `tests/cpu` and `tests/gpu`.
+
+mod atomic_output;
+mod cli;
+mod cli_diff;

@@ -1,0 +1,17 @@
+//! Every integration test that drives the library on a GPU adapter (lavapipe in CI), in one
+//! binary (one link of wgpu instead of one per file). Each test fails, never skips, where no
+//! adapter exists. `scripts/test.sh` re-runs `gpu_reference::` on Debian's stock Mesa 22.3.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod bvh_gpu;
+mod bvh_large;
+mod bvh_wgsl_gpu;
+mod embed;
+mod golden_render;
+mod gpu_faults;
+mod gpu_reference;
+mod methods;
+mod rays;
+mod stability;

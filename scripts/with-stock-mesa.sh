@@ -3,7 +3,7 @@
 # (nothing is installed system-wide). Mesa 22.3 silently ends a shader invocation after 65,535
 # loop iterations; tuvcast must stay correct there, so the test script runs the GPU tests on it
 # too. Prints a note and exits 0 where the package cannot be had (not Debian 12).
-#   scripts/with-stock-mesa.sh cargo test --test gpu_reference
+#   scripts/with-stock-mesa.sh cargo test --test gpu gpu_reference::
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dir=target/stock-mesa

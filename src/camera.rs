@@ -17,8 +17,8 @@
 
 use glam::{DMat3, DMat4, DVec3, Vec3};
 
+use crate::bounds::Bounds;
 use crate::error::{Error, Result};
-use crate::scene::Bounds;
 
 /// How image coordinates map to rays, in the camera's own frame.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]

@@ -8,6 +8,7 @@
 
 pub mod accel;
 pub mod accuracy;
+pub mod bounds;
 pub mod camera;
 pub mod diff;
 pub mod error;
@@ -23,6 +24,7 @@ pub mod shaders;
 pub mod stability;
 
 pub use accel::Accel;
+pub use bounds::Bounds;
 pub use camera::{look_at, Camera, Projection, Ray, RayGen};
 pub use error::{Error, Result};
 pub use frame::{Frame, MISS_ID};
@@ -33,8 +35,6 @@ pub use gpu::rays::{RayBatch, RayDesc, RayHit, RayResults};
 pub use gpu::renderer::{RenderStats, Renderer, DEFAULT_MAX_IMAGE_PIXELS};
 pub use gpu::scene::GpuScene;
 pub use methods::Method;
-pub use scene::{
-    Bounds, Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource,
-};
+pub use scene::{Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource};
 #[doc(hidden)]
 pub mod example_support;

@@ -6,8 +6,10 @@
 //! GPU consume. Triangle ids are indices into that flattened list: instance order, then the
 //! primitive's own triangle order. [`Scene::triangle_source`] maps an id back to glTF.
 
-use glam::{DMat4, DVec3, Vec3};
+use glam::{DMat4, Vec3};
 
+// Re-exported so that `scene::Bounds`, its home before it moved out, still names it.
+pub use crate::bounds::Bounds;
 use crate::camera::Projection;
 
 /// Triangle geometry of one glTF primitive, in the primitive's local space.
@@ -95,37 +97,6 @@ pub struct TriangleSource {
     pub triangle: u32,
 }
 
-/// An axis-aligned box.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Bounds {
-    pub min: DVec3,
-    pub max: DVec3,
-}
-
-impl Bounds {
-    pub const EMPTY: Bounds = Bounds {
-        min: DVec3::splat(f64::INFINITY),
-        max: DVec3::splat(f64::NEG_INFINITY),
-    };
-    pub fn is_empty(&self) -> bool {
-        self.min.x > self.max.x
-    }
-    pub fn grow(&mut self, p: DVec3) {
-        self.min = self.min.min(p);
-        self.max = self.max.max(p);
-    }
-    pub fn center(&self) -> DVec3 {
-        (self.min + self.max) * 0.5
-    }
-    pub fn diagonal(&self) -> f64 {
-        if self.is_empty() {
-            0.0
-        } else {
-            (self.max - self.min).length()
-        }
-    }
-}
-
 /// What a glTF scene draws: local geometry, its placements, and the cameras.
 #[derive(Clone, Debug, Default)]
 pub struct Scene {
@@ -177,25 +148,27 @@ impl Geometry {
 }
 
 impl Scene {
-    /// Triangles drawn, counting each instance.
-    pub fn triangle_count(&self) -> usize {
+    /// Each instance with its mesh, in instance order. An instance whose `mesh` index is out of
+    /// range (possible only in a hand-built scene; the loader never makes one) is passed over,
+    /// by every method alike, so counts, bounds, geometry and triangle ids stay consistent.
+    fn placed(&self) -> impl Iterator<Item = (&Instance, &Mesh)> {
         self.instances
             .iter()
-            .map(|i| self.meshes[i.mesh].triangles.len())
-            .sum()
+            .filter_map(|i| self.meshes.get(i.mesh).map(|m| (i, m)))
+    }
+    /// Triangles drawn, counting each instance.
+    pub fn triangle_count(&self) -> usize {
+        self.placed().map(|(_, m)| m.triangles.len()).sum()
     }
     /// Vertices held, counting each instance (as the flattened geometry does).
     pub fn vertex_count(&self) -> usize {
-        self.instances
-            .iter()
-            .map(|i| self.meshes[i.mesh].positions.len())
-            .sum()
+        self.placed().map(|(_, m)| m.positions.len()).sum()
     }
     /// World-space bounds of what is drawn.
     pub fn bounds(&self) -> Bounds {
         let mut b = Bounds::EMPTY;
-        for inst in &self.instances {
-            for p in &self.meshes[inst.mesh].positions {
+        for (inst, mesh) in self.placed() {
+            for p in &mesh.positions {
                 b.grow(inst.world.transform_point3(p.as_dvec3()));
             }
         }
@@ -209,8 +182,7 @@ impl Scene {
             triangles: Vec::with_capacity(self.triangle_count()),
             mirrored: Vec::with_capacity(self.triangle_count()),
         };
-        for inst in &self.instances {
-            let mesh = &self.meshes[inst.mesh];
+        for (inst, mesh) in self.placed() {
             let base = g.positions.len() as u32;
             g.positions.extend(
                 mesh.positions
@@ -229,8 +201,7 @@ impl Scene {
     /// primitive's own triangle index. `None` for `u32::MAX` (a miss) or an id out of range.
     pub fn triangle_source(&self, id: u32) -> Option<TriangleSource> {
         let mut first = 0u64;
-        for inst in &self.instances {
-            let mesh = &self.meshes[inst.mesh];
+        for (inst, mesh) in self.placed() {
             let n = mesh.triangles.len() as u64;
             if (id as u64) < first + n {
                 return Some(TriangleSource {
@@ -253,5 +224,34 @@ impl Scene {
             }
         }
         self.cameras.iter().find(|c| c.name.as_deref() == Some(key))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_instance_of_a_missing_mesh_is_passed_over_alike() {
+        let mesh = Mesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            triangles: vec![[0, 1, 2]],
+            ..Mesh::default()
+        };
+        let at = |node, mesh| Instance {
+            node,
+            mesh,
+            world: DMat4::IDENTITY,
+        };
+        let scene = Scene {
+            meshes: vec![mesh],
+            instances: vec![at(0, 7), at(1, 0)],
+            cameras: Vec::new(),
+        };
+        assert_eq!(scene.triangle_count(), 1);
+        assert_eq!(scene.vertex_count(), 3);
+        assert_eq!(scene.geometry().triangle_count(), 1);
+        assert_eq!(scene.triangle_source(0).map(|s| s.node), Some(1));
+        assert_eq!(scene.bounds().max.x, 1.0);
     }
 }

@@ -13,7 +13,7 @@ pub mod camera;
 pub mod diff;
 pub mod error;
 pub mod frame;
-pub mod gltf_load;
+pub mod gltf;
 pub mod gpu;
 pub mod methods;
 pub mod output;
@@ -28,7 +28,8 @@ pub use bounds::Bounds;
 pub use camera::{look_at, Camera, Projection, Ray, RayGen};
 pub use error::{Error, Result};
 pub use frame::{Frame, MISS_ID};
-pub use gltf_load::{load, load_slice, Limits, LoadOptions};
+// `self::` because the name `gltf` alone also means the glTF crate this module builds on.
+pub use self::gltf::{load, load_slice, Limits, LoadOptions};
 pub use gpu::context::{GpuContext, GpuFaults};
 pub use gpu::pass::{BvhKernel, DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
 pub use gpu::rays::{RayBatch, RayDesc, RayHit, RayResults};

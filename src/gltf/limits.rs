@@ -1,0 +1,48 @@
+//! What a caller allows a load to cost ([`Limits`]) and which scene it loads ([`LoadOptions`]).
+
+/// Resource bounds, checked before anything is allocated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    /// Size of the glTF/GLB file itself.
+    pub max_file_bytes: u64,
+    /// Total bytes of the buffers that are read (external, embedded or GLB chunk).
+    pub max_buffer_bytes: u64,
+    /// Triangles drawn, counting instances. Checked for each primitive from its accessor
+    /// counts before the primitive is decoded.
+    pub max_triangles: u64,
+    /// Elements of any one accessor, and vertices of the whole scene counting instances (what
+    /// [`Scene::geometry`](crate::Scene::geometry) allocates). Checked before decoding.
+    pub max_vertices: u64,
+    /// Nodes in the file, and node visits while walking the scene (a node reachable along
+    /// several paths, which the spec forbids but a hostile file may do, counts each time).
+    pub max_nodes: u64,
+    /// Depth of the node hierarchy.
+    pub max_depth: u64,
+    /// Structural tokens of the JSON (`{`, `[`, `,` and `:` outside strings), counted in one
+    /// cheap pass before it is parsed. Parsing costs memory per value, not per byte: measured
+    /// up to ~250 bytes per token (6 MB of `{},` took 650 MB), so the file-size limit alone
+    /// would let a 2 GiB file need ~200 GB. Long strings (data URIs) cost no tokens.
+    pub max_json_tokens: u64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_file_bytes: 2 << 30,
+            max_buffer_bytes: 4 << 30,
+            max_triangles: 50_000_000,
+            max_vertices: 150_000_000,
+            max_nodes: 1_000_000,
+            max_depth: 4096,
+            max_json_tokens: 32_000_000,
+        }
+    }
+}
+
+/// How to load a file.
+#[derive(Clone, Debug, Default)]
+pub struct LoadOptions {
+    /// The scene to load; `None` picks the file's default scene, else scene 0.
+    pub scene: Option<usize>,
+    pub limits: Limits,
+}

@@ -1,0 +1,202 @@
+//! The scene walk: the chosen scene's node hierarchy, depth-first, into instances of decoded
+//! primitives and placed cameras. Its order defines triangle ids.
+
+use std::collections::HashMap;
+
+use ::gltf::json;
+use glam::{DMat4, DQuat, DVec3, Vec3};
+
+use super::{primitives::pos_accessor, Loader};
+use crate::error::{Error, Result};
+use crate::scene::{Instance, Mesh, Scene};
+
+/// What the walk has built so far.
+#[derive(Default)]
+struct Walk {
+    out: Scene,
+    /// Index into `out.meshes` of each (glTF mesh, primitive) decoded so far, so that a mesh
+    /// several nodes draw is decoded once.
+    mesh_ids: HashMap<(usize, usize), usize>,
+    /// Triangles and vertices placed so far, counting instances.
+    triangles: u64,
+    vertices: u64,
+}
+
+impl Loader<'_> {
+    pub(super) fn scene(&mut self, choice: Option<usize>) -> Result<Scene> {
+        let root = self.root;
+        self.within("node count", root.nodes.len() as u64, self.limits.max_nodes)?;
+        let index = match choice.or(root.scene.map(|s| s.value())) {
+            Some(i) => i,
+            None if root.scenes.is_empty() => {
+                log::warn!(
+                    "{}: the file has no scenes; nothing is drawn",
+                    self.name.display()
+                );
+                return Ok(Scene::default());
+            }
+            None => 0,
+        };
+        let scene = root.scenes.get(index).ok_or_else(|| {
+            Error::NotFound(format!(
+                "{}: scene {index} does not exist (the file has {})",
+                self.name.display(),
+                root.scenes.len()
+            ))
+        })?;
+
+        let mut walk = Walk::default();
+        let mut visits: u64 = 0;
+        // Depth-first, pre-order, children in file order: this order defines triangle ids.
+        // `on_path` finds cycles; the explicit stack keeps hostile depths off the call stack.
+        let mut on_path = vec![false; root.nodes.len()];
+        let mut stack: Vec<(usize, DMat4, usize, bool)> = Vec::new();
+        for n in scene.nodes.iter().rev() {
+            stack.push((n.value(), DMat4::IDENTITY, 0, false));
+        }
+        while let Some((ni, parent, depth, leaving)) = stack.pop() {
+            if leaving {
+                on_path[ni] = false;
+                continue;
+            }
+            let node = root
+                .nodes
+                .get(ni)
+                .ok_or_else(|| self.bad(format!("node {ni} does not exist")))?;
+            if on_path[ni] {
+                return Err(self.bad(format!("node hierarchy has a cycle through node {ni}")));
+            }
+            visits += 1;
+            self.within(
+                "node visits (nodes reachable along several paths count each time)",
+                visits,
+                self.limits.max_nodes,
+            )?;
+            self.within(
+                "node hierarchy depth",
+                depth as u64 + 1,
+                self.limits.max_depth,
+            )?;
+            on_path[ni] = true;
+            let world = parent * local_transform(node);
+            if !world.is_finite() {
+                return Err(self.bad(format!("node {ni}: transform is not finite")));
+            }
+            if let Some(cam) = node.camera {
+                let placed = self.camera(cam.value(), ni, node, world)?;
+                walk.out.cameras.push(placed);
+            }
+            if let Some(m) = node.mesh {
+                self.place_mesh(&mut walk, ni, m.value(), world)?;
+            }
+            stack.push((ni, parent, depth, true));
+            if let Some(children) = &node.children {
+                for c in children.iter().rev() {
+                    stack.push((c.value(), world, depth + 1, false));
+                }
+            }
+        }
+        Ok(walk.out)
+    }
+
+    /// One instance per triangle primitive of mesh `mi`, drawn by node `ni` at `world`; each
+    /// primitive decoded on its first use.
+    fn place_mesh(&mut self, walk: &mut Walk, ni: usize, mi: usize, world: DMat4) -> Result<()> {
+        let root = self.root;
+        let mesh = root
+            .meshes
+            .get(mi)
+            .ok_or_else(|| self.bad(format!("node {ni}: mesh {mi} does not exist")))?;
+        for pi in 0..mesh.primitives.len() {
+            let id = match walk.mesh_ids.get(&(mi, pi)) {
+                Some(&id) => id,
+                None => match self.primitive(mi, pi, walk.triangles, walk.vertices)? {
+                    Some(geom) => {
+                        walk.out.meshes.push(geom);
+                        let id = walk.out.meshes.len() - 1;
+                        walk.mesh_ids.insert((mi, pi), id);
+                        id
+                    }
+                    // Points and lines: counted by `primitive`, never placed.
+                    None => continue,
+                },
+            };
+            let placed = &walk.out.meshes[id];
+            walk.triangles += placed.triangles.len() as u64;
+            walk.vertices += placed.positions.len() as u64;
+            self.within(
+                "vertex count (counting instances)",
+                walk.vertices,
+                self.limits.max_vertices,
+            )?;
+            self.within("triangle count", walk.triangles, self.limits.max_triangles)?;
+            self.check_world_range(placed, ni, world, pos_accessor(mesh, pi))?;
+            walk.out.instances.push(Instance {
+                node: ni,
+                mesh: id,
+                world,
+            });
+        }
+        Ok(())
+    }
+
+    /// World-space positions are rounded to f32 by [`Scene::geometry`]; a finite local position
+    /// under a huge transform would become ±inf there. Affine maps keep points inside the hull of
+    /// the transformed bounding box, so checking its 8 corners covers every vertex.
+    fn check_world_range(
+        &self,
+        mesh: &Mesh,
+        ni: usize,
+        world: DMat4,
+        accessor: usize,
+    ) -> Result<()> {
+        let Some((lo, hi)) = mesh
+            .positions
+            .iter()
+            .fold(None, |acc: Option<(Vec3, Vec3)>, p| {
+                Some(acc.map_or((*p, *p), |(lo, hi)| (lo.min(*p), hi.max(*p))))
+            })
+        else {
+            return Ok(());
+        };
+        let max = f32::MAX as f64;
+        for k in 0..8 {
+            let c = DVec3::new(
+                if k & 1 == 0 { lo.x } else { hi.x } as f64,
+                if k & 2 == 0 { lo.y } else { hi.y } as f64,
+                if k & 4 == 0 { lo.z } else { hi.z } as f64,
+            );
+            let w = world.transform_point3(c);
+            if !w.is_finite() || w.abs().max_element() > max {
+                return Err(self.bad(format!(
+                    "node {ni}: accessor {accessor} (POSITION) of mesh {} primitive {} is not finite in \
+                     world space as f32 (a corner of its bounds maps to {w})",
+                    mesh.gltf_mesh, mesh.primitive
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn local_transform(node: &json::Node) -> DMat4 {
+    if let Some(m) = node.matrix {
+        return DMat4::from_cols_array(&m.map(f64::from));
+    }
+    let t = node
+        .translation
+        .map_or(DVec3::ZERO, |t| DVec3::from_array(t.map(f64::from)));
+    let r = node.rotation.map_or(DQuat::IDENTITY, |q| {
+        let q = DQuat::from_array(q.0.map(f64::from));
+        // Exporters round quaternions; an unnormalised one would scale the node.
+        if q.length_squared() > 0.0 {
+            q.normalize()
+        } else {
+            DQuat::IDENTITY
+        }
+    });
+    let s = node
+        .scale
+        .map_or(DVec3::ONE, |s| DVec3::from_array(s.map(f64::from)));
+    DMat4::from_scale_rotation_translation(s, r, t)
+}

@@ -8,11 +8,12 @@
 
 pub mod accel;
 pub mod accuracy;
+pub mod bounds;
 pub mod camera;
 pub mod diff;
 pub mod error;
 pub mod frame;
-pub mod gltf_load;
+pub mod gltf;
 pub mod gpu;
 pub mod methods;
 pub mod output;
@@ -23,18 +24,18 @@ pub mod shaders;
 pub mod stability;
 
 pub use accel::Accel;
+pub use bounds::Bounds;
 pub use camera::{look_at, Camera, Projection, Ray, RayGen};
 pub use error::{Error, Result};
 pub use frame::{Frame, MISS_ID};
-pub use gltf_load::{load, load_slice, Limits, LoadOptions};
+// `self::` because the name `gltf` alone also means the glTF crate this module builds on.
+pub use self::gltf::{load, load_slice, Limits, LoadOptions};
 pub use gpu::context::{GpuContext, GpuFaults};
 pub use gpu::pass::{BvhKernel, DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
 pub use gpu::rays::{RayBatch, RayDesc, RayHit, RayResults};
 pub use gpu::renderer::{RenderStats, Renderer, DEFAULT_MAX_IMAGE_PIXELS};
 pub use gpu::scene::GpuScene;
 pub use methods::Method;
-pub use scene::{
-    Bounds, Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource,
-};
+pub use scene::{Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource};
 #[doc(hidden)]
 pub mod example_support;

@@ -15,7 +15,7 @@
 use std::path::PathBuf;
 
 use tuvcast::example_support::{run_embed, scene_camera};
-use tuvcast::output;
+use tuvcast::io;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -36,8 +36,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let camera = scene_camera(&scene, w, h)?;
 
     let frame = run_embed(&ctx.device, &ctx.queue, &scene, &camera)?;
-    let png = output::encode_png_rgb8(frame.width, frame.height, &frame.composite_rgb())?;
-    output::write_atomic(&out, |f| f.write_all(&png))?;
+    let png = io::encode_png_rgb8(frame.width, frame.height, &frame.composite_rgb())?;
+    io::write_atomic(&out, |f| f.write_all(&png))?;
     let hits = frame.depth.iter().filter(|t| t.is_finite()).count();
     println!(
         "wrote {} ({}x{}, {hits} pixels hit by tuvcast)",

@@ -52,7 +52,7 @@ fn first_render(out: &Path) -> BTreeMap<String, Vec<u8>> {
     let snap = snapshot(out);
     assert_eq!(
         snap.len(),
-        tuvcast::output::STANDARD_FILES.len(),
+        tuvcast::io::STANDARD_FILES.len(),
         "{:?}",
         snap.keys()
     );
@@ -171,9 +171,9 @@ fn sigkill_while_writing_leaves_no_partial_file_at_a_final_name() {
         }
         let path = out.join(name);
         let complete = match Path::new(name).extension().and_then(|e| e.to_str()) {
-            Some("npy") => tuvcast::output::read_npy(&path).is_ok(),
-            Some("exr") => tuvcast::output::read_exr(&path).is_ok(),
-            Some("png") => tuvcast::output::read_png(&path).is_ok(),
+            Some("npy") => tuvcast::io::read_npy(&path).is_ok(),
+            Some("exr") => tuvcast::io::read_exr(&path).is_ok(),
+            Some("png") => tuvcast::io::read_png(&path).is_ok(),
             _ => serde_json::from_slice::<serde_json::Value>(&now).is_ok(),
         };
         assert!(

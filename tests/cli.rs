@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use tuvcast::output::{read_exr, read_npy, read_png, NpyData};
+use tuvcast::io::{read_exr, read_npy, read_png, NpyData};
 
 const STANDARD: &[&str] = &[
     "t.npy",

@@ -1,9 +1,9 @@
-//! End-to-end tests of `tuvcast diff` on folders written by `tuvcast::output::write_frame`.
+//! End-to-end tests of `tuvcast diff` on folders written by `tuvcast::io::write_frame`.
 
 use std::path::Path;
 use std::process::{Command, Output};
 
-use tuvcast::output::write_frame;
+use tuvcast::io::write_frame;
 use tuvcast::{Frame, MISS_ID};
 
 fn frame(w: u32, h: u32) -> Frame {

@@ -487,7 +487,7 @@ fn cli_end_to_end() {
         let rays_path = dir.path().join(format!("rays{cols}.npy"));
         std::fs::write(
             &rays_path,
-            tuvcast::output::encode_npy(&[rays.len(), cols], &flat).unwrap(),
+            tuvcast::io::encode_npy(&[rays.len(), cols], &flat).unwrap(),
         )
         .unwrap();
         let out = dir.path().join(format!("hits{cols}.npy"));
@@ -543,11 +543,7 @@ fn cli_end_to_end() {
 
     // Bad input: wrong shape is an error (exit 2), and no output is written.
     let bad = dir.path().join("bad.npy");
-    std::fs::write(
-        &bad,
-        tuvcast::output::encode_npy(&[2, 5], &[0f32; 10]).unwrap(),
-    )
-    .unwrap();
+    std::fs::write(&bad, tuvcast::io::encode_npy(&[2, 5], &[0f32; 10]).unwrap()).unwrap();
     let out = dir.path().join("never.npy");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_tuvcast"))
         .args([

@@ -202,15 +202,11 @@ fn time_renders(
     Ok((median(wall), median(gpu), median(cpu), frame))
 }
 
-fn write_npy<T: tuvcast::output::NpyElement>(
-    path: PathBuf,
-    shape: &[usize],
-    data: &[T],
-) -> Result<()> {
+fn write_npy<T: tuvcast::io::NpyElement>(path: PathBuf, shape: &[usize], data: &[T]) -> Result<()> {
     let f = std::io::BufWriter::new(
         std::fs::File::create(&path).with_context(|| path.display().to_string())?,
     );
-    tuvcast::output::write_npy(f, shape, data)?;
+    tuvcast::io::write_npy(f, shape, data)?;
     Ok(())
 }
 

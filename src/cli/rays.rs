@@ -2,7 +2,7 @@
 //! docs/rays.md and [`tuvcast::gpu::rays`]).
 //!
 //! Input: `float32`, shape `(N, 6)` (`ox, oy, oz, dx, dy, dz`) or `(N, 8)` (`..., t_min,
-//! t_max`). Output, written together and atomically ([`tuvcast::output::AtomicSet`]):
+//! t_max`). Output, written together and atomically ([`tuvcast::io::AtomicSet`]):
 //! `HITS.npy`, `float32 (N, 6)`: `t, u, v, nx, ny, nz`, and `HITS_ids.npy` (the same stem with
 //! `_ids`), `uint32 (N,)`: triangle ids, `4294967295` on a miss.
 
@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context as _, Result};
 use clap::Args;
-use tuvcast::output::{self, AtomicSet, NpyData};
+use tuvcast::io::{self, AtomicSet, NpyData};
 use tuvcast::{Method, RayCasterOptions, RayDesc, Renderer};
 
 #[derive(Args, Debug, Clone)]
@@ -47,7 +47,7 @@ pub fn ids_path(out: &Path) -> PathBuf {
 
 /// Reads an (N, 6) or (N, 8) float32 array as rays.
 pub fn read_rays(path: &Path, t_min: f32, t_max: f32) -> Result<Vec<RayDesc>> {
-    let arr = output::read_npy(path)?;
+    let arr = io::read_npy(path)?;
     let cols = match arr.shape.as_slice() {
         [_, c @ (6 | 8)] => *c,
         s => bail!(
@@ -93,8 +93,8 @@ pub fn run(a: &RaysArgs) -> Result<()> {
     let ids: Vec<u32> = res.hits.iter().map(|h| h.id).collect();
     let ids_out = ids_path(&a.out);
     let mut set = AtomicSet::new();
-    set.add_bytes(&a.out, &output::encode_npy(&[n, 6], &data)?)?;
-    set.add_bytes(&ids_out, &output::encode_npy(&[n], &ids)?)?;
+    set.add_bytes(&a.out, &io::encode_npy(&[n, 6], &data)?)?;
+    set.add_bytes(&ids_out, &io::encode_npy(&[n], &ids)?)?;
     set.commit()
         .with_context(|| format!("writing {} and {}", a.out.display(), ids_out.display()))?;
     let hits = res.hits.iter().filter(|h| h.is_hit()).count();

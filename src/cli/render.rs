@@ -131,7 +131,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         "gpu_wall": stats.gpu_wall_ms,
         "metadata": write_start,
     });
-    let files = tuvcast::output::write_frame(&a.out, &frame, &meta)?;
+    let files = tuvcast::io::write_frame(&a.out, &frame, &meta)?;
     eprintln!(
         "tuvcast: {} triangles, {}x{} px, {} hit, {:.1} ms on {}; wrote {} files to {}",
         scene.triangle_count(),

@@ -1,7 +1,7 @@
 //! Golden-image harness: compare a rendered [`Frame`] with references kept in the repository.
 //!
 //! References live in `tests/golden/<name>/` as `t.npy`, `uv.npy` and `ids.npy` (small files;
-//! the formats of [`tuvcast::output`]). [`check_golden`] compares a frame with them under
+//! the formats of [`tuvcast::io`]). [`check_golden`] compares a frame with them under
 //! [`Tolerances`] (the rules of [`tuvcast::diff`]; the silhouette is taken from the ids).
 //!
 //! * `TUVCAST_BLESS=1`: write the frame as the new reference instead of comparing (review the
@@ -26,11 +26,11 @@
 use std::path::{Path, PathBuf};
 
 use tuvcast::diff::{self, Tolerances};
-use tuvcast::output;
+use tuvcast::io;
 use tuvcast::Frame;
 
 /// The reference files kept per golden image.
-pub const GOLDEN_FILES: [&str; 3] = [output::T_NPY, output::UV_NPY, output::IDS_NPY];
+pub const GOLDEN_FILES: [&str; 3] = [io::T_NPY, io::UV_NPY, io::IDS_NPY];
 
 /// Where references are read and failures written, and whether to bless.
 #[derive(Clone, Debug)]
@@ -106,7 +106,7 @@ impl Golden {
         let (actual_dir, diff_dir) = self.failure_dirs(name);
 
         if self.bless {
-            output::write_frame_files(&reference, frame, &GOLDEN_FILES, &serde_json::json!({}))
+            io::write_frame_files(&reference, frame, &GOLDEN_FILES, &serde_json::json!({}))
                 .unwrap_or_else(|e| {
                     panic!("golden {name}: cannot bless {}: {e}", reference.display())
                 });
@@ -133,7 +133,7 @@ impl Golden {
         }
 
         let scratch = tempfile::tempdir().expect("golden: create a temporary folder");
-        output::write_frame_files(scratch.path(), frame, &GOLDEN_FILES, &serde_json::json!({}))
+        io::write_frame_files(scratch.path(), frame, &GOLDEN_FILES, &serde_json::json!({}))
             .unwrap_or_else(|e| panic!("golden {name}: cannot write the frame: {e}"));
         let outcome = diff::diff_paths(&reference, scratch.path(), tol);
         if let Ok(report) = &outcome {
@@ -151,7 +151,7 @@ impl Golden {
             "height": frame.height,
         });
         remove_stale(&actual_dir, &diff_dir);
-        let wrote_actual = output::write_frame(&actual_dir, frame, &meta);
+        let wrote_actual = io::write_frame(&actual_dir, frame, &meta);
         let (what, wrote_diff) = match &outcome {
             Ok(report) => (
                 report.summary(),

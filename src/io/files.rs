@@ -1,0 +1,133 @@
+//! The names of the files a render folder holds and what each one means to a reader: the one
+//! place that knows the set (the writer, the diff and the tests all take it from here).
+
+use std::path::Path;
+
+/// `t.npy`: f32 (H, W) ray distances.
+pub const T_NPY: &str = "t.npy";
+/// `z.npy`: f32 (H, W) camera-space depths.
+pub const Z_NPY: &str = "z.npy";
+/// `uv.npy`: f32 (H, W, 2) barycentrics.
+pub const UV_NPY: &str = "uv.npy";
+/// `ids.npy`: u32 (H, W) triangle ids.
+pub const IDS_NPY: &str = "ids.npy";
+/// `mask.npy`: u8 (H, W), 1 = hit.
+pub const MASK_NPY: &str = "mask.npy";
+/// `depth.exr`: channels `T`, `Z`.
+pub const DEPTH_EXR: &str = "depth.exr";
+/// `bary.exr`: channels `U`, `V`.
+pub const BARY_EXR: &str = "bary.exr";
+/// `depth.png`: Luma16 preview of `t`.
+pub const DEPTH_PNG: &str = "depth.png";
+/// `bary.png`: Rgb16 barycentric false colour.
+pub const BARY_PNG: &str = "bary.png";
+/// `ids.png`: Rgb16 hashed id colours.
+pub const IDS_PNG: &str = "ids.png";
+/// `render.json`: the caller's metadata.
+pub const RENDER_JSON: &str = "render.json";
+
+/// The image files of a render folder (data and previews), in the order they are written:
+/// every standard file but the metadata.
+pub const IMAGE_FILES: [&str; 10] = [
+    T_NPY, Z_NPY, UV_NPY, IDS_NPY, MASK_NPY, DEPTH_EXR, BARY_EXR, DEPTH_PNG, BARY_PNG, IDS_PNG,
+];
+
+/// Every file [`crate::io::write_frame`] writes, in the order it writes them: the images, then
+/// the metadata.
+pub const STANDARD_FILES: [&str; 11] = {
+    let mut all = [RENDER_JSON; 11];
+    let mut i = 0;
+    while i < IMAGE_FILES.len() {
+        all[i] = IMAGE_FILES[i];
+        i += 1;
+    }
+    all
+};
+
+/// The file formats the readers know, told apart by the file name's extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// `.npy`: NumPy arrays ([`crate::io::read_npy`]).
+    Npy,
+    /// `.exr`: OpenEXR float channels ([`crate::io::read_exr`]).
+    Exr,
+    /// `.png`: 8- or 16-bit previews ([`crate::io::read_png`]).
+    Png,
+}
+
+impl Format {
+    /// The format of `path` by its extension (any case); `None` for any other file.
+    pub fn of(path: &Path) -> Option<Format> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "npy" => Some(Format::Npy),
+            "exr" => Some(Format::Exr),
+            "png" => Some(Format::Png),
+            _ => None,
+        }
+    }
+}
+
+/// Whether a miss in this standard file looks like a value a hit could have (barycentrics are
+/// `0, 0`, previews black), so that a reader needs the render's hit mask to tell them apart.
+/// The depth and id files carry their own misses (`+inf`, [`crate::MISS_ID`], `0`).
+pub fn misses_need_hit_mask(name: &str) -> bool {
+    matches!(name, UV_NPY | BARY_EXR | DEPTH_PNG | BARY_PNG | IDS_PNG)
+}
+
+/// The data files a standard preview is drawn from (empty for every other file).
+pub fn preview_sources(name: &str) -> &'static [&'static str] {
+    match name {
+        DEPTH_PNG => &[T_NPY, DEPTH_EXR],
+        BARY_PNG => &[UV_NPY, BARY_EXR],
+        IDS_PNG => &[IDS_NPY],
+        _ => &[],
+    }
+}
+
+/// The names of the channels of an NPY file called `stem`.npy whose elements have `shape`:
+/// the stem for a 2-D array; `u`, `v` for the barycentrics; else `stem[k]` per last-axis entry.
+pub fn npy_channel_names(stem: &str, shape: &[usize]) -> Vec<String> {
+    match shape {
+        [_, _] => vec![stem.to_string()],
+        [_, _, c] if stem == "uv" && *c == 2 => vec!["u".into(), "v".into()],
+        [_, _, c] => (0..*c).map(|k| format!("{stem}[{k}]")).collect(),
+        _ => Vec::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn image_files_are_the_standard_files_but_the_metadata() {
+        assert_eq!(&STANDARD_FILES[..10], &IMAGE_FILES[..]);
+        assert_eq!(STANDARD_FILES[10], RENDER_JSON);
+    }
+
+    #[test]
+    fn formats_by_extension() {
+        assert_eq!(Format::of(Path::new("a/t.npy")), Some(Format::Npy));
+        assert_eq!(Format::of(Path::new("D.EXR")), Some(Format::Exr));
+        assert_eq!(Format::of(Path::new("x.png")), Some(Format::Png));
+        assert_eq!(Format::of(Path::new("render.json")), None);
+        assert_eq!(Format::of(Path::new("npy")), None);
+    }
+
+    #[test]
+    fn channel_names() {
+        assert_eq!(npy_channel_names("t", &[3, 4]), vec!["t"]);
+        assert_eq!(npy_channel_names("uv", &[3, 4, 2]), vec!["u", "v"]);
+        assert_eq!(npy_channel_names("x", &[3, 4, 2]), vec!["x[0]", "x[1]"]);
+    }
+
+    #[test]
+    fn every_preview_source_is_a_data_file() {
+        for name in IMAGE_FILES {
+            for src in preview_sources(name) {
+                assert!(IMAGE_FILES.contains(src) && !src.ends_with(".png"));
+            }
+        }
+    }
+}

@@ -5,7 +5,7 @@ pub fn heat_map_name(file_name: &str) -> String {
     format!("{}-heat.png", file_name.replace('.', "_"))
 }
 
-/// The heat-map colour of a severity (see the module docs).
+/// The heat-map colour of a severity (see [`crate::diff`]).
 pub fn heat_colour(s: f32) -> [u8; 3] {
     if s == 0.0 {
         [0, 0, 0]

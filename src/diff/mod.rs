@@ -112,7 +112,7 @@ fn mark_advisory(files: &mut [FileDiff]) {
 /// Errors: the expected path is missing ([`Error::Io`]); a file is unreadable
 /// ([`Error::Io`], [`Error::InvalidFile`]); a file is missing on the actual side, the two sides
 /// differ in kind, size, dtype or channels, or the expected folder holds no file to compare
-
+/// ([`Error::Incomparable`], naming both sides); bad tolerances ([`Error::InvalidArgument`]).
 pub fn diff_paths(expected: &Path, actual: &Path, tol: &Tolerances) -> Result<DiffReport> {
     tol.validate()?;
     let emeta = std::fs::metadata(expected).map_err(|e| Error::io(expected, e))?;

@@ -83,7 +83,7 @@ pub struct FileDiff {
     /// Whether every channel passes.
     pub pass: bool,
     /// A preview compared alongside its source data: reported, but it does not decide
-    /// [`DiffReport::is_match`] (see the module docs).
+    /// [`DiffReport::is_match`] (see [`crate::diff`]).
     pub advisory: bool,
     /// Per pixel, the worst channel's severity: 0 equal, (0, 1] within tolerance, > 1 beyond
     /// (as a multiple of the tolerance), +inf hard mismatch.
@@ -96,7 +96,7 @@ impl FileDiff {
     pub fn heat_map_name(&self) -> String {
         heat_map_name(&self.name)
     }
-    /// The heat map as 8-bit RGB samples (`width * height * 3`), colours as in the module docs.
+    /// The heat map as 8-bit RGB samples (`width * height * 3`), colours as in [`crate::diff`].
     pub fn heat_map(&self) -> Vec<u8> {
         self.severity.iter().flat_map(|&s| heat_colour(s)).collect()
     }

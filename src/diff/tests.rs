@@ -1,5 +1,5 @@
 //! The diff end to end: folders written by [`crate::io::write_frame`], single files and frames
-//! in memory, compared under the rules of the module docs.
+//! in memory, compared under the rules of [`crate::diff`].
 
 use super::compare::compare_float;
 use super::*;
@@ -39,6 +39,13 @@ fn chan<'a>(r: &'a DiffReport, file: &str, ch: &str) -> &'a ChannelDiff {
         .iter()
         .find(|c| c.channel == ch)
         .unwrap_or_else(|| panic!("{file} has no channel {ch}"))
+}
+
+/// The default tolerances with one change.
+fn with(change: impl FnOnce(&mut Tolerances)) -> Tolerances {
+    let mut t = Tolerances::default();
+    change(&mut t);
+    t
 }
 
 #[test]
@@ -103,10 +110,7 @@ fn float_beyond_tolerance_fails_and_locates() {
         "{s}"
     );
     // A loose tolerance accepts it.
-    let loose = Tolerances {
-        max_abs: 0.02,
-        ..Tolerances::default()
-    };
+    let loose = with(|t| t.max_abs = 0.02);
     assert!(diff_paths(&e, &a, &loose).unwrap().is_match());
 }
 
@@ -138,10 +142,7 @@ fn silhouette_allowance_by_count_and_fraction() {
     assert_eq!(chan(&r, "mask.npy", "mask").mismatches, 2);
     assert_eq!(chan(&r, "bary.exr", "U").silhouette_mismatches, 2);
 
-    let by_count = Tolerances {
-        max_mismatched_ids: 2,
-        ..Tolerances::default()
-    };
+    let by_count = with(|t| t.max_mismatched_ids = 2);
     let r = diff_paths(&e, &a, &by_count).unwrap();
     assert!(r.is_match(), "{}", r.summary());
     // depth.png is renormalised (the nearest hit went away): it fails, but only advises.
@@ -149,15 +150,9 @@ fn silhouette_allowance_by_count_and_fraction() {
     assert!(!dp.pass && dp.advisory);
     assert!(r.summary().contains("warn depth.png"), "{}", r.summary());
     // 2 of 12 pixels: a fraction of 0.17 allows floor(2.04) = 2.
-    let by_fraction = Tolerances {
-        max_mismatched_fraction: 0.17,
-        ..Tolerances::default()
-    };
+    let by_fraction = with(|t| t.max_mismatched_fraction = 0.17);
     assert!(diff_paths(&e, &a, &by_fraction).unwrap().is_match());
-    let too_small = Tolerances {
-        max_mismatched_fraction: 0.16,
-        ..Tolerances::default()
-    };
+    let too_small = with(|t| t.max_mismatched_fraction = 0.16);
     assert!(!diff_paths(&e, &a, &too_small).unwrap().is_match());
 }
 
@@ -177,10 +172,7 @@ fn id_swap_is_a_mismatch_under_allowance() {
     assert_eq!(ids.first_mismatch_at, Some(Pixel { col: 1, row: 0 }));
     // The preview differs in colour: a mismatch under the same allowance.
     assert!(!r.files.iter().find(|f| f.name == "ids.png").unwrap().pass);
-    let ok = Tolerances {
-        max_mismatched_ids: 1,
-        ..Tolerances::default()
-    };
+    let ok = with(|t| t.max_mismatched_ids = 1);
     assert!(diff_paths(&e, &a, &ok).unwrap().is_match());
 }
 
@@ -350,10 +342,7 @@ fn write_report_writes_json_and_heat_maps() {
 #[test]
 fn bad_tolerances_are_refused() {
     let f = frame();
-    let bad = Tolerances {
-        max_abs: -1.0,
-        ..Tolerances::default()
-    };
+    let bad = with(|t| t.max_abs = -1.0);
     assert!(matches!(
         diff_frames(&f, &f, &bad),
         Err(Error::InvalidArgument(_))

@@ -4,7 +4,7 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 
-/// How far apart two renders may be and still match. See the [module docs](self).
+/// How far apart two renders may be and still match. See the rules in [`crate::diff`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Tolerances {
     /// Absolute tolerance on float values. Default `1e-5`.

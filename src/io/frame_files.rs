@@ -139,7 +139,7 @@ pub fn write_frame_files(
 }
 
 /// Writes every one of the [`STANDARD_FILES`] of `frame` into `dir` (created if needed), all or
-/// none, and returns their paths. See the [module docs](self) for the files' content.
+/// none, and returns their paths. See [`crate::io`] for the files' content.
 pub fn write_frame(dir: &Path, frame: &Frame, meta: &serde_json::Value) -> Result<Vec<PathBuf>> {
     write_frame_files(dir, frame, &STANDARD_FILES, meta)
 }

@@ -28,17 +28,22 @@ mod tests {
     #[test]
     fn reader_errors_name_the_file() {
         let dir = tempfile::tempdir().unwrap();
-        let p = dir.path().join("broken.npy");
-        fs::write(&p, b"garbage").unwrap();
-        let e = read_npy(&p).unwrap_err();
-        assert!(matches!(e, Error::InvalidFile { .. }));
-        assert!(e.to_string().contains("broken.npy"), "{e}");
-        let missing = dir.path().join("missing.exr");
-        let e = read_exr(&missing).unwrap_err();
-        assert!(matches!(e, Error::Io { .. }));
-        assert!(e.to_string().contains("missing.exr"), "{e}");
-        let p = dir.path().join("broken.png");
-        fs::write(&p, b"garbage").unwrap();
-        assert!(read_png(&p).unwrap_err().to_string().contains("broken.png"));
+        for name in ["broken.npy", "broken.png"] {
+            fs::write(dir.path().join(name), b"garbage").unwrap();
+        }
+        let errors = [
+            read_npy(&dir.path().join("broken.npy")).unwrap_err(),
+            read_exr(&dir.path().join("missing.exr")).unwrap_err(),
+            read_png(&dir.path().join("broken.png")).unwrap_err(),
+        ];
+        assert!(matches!(errors[0], Error::InvalidFile { .. }));
+        assert!(matches!(errors[1], Error::Io { .. }));
+        assert!(matches!(errors[2], Error::InvalidFile { .. }));
+        for (e, name) in errors
+            .iter()
+            .zip(["broken.npy", "missing.exr", "broken.png"])
+        {
+            assert!(e.to_string().contains(name), "{e}");
+        }
     }
 }

@@ -102,7 +102,7 @@ impl FileDiff {
     }
 }
 
-/// The result of [`diff_paths`] / [`diff_frames`].
+/// The result of [`diff_paths`](super::diff_paths) / [`diff_frames`](super::diff_frames).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DiffReport {
     pub expected: PathBuf,

@@ -80,9 +80,9 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::frame::Frame;
+use crate::io;
 use crate::io::files::{misses_need_hit_mask, Format, IDS_NPY, IMAGE_FILES, T_NPY, UV_NPY, Z_NPY};
 use crate::io::frame_files::{frame_npy, hit_flags, read_hits};
-use crate::io::{self};
 use compare::{compare_loaded, incomparable};
 use load::load;
 

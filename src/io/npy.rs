@@ -119,33 +119,28 @@ pub fn decode_npy(bytes: &[u8]) -> std::result::Result<NpyArray, String> {
             "NPY array has shape {shape:?}; expected (H, W) or (H, W, C)"
         ));
     }
-    if shape.len() == 3 && npy.order() == npyz::Order::Fortran {
-        return Err("NPY array is in Fortran order; save it in C order".into());
-    }
-    if npy.order() == npyz::Order::Fortran && shape[0] > 1 && shape[1] > 1 {
+    // A Fortran-order array is the same bytes as C order only when it is one row or column.
+    let fortran = npy.order() == npyz::Order::Fortran;
+    if fortran && (shape.len() == 3 || (shape[0] > 1 && shape[1] > 1)) {
         return Err("NPY array is in Fortran order; save it in C order".into());
     }
     let dtype = npy.dtype();
+    let plain = match &dtype {
+        DType::Plain(ts) => Some((ts.type_char(), ts.size_field())),
+        _ => None,
+    };
     let read_err = |e: std::io::Error| format!("cannot read NPY data: {e}");
-    let data = match &dtype {
-        DType::Plain(ts) => match (ts.type_char(), ts.size_field()) {
-            (TypeChar::Float, 4) => NpyData::F32(npy.into_vec::<f32>().map_err(read_err)?),
-            (TypeChar::Uint, 4) => NpyData::U32(npy.into_vec::<u32>().map_err(read_err)?),
-            (TypeChar::Uint, 1) => NpyData::U8(npy.into_vec::<u8>().map_err(read_err)?),
-            (TypeChar::Bool, 1) => NpyData::U8(
-                npy.into_vec::<bool>()
-                    .map_err(read_err)?
-                    .into_iter()
-                    .map(u8::from)
-                    .collect(),
-            ),
-            _ => {
-                return Err(format!(
-                    "NPY dtype {} is not supported (expected float32, uint32, uint8 or bool)",
-                    dtype.descr()
-                ))
-            }
-        },
+    let data = match plain {
+        Some((TypeChar::Float, 4)) => NpyData::F32(npy.into_vec::<f32>().map_err(read_err)?),
+        Some((TypeChar::Uint, 4)) => NpyData::U32(npy.into_vec::<u32>().map_err(read_err)?),
+        Some((TypeChar::Uint, 1)) => NpyData::U8(npy.into_vec::<u8>().map_err(read_err)?),
+        Some((TypeChar::Bool, 1)) => NpyData::U8(
+            npy.into_vec::<bool>()
+                .map_err(read_err)?
+                .into_iter()
+                .map(u8::from)
+                .collect(),
+        ),
         _ => {
             return Err(format!(
                 "NPY dtype {} is not supported (expected float32, uint32, uint8 or bool)",

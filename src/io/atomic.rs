@@ -21,7 +21,7 @@ struct Pending {
 ///
 /// ```no_run
 /// # fn main() -> tuvcast::Result<()> {
-/// let mut set = tuvcast::output::AtomicSet::new();
+/// let mut set = tuvcast::io::AtomicSet::new();
 /// set.add_bytes("out/a.txt", b"first")?;
 /// set.add("out/b.txt", |w| w.write_all(b"second"))?;
 /// let written = set.commit()?; // both or neither

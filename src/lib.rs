@@ -14,6 +14,7 @@ pub mod error;
 pub mod frame;
 pub mod gltf_load;
 pub mod gpu;
+pub mod layout;
 pub mod methods;
 pub mod output;
 pub mod procedural;
@@ -29,9 +30,10 @@ pub use frame::{Frame, MISS_ID};
 pub use gltf_load::{load, load_slice, Limits, LoadOptions};
 pub use gpu::context::{GpuContext, GpuFaults};
 pub use gpu::pass::{BvhKernel, DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
-pub use gpu::rays::{RayBatch, RayDesc, RayHit, RayResults};
+pub use gpu::rays::{RayBatch, RayResults};
 pub use gpu::renderer::{RenderStats, Renderer, DEFAULT_MAX_IMAGE_PIXELS};
 pub use gpu::scene::GpuScene;
+pub use layout::{RayDesc, RayHit};
 pub use methods::Method;
 pub use scene::{
     Bounds, Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource,

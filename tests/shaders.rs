@@ -37,23 +37,27 @@ fn wgsl_struct(module: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
     panic!("struct {name} not found in WGSL");
 }
 
-fn check(module: &naga::Module, name: &str, host_size: usize, host_fields: Vec<(&str, usize)>) {
+/// Checks one registered host mirror against naga's layout of its WGSL struct: the same size,
+/// and the same fields (padding, named with a leading `_`, left out) at the same offsets.
+fn check(module: &naga::Module, m: &tuvcast::layout::Mirror) {
+    let name = m.name;
     let (span, members) = wgsl_struct(module, name);
     assert_eq!(
-        span as usize, host_size,
-        "{name}: WGSL size {span} vs host {host_size}"
+        span as usize, m.size,
+        "{name}: WGSL size {span} vs host {}",
+        m.size
     );
-    // Padding fields on the host side have no WGSL twin only if named with a leading '_'.
     let wgsl: Vec<(String, u32)> = members
         .into_iter()
         .filter(|(n, _)| !n.starts_with('_'))
         .collect();
     assert_eq!(
         wgsl.len(),
-        host_fields.len(),
-        "{name}: field count, WGSL {wgsl:?} vs host {host_fields:?}"
+        m.fields.len(),
+        "{name}: field count, WGSL {wgsl:?} vs host {:?}",
+        m.fields
     );
-    for ((wn, wo), (hn, ho)) in wgsl.iter().zip(&host_fields) {
+    for ((wn, wo), (hn, ho)) in wgsl.iter().zip(&m.fields) {
         assert_eq!(wn, hn, "{name}: field order");
         assert_eq!(
             *wo as usize, *ho,
@@ -62,41 +66,29 @@ fn check(module: &naga::Module, name: &str, host_size: usize, host_fields: Vec<(
     }
 }
 
+/// Every host mirror of a WGSL struct (`tuvcast::layout::mirrors`) against naga's layout of
+/// the composed module that declares it.
 #[test]
-fn host_structs_match_wgsl_layout() {
-    use tuvcast::gpu::layout::*;
-    let module = parse("common", &tuvcast::shaders::resolve_module());
-    check(
-        &module,
-        "CastParams",
-        std::mem::size_of::<CastParams>(),
-        cast_params_fields(),
-    );
-    check(&module, "Hit", std::mem::size_of::<Hit>(), hit_fields());
-}
-
-#[test]
-fn bvh_params_match_wgsl_layout() {
-    use tuvcast::gpu::bvh_scene::{bvh_params_fields, BvhParams};
-    let module = parse(
-        "cast_bvh",
-        &tuvcast::shaders::bvh_module(tuvcast::Method::Mt97),
-    );
-    check(
-        &module,
-        "BvhParams",
-        std::mem::size_of::<BvhParams>(),
-        bvh_params_fields(),
-    );
-    check(
-        &module,
-        "BvhNode",
-        std::mem::size_of::<tuvcast::accel::BvhNode>(),
-        vec![
-            ("aabb_min", 0),
-            ("index", 12),
-            ("aabb_max", 16),
-            ("count", 28),
-        ],
-    );
+fn host_mirrors_match_wgsl_layout() {
+    use tuvcast::layout::Module;
+    use tuvcast::shaders;
+    let m = tuvcast::Method::Mt97;
+    let mirrors = tuvcast::layout::mirrors();
+    assert!(mirrors.len() >= 7);
+    for module in [Module::Resolve, Module::Bvh, Module::Rays, Module::Count] {
+        let here: Vec<_> = mirrors.iter().filter(|x| x.module == module).collect();
+        if here.is_empty() {
+            continue;
+        }
+        let src = match module {
+            Module::Resolve => shaders::resolve_module(),
+            Module::Bvh => shaders::bvh_module(m),
+            Module::Rays => shaders::rays_module(m),
+            Module::Count => shaders::compose(m, shaders::CAST_COUNT),
+        };
+        let parsed = parse(&format!("{module:?}"), &src);
+        for mirror in here {
+            check(&parsed, mirror);
+        }
+    }
 }

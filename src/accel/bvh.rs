@@ -25,7 +25,7 @@
 //! positions), and `original_ids[k]` is the id that reordered triangle `k` had in
 //! [`Geometry::triangles`](crate::scene::Geometry::triangles): the id to report.
 
-use std::mem::{offset_of, size_of};
+use std::mem::size_of;
 
 use glam::Vec3;
 
@@ -35,60 +35,11 @@ use super::{in_range, Hit, TriangleTest};
 use crate::error::Result;
 use crate::scene::Geometry;
 
+pub use crate::layout::BvhNode;
+
 /// Entries in the traversal stack (mirrored as a WGSL `const`). The build guarantees
 /// `depth ≤ MAX_STACK`, which bounds the stack: at most one pending far child per ancestor.
 pub const MAX_STACK: usize = 32;
-
-/// One BVH node, exactly as stored in the GPU buffer (see the module docs for the layout).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct BvhNode {
-    pub aabb_min: [f32; 3],
-    /// Inner: the second child's node index. Leaf: the first triangle in the reordered list.
-    pub index: u32,
-    pub aabb_max: [f32; 3],
-    /// Leaf: the triangle count. Inner: [`BvhNode::INNER`].
-    pub count: u32,
-}
-
-const _: () = {
-    assert!(size_of::<BvhNode>() == 32);
-    assert!(offset_of!(BvhNode, aabb_min) == 0);
-    assert!(offset_of!(BvhNode, index) == 12);
-    assert!(offset_of!(BvhNode, aabb_max) == 16);
-    assert!(offset_of!(BvhNode, count) == 28);
-};
-
-impl BvhNode {
-    /// The `count` of an inner node.
-    pub const INNER: u32 = u32::MAX;
-
-    pub fn leaf(min: Vec3, max: Vec3, first: u32, count: u32) -> Self {
-        BvhNode {
-            aabb_min: min.to_array(),
-            index: first,
-            aabb_max: max.to_array(),
-            count,
-        }
-    }
-    pub fn inner(min: Vec3, max: Vec3, second_child: u32) -> Self {
-        BvhNode {
-            aabb_min: min.to_array(),
-            index: second_child,
-            aabb_max: max.to_array(),
-            count: Self::INNER,
-        }
-    }
-    pub fn is_leaf(&self) -> bool {
-        self.count != Self::INNER
-    }
-    pub fn min(&self) -> Vec3 {
-        Vec3::from(self.aabb_min)
-    }
-    pub fn max(&self) -> Vec3 {
-        Vec3::from(self.aabb_max)
-    }
-}
 
 /// Work done by one traversal, for statistics.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -25,16 +25,10 @@ pub use ray_box::RayBox;
 /// test (`bvh_ray`, `bvh_interval`, `bvh_overlaps`). Prepend to a shader that traverses.
 pub const BVH_WGSL: &str = include_str!("bvh.wgsl");
 
-/// The nearest accepted intersection: distance `t` along the ray direction as given, the test's
-/// barycentrics `(u, v)`, and the **original** triangle id (an index into
+/// The nearest accepted intersection: the one host hit type, shared with the GPU layout (see
+/// [`crate::layout::Hit`]); here `id` is the **original** triangle id (an index into
 /// [`Geometry::triangles`], not into the BVH's reordered list).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Hit {
-    pub t: f32,
-    pub u: f32,
-    pub v: f32,
-    pub id: u32,
-}
+pub use crate::layout::Hit;
 
 impl Hit {
     /// Whether a candidate at `t` on triangle `id` replaces `best`: nearer wins, and an exact

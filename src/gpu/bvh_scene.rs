@@ -22,11 +22,10 @@
 
 use std::mem::size_of;
 
-use bytemuck::{Pod, Zeroable};
-
 use crate::accel::{Accel, BuildConfig, BuildStats, Bvh, MAX_STACK};
 use crate::error::{Error, Result};
 use crate::gpu::scene::{GpuScene, TRIANGLE_BYTES, VERTEX_BYTES};
+use crate::layout::BvhParams;
 use crate::methods::Method;
 use crate::scene::Geometry;
 
@@ -34,30 +33,6 @@ use crate::scene::Geometry;
 pub const NODE_BINDINGS: u64 = 3;
 pub const TRIANGLE_BINDINGS: u64 = 2;
 pub const VERTEX_BINDINGS: u64 = 2;
-
-/// Host mirror of WGSL `BvhParams` (cast_bvh.wgsl).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable, PartialEq)]
-pub struct BvhParams {
-    pub scene_scale: f32,
-    pub node_count: u32,
-    pub node_split: u32,
-    pub tri_split: u32,
-    pub vert_split: u32,
-    pub _pad: [u32; 3],
-}
-
-/// (name, offset) of each field of [`BvhParams`], for the layout test.
-pub fn bvh_params_fields() -> Vec<(&'static str, usize)> {
-    use std::mem::offset_of;
-    vec![
-        ("scene_scale", offset_of!(BvhParams, scene_scale)),
-        ("node_count", offset_of!(BvhParams, node_count)),
-        ("node_split", offset_of!(BvhParams, node_split)),
-        ("tri_split", offset_of!(BvhParams, tri_split)),
-        ("vert_split", offset_of!(BvhParams, vert_split)),
-    ]
-}
 
 /// What the BVH of a [`GpuScene`] is, for reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]

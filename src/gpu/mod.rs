@@ -4,7 +4,6 @@
 pub mod bvh_scene;
 pub mod context;
 pub mod count;
-pub mod layout;
 pub mod pass;
 pub mod rays;
 pub mod renderer;

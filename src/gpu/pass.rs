@@ -16,8 +16,8 @@ use crate::accel::Accel;
 use crate::accel::BuildConfig;
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::gpu::layout::{CastParams, Hit};
 use crate::gpu::scene::GpuScene;
+use crate::layout::{CastParams, Hit};
 use crate::shaders::{self, Method};
 
 /// Format of the depth target: `r32float`.

@@ -62,76 +62,14 @@
 use crate::error::{Error, Result};
 use crate::gpu::pass::RayCasterOptions;
 use crate::gpu::scene::GpuScene;
+use crate::layout::RayParams;
+pub use crate::layout::{RayDesc, RayHit, HIT_BYTES, RAY_BYTES, RAY_INVALID};
 use crate::shaders;
 
 /// Dynamic-offset stride of the parameter slots.
 const PARAM_STRIDE: u64 = 256;
 /// Workgroup size of `cast_rays` (x).
 const WORKGROUP: u32 = 64;
-
-/// `flags` bit: the ray was invalid (zero or non-finite direction, non-finite origin, NaN t
-/// range) and reported as a miss.
-pub const RAY_INVALID: u32 = 1;
-
-/// One ray, 32 bytes. WGSL: `RayDesc` (`origin: vec4<f32>`, `dir: vec4<f32>`, with `t_min` and
-/// `t_max` in the `w` components).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct RayDesc {
-    pub origin: [f32; 3],
-    /// Hits need `t > t_min` (units of `dir`).
-    pub t_min: f32,
-    /// Any non-zero, finite length; `t` is measured in units of it.
-    pub dir: [f32; 3],
-    /// Hits need `t < t_max` (units of `dir`); `f32::INFINITY` for no bound.
-    pub t_max: f32,
-}
-
-impl RayDesc {
-    /// A ray with `t_min = 0`, `t_max = +inf`.
-    pub fn new(origin: [f32; 3], dir: [f32; 3]) -> RayDesc {
-        RayDesc {
-            origin,
-            t_min: 0.0,
-            dir,
-            t_max: f32::INFINITY,
-        }
-    }
-
-    /// Whether the GPU will treat this ray as invalid (see the [module docs](self)).
-    pub fn is_invalid(&self) -> bool {
-        !(self.origin.iter().all(|x| x.is_finite())
-            && self.dir.iter().all(|x| x.is_finite())
-            && self.dir != [0.0; 3]
-            && !self.t_min.is_nan()
-            && !self.t_max.is_nan())
-    }
-}
-
-/// One ray's nearest hit, 32 bytes. WGSL: `RayHit`. See the [module docs](self).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct RayHit {
-    /// Distance in units of the ray's direction; `+inf` on a miss.
-    pub t: f32,
-    pub u: f32,
-    pub v: f32,
-    /// Triangle id; `u32::MAX` ([`crate::MISS_ID`]) on a miss.
-    pub id: u32,
-    /// Unit geometric normal `normalize(cross(B − A, C − A))`; `(0, 0, 0)` on a miss.
-    pub normal: [f32; 3],
-    /// Bit 0 ([`RAY_INVALID`]): the ray was invalid.
-    pub flags: u32,
-}
-
-impl RayHit {
-    pub fn is_hit(&self) -> bool {
-        self.id != crate::MISS_ID
-    }
-    pub fn is_invalid(&self) -> bool {
-        self.flags & RAY_INVALID != 0
-    }
-}
 
 /// What [`Renderer::cast_rays`](crate::Renderer::cast_rays) returns.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -141,24 +79,6 @@ pub struct RayResults {
     /// Rays that were invalid (reported as misses with [`RAY_INVALID`] set).
     pub invalid_rays: usize,
 }
-
-/// One dispatch's parameters. WGSL: `RayParams`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-struct RayParams {
-    ray_first: u32,
-    ray_count: u32,
-    tri_first: u32,
-    tri_count: u32,
-    first_chunk: u32,
-    last_chunk: u32,
-    _pad: [u32; 2],
-}
-
-/// Bytes per ray in the rays buffer.
-pub const RAY_BYTES: u64 = std::mem::size_of::<RayDesc>() as u64;
-/// Bytes per hit in the hits buffer.
-pub const HIT_BYTES: u64 = std::mem::size_of::<RayHit>() as u64;
 
 struct PreparedBatch {
     bind_group: Option<wgpu::BindGroup>,
@@ -641,68 +561,4 @@ pub fn read_hits(device: &wgpu::Device, buf: &wgpu::Buffer, n: usize) -> Result<
     };
     buf.unmap();
     Ok(out)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Host struct sizes and offsets against naga's layout of the WGSL.
-    #[test]
-    fn layouts_match_the_wgsl() {
-        for m in crate::Method::ALL {
-            let module = naga::front::wgsl::parse_str(&shaders::rays_module(*m)).unwrap();
-            let mut v = naga::valid::Validator::new(
-                naga::valid::ValidationFlags::all(),
-                naga::valid::Capabilities::all(),
-            );
-            v.validate(&module).unwrap();
-            let mut layouter = naga::proc::Layouter::default();
-            layouter.update(module.to_ctx()).unwrap();
-            let find = |name: &str| {
-                let (h, ty) = module
-                    .types
-                    .iter()
-                    .find(|(_, t)| t.name.as_deref() == Some(name))
-                    .unwrap();
-                let offsets: Vec<(String, u32)> = match &ty.inner {
-                    naga::TypeInner::Struct { members, .. } => members
-                        .iter()
-                        .map(|m| (m.name.clone().unwrap(), m.offset))
-                        .collect(),
-                    _ => panic!("{name} is not a struct"),
-                };
-                (layouter[h].size, offsets)
-            };
-            let (size, off) = find("RayHit");
-            assert_eq!(size as usize, std::mem::size_of::<RayHit>());
-            let want = [
-                ("t", std::mem::offset_of!(RayHit, t)),
-                ("u", std::mem::offset_of!(RayHit, u)),
-                ("v", std::mem::offset_of!(RayHit, v)),
-                ("id", std::mem::offset_of!(RayHit, id)),
-                ("n", std::mem::offset_of!(RayHit, normal)),
-                ("flags", std::mem::offset_of!(RayHit, flags)),
-            ];
-            for ((n, o), (wn, wo)) in off.iter().zip(want) {
-                assert_eq!((n.as_str(), *o as usize), (wn, wo));
-            }
-            let (size, off) = find("RayDesc");
-            assert_eq!(size as usize, std::mem::size_of::<RayDesc>());
-            assert_eq!(off[1].1 as usize, std::mem::offset_of!(RayDesc, dir));
-            let (size, _) = find("RayParams");
-            assert_eq!(size as usize, std::mem::size_of::<RayParams>());
-        }
-    }
-
-    #[test]
-    fn invalid_rays_on_the_host() {
-        assert!(!RayDesc::new([0.0; 3], [0.0, 0.0, 1e-30]).is_invalid());
-        assert!(RayDesc::new([0.0; 3], [0.0; 3]).is_invalid());
-        assert!(RayDesc::new([f32::NAN, 0.0, 0.0], [1.0, 0.0, 0.0]).is_invalid());
-        assert!(RayDesc::new([0.0; 3], [f32::INFINITY, 0.0, 0.0]).is_invalid());
-        let mut r = RayDesc::new([0.0; 3], [1.0, 0.0, 0.0]);
-        r.t_max = f32::NAN;
-        assert!(r.is_invalid());
-    }
 }

@@ -1,0 +1,89 @@
+//! Host mirrors of every WGSL struct that crosses the CPU/GPU boundary, in one place, with the
+//! registry ([`mirrors`]) that `tests/shaders.rs` checks against naga's layout of the WGSL.
+//!
+//! A leaf module: it depends on neither wgpu nor `gpu/`, so that `accel/` can own its node
+//! type's behaviour without depending on the GPU code, and so that the layouts can be read
+//! and tested without a device.
+
+mod bvh;
+mod cast;
+#[cfg(feature = "lab")]
+mod count;
+mod rays;
+
+pub use bvh::{BvhNode, BvhParams};
+pub use cast::{CastParams, Hit};
+#[cfg(feature = "lab")]
+pub use count::{CountOut, CountParams};
+pub use rays::{RayDesc, RayHit, RayParams, HIT_BYTES, RAY_BYTES, RAY_INVALID};
+
+/// (WGSL field name, host byte offset) of each field of `$t`, in declaration order. `wgsl as
+/// host` names a host field that the WGSL calls differently. Padding fields (a leading `_`)
+/// are left out, as the layout test leaves out the WGSL ones.
+macro_rules! fields {
+    (@off $t:ty, $name:ident) => { std::mem::offset_of!($t, $name) };
+    (@off $t:ty, $name:ident, $host:ident) => { std::mem::offset_of!($t, $host) };
+    ($t:ty: $($name:ident $(as $host:ident)?),* $(,)?) => {
+        vec![$((stringify!($name), $crate::layout::fields!(@off $t, $name $(, $host)?))),*]
+    };
+}
+pub(crate) use fields;
+
+/// Which composed shader module declares a mirrored struct (any method's module will do: the
+/// structs do not depend on the method).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Module {
+    /// `shaders::resolve_module()` (common.wgsl).
+    Resolve,
+    /// `shaders::bvh_module(m)` (bvh.wgsl, bvh_traverse.wgsl).
+    Bvh,
+    /// `shaders::rays_module(m)` (cast_rays.wgsl).
+    Rays,
+    /// `shaders::compose(m, shaders::CAST_COUNT)` (cast_count.wgsl).
+    Count,
+}
+
+/// One host mirror of a WGSL struct: its name in the WGSL, its size, and its fields.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mirror {
+    /// The WGSL struct's name.
+    pub name: &'static str,
+    /// `size_of` the host struct (must equal the WGSL struct's span).
+    pub size: usize,
+    /// (WGSL field name, host offset), padding left out.
+    pub fields: Vec<(&'static str, usize)>,
+    /// Where the WGSL struct is declared.
+    pub module: Module,
+}
+
+impl Mirror {
+    fn of<T>(name: &'static str, module: Module, fields: Vec<(&'static str, usize)>) -> Mirror {
+        Mirror {
+            name,
+            size: std::mem::size_of::<T>(),
+            fields,
+            module,
+        }
+    }
+}
+
+/// Every host mirror of a WGSL struct. Adding a struct that crosses the boundary means adding
+/// it here; `tests/shaders.rs` then checks it.
+pub fn mirrors() -> Vec<Mirror> {
+    #[allow(unused_mut)]
+    let mut v = vec![
+        Mirror::of::<CastParams>("CastParams", Module::Resolve, cast::cast_params_fields()),
+        Mirror::of::<Hit>("Hit", Module::Resolve, cast::hit_fields()),
+        Mirror::of::<RayParams>("RayParams", Module::Rays, rays::ray_params_fields()),
+        Mirror::of::<RayDesc>("RayDesc", Module::Rays, rays::ray_desc_fields()),
+        Mirror::of::<RayHit>("RayHit", Module::Rays, rays::ray_hit_fields()),
+        Mirror::of::<BvhParams>("BvhParams", Module::Bvh, bvh::bvh_params_fields()),
+        Mirror::of::<BvhNode>("BvhNode", Module::Bvh, bvh::bvh_node_fields()),
+    ];
+    #[cfg(feature = "lab")]
+    v.extend([
+        Mirror::of::<CountParams>("CountParams", Module::Count, count::count_params_fields()),
+        Mirror::of::<CountOut>("CountOut", Module::Count, count::count_out_fields()),
+    ]);
+    v
+}

@@ -19,7 +19,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::frame::MISS_ID;
-use crate::gpu::count::{CountOut, Ray32};
+use crate::lab::count::{CountOut, Ray32};
 use crate::methods::Method;
 use crate::methods::{self, Arith, TriInput};
 use crate::scene::Geometry;
@@ -417,7 +417,7 @@ pub fn probe_fma(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<FmaReport
     if let Some(e) = pollster::block_on(scope.pop()) {
         return Err(Error::Gpu(format!("fma probe: {e}")));
     }
-    let out: Vec<f32> = bytemuck::pod_collect_to_vec(&crate::gpu::count::read_buffer(device, &rb)?);
+    let out: Vec<f32> = bytemuck::pod_collect_to_vec(&crate::gpu::kit::read_buffer(device, &rb)?);
     Ok(FmaReport {
         fma_is_fused: out[0] != 0.0,
         plain_mul_sub_is_contracted: out[1] != 0.0,

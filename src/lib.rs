@@ -7,6 +7,7 @@
 //! kinds, barycentric order, miss values).
 
 pub mod accel;
+#[cfg(feature = "lab")]
 pub mod accuracy;
 pub mod camera;
 pub mod diff;
@@ -14,6 +15,8 @@ pub mod error;
 pub mod frame;
 pub mod gltf_load;
 pub mod gpu;
+#[cfg(feature = "lab")]
+pub mod lab;
 pub mod layout;
 pub mod methods;
 pub mod output;
@@ -21,6 +24,7 @@ pub mod procedural;
 pub mod reference;
 pub mod scene;
 pub mod shaders;
+#[cfg(feature = "lab")]
 pub mod stability;
 
 pub use accel::Accel;
@@ -32,7 +36,7 @@ pub use gpu::context::{GpuContext, GpuFaults};
 pub use gpu::pass::{BvhKernel, DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
 pub use gpu::rays::{RayBatch, RayResults};
 pub use gpu::renderer::{RenderStats, Renderer, DEFAULT_MAX_IMAGE_PIXELS};
-pub use gpu::scene::GpuScene;
+pub use gpu::scene::{GpuScene, UploadOptions};
 pub use layout::{RayDesc, RayHit};
 pub use methods::Method;
 pub use scene::{

@@ -15,7 +15,7 @@
 use glam::{DVec3, Vec3};
 
 use crate::accuracy::{ray, ray_to};
-use crate::gpu::count::Ray32;
+use crate::lab::count::Ray32;
 use crate::procedural::{icosphere, SplitMix64};
 use crate::scene::Geometry;
 
@@ -450,7 +450,7 @@ pub fn reference(case: &Case) -> Vec<Vec<crate::accuracy::ExactHit>> {
 pub fn run_case(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
-    counter: &crate::gpu::count::RayCounter,
+    counter: &crate::lab::count::RayCounter,
     case: &Case,
     exact: &[Vec<crate::accuracy::ExactHit>],
 ) -> crate::Result<CaseResult> {

@@ -14,12 +14,12 @@ use tuvcast::{
 fn renderer(method: Method, accel: Accel) -> Renderer {
     Renderer::new(RayCasterOptions {
         method,
-        accel,
         ..Default::default()
     })
     .unwrap_or_else(|e| {
         panic!("cannot create the renderer (GPU tests fail, not skip, without an adapter): {e}")
     })
+    .with_upload_options(tuvcast::UploadOptions::with_accel(accel))
 }
 
 fn cam(w: u32, h: u32, eye: DVec3, target: DVec3, vfov: f64) -> Camera {
@@ -71,11 +71,11 @@ fn check(label: &str, geom: &Geometry, camera: &Camera, opts: &RenderOptions) ->
         for &kernel in kernels {
             let mut bvh = Renderer::new(RayCasterOptions {
                 method: m,
-                accel: Accel::Bvh,
                 bvh_kernel: kernel,
                 ..Default::default()
             })
-            .unwrap();
+            .unwrap()
+            .with_upload_options(tuvcast::UploadOptions::with_accel(Accel::Bvh));
             let sb = bvh.upload(geom).unwrap();
             assert_eq!(sb.accel(), Accel::Bvh);
             let b = bvh.render(&sb, camera, opts).unwrap();

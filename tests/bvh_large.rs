@@ -21,11 +21,9 @@ fn ten_million_triangles_render() {
         bvh.depth(),
         bvh.stats().build_time.as_secs_f64()
     );
-    let mut r = Renderer::new(RayCasterOptions {
-        accel: Accel::Bvh,
-        ..Default::default()
-    })
-    .unwrap_or_else(|e| panic!("cannot create the renderer (GPU tests fail, not skip): {e}"));
+    let mut r = Renderer::new(RayCasterOptions::default())
+        .unwrap_or_else(|e| panic!("cannot create the renderer (GPU tests fail, not skip): {e}"))
+        .with_upload_options(tuvcast::UploadOptions::with_accel(Accel::Bvh));
     let limit = {
         let l = r.device().limits();
         l.max_storage_buffer_binding_size.min(l.max_buffer_size)

@@ -188,11 +188,11 @@ fn a_large_render_is_split_into_several_submissions_with_the_same_result() {
     let opts = tuvcast::RayCasterOptions {
         max_chunk: 100,
         max_tests_per_dispatch: 64 * 64 * 100,
-        accel: tuvcast::Accel::None,
         ..Default::default()
     };
-    let mut r =
-        Renderer::with_context(context(tuvcast::gpu::context::wanted_limits), opts).unwrap();
+    let mut r = Renderer::with_context(context(tuvcast::gpu::context::wanted_limits), opts)
+        .unwrap()
+        .with_upload_options(tuvcast::UploadOptions::with_accel(tuvcast::Accel::None));
     let scene = r.upload(&g).unwrap();
     r.set_tests_per_submit(200_000);
     let split = r.render(&scene, &cam, &RenderOptions::default()).unwrap();

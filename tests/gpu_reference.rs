@@ -211,10 +211,10 @@ fn tiles_and_chunks_do_not_change_the_answer() {
     let camera = cam(70, 45, DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, 60.0);
     let mut whole = Renderer::new(tuvcast::RayCasterOptions {
         max_tests_per_dispatch: u64::MAX / 2,
-        accel: tuvcast::Accel::None,
         ..Default::default()
     })
-    .unwrap();
+    .unwrap()
+    .with_upload_options(tuvcast::UploadOptions::with_accel(tuvcast::Accel::None));
     let s = whole.upload(&g).unwrap();
     let a = whole
         .render(&s, &camera, &RenderOptions::default())
@@ -223,10 +223,10 @@ fn tiles_and_chunks_do_not_change_the_answer() {
     let mut split = Renderer::new(tuvcast::RayCasterOptions {
         max_chunk: 37,
         max_tests_per_dispatch: 64 * 37,
-        accel: tuvcast::Accel::None,
         ..Default::default()
     })
-    .unwrap();
+    .unwrap()
+    .with_upload_options(tuvcast::UploadOptions::with_accel(tuvcast::Accel::None));
     split.set_tests_per_submit(100_000);
     let s2 = split.upload(&g).unwrap();
     let b = split
@@ -249,11 +249,9 @@ fn last_of_seventy_thousand_triangles_is_tested() {
     let g = tuvcast::procedural::last_one_visible(n);
     let camera = cam(16, 16, DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, 40.0);
     // The plain list: the chunks are what is under test.
-    let mut r = Renderer::new(tuvcast::RayCasterOptions {
-        accel: tuvcast::Accel::None,
-        ..Default::default()
-    })
-    .unwrap();
+    let mut r = Renderer::new(tuvcast::RayCasterOptions::default())
+        .unwrap()
+        .with_upload_options(tuvcast::UploadOptions::with_accel(tuvcast::Accel::None));
     let s = r.upload(&g).unwrap();
     let f = r.render(&s, &camera, &RenderOptions::default()).unwrap();
     let hits = f.ids.iter().filter(|&&i| i == n - 1).count();

@@ -4,7 +4,7 @@
 
 use glam::{DVec3, Vec3};
 use tuvcast::accuracy::count_cpu;
-use tuvcast::gpu::count::{Ray32, RayCounter};
+use tuvcast::lab::count::{Ray32, RayCounter};
 use tuvcast::methods::Plain;
 use tuvcast::reference::ReferenceFrame;
 use tuvcast::{

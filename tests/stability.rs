@@ -2,7 +2,7 @@
 //! the assertions that follow from what each method promises (docs/methods.md). GPU tests
 //! fail, not skip, without an adapter.
 
-use tuvcast::gpu::count::RayCounter;
+use tuvcast::lab::count::RayCounter;
 use tuvcast::stability::{self, CaseResult};
 use tuvcast::{GpuContext, Method};
 

@@ -100,9 +100,9 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         for &m in &methods {
             let mut r = Renderer::new(RayCasterOptions {
                 method: m,
-                accel: tuvcast::Accel::None,
                 ..Default::default()
-            })?;
+            })?
+            .with_upload_options(tuvcast::UploadOptions::with_accel(tuvcast::Accel::None));
             adapter = r.adapter_name();
             let s = r.upload(&g)?;
             r.render(&s, &camera, &RenderOptions::default())?;

@@ -226,11 +226,13 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     let mut kernels: Vec<(BvhKernel, Renderer)> = Vec::new();
     for &k in &x.kernels {
         let r = Renderer::new(RayCasterOptions {
-            accel: Accel::Bvh,
-            bvh_build: config,
             bvh_kernel: k,
             ..Default::default()
-        })?;
+        })?
+        .with_upload_options(tuvcast::UploadOptions {
+            accel: Accel::Bvh,
+            bvh_build: config,
+        });
         kernels.push((k, r));
     }
     if kernels.is_empty() {
@@ -248,10 +250,8 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     let mut rq_rows = Vec::new();
 
     // Crossover: the plain list against the BVH on small spheres.
-    let mut plain_r = Renderer::new(RayCasterOptions {
-        accel: Accel::None,
-        ..Default::default()
-    })?;
+    let mut plain_r = Renderer::new(RayCasterOptions::default())?
+        .with_upload_options(tuvcast::UploadOptions::with_accel(Accel::None));
     let r = &mut kernels[0].1;
     for &n in &x.crossover {
         let (g, camera) = scene(&format!("sphere-{n}"), w, h)?;

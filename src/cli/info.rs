@@ -56,7 +56,7 @@ pub fn run(a: &InfoArgs) -> Result<()> {
             let (total, parts) = match (&bvh, used) {
                 (Some(bvh), Accel::Bvh) => {
                     let nodes = 32 * bvh.nodes().len() as u64;
-                    let total = tuvcast::gpu::bvh_scene::bvh_gpu_bytes(verts as usize, bvh) + extra;
+                    let total = tuvcast::gpu::scene::bvh_gpu_bytes(verts as usize, bvh) + extra;
                     (
                         total,
                         serde_json::json!({

@@ -79,9 +79,9 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     let geometry = scene.geometry();
     let mut renderer = Renderer::new(RayCasterOptions {
         method: a.method,
-        accel: a.accel,
         ..Default::default()
-    })?;
+    })?
+    .with_upload_options(tuvcast::UploadOptions::with_accel(a.accel));
     renderer.set_max_image_pixels(max_pixels);
     let gpu = renderer.upload(&geometry)?;
     let upload_ms = ms(t1);

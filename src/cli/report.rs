@@ -11,8 +11,8 @@ use glam::DVec3;
 use indicatif::{ProgressBar, ProgressStyle};
 use plotters::prelude::*;
 use tuvcast::accuracy::{self, measure, Metrics};
-use tuvcast::gpu::count::{CountOut, RayCounter};
 use tuvcast::gpu::pass::{create_targets, RayCaster, RayCasterOptions, RenderOptions, Targets};
+use tuvcast::lab::count::{CountOut, RayCounter};
 use tuvcast::{procedural, stability, Camera, Geometry, GpuContext, GpuScene, Method};
 
 /// Options of the methods suite.

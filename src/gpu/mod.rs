@@ -1,10 +1,14 @@
 //! Everything that touches wgpu. Functions take `&Device, &Queue` from the caller; only
 //! [`context::GpuContext`] (used by the CLI, the [`renderer::Renderer`] and tests) creates them.
+//!
+//! The passes ([`pass`]: images, [`rays`]: ray batches) are built from one toolkit ([`kit`])
+//! and plan their dispatches with one pure planner ([`plan`]); [`scene`] holds the uploaded
+//! geometry and its acceleration.
 
-pub mod bvh_scene;
 pub mod context;
-pub mod count;
+pub mod kit;
 pub mod pass;
+pub mod plan;
 pub mod rays;
 pub mod renderer;
 pub mod scene;

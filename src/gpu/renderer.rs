@@ -7,9 +7,14 @@ use crate::camera::{Camera, Projection};
 use crate::error::{Error, Result};
 use crate::frame::{Frame, MISS_ID};
 use crate::gpu::context::GpuContext;
-use crate::gpu::pass::{create_targets, RayCaster, RayCasterOptions, RenderOptions, Targets};
+use crate::gpu::kit::{create, read_rows, scoped, wait};
+use crate::gpu::pass::{
+    create_targets, DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets,
+};
 use crate::gpu::rays::{RayDesc, RayResults, SliceCaster};
-use crate::gpu::scene::GpuScene;
+use crate::gpu::scene::{GpuScene, UploadOptions};
+
+pub use crate::gpu::kit::padded_row_bytes;
 use crate::scene::Geometry;
 
 /// Bounds on one submission's work, so no single submission runs for seconds on lavapipe.
@@ -44,6 +49,8 @@ struct TargetSet {
 pub struct Renderer {
     ctx: GpuContext,
     caster: RayCaster,
+    /// What [`Renderer::upload`] uploads with.
+    upload: UploadOptions,
     targets: Option<TargetSet>,
     tests_per_submit: u64,
     max_image_pixels: u64,
@@ -63,6 +70,7 @@ impl Renderer {
         Ok(Renderer {
             ctx,
             caster,
+            upload: UploadOptions::default(),
             targets: None,
             tests_per_submit: DEFAULT_TESTS_PER_SUBMIT,
             max_image_pixels: DEFAULT_MAX_IMAGE_PIXELS,
@@ -100,27 +108,40 @@ impl Renderer {
         self.max_image_pixels
     }
 
-    /// Uploads geometry to this renderer's device, with the per-triangle data of this
-    /// renderer's method.
+    /// Sets what [`Renderer::upload`] uploads with (default: [`UploadOptions::default`], the
+    /// acceleration picked by triangle count).
+    pub fn with_upload_options(mut self, upload: UploadOptions) -> Renderer {
+        self.upload = upload;
+        self
+    }
+    pub fn set_upload_options(&mut self, upload: UploadOptions) {
+        self.upload = upload;
+    }
+    pub fn upload_options(&self) -> &UploadOptions {
+        &self.upload
+    }
+
+    /// Uploads geometry to this renderer's device with its [`UploadOptions`] (a BVH is built
+    /// on the host first where they ask for one) and the per-triangle data of this renderer's
+    /// method.
     pub fn upload(&self, geometry: &Geometry) -> Result<GpuScene> {
         self.ctx.faults.check()?;
-        // The acceleration of the options (`RayCasterOptions::accel`; a BVH is built on the
-        // host first) and the per-triangle data of this renderer's method.
-        let o = self.caster.options();
         let scene = GpuScene::upload_accel(
             &self.ctx.device,
             &self.ctx.queue,
             geometry,
-            o.accel,
-            &o.bvh_build,
-            o.method,
+            &self.upload,
+            self.caster.options().method,
         )?;
         self.ctx.faults.check()?;
         Ok(scene)
     }
 
-    /// Renders one view and reads it back. `z` is computed on the host in f64 from `t` and the
-    /// camera's exact ray directions.
+    /// Renders one view and reads it back. The [`Frame`] holds both depths: `t` from the GPU,
+    /// and `z` computed on the host in f64 from `t` and the camera's exact ray directions. So
+    /// the depth target must hold ray `t`, and `opts.depth` must be [`DepthKind::RayT`] (the
+    /// default); [`DepthKind::CameraZ`] is for [`RayCaster`] targets an embedder reads
+    /// itself, and is refused here with [`Error::InvalidArgument`] rather than ignored.
     pub fn render(
         &mut self,
         scene: &GpuScene,
@@ -128,6 +149,13 @@ impl Renderer {
         opts: &RenderOptions,
     ) -> Result<Frame> {
         let (w, h) = (camera.width, camera.height);
+        if opts.depth != DepthKind::RayT {
+            return Err(Error::InvalidArgument(
+                "Renderer::render reads ray t back and computes z itself (Frame::z): \
+                 RenderOptions::depth must be DepthKind::RayT"
+                    .into(),
+            ));
+        }
         self.ctx.faults.check()?;
         let max_dim = self.ctx.device.limits().max_texture_dimension_2d;
         if w == 0 || h == 0 || w > max_dim || h > max_dim {
@@ -153,33 +181,29 @@ impl Renderer {
             bary: &set.textures[1],
             ids: &set.textures[2],
         };
-        let opts = RenderOptions {
-            depth: crate::gpu::pass::DepthKind::RayT,
-            ..*opts
-        };
-        let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let plan = self
-            .caster
-            .prepare(device, queue, scene, camera, &targets, &opts)?
-            .clone();
-
+        let caster = &mut self.caster;
+        let tests_per_submit = self.tests_per_submit;
         let start = Instant::now();
-        let ranges = plan.split(self.tests_per_submit);
-        for (i, r) in ranges.iter().enumerate() {
-            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("tuvcast"),
-            });
-            self.caster.encode_range(&mut enc, r.clone(), None)?;
-            if i + 1 == ranges.len() {
-                copy_out(&mut enc, set);
+        let what = || "rendering".to_string();
+        let (plan, ranges) = scoped(device, wgpu::ErrorFilter::Validation, what, || {
+            let plan = caster
+                .prepare(device, queue, scene, camera, &targets, opts)?
+                .clone();
+            let ranges = plan.split(tests_per_submit);
+            for (i, r) in ranges.iter().enumerate() {
+                let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("tuvcast"),
+                });
+                caster.encode_range(&mut enc, r.clone(), None)?;
+                if i + 1 == ranges.len() {
+                    copy_out(&mut enc, set);
+                }
+                queue.submit([enc.finish()]);
+                wait(device)?;
             }
-            queue.submit([enc.finish()]);
-            wait(device)?;
-        }
+            Ok((plan, ranges))
+        })?;
         let gpu_wall_ms = start.elapsed().as_secs_f64() * 1e3;
-        if let Some(e) = pollster::block_on(validation.pop()) {
-            return Err(Error::Gpu(e.to_string()));
-        }
         let frame = read_frame(device, set, camera)?;
         self.ctx.faults.check()?;
         self.stats = RenderStats {
@@ -227,36 +251,29 @@ impl Renderer {
         // Free the old targets first, so a resize never holds both sets.
         self.targets = None;
         let device = &self.ctx.device;
-        let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-        let textures = create_targets(device, width, height, wgpu::TextureUsages::COPY_SRC);
-        let readback = [4u32, 8, 4].map(|bpp| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("tuvcast readback"),
-                size: padded_row_bytes(width, bpp) as u64 * height as u64,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
+        let what = || {
+            format!("out of memory allocating the {width}x{height} targets and readback buffers")
+        };
+        let set = scoped(device, wgpu::ErrorFilter::OutOfMemory, what, || {
+            let textures = create_targets(device, width, height, wgpu::TextureUsages::COPY_SRC);
+            let readback = [4u32, 8, 4].map(|bpp| {
+                create(
+                    device,
+                    "tuvcast readback",
+                    padded_row_bytes(width, bpp) as u64 * height as u64,
+                    wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                )
+            });
+            Ok(TargetSet {
+                width,
+                height,
+                textures,
+                readback,
             })
-        });
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!(
-                "out of memory allocating the {width}x{height} targets and readback buffers: {e}"
-            )));
-        }
-        self.targets = Some(TargetSet {
-            width,
-            height,
-            textures,
-            readback,
-        });
+        })?;
+        self.targets = Some(set);
         Ok(())
     }
-}
-
-/// Bytes per row of a texture copy: `width × bytes_per_pixel`, padded up to wgpu's required
-/// 256-byte alignment (`COPY_BYTES_PER_ROW_ALIGNMENT`).
-pub fn padded_row_bytes(width: u32, bytes_per_pixel: u32) -> u32 {
-    let row = width * bytes_per_pixel;
-    row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
 }
 
 fn copy_out(enc: &mut wgpu::CommandEncoder, set: &TargetSet) {
@@ -278,45 +295,6 @@ fn copy_out(enc: &mut wgpu::CommandEncoder, set: &TargetSet) {
             },
         );
     }
-}
-
-fn wait(device: &wgpu::Device) -> Result<()> {
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map(|_| ())
-        .map_err(|e| Error::Gpu(format!("waiting for the GPU: {e}")))
-}
-
-/// Maps a readback buffer and strips the row padding, giving tightly packed rows, top-down.
-fn read_rows(
-    device: &wgpu::Device,
-    buf: &wgpu::Buffer,
-    width: u32,
-    height: u32,
-    bpp: u32,
-) -> Result<Vec<u8>> {
-    let slice = buf.slice(..);
-    let (tx, rx) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
-    wait(device)?;
-    rx.recv()
-        .map_err(|_| Error::Gpu("readback callback dropped".into()))?
-        .map_err(|e| Error::Gpu(format!("mapping the readback buffer: {e}")))?;
-    let padded = padded_row_bytes(width, bpp) as usize;
-    let row = (width * bpp) as usize;
-    let mut out = Vec::with_capacity(row * height as usize);
-    {
-        let data = slice
-            .get_mapped_range()
-            .map_err(|e| Error::Gpu(format!("reading the readback buffer: {e:?}")))?;
-        for r in 0..height as usize {
-            out.extend_from_slice(&data[r * padded..r * padded + row]);
-        }
-    }
-    buf.unmap();
-    Ok(out)
 }
 
 fn read_frame(device: &wgpu::Device, set: &TargetSet, camera: &Camera) -> Result<Frame> {

@@ -1,0 +1,72 @@
+//! Compute pipelines from composed WGSL, created trusted (the one place that says why that is
+//! sound), and error scopes that turn wgpu's errors into [`Error::Gpu`].
+
+use crate::error::{Error, Result};
+
+/// A compute pipeline for `entry` of the WGSL `source`, with one bind group of `entries`.
+pub fn compute_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    source: &str,
+    entry: &str,
+    entries: &[wgpu::BindGroupLayoutEntry],
+) -> wgpu::ComputePipeline {
+    let desc = wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    };
+    // SAFETY: naga's runtime checks are (1) clamped buffer indices and (2) a counter that
+    // bounds every loop. (1) is unneeded because every index the shaders read is validated on
+    // the host before upload (`GpuScene` refuses triangles whose indices are not below the
+    // vertex count; pixel, ray and triangle ranges come from the host's plan, and buffers are
+    // sized for them: a ray batch's `prepare` checks that its buffers hold `count` elements).
+    // (2) is unneeded because every loop runs over a count from the uniform parameters, and a
+    // BVH traversal enters each node at most once with a stack the host checks is deep enough.
+    // Together they cost about 2.5x in the brute-force loop on lavapipe.
+    let module = unsafe {
+        device.create_shader_module_trusted(desc, wgpu::ShaderRuntimeChecks::unchecked())
+    };
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries,
+    });
+    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(label),
+        layout: Some(&pl),
+        module: &module,
+        entry_point: Some(entry),
+        compilation_options: Default::default(),
+        cache: None,
+    })
+}
+
+/// Runs `f` inside an error scope of `filter`; an error the scope caught becomes
+/// [`Error::Gpu`] with `what` in front. The scope is popped whether or not `f` succeeds; an
+/// error `f` returns itself comes first.
+pub fn scoped<T>(
+    device: &wgpu::Device,
+    filter: wgpu::ErrorFilter,
+    what: impl FnOnce() -> String,
+    f: impl FnOnce() -> Result<T>,
+) -> Result<T> {
+    let scope = device.push_error_scope(filter);
+    let out = f();
+    let caught = pollster::block_on(scope.pop());
+    match (out, caught) {
+        (Ok(_), Some(e)) => Err(Error::Gpu(format!("{}: {e}", what()))),
+        (out, _) => out,
+    }
+}
+
+/// Waits until the device is idle.
+pub fn wait(device: &wgpu::Device) -> Result<()> {
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map(|_| ())
+        .map_err(|e| Error::Gpu(format!("waiting for the GPU: {e}")))
+}

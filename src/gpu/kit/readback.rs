@@ -1,0 +1,76 @@
+//! Reading GPU buffers back: one map-and-read ([`read_buffer`]), with typed ([`read_pod`]) and
+//! row-padded texture-copy ([`read_rows`]) forms on top.
+
+use crate::error::{Error, Result};
+
+/// Maps the first `bytes` of a `MAP_READ` buffer, waits for the GPU, hands the mapped bytes
+/// to `f`, and unmaps.
+fn with_mapped<T>(
+    device: &wgpu::Device,
+    buf: &wgpu::Buffer,
+    bytes: u64,
+    f: impl FnOnce(&[u8]) -> T,
+) -> Result<T> {
+    let slice = buf.slice(..bytes);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    super::pipeline::wait(device)?;
+    rx.recv()
+        .map_err(|_| Error::Gpu("readback callback dropped".into()))?
+        .map_err(|e| Error::Gpu(format!("mapping the readback buffer: {e}")))?;
+    let out = {
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| Error::Gpu(format!("reading the readback buffer: {e:?}")))?;
+        f(&data)
+    };
+    buf.unmap();
+    Ok(out)
+}
+
+/// The whole content of a `MAP_READ` buffer.
+pub fn read_buffer(device: &wgpu::Device, buf: &wgpu::Buffer) -> Result<Vec<u8>> {
+    with_mapped(device, buf, buf.size(), <[u8]>::to_vec)
+}
+
+/// The first `n` `T`s of a `MAP_READ` buffer.
+pub fn read_pod<T: bytemuck::Pod>(
+    device: &wgpu::Device,
+    buf: &wgpu::Buffer,
+    n: usize,
+) -> Result<Vec<T>> {
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let bytes = (n * std::mem::size_of::<T>()) as u64;
+    with_mapped(device, buf, bytes, bytemuck::pod_collect_to_vec)
+}
+
+/// Bytes per row of a texture copy: `width × bytes_per_pixel`, padded up to wgpu's required
+/// 256-byte alignment (`COPY_BYTES_PER_ROW_ALIGNMENT`).
+pub fn padded_row_bytes(width: u32, bytes_per_pixel: u32) -> u32 {
+    let row = width * bytes_per_pixel;
+    row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
+}
+
+/// A texture copy's rows read back with the row padding stripped: tightly packed rows,
+/// top-down.
+pub fn read_rows(
+    device: &wgpu::Device,
+    buf: &wgpu::Buffer,
+    width: u32,
+    height: u32,
+    bpp: u32,
+) -> Result<Vec<u8>> {
+    let padded = padded_row_bytes(width, bpp) as usize;
+    let row = (width * bpp) as usize;
+    with_mapped(device, buf, buf.size(), |data| {
+        let mut out = Vec::with_capacity(row * height as usize);
+        for r in 0..height as usize {
+            out.extend_from_slice(&data[r * padded..r * padded + row]);
+        }
+        out
+    })
+}

@@ -1,0 +1,327 @@
+//! [`RayCaster`]: tuvcast's compute pass, recorded into the caller's encoder.
+//!
+//! The caller owns the `Device`, `Queue`, `CommandEncoder` and the target textures. As in
+//! glyphon and egui-wgpu, [`RayCaster::prepare`] uploads the per-view parameters and builds bind
+//! groups, and [`RayCaster::encode`] records the dispatches. Nothing here submits or polls.
+//!
+//! Work is split into dispatches of one pixel tile × one triangle chunk ([`Plan`]). The
+//! nearest hit is carried between chunks in an internal storage buffer, and a final resolve
+//! dispatch per tile writes the targets.
+
+use std::ops::Range;
+
+use super::options::{BvhKernel, RayCasterOptions, RenderOptions};
+use super::targets::{Targets, FORMATS};
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+use crate::gpu::kit::bind::{entry, OUTPUT};
+use crate::gpu::kit::params::{offset, slot_binding};
+use crate::gpu::kit::{
+    compute_pipeline, pass_layout_entries, resolve_layout_entries, scoped, Output, ParamSlots,
+    Scratch,
+};
+use crate::gpu::plan::{Kernel, Plan};
+use crate::gpu::scene::GpuScene;
+use crate::layout::{CastParams, Hit};
+use crate::shaders;
+
+struct Prepared {
+    cast_bg: wgpu::BindGroup,
+    resolve_bg: wgpu::BindGroup,
+    bvh: bool,
+    plan: Plan,
+}
+
+/// Tuvcast's compute pipelines plus per-view scratch buffers (grown as needed, reused).
+pub struct RayCaster {
+    opts: RayCasterOptions,
+    brute: wgpu::ComputePipeline,
+    /// The configured BVH kernel; `None` where it needs a feature the device lacks
+    /// ([`BvhKernel::Subgroup`] without `SUBGROUP`): plain scenes still render, and
+    /// [`RayCaster::prepare`] refuses a BVH scene with [`Error::DeviceLimit`].
+    bvh: Option<wgpu::ComputePipeline>,
+    resolve: wgpu::ComputePipeline,
+    params: ParamSlots,
+    hits: Scratch,
+    prepared: Option<Prepared>,
+}
+
+const PARAMS_BYTES: u64 = std::mem::size_of::<CastParams>() as u64;
+
+impl RayCaster {
+    /// Builds the pipelines for `opts.method`: brute force, the configured BVH kernel and the
+    /// resolve pass.
+    pub fn new(device: &wgpu::Device, opts: RayCasterOptions) -> Result<RayCaster> {
+        opts.validate()?;
+        opts.method.check(device)?;
+        let m = opts.method;
+        let what = || format!("creating the {} pipelines", m.name());
+        let (brute, bvh, resolve) = scoped(device, wgpu::ErrorFilter::Validation, what, || {
+            let brute = compute_pipeline(
+                device,
+                "tuvcast cast",
+                &shaders::cast_module(m),
+                "cast_primary",
+                &pass_layout_entries(PARAMS_BYTES, Output::Hits, false),
+            );
+            let resolve = compute_pipeline(
+                device,
+                "tuvcast resolve",
+                &shaders::resolve_module(),
+                "resolve",
+                &resolve_layout_entries(PARAMS_BYTES, FORMATS),
+            );
+            Ok((brute, bvh_pipeline(device, &opts), resolve))
+        })?;
+        Ok(RayCaster {
+            opts,
+            brute,
+            bvh,
+            resolve,
+            params: ParamSlots::new("tuvcast params"),
+            hits: Scratch::new("tuvcast hits", wgpu::BufferUsages::STORAGE),
+            prepared: None,
+        })
+    }
+
+    pub fn options(&self) -> &RayCasterOptions {
+        &self.opts
+    }
+
+    /// Uploads the view's parameters and binds `scene` and `targets`. The camera's size must
+    /// equal the targets' size. Call again whenever the camera, scene or targets change.
+    ///
+    /// Why a separate `prepare`: the per-view parameters (ray generator, tiles, chunks) go
+    /// into a uniform buffer with `queue.write_buffer`, which needs the queue, and
+    /// [`RayCaster::encode`] never touches the queue: it only records into the caller's
+    /// encoder, so the caller decides when (and with what else) to submit. `queue.write_buffer`
+    /// is ordered before any later `queue.submit`, so `prepare` → `encode` → `submit` is safe.
+    /// Targets are validated here ([`Targets::validate`]): a wrong format, a missing
+    /// `STORAGE_BINDING` or unequal sizes give [`Error::InvalidArgument`], not a panic.
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &GpuScene,
+        camera: &Camera,
+        targets: &Targets,
+        opts: &RenderOptions,
+    ) -> Result<&Plan> {
+        let (w, h) = self.validate(device, scene, camera, targets, opts)?;
+        let n = scene.triangle_count;
+        let o = &self.opts;
+        let plan = if scene.is_bvh() {
+            let g = o.bvh_kernel.group_pixels();
+            Plan::bvh(w, h, n, o.max_bvh_pixels_per_dispatch, g)
+        } else {
+            Plan::brute(w, h, n, o.max_chunk, o.max_tests_per_dispatch)
+        };
+        let base = base_params(camera, w, h, opts);
+        let slots: Vec<CastParams> = plan
+            .slots()
+            .iter()
+            .map(|s| CastParams {
+                tile_origin: s.tile.origin,
+                tile_size: s.tile.size,
+                tri_first: s.chunk.first,
+                tri_count: s.chunk.count,
+                first_chunk: u32::from(s.first_chunk),
+                ..base
+            })
+            .collect();
+
+        let hits_size = (w as u64 * h as u64 * std::mem::size_of::<Hit>() as u64).max(16);
+        let max = device.limits().max_storage_buffer_binding_size;
+        if hits_size > max {
+            return Err(Error::DeviceLimit(format!(
+                "image {w}x{h} needs a {hits_size}-byte hit buffer, above the device's max_storage_buffer_binding_size of {max}"
+            )));
+        }
+        let what = || "out of memory allocating per-view buffers".to_string();
+        let (params, hits) = scoped(device, wgpu::ErrorFilter::OutOfMemory, what, || {
+            Ok((
+                self.params.write(device, queue, &slots),
+                self.hits.ensure(device, hits_size),
+            ))
+        })?;
+
+        let params_binding = slot_binding::<CastParams>(&params);
+        let mut entries = vec![
+            entry(0, params_binding.clone()),
+            entry(OUTPUT, hits.as_entire_binding()),
+        ];
+        entries.extend(scene.bind_entries());
+        let (label, pipeline) = match &self.bvh {
+            Some(p) if scene.is_bvh() => ("tuvcast cast bvh", p),
+            _ => ("tuvcast cast", &self.brute),
+        };
+        let cast_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(label),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &entries,
+        });
+        let views = [targets.depth, targets.bary, targets.ids]
+            .map(|t| t.create_view(&wgpu::TextureViewDescriptor::default()));
+        let mut entries = vec![entry(0, params_binding), entry(1, hits.as_entire_binding())];
+        entries.extend(
+            (2..)
+                .zip(&views)
+                .map(|(b, v)| entry(b, wgpu::BindingResource::TextureView(v))),
+        );
+        let resolve_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("tuvcast resolve"),
+            layout: &self.resolve.get_bind_group_layout(0),
+            entries: &entries,
+        });
+        self.prepared = Some(Prepared {
+            cast_bg,
+            resolve_bg,
+            bvh: scene.is_bvh(),
+            plan,
+        });
+        Ok(&self.prepared.as_ref().unwrap().plan)
+    }
+
+    /// The checks of [`RayCaster::prepare`]; returns the targets' size.
+    fn validate(
+        &self,
+        device: &wgpu::Device,
+        scene: &GpuScene,
+        camera: &Camera,
+        targets: &Targets,
+        opts: &RenderOptions,
+    ) -> Result<(u32, u32)> {
+        let (w, h) = targets.validate()?;
+        scene.check_serves(self.opts.method, "caster")?;
+        if (w, h) != (camera.width, camera.height) {
+            return Err(Error::InvalidArgument(format!(
+                "camera is {}x{} but the targets are {w}x{h}",
+                camera.width, camera.height
+            )));
+        }
+        let max_dim = device.limits().max_texture_dimension_2d;
+        if w > max_dim || h > max_dim {
+            return Err(Error::DeviceLimit(format!(
+                "image {w}x{h} exceeds the device's max_texture_dimension_2d of {max_dim}"
+            )));
+        }
+        opts.validate()?;
+        if scene.is_bvh() && self.bvh.is_none() {
+            return Err(Error::DeviceLimit(
+                "BvhKernel::Subgroup needs wgpu::Features::SUBGROUP, which this device lacks"
+                    .into(),
+            ));
+        }
+        Ok((w, h))
+    }
+
+    /// Bytes of internal per-view buffers (parameters and carried hits) this caster holds.
+    /// They are grown when a view needs more and reused otherwise, never shrunk: repeated
+    /// `prepare` calls at one size, or a smaller size after a larger one, keep this constant.
+    pub fn scratch_bytes(&self) -> u64 {
+        self.params.bytes() + self.hits.bytes()
+    }
+
+    /// The plan of the last [`RayCaster::prepare`].
+    pub fn plan(&self) -> Option<&Plan> {
+        self.prepared.as_ref().map(|p| &p.plan)
+    }
+
+    /// Records every dispatch of the prepared view into `encoder`, in one compute pass.
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder) -> Result<()> {
+        let n = self.plan().map_or(0, |p| p.dispatch_count());
+        self.encode_range(encoder, 0..n, None)
+    }
+
+    /// Records dispatches `range` of the prepared plan (see [`Plan::split`]), optionally with
+    /// timestamp writes at the pass's start and end.
+    pub fn encode_range(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        range: Range<usize>,
+        timestamps: Option<wgpu::ComputePassTimestampWrites<'_>>,
+    ) -> Result<()> {
+        let p = self.prepared.as_ref().ok_or_else(|| {
+            Error::InvalidArgument("RayCaster::encode called before prepare".into())
+        })?;
+        let dispatches = p.plan.dispatches();
+        if range.end > dispatches.len() {
+            return Err(Error::InvalidArgument(format!(
+                "dispatch range {range:?} is beyond the plan's {} dispatches",
+                dispatches.len()
+            )));
+        }
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("tuvcast"),
+            timestamp_writes: timestamps,
+        });
+        let mut bound = None;
+        for d in &dispatches[range] {
+            if bound != Some(d.kernel) {
+                let pipeline = match d.kernel {
+                    Kernel::Brute => &self.brute,
+                    Kernel::Bvh => self.bvh.as_ref().filter(|_| p.bvh).ok_or_else(|| {
+                        Error::InvalidArgument("BVH plan without a BVH pipeline".into())
+                    })?,
+                    Kernel::Resolve => &self.resolve,
+                };
+                pass.set_pipeline(pipeline);
+                bound = Some(d.kernel);
+            }
+            let bg = match d.kernel {
+                Kernel::Resolve => &p.resolve_bg,
+                _ => &p.cast_bg,
+            };
+            pass.set_bind_group(0, bg, &[offset(d.slot)]);
+            pass.dispatch_workgroups(d.groups[0], d.groups[1], 1);
+        }
+        Ok(())
+    }
+}
+
+/// The configured BVH kernel's pipeline, or `None` where the device lacks its feature.
+fn bvh_pipeline(device: &wgpu::Device, opts: &RayCasterOptions) -> Option<wgpu::ComputePipeline> {
+    let m = opts.method;
+    let (label, source, entry) = match opts.bvh_kernel {
+        BvhKernel::Subgroup => {
+            if !device.features().contains(wgpu::Features::SUBGROUP) {
+                return None;
+            }
+            (
+                "tuvcast cast bvh subgroup",
+                shaders::bvh_subgroup_module(m),
+                "cast_bvh_subgroup",
+            )
+        }
+        BvhKernel::Quad => (
+            "tuvcast cast bvh quad",
+            shaders::bvh_quad_module(m),
+            "cast_bvh_quad",
+        ),
+        BvhKernel::Plain => ("tuvcast cast bvh", shaders::bvh_module(m), "cast_bvh"),
+    };
+    let entries = pass_layout_entries(PARAMS_BYTES, Output::Hits, true);
+    Some(compute_pipeline(device, label, &source, entry, &entries))
+}
+
+/// The view's parameters shared by every slot: the ray generator, the image size, the t range
+/// and the depth kind (tiles and chunks are filled in per slot).
+fn base_params(camera: &Camera, w: u32, h: u32, opts: &RenderOptions) -> CastParams {
+    let rg = camera.ray_gen();
+    let v4 = |v: glam::Vec3| [v.x, v.y, v.z, 0.0];
+    CastParams {
+        o0: v4(rg.o0),
+        o_dx: v4(rg.o_dx),
+        o_dy: v4(rg.o_dy),
+        d0: v4(rg.d0),
+        d_dx: v4(rg.d_dx),
+        d_dy: v4(rg.d_dy),
+        forward: v4(rg.forward),
+        image_size: [w, h],
+        t_min: opts.t_min,
+        t_max: opts.t_max,
+        depth_kind: opts.depth.code(),
+        shared_origin: u32::from(rg.o_dx == glam::Vec3::ZERO && rg.o_dy == glam::Vec3::ZERO),
+        ..Default::default()
+    }
+}

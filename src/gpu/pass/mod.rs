@@ -1,0 +1,13 @@
+//! The image pass, [`RayCaster`]: recorded into the caller's encoder, writing the caller's
+//! target textures. Its options ([`options`]), its targets ([`targets`]) and the caster
+//! ([`caster`]) are apart; what it dispatches comes from the pure planner
+//! ([`crate::gpu::plan`]).
+
+pub mod caster;
+pub mod options;
+pub mod targets;
+
+pub use crate::gpu::plan::{Plan, BVH_TESTS_PER_RAY};
+pub use caster::RayCaster;
+pub use options::{BvhKernel, DepthKind, RayCasterOptions, RenderOptions};
+pub use targets::{create_targets, Targets, BARY_FORMAT, DEPTH_FORMAT, IDS_FORMAT};

@@ -1,0 +1,146 @@
+//! The image pass's options: pipeline options ([`RayCasterOptions`], with the [`BvhKernel`]),
+//! and per-view options ([`RenderOptions`], with the [`DepthKind`]). What a scene is uploaded
+//! with (its acceleration) is apart, in [`crate::gpu::scene::UploadOptions`].
+
+use crate::error::{Error, Result};
+use crate::methods::Method;
+
+/// Pipeline-creation options.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RayCasterOptions {
+    pub method: Method,
+    /// Most triangles one invocation tests per dispatch. Must stay below 65,535.
+    pub max_chunk: u32,
+    /// Most ray–triangle tests one dispatch may do (bounds each dispatch's run time).
+    pub max_tests_per_dispatch: u64,
+    /// Most pixels one BVH dispatch covers (square tiles, a multiple of 16 on a side).
+    pub max_bvh_pixels_per_dispatch: u32,
+    /// Which BVH traversal kernel casts primary rays (same answers, bit for bit). The pass
+    /// casts with whatever the scene holds: a BVH scene ([`crate::GpuScene::upload_accel`])
+    /// through this kernel, a plain one through the brute-force chunks.
+    pub bvh_kernel: BvhKernel,
+}
+
+/// The BVH traversal kernels. All give bit-identical answers; they differ in speed. On Mesa 25
+/// lavapipe the 2x2 quad is the fastest (1.3–1.7x the plain kernel per CPU second), and the
+/// subgroup-shared traversal measured no faster than the plain one (docs/accel.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
+pub enum BvhKernel {
+    /// One ray per invocation, its own stack (`cast_bvh`): the reference traversal.
+    Plain,
+    /// The lanes of a subgroup share one traversal (`cast_bvh_subgroup`); needs
+    /// `Features::SUBGROUP`.
+    Subgroup,
+    /// A 2x2 pixel quad per invocation, the four rays sharing one traversal (`cast_bvh_quad`).
+    #[default]
+    Quad,
+}
+
+impl BvhKernel {
+    pub const ALL: &'static [BvhKernel] = &[BvhKernel::Plain, BvhKernel::Subgroup, BvhKernel::Quad];
+    pub fn name(self) -> &'static str {
+        match self {
+            BvhKernel::Plain => "plain",
+            BvhKernel::Subgroup => "subgroup",
+            BvhKernel::Quad => "quad",
+        }
+    }
+    /// Pixels (x, y) one workgroup covers.
+    pub fn group_pixels(self) -> [u32; 2] {
+        match self {
+            BvhKernel::Quad => [16, 16],
+            _ => [8, 8],
+        }
+    }
+    pub fn from_name(s: &str) -> Option<BvhKernel> {
+        BvhKernel::ALL.iter().copied().find(|k| k.name() == s)
+    }
+}
+
+impl RayCasterOptions {
+    /// Checks the options every pipeline that takes them relies on: chunks must stay below
+    /// Mesa 22.3's 65,535 loop iterations per invocation, and BVH tiles must not be tiny.
+    pub fn validate(&self) -> Result<()> {
+        if self.max_chunk == 0 || self.max_chunk >= 65_535 {
+            return Err(Error::InvalidArgument(format!(
+                "max_chunk must be in 1..65535, got {}",
+                self.max_chunk
+            )));
+        }
+        if self.max_bvh_pixels_per_dispatch < 256 {
+            return Err(Error::InvalidArgument(format!(
+                "max_bvh_pixels_per_dispatch must be at least 256, got {}",
+                self.max_bvh_pixels_per_dispatch
+            )));
+        }
+        Ok(())
+    }
+}
+
+impl Default for RayCasterOptions {
+    fn default() -> Self {
+        RayCasterOptions {
+            method: Method::Mt97,
+            max_chunk: 32_768,
+            max_tests_per_dispatch: 1 << 28,
+            max_bvh_pixels_per_dispatch: 1 << 18,
+            bvh_kernel: BvhKernel::Quad,
+        }
+    }
+}
+
+/// Which depth the depth target receives.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub enum DepthKind {
+    /// Distance along the unit ray direction.
+    #[default]
+    RayT,
+    /// Camera-space depth along the optical axis.
+    CameraZ,
+}
+
+impl DepthKind {
+    /// The value of `CastParams::depth_kind`.
+    pub(crate) fn code(self) -> u32 {
+        match self {
+            DepthKind::RayT => 0,
+            DepthKind::CameraZ => 1,
+        }
+    }
+}
+
+/// Per-view options.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderOptions {
+    /// Hits need `t > t_min` (keeps a ray that starts on a surface from hitting it).
+    pub t_min: f32,
+    /// Hits need `t < t_max`.
+    pub t_max: f32,
+    pub depth: DepthKind,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions {
+            t_min: 0.0,
+            t_max: f32::INFINITY,
+            depth: DepthKind::RayT,
+        }
+    }
+}
+
+impl RenderOptions {
+    /// NaN bounds are refused; infinite ones are fine (and `t_min = -inf` too).
+    pub fn validate(&self) -> Result<()> {
+        if !(self.t_min.is_finite() || self.t_min == f32::NEG_INFINITY)
+            || self.t_max.is_nan()
+            || self.t_min.is_nan()
+        {
+            return Err(Error::InvalidArgument(format!(
+                "t_min ({}) and t_max ({}) must not be NaN",
+                self.t_min, self.t_max
+            )));
+        }
+        Ok(())
+    }
+}

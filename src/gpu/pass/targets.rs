@@ -1,0 +1,99 @@
+//! The caller's output textures: their formats, the checks [`Targets::validate`] makes, and
+//! [`create_targets`] for callers that want three that pass them.
+
+use crate::error::{Error, Result};
+
+/// Format of the depth target: `r32float`.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
+/// Format of the barycentric target: `rg32float` (u, v).
+pub const BARY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Float;
+/// Format of the triangle-id target: `r32uint`.
+pub const IDS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+/// The three formats in target order (depth, bary, ids), as the resolve pass binds them.
+pub const FORMATS: [wgpu::TextureFormat; 3] = [DEPTH_FORMAT, BARY_FORMAT, IDS_FORMAT];
+
+/// The caller's output textures. All three must have the same size (any size up to the
+/// device's `max_texture_dimension_2d`), be 2-D with one mip level and one sample, include
+/// `TextureUsages::STORAGE_BINDING`, and have the formats [`DEPTH_FORMAT`] (`r32float`),
+/// [`BARY_FORMAT`] (`rg32float`) and [`IDS_FORMAT`] (`r32uint`). Add `TEXTURE_BINDING` to
+/// sample them in your own passes and `COPY_SRC` to read them back.
+pub struct Targets<'a> {
+    pub depth: &'a wgpu::Texture,
+    pub bary: &'a wgpu::Texture,
+    pub ids: &'a wgpu::Texture,
+}
+
+impl Targets<'_> {
+    /// Checks formats, usages and sizes; returns (width, height).
+    pub fn validate(&self) -> Result<(u32, u32)> {
+        let mut size = None;
+        for (name, tex, fmt) in [
+            ("depth", self.depth, DEPTH_FORMAT),
+            ("bary", self.bary, BARY_FORMAT),
+            ("ids", self.ids, IDS_FORMAT),
+        ] {
+            if tex.format() != fmt {
+                return Err(Error::InvalidArgument(format!(
+                    "{name} target has format {:?}; it must be {fmt:?}",
+                    tex.format()
+                )));
+            }
+            if !tex.usage().contains(wgpu::TextureUsages::STORAGE_BINDING) {
+                return Err(Error::InvalidArgument(format!(
+                    "{name} target lacks TextureUsages::STORAGE_BINDING (has {:?})",
+                    tex.usage()
+                )));
+            }
+            if tex.dimension() != wgpu::TextureDimension::D2
+                || tex.depth_or_array_layers() != 1
+                || tex.sample_count() != 1
+            {
+                return Err(Error::InvalidArgument(format!(
+                    "{name} target must be a single-sampled 2-D texture with one layer"
+                )));
+            }
+            let s = (tex.width(), tex.height());
+            match size {
+                None => size = Some(s),
+                Some(o) if o != s => {
+                    return Err(Error::InvalidArgument(format!(
+                        "target sizes differ: {}x{} and {}x{}",
+                        o.0, o.1, s.0, s.1
+                    )))
+                }
+                _ => {}
+            }
+        }
+        Ok(size.unwrap())
+    }
+}
+
+/// Creates three textures that satisfy [`Targets`], with `extra` usages added.
+pub fn create_targets(
+    device: &wgpu::Device,
+    width: u32,
+    height: u32,
+    extra: wgpu::TextureUsages,
+) -> [wgpu::Texture; 3] {
+    [
+        ("tuvcast depth", DEPTH_FORMAT),
+        ("tuvcast bary", BARY_FORMAT),
+        ("tuvcast ids", IDS_FORMAT),
+    ]
+    .map(|(label, format)| {
+        device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::STORAGE_BINDING | extra,
+            view_formats: &[],
+        })
+    })
+}

@@ -1,0 +1,292 @@
+//! The BVH side of a [`GpuScene`](super::GpuScene): the node, reordered-triangle and id-map
+//! buffers the BVH traversal kernels read, and their upload.
+//!
+//! # Splitting over bindings
+//!
+//! One storage binding may hold at most `min(max_storage_buffer_binding_size, max_buffer_size)`
+//! bytes (lavapipe: 128 MiB). The BVH path therefore splits its arrays by index range over
+//! several bindings, each at most that size: element `i` lives in binding `i / split` at
+//! `i % split`, with `split = limit / element size`. The shader picks the binding with one
+//! compare per load, which for scenes that fit one binding always takes the first branch.
+//!
+//! | array                  | element | bindings | max elements (128 MiB per binding) |
+//! |------------------------|--------:|---------:|-----------------------------------:|
+//! | nodes                  | 32 B    | 3        | 12,582,912 nodes                   |
+//! | reordered triangles    | 16 B    | 2        | 16,777,216 triangles               |
+//! | positions              | 16 B    | 2        | 16,777,216 vertices                |
+//! | id map                 | 4 B     | 1        | 33,554,432 ids                     |
+//!
+//! With the default build (leaves of at most 4 triangles) a mesh has about 0.6–0.8 nodes per
+//! triangle, so on lavapipe the BVH path renders scenes up to about 16M triangles; beyond what
+//! fits, [`GpuScene::upload_accel`](super::GpuScene::upload_accel) fails with [`Error::DeviceLimit`] giving the sizes.
+
+use std::mem::size_of;
+
+use crate::accel::{BuildStats, Bvh, MAX_STACK};
+use crate::error::{Error, Result};
+use crate::gpu::kit::bind::{entry, BVH_FIRST};
+use crate::gpu::kit::buffers::binding_max;
+use crate::gpu::kit::{create, scoped, upload_bytes};
+use crate::layout::BvhParams;
+use crate::methods::Method;
+use crate::scene::Geometry;
+
+use super::pack::{pack_positions, pack_triangles, validate, TRIANGLE_BYTES, VERTEX_BYTES};
+
+/// Bindings per split array, in the order of the table above (mirrored in cast_bvh.wgsl).
+pub const NODE_BINDINGS: u64 = 3;
+pub const TRIANGLE_BINDINGS: u64 = 2;
+pub const VERTEX_BINDINGS: u64 = 2;
+
+/// What the BVH of a [`GpuScene`](super::GpuScene) is, for reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct BvhInfo {
+    pub node_count: usize,
+    pub depth: u32,
+    pub build_ms: f64,
+    pub leaf_count: usize,
+    pub sah_cost: f64,
+}
+
+impl BvhInfo {
+    fn new(s: &BuildStats) -> Self {
+        BvhInfo {
+            node_count: s.node_count,
+            depth: s.depth,
+            build_ms: s.build_time.as_secs_f64() * 1e3,
+            leaf_count: s.leaf_count,
+            sah_cost: s.sah_cost,
+        }
+    }
+}
+
+/// The BVH buffers of a scene. `GpuScene`'s `positions` / `triangles` hold the first binding of
+/// the positions and of the *reordered* triangles; the rest is here.
+pub(crate) struct BvhBuffers {
+    pub params: wgpu::Buffer,
+    pub ids: wgpu::Buffer,
+    pub nodes: Vec<wgpu::Buffer>,
+    pub triangles1: wgpu::Buffer,
+    pub positions1: wgpu::Buffer,
+    pub info: BvhInfo,
+}
+
+impl BvhBuffers {
+    /// Bind-group entries 6..=12 (`bvh_traverse.wgsl`).
+    pub fn bind_entries(&self) -> Vec<wgpu::BindGroupEntry<'_>> {
+        let bufs = [
+            &self.params,
+            &self.ids,
+            &self.nodes[0],
+            &self.nodes[1],
+            &self.nodes[2],
+            &self.triangles1,
+            &self.positions1,
+        ];
+        bufs.into_iter()
+            .zip(BVH_FIRST..)
+            .map(|(b, binding)| entry(binding, b.as_entire_binding()))
+            .collect()
+    }
+}
+
+/// GPU bytes of a BVH scene, all in: positions, reordered triangles, nodes and the id map
+/// (add the method's own, [`Method::extra_bytes_per_triangle`]).
+pub fn bvh_gpu_bytes(vertices: usize, bvh: &Bvh) -> u64 {
+    vertices as u64 * VERTEX_BYTES
+        + bvh.triangle_count() as u64 * TRIANGLE_BYTES
+        + std::mem::size_of_val(bvh.nodes()) as u64
+        + 4 * bvh.original_ids().len() as u64
+}
+
+/// Largest bytes one storage binding may hold on `device`, rounded down to 256.
+fn binding_limit(device: &wgpu::Device) -> u64 {
+    binding_max(&device.limits()) / 256 * 256
+}
+
+/// Elements per binding and bindings needed for `n` elements of `elem` bytes; fails beyond
+/// `max_bindings`.
+fn split(what: &str, n: u64, elem: u64, max_bindings: u64, limit: u64) -> Result<(u64, u64)> {
+    let per = limit / elem;
+    let need = n.max(1).div_ceil(per);
+    if need > max_bindings {
+        return Err(Error::DeviceLimit(format!(
+            "the BVH's {what} need {} bytes ({n} × {elem} B), but {max_bindings} storage bindings of \
+             at most {limit} bytes each hold only {} bytes on this device",
+            n * elem,
+            max_bindings * per * elem
+        )));
+    }
+    Ok((per.min(u32::MAX as u64), need))
+}
+
+/// What [`upload`] made: the first bindings of the positions and reordered triangles, the
+/// method data of the reordered triangles, and the rest of the BVH.
+pub(super) struct Uploaded {
+    pub positions: wgpu::Buffer,
+    pub triangles: wgpu::Buffer,
+    pub method_data: wgpu::Buffer,
+    pub buffers: BvhBuffers,
+}
+
+/// Uploads `geometry` with a BVH already built over it (by [`Bvh::build`] on this geometry),
+/// and `method`'s per-triangle data computed from the REORDERED triangles (the shader's
+/// `intersect` gets the reordered index as `tri`), split over bindings where one is too small.
+pub(super) fn upload(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    geometry: &Geometry,
+    bvh: &Bvh,
+    method: Method,
+) -> Result<Uploaded> {
+    validate(geometry)?;
+    if bvh.triangle_count() != geometry.triangle_count() {
+        return Err(Error::InvalidArgument(format!(
+            "the BVH has {} triangles but the geometry {}",
+            bvh.triangle_count(),
+            geometry.triangle_count()
+        )));
+    }
+    if bvh.depth() as usize > MAX_STACK {
+        return Err(Error::InvalidArgument(format!(
+            "BVH depth {} exceeds the shader's stack of {MAX_STACK}",
+            bvh.depth()
+        )));
+    }
+    let nv = geometry.positions.len() as u64;
+    let nt = geometry.triangle_count() as u64;
+    let nn = bvh.nodes().len() as u64;
+    if nv > u32::MAX as u64 || nt >= u32::MAX as u64 || nn >= u32::MAX as u64 {
+        return Err(Error::DeviceLimit(format!(
+            "{nv} vertices / {nt} triangles / {nn} nodes: indices are 32-bit"
+        )));
+    }
+    let limit = binding_limit(device);
+    let (node_split, node_bindings) = split("nodes", nn, 32, NODE_BINDINGS, limit)?;
+    let (tri_split, _) = split("triangles", nt, TRIANGLE_BYTES, TRIANGLE_BINDINGS, limit)?;
+    let (vert_split, _) = split("vertices", nv, VERTEX_BYTES, VERTEX_BINDINGS, limit)?;
+    let (_, _) = split("id map", nt, 4, 1, limit)?;
+    // Methods that index per-triangle data (or the flags, `triangles[tri].w`) read one
+    // binding: only scenes whose triangles fit one binding can use them.
+    let indexes_triangles = method.vec4s_per_triangle() > 0 || method == Method::Mt97Cull;
+    if indexes_triangles && nt > tri_split {
+        return Err(Error::DeviceLimit(format!(
+            "the {} method reads per-triangle data from one storage binding, which holds {tri_split} \
+             triangles on this device; this scene has {nt} (use mt97, watertight or mt-f64, whose \
+             data is split over bindings)",
+            method.name()
+        )));
+    }
+    let method_data = if method.vec4s_per_triangle() > 0 {
+        let reordered = Geometry {
+            positions: geometry.positions.clone(),
+            triangles: bvh.triangles().to_vec(),
+            mirrored: bvh.reorder(&geometry.mirrored),
+        };
+        method.precompute(&reordered)
+    } else {
+        Vec::new()
+    };
+    let (_, _) = split("method data", method_data.len() as u64, 16, 1, limit)?;
+
+    let what = || {
+        format!(
+            "out of memory allocating {} bytes of BVH scene buffers",
+            bvh_gpu_bytes(geometry.positions.len(), bvh)
+        )
+    };
+    scoped(device, wgpu::ErrorFilter::OutOfMemory, what, || {
+        let pos = pack_positions(geometry);
+        let tris = pack_triangles(bvh.triangles(), &bvh.reorder(&geometry.mirrored));
+        let [positions, positions1] = two_parts(
+            device,
+            queue,
+            "tuvcast positions",
+            bytemuck::cast_slice(&pos),
+            vert_split * VERTEX_BYTES,
+        );
+        let [triangles, triangles1] = two_parts(
+            device,
+            queue,
+            "tuvcast bvh triangles",
+            bytemuck::cast_slice(&tris),
+            tri_split * TRIANGLE_BYTES,
+        );
+        let node_bytes: &[u8] = bytemuck::cast_slice(bvh.nodes());
+        let per = (node_split * 32) as usize;
+        let mut nodes: Vec<wgpu::Buffer> = (0..node_bindings as usize)
+            .map(|i| {
+                upload_bytes(
+                    device,
+                    queue,
+                    "tuvcast bvh nodes",
+                    &node_bytes[i * per..((i + 1) * per).min(node_bytes.len())],
+                )
+            })
+            .collect();
+        while nodes.len() < NODE_BINDINGS as usize {
+            nodes.push(nodes[0].clone());
+        }
+        let ids = upload_bytes(
+            device,
+            queue,
+            "tuvcast bvh ids",
+            bytemuck::cast_slice(bvh.original_ids()),
+        );
+        let method_data = upload_bytes(
+            device,
+            queue,
+            "tuvcast method data",
+            bytemuck::cast_slice(&method_data),
+        );
+        let params = BvhParams {
+            scene_scale: bvh.scene_scale(),
+            node_count: nn as u32,
+            node_split: node_split as u32,
+            tri_split: tri_split as u32,
+            vert_split: vert_split as u32,
+            _pad: [0; 3],
+        };
+        let params_buf = create(
+            device,
+            "tuvcast bvh params",
+            size_of::<BvhParams>() as u64,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        queue.write_buffer(&params_buf, 0, bytemuck::bytes_of(&params));
+        Ok(Uploaded {
+            positions,
+            triangles,
+            method_data,
+            buffers: BvhBuffers {
+                params: params_buf,
+                ids,
+                nodes,
+                triangles1,
+                positions1,
+                info: BvhInfo::new(bvh.stats()),
+            },
+        })
+    })
+}
+
+/// Uploads `data` into one buffer if it fits `per` bytes, else into two (the second holding
+/// the rest); the second aliases the first when not needed.
+fn two_parts(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    data: &[u8],
+    per: u64,
+) -> [wgpu::Buffer; 2] {
+    let per = per as usize;
+    if data.len() <= per {
+        let b = upload_bytes(device, queue, label, data);
+        [b.clone(), b]
+    } else {
+        [
+            upload_bytes(device, queue, label, &data[..per]),
+            upload_bytes(device, queue, label, &data[per..]),
+        ]
+    }
+}

@@ -46,18 +46,23 @@
 //!
 //! Triangles are tested in chunks of at most [`RayCasterOptions::max_chunk`] (≤ 32,768 by
 //! default: Mesa 22.3 lavapipe ends an invocation after 65,535 loop iterations) and rays in
-//! blocks sized so that rays × chunk ≤ [`RayCasterOptions::max_tests_per_dispatch`], and at most
-//! `max_compute_workgroups_per_dimension` × 64 rays. The nearest hit is carried between chunks in
-//! the hits buffer itself, so a batch needs no scratch memory beyond its parameters.
+//! blocks sized so that rays × chunk ≤ [`RayCasterOptions::max_tests_per_dispatch`], and at
+//! most `max_compute_workgroups_per_dimension` × 64 rays ([`crate::gpu::plan::ray_steps`]).
+//! The nearest hit is carried between chunks in the hits buffer itself, so a batch needs no
+//! scratch memory beyond its parameters.
 //!
 //! # Acceleration
 //!
 //! A plain scene is searched brute force: every ray against every triangle, in chunks. A scene
 //! uploaded with a BVH ([`GpuScene::upload_accel`]) is traversed instead: the module is
-//! [`crate::shaders::rays_bvh_module`] (the triangle loop replaced by `bvh_trace`), and the plan has
-//! one "chunk" covering the whole scene, since the traversal bounds its own loop iterations.
-//! Answers are bit-identical to the plain list (same method, same acceptance rule); `id` is
-//! the original triangle id.
+//! [`crate::shaders::rays_bvh_module`] (the triangle loop replaced by `bvh_trace`), and the
+//! plan has one "chunk" covering the whole scene, since the traversal bounds its own loop
+//! iterations. Answers are bit-identical to the plain list (same method, same acceptance
+//! rule); `id` is the original triangle id.
+//!
+//! [`RayCasterOptions::max_chunk`]: crate::RayCasterOptions::max_chunk
+//! [`RayCasterOptions::max_tests_per_dispatch`]: crate::RayCasterOptions::max_tests_per_dispatch
+//! [`GpuScene::upload_accel`]: crate::GpuScene::upload_accel
 
 mod batch;
 mod slice;

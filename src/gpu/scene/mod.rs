@@ -1,6 +1,6 @@
-//! [`GpuScene`]: a [`Geometry`] in storage buffers, with its acceleration ([`SceneAccel`]):
-//! a plain triangle list, or a BVH ([`bvh`]). Validation and packing, shared by both, are in
-//! [`pack`]; what to upload with is [`UploadOptions`].
+//! [`GpuScene`]: a [`Geometry`] in storage buffers, with its acceleration (one enum,
+//! `SceneAccel`): a plain triangle list, or a BVH ([`bvh`]). Validation and packing, shared by
+//! both, are in [`mod@pack`]; what to upload with is [`UploadOptions`].
 
 pub mod bvh;
 pub mod pack;

@@ -116,27 +116,9 @@ impl RayCaster {
         } else {
             Plan::brute(w, h, n, o.max_chunk, o.max_tests_per_dispatch)
         };
-        let base = base_params(camera, w, h, opts);
-        let slots: Vec<CastParams> = plan
-            .slots()
-            .iter()
-            .map(|s| CastParams {
-                tile_origin: s.tile.origin,
-                tile_size: s.tile.size,
-                tri_first: s.chunk.first,
-                tri_count: s.chunk.count,
-                first_chunk: u32::from(s.first_chunk),
-                ..base
-            })
-            .collect();
+        let slots = slot_params(&plan, base_params(camera, w, h, opts));
 
-        let hits_size = (w as u64 * h as u64 * std::mem::size_of::<Hit>() as u64).max(16);
-        let max = device.limits().max_storage_buffer_binding_size;
-        if hits_size > max {
-            return Err(Error::DeviceLimit(format!(
-                "image {w}x{h} needs a {hits_size}-byte hit buffer, above the device's max_storage_buffer_binding_size of {max}"
-            )));
-        }
+        let hits_size = hits_bytes(w, h);
         let what = || "out of memory allocating per-view buffers".to_string();
         let (params, hits) = scoped(device, wgpu::ErrorFilter::OutOfMemory, what, || {
             Ok((
@@ -145,7 +127,27 @@ impl RayCaster {
             ))
         })?;
 
-        let params_binding = slot_binding::<CastParams>(&params);
+        let (cast_bg, resolve_bg) = self.bind(device, scene, targets, &params, &hits);
+        self.prepared = Some(Prepared {
+            cast_bg,
+            resolve_bg,
+            bvh: scene.is_bvh(),
+            plan,
+        });
+        Ok(&self.prepared.as_ref().unwrap().plan)
+    }
+
+    /// The bind groups of a view: the cast's (params, the scene, the carried hits) and the
+    /// resolve's (params, hits, the targets).
+    fn bind(
+        &self,
+        device: &wgpu::Device,
+        scene: &GpuScene,
+        targets: &Targets,
+        params: &wgpu::Buffer,
+        hits: &wgpu::Buffer,
+    ) -> (wgpu::BindGroup, wgpu::BindGroup) {
+        let params_binding = slot_binding::<CastParams>(params);
         let mut entries = vec![
             entry(0, params_binding.clone()),
             entry(OUTPUT, hits.as_entire_binding()),
@@ -173,13 +175,7 @@ impl RayCaster {
             layout: &self.resolve.get_bind_group_layout(0),
             entries: &entries,
         });
-        self.prepared = Some(Prepared {
-            cast_bg,
-            resolve_bg,
-            bvh: scene.is_bvh(),
-            plan,
-        });
-        Ok(&self.prepared.as_ref().unwrap().plan)
+        (cast_bg, resolve_bg)
     }
 
     /// The checks of [`RayCaster::prepare`]; returns the targets' size.
@@ -206,6 +202,15 @@ impl RayCaster {
             )));
         }
         opts.validate()?;
+        let (need, max) = (
+            hits_bytes(w, h),
+            device.limits().max_storage_buffer_binding_size,
+        );
+        if need > max {
+            return Err(Error::DeviceLimit(format!(
+                "image {w}x{h} needs a {need}-byte hit buffer, above the device's max_storage_buffer_binding_size of {max}"
+            )));
+        }
         if scene.is_bvh() && self.bvh.is_none() {
             return Err(Error::DeviceLimit(
                 "BvhKernel::Subgroup needs wgpu::Features::SUBGROUP, which this device lacks"
@@ -302,6 +307,26 @@ fn bvh_pipeline(device: &wgpu::Device, opts: &RayCasterOptions) -> Option<wgpu::
     };
     let entries = pass_layout_entries(PARAMS_BYTES, Output::Hits, true);
     Some(compute_pipeline(device, label, &source, entry, &entries))
+}
+
+/// Bytes of the carried-hits buffer of a `w × h` view (at least 16: no zero-sized bindings).
+fn hits_bytes(w: u32, h: u32) -> u64 {
+    (w as u64 * h as u64 * std::mem::size_of::<Hit>() as u64).max(16)
+}
+
+/// Each slot of `plan`: `base` with its tile and chunk.
+fn slot_params(plan: &Plan, base: CastParams) -> Vec<CastParams> {
+    plan.slots()
+        .iter()
+        .map(|s| CastParams {
+            tile_origin: s.tile.origin,
+            tile_size: s.tile.size,
+            tri_first: s.chunk.first,
+            tri_count: s.chunk.count,
+            first_chunk: u32::from(s.first_chunk),
+            ..base
+        })
+        .collect()
 }
 
 /// The view's parameters shared by every slot: the ray generator, the image size, the t range

@@ -84,24 +84,14 @@ impl RayCounter {
                 t_max: 0.0,
             })
             .collect();
-        let ray_buf = create(
-            device,
-            "tuvcast count rays",
-            n * 32,
-            U::STORAGE | U::COPY_DST,
-        );
+        let buf = |label, size, usage| create(device, label, size, usage);
+        let ray_buf = buf("tuvcast count rays", n * 32, U::STORAGE | U::COPY_DST);
         if !ray_data.is_empty() {
             queue.write_buffer(&ray_buf, 0, bytemuck::cast_slice(&ray_data));
         }
         let out_size = n * std::mem::size_of::<CountOut>() as u64;
-        let out = create(
-            device,
-            "tuvcast count out",
-            out_size,
-            U::STORAGE | U::COPY_SRC,
-        );
-        let readback = create(
-            device,
+        let out = buf("tuvcast count out", out_size, U::STORAGE | U::COPY_SRC);
+        let readback = buf(
             "tuvcast count readback",
             out_size,
             U::MAP_READ | U::COPY_DST,

@@ -7,6 +7,7 @@
 //! kinds, barycentric order, miss values).
 
 pub mod accel;
+#[cfg(feature = "lab")]
 pub mod accuracy;
 pub mod bounds;
 pub mod camera;
@@ -16,11 +17,15 @@ pub mod frame;
 pub mod gltf;
 pub mod gpu;
 pub mod io;
+#[cfg(feature = "lab")]
+pub mod lab;
+pub mod layout;
 pub mod methods;
 pub mod procedural;
 pub mod reference;
 pub mod scene;
 pub mod shaders;
+#[cfg(feature = "lab")]
 pub mod stability;
 
 pub use accel::Accel;
@@ -32,9 +37,10 @@ pub use frame::{Frame, MISS_ID};
 pub use self::gltf::{load, load_slice, Limits, LoadOptions};
 pub use gpu::context::{GpuContext, GpuFaults};
 pub use gpu::pass::{BvhKernel, DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
-pub use gpu::rays::{RayBatch, RayDesc, RayHit, RayResults};
+pub use gpu::rays::{RayBatch, RayResults};
 pub use gpu::renderer::{RenderStats, Renderer, DEFAULT_MAX_IMAGE_PIXELS};
-pub use gpu::scene::GpuScene;
+pub use gpu::scene::{GpuScene, UploadOptions};
+pub use layout::{RayDesc, RayHit};
 pub use methods::Method;
 pub use scene::{Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource};
 #[doc(hidden)]

@@ -2,9 +2,12 @@
 //! encoder + composite), target validation, odd sizes, and buffer reuse.
 
 use glam::DVec3;
-use tuvcast::example_support::{run_embed, scene_camera};
+#[path = "../examples/embed/support.rs"]
+mod support;
+
+use support::{run_embed, scene_camera};
 use tuvcast::gpu::pass::{create_targets, BARY_FORMAT, DEPTH_FORMAT, IDS_FORMAT};
-use tuvcast::reference::ReferenceFrame;
+use tuvcast::lab::reference::ReferenceFrame;
 use tuvcast::{
     Camera, Error, GpuContext, GpuScene, RayCaster, RenderOptions, Renderer, Targets, MISS_ID,
 };

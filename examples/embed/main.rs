@@ -9,12 +9,14 @@
 //! WGPU_ADAPTER_NAME=llvmpipe cargo run --example embed -- [scene.glb] [out.png] [WxH]
 //! ```
 //!
-//! The frame's code is `tuvcast::example_support::run_embed` (src/example_support.rs), so that
-//! tests/embed.rs can run and check it; docs/embedding.md walks through it.
+//! The frame's code is `support::run_embed` (examples/embed/support.rs), a file of its own so
+//! that tests/embed.rs can pull it in and check it; docs/embedding.md walks through it.
+
+mod support;
 
 use std::path::PathBuf;
 
-use tuvcast::example_support::{run_embed, scene_camera};
+use support::{run_embed, scene_camera};
 use tuvcast::output;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

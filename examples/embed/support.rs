@@ -1,5 +1,6 @@
-//! The core of `examples/embed.rs`, as a library function so `tests/embed.rs` can run it and
-//! check its pixels. Not a stable API.
+//! The core of the embed example (`examples/embed/main.rs`), in a file of its own so that
+//! `tests/embed.rs` can pull it in with `#[path]`, run it and check its pixels. It uses only
+//! tuvcast's public API, as an application would; it is not part of the library.
 //!
 //! [`run_embed`] does what an application embedding tuvcast does, on the caller's device:
 //!
@@ -12,12 +13,14 @@
 //!    the raster colour;
 //! 4. submits once and reads the textures back.
 
-use crate::camera::Camera;
-use crate::error::{Error, Result};
-use crate::gpu::pass::{create_targets, RayCaster, RayCasterOptions, RenderOptions, Targets};
-use crate::gpu::renderer::padded_row_bytes;
-use crate::gpu::scene::GpuScene;
-use crate::scene::Scene;
+// The example's binary and the test each use part of this file.
+#![allow(dead_code)]
+
+use tuvcast::gpu::pass::create_targets;
+use tuvcast::gpu::renderer::padded_row_bytes;
+use tuvcast::{
+    Camera, Error, GpuScene, RayCaster, RayCasterOptions, RenderOptions, Result, Scene, Targets,
+};
 
 /// Colour format of the example's own textures.
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;

@@ -7,20 +7,19 @@
 //! kinds, barycentric order, miss values).
 
 pub mod accel;
-pub mod accuracy;
 pub mod camera;
 pub mod diff;
 pub mod error;
 pub mod frame;
 pub mod gltf_load;
 pub mod gpu;
+#[cfg(feature = "lab")]
+pub mod lab;
 pub mod methods;
 pub mod output;
 pub mod procedural;
-pub mod reference;
 pub mod scene;
 pub mod shaders;
-pub mod stability;
 
 pub use accel::Accel;
 pub use camera::{look_at, Camera, Projection, Ray, RayGen};
@@ -36,5 +35,3 @@ pub use methods::Method;
 pub use scene::{
     Bounds, Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource,
 };
-#[doc(hidden)]
-pub mod example_support;

@@ -51,7 +51,7 @@ fn ten_million_triangles_render() {
         let tri = g.triangle(id as usize).map(|p| p.as_dvec3());
         let ray = camera.pixel_ray(col, row);
         let (t, u, v) =
-            tuvcast::reference::mt_f64(&ray, tri[0], tri[1], tri[2]).unwrap_or_else(|| {
+            tuvcast::lab::reference::mt_f64(&ray, tri[0], tri[1], tri[2]).unwrap_or_else(|| {
                 panic!("pixel ({col}, {row}): the f64 ray misses GPU triangle {id}")
             });
         assert!(
@@ -67,7 +67,7 @@ fn ten_million_triangles_render() {
             let o = rg.o0 + fx * rg.o_dx + fy * rg.o_dy;
             let d = (rg.d0 + fx * rg.d_dx + fy * rg.d_dy).normalize();
             let test = |t: &[Vec3; 3], o: Vec3, d: Vec3| {
-                tuvcast::reference::mt97_f32(o, d, t[0], t[1], t[2])
+                tuvcast::lab::mirror::mt97_f32(o, d, t[0], t[1], t[2])
             };
             let h = bvh
                 .intersect(&g.positions, o, d, 0.0, f32::INFINITY, test)

@@ -9,7 +9,7 @@
 //! - (u, v): absolute error ≤ 1e-4.
 
 use glam::{DMat4, DVec3, Vec3};
-use tuvcast::reference::ReferenceFrame;
+use tuvcast::lab::reference::ReferenceFrame;
 use tuvcast::{Camera, Frame, Geometry, RenderOptions, Renderer, MISS_ID};
 
 const EDGE_REL: f64 = 2e-6;

@@ -3,10 +3,10 @@
 //! GPU tests fail, not skip, without an adapter.
 
 use glam::{DVec3, Vec3};
-use tuvcast::accuracy::count_cpu;
-use tuvcast::gpu::count::{Ray32, RayCounter};
-use tuvcast::methods::Plain;
-use tuvcast::reference::ReferenceFrame;
+use tuvcast::lab::mirror::count_cpu;
+use tuvcast::lab::count::{Ray32, RayCounter};
+use tuvcast::lab::mirror::Plain;
+use tuvcast::lab::reference::ReferenceFrame;
 use tuvcast::{
     procedural, Camera, Geometry, GpuContext, GpuScene, Method, RayCasterOptions, RenderOptions,
     Renderer, MISS_ID,

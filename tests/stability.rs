@@ -2,8 +2,8 @@
 //! the assertions that follow from what each method promises (docs/methods.md). GPU tests
 //! fail, not skip, without an adapter.
 
-use tuvcast::gpu::count::RayCounter;
-use tuvcast::stability::{self, CaseResult};
+use tuvcast::lab::count::RayCounter;
+use tuvcast::lab::stability::{self, CaseResult};
 use tuvcast::{GpuContext, Method};
 
 fn context() -> GpuContext {
@@ -110,7 +110,7 @@ fn lavapipe_fma_report_is_consistent_with_the_mirrors() {
     // Whatever the device does, plain `a*b - c` must not be contracted where the mirror
     // assumes it is not: the mirrors (methods::Plain) match the GPU bit for bit only then.
     let ctx = context();
-    let r = tuvcast::accuracy::probe_fma(&ctx.device, &ctx.queue).unwrap();
+    let r = tuvcast::lab::accuracy::probe_fma(&ctx.device, &ctx.queue).unwrap();
     eprintln!("{r:?}");
     assert!(
         !r.plain_mul_sub_is_contracted,

@@ -84,7 +84,7 @@ impl Method {
     /// triangle order (empty for methods that precompute nothing). Computed in f64, rounded
     /// once to f32.
     pub fn precompute(self, geometry: &Geometry) -> Vec<[f32; 4]> {
-        crate::methods::precompute(self, geometry)
+        super::precompute::precompute(self, geometry)
     }
 
     /// Whether the shader uses f64 (needs [`wgpu::Features::SHADER_F64`]).

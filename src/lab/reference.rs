@@ -1,7 +1,9 @@
-//! CPU references: the same camera and Möller–Trumbore in f64, used by the tests to check the
-//! GPU per pixel, plus the f32 mirror of the shader's arithmetic.
+//! The f64 reference: the same camera and Möller–Trumbore in f64, used by the tests to check
+//! the GPU per pixel ([`ReferenceFrame`], [`nearest_f64`], [`near_edge`]). [`mt64`] is the one
+//! f64 Möller–Trumbore: the f64 mirror of `shaders/mt_f64.wgsl` and the exact reference's t, u
+//! and v use it too. (The f32 mirror of the shader's arithmetic is [`super::mirror`].)
 
-use glam::{DVec3, Vec3};
+use glam::DVec3;
 
 use crate::camera::{Camera, Ray};
 use crate::frame::{Frame, MISS_ID};
@@ -16,53 +18,44 @@ pub struct Hit64 {
     pub id: u32,
 }
 
-/// Double-sided Möller–Trumbore in f64 with no epsilon (a hit needs det ≠ 0): the accuracy
-/// reference. Edges are inclusive.
-pub fn mt_f64(ray: &Ray, a: DVec3, b: DVec3, c: DVec3) -> Option<(f64, f64, f64)> {
+/// Double-sided Möller–Trumbore in f64, edges inclusive: the arithmetic every f64 test here
+/// shares. `parallel(det, e1, e2)` says which determinants count as a ray parallel to the
+/// triangle (no hit). With `bounded` false, u and v are not range-checked (for a caller that
+/// decided inside or outside another way).
+#[inline]
+pub fn mt64(
+    origin: DVec3,
+    dir: DVec3,
+    [a, b, c]: [DVec3; 3],
+    parallel: impl Fn(f64, DVec3, DVec3) -> bool,
+    bounded: bool,
+) -> Option<(f64, f64, f64)> {
     let e1 = b - a;
     let e2 = c - a;
-    let p = ray.dir.cross(e2);
+    let p = dir.cross(e2);
     let det = e1.dot(p);
-    if det == 0.0 || !det.is_finite() {
+    if parallel(det, e1, e2) {
         return None;
     }
     let inv = 1.0 / det;
-    let s = ray.origin - a;
+    let s = origin - a;
     let u = s.dot(p) * inv;
-    if !(0.0..=1.0).contains(&u) {
+    if bounded && !(0.0..=1.0).contains(&u) {
         return None;
     }
     let q = s.cross(e1);
-    let v = ray.dir.dot(q) * inv;
-    if v < 0.0 || u + v > 1.0 {
+    let v = dir.dot(q) * inv;
+    if bounded && (v < 0.0 || u + v > 1.0) {
         return None;
     }
     Some((e2.dot(q) * inv, u, v))
 }
 
-/// The f32 mirror of `shaders/mt97.wgsl`: the same operations in the same order.
-/// KEEP IN SYNC with shaders/mt97.wgsl.
-pub fn mt97_f32(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<(f32, f32, f32)> {
-    const EPSILON: f32 = 0.000001;
-    let e1 = b - a;
-    let e2 = c - a;
-    let pv = dir.cross(e2);
-    let det = e1.dot(pv);
-    if det.abs() < EPSILON {
-        return None;
-    }
-    let inv_det = 1.0 / det;
-    let tv = orig - a;
-    let u = tv.dot(pv) * inv_det;
-    if !(0.0..=1.0).contains(&u) {
-        return None;
-    }
-    let qv = tv.cross(e1);
-    let v = dir.dot(qv) * inv_det;
-    if v < 0.0 || u + v > 1.0 {
-        return None;
-    }
-    Some((e2.dot(qv) * inv_det, u, v))
+/// Double-sided Möller–Trumbore in f64 with no epsilon (a hit needs det ≠ 0): the accuracy
+/// reference. Edges are inclusive.
+pub fn mt_f64(ray: &Ray, a: DVec3, b: DVec3, c: DVec3) -> Option<(f64, f64, f64)> {
+    let parallel = |det: f64, _, _| det == 0.0 || !det.is_finite();
+    mt64(ray.origin, ray.dir, [a, b, c], parallel, true)
 }
 
 /// Nearest hit of `ray` over all triangles with `t_min < t < t_max`, ties to the smaller id

@@ -1,35 +1,13 @@
-//! The stability suite: deterministic generated scenes and rays, each meant to break some
-//! intersection method, scored against the exact reference ([`crate::accuracy`]).
-//!
-//! 1. `watertight`: a closed icosphere, a cube split into many triangles and a fan of 64
-//!    triangles around one vertex; rays aimed at shared edges and vertices (points computed in
-//!    f32 from the vertices), from perspective origins and along exact axis directions.
-//! 2. `grazing`: a split quad hit at 1e-1 … 1e-7 rad.
-//! 3. `far`: an icosphere and its viewpoint translated by 1e2 … 1e7.
-//! 4. `scale`: an icosphere scaled by 1e-6 … 1e6.
-//! 5. `degenerate`: zero-area, collinear and repeated-vertex triangles (never hit, never NaN),
-//!    and a right triangle with legs 2e-4 hit dead centre (MT97's fixed epsilon drops it).
-//! 6. `surface`: rays that start on a surface (points computed in f32 on a triangle), with
-//!    t_min = 0: a hit on the start triangle at tiny t is a self-intersection.
+//! The six suites' scenes and rays (see [`super`] for what each is meant to break): all
+//! deterministic, generated from fixed seeds.
 
 use glam::{DVec3, Vec3};
 
-use crate::accuracy::{ray, ray_to};
-use crate::gpu::count::Ray32;
+use super::Case;
+use crate::lab::accuracy::{ray, ray_to};
+use crate::lab::count::Ray32;
 use crate::procedural::{icosphere, SplitMix64};
 use crate::scene::Geometry;
-
-/// One scene with its rays.
-#[derive(Clone, Debug)]
-pub struct Case {
-    pub suite: &'static str,
-    pub name: String,
-    /// The swept parameter (angle, offset, scale), 0 where there is none.
-    pub param: f64,
-    pub geometry: Geometry,
-    pub rays: Vec<Ray32>,
-    pub t_min: f32,
-}
 
 fn unit(rng: &mut SplitMix64) -> DVec3 {
     loop {
@@ -401,95 +379,4 @@ pub fn surface() -> Vec<Case> {
 /// The triangle ray `i` of [`surface`] starts on.
 pub fn surface_start_triangle(case: &Case, i: usize) -> u32 {
     (i % case.geometry.triangle_count()) as u32
-}
-
-/// Every case of every suite.
-pub fn all() -> Vec<Case> {
-    let mut v = watertight();
-    v.extend(grazing());
-    v.extend(far());
-    v.extend(scale());
-    v.extend(degenerate());
-    v.extend(surface());
-    v
-}
-
-/// One method on one case: scored on the GPU and on the CPU mirror.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct CaseResult {
-    pub suite: &'static str,
-    pub case: String,
-    pub param: f64,
-    pub method: &'static str,
-    pub gpu: crate::accuracy::Metrics,
-    pub cpu: crate::accuracy::Metrics,
-    /// GPU against the plain (unfused) CPU mirror.
-    pub gpu_vs_cpu_plain: crate::accuracy::Agreement,
-    /// GPU against the mirror with products contracted into FMAs.
-    pub gpu_vs_cpu_fused: crate::accuracy::Agreement,
-    /// Suite 6: rays whose GPU nearest hit is their start triangle (a self-intersection).
-    pub self_hits: usize,
-}
-
-/// The exact reference of a case. In the `surface` suite the start triangle is left out:
-/// whether the f32 start point lies a hair in front of or behind it is not what the suite
-/// asks; a hit on it is counted as a self-intersection instead.
-pub fn reference(case: &Case) -> Vec<Vec<crate::accuracy::ExactHit>> {
-    let mut r =
-        crate::accuracy::exact_all(&case.geometry, &case.rays, case.t_min as f64, f64::INFINITY);
-    if case.suite == "surface" {
-        for (i, hits) in r.iter_mut().enumerate() {
-            let start = surface_start_triangle(case, i);
-            hits.retain(|h| h.id != start);
-        }
-    }
-    r
-}
-
-/// Runs `method` on `case` on the device and on the CPU mirrors, and scores both.
-pub fn run_case(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    counter: &crate::gpu::count::RayCounter,
-    case: &Case,
-    exact: &[Vec<crate::accuracy::ExactHit>],
-) -> crate::Result<CaseResult> {
-    use crate::accuracy::{count_cpu, measure, Agreement};
-    use crate::methods::{Fused, Plain};
-    let method = counter.method();
-    let scene = crate::GpuScene::upload_for(device, queue, &case.geometry, method)?;
-    let gpu = counter.run(device, queue, &scene, &case.rays, case.t_min, f32::INFINITY)?;
-    let plain = count_cpu::<Plain>(
-        method,
-        &case.geometry,
-        &case.rays,
-        case.t_min,
-        f32::INFINITY,
-    );
-    let fused = count_cpu::<Fused>(
-        method,
-        &case.geometry,
-        &case.rays,
-        case.t_min,
-        f32::INFINITY,
-    );
-    let self_hits = if case.suite == "surface" {
-        gpu.iter()
-            .enumerate()
-            .filter(|(i, o)| o.id == surface_start_triangle(case, *i) && o.t < 1e-3)
-            .count()
-    } else {
-        0
-    };
-    Ok(CaseResult {
-        suite: case.suite,
-        case: case.name.clone(),
-        param: case.param,
-        method: method.name(),
-        gpu: measure(&gpu, exact, method == crate::Method::Mt97Cull),
-        cpu: measure(&plain, exact, method == crate::Method::Mt97Cull),
-        gpu_vs_cpu_plain: Agreement::of(&gpu, &plain),
-        gpu_vs_cpu_fused: Agreement::of(&gpu, &fused),
-        self_hits,
-    })
 }

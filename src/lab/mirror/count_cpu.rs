@@ -1,0 +1,56 @@
+//! The CPU mirror of the whole count pass (`shaders/cast_count.wgsl`): every triangle tested
+//! against every ray with a method's mirror, keeping the nearest hit, the number of hits and
+//! the number of non-finite results, as the GPU does.
+
+use rayon::prelude::*;
+
+use super::{intersect, Arith, TriInput};
+use crate::frame::MISS_ID;
+use crate::lab::count::{CountOut, Ray32};
+use crate::methods::Method;
+use crate::scene::Geometry;
+
+/// The CPU mirror of `shaders/cast_count.wgsl` for `method`, rounding as `A` says.
+pub fn count_cpu<A: Arith + Sync>(
+    method: Method,
+    geom: &Geometry,
+    rays: &[Ray32],
+    t_min: f32,
+    t_max: f32,
+) -> Vec<CountOut> {
+    let data = method.precompute(geom);
+    let k = method.vec4s_per_triangle();
+    rays.par_iter()
+        .map(|r| {
+            let mut best = CountOut {
+                t: t_max,
+                id: MISS_ID,
+                ..Default::default()
+            };
+            for i in 0..geom.triangle_count() {
+                let [a, b, c] = geom.triangle(i);
+                let tri = TriInput {
+                    a,
+                    b,
+                    c,
+                    mirrored: geom.mirrored.get(i).copied().unwrap_or(false),
+                    data: if k == 0 { &[] } else { &data[k * i..k * i + k] },
+                };
+                let Some(h) = intersect::<A>(method, r.orig, r.dir, &tri) else {
+                    continue;
+                };
+                if !(h.t.is_finite() && h.u.is_finite() && h.v.is_finite()) {
+                    best.nonfinite += 1;
+                    continue;
+                }
+                if h.t > t_min && h.t < t_max {
+                    best.count += 1;
+                    if h.t < best.t || (h.t == best.t && (i as u32) < best.id) {
+                        (best.t, best.u, best.v, best.id) = (h.t, h.u, h.v, i as u32);
+                    }
+                }
+            }
+            best
+        })
+        .collect()
+}

@@ -1,0 +1,14 @@
+//! The lab (feature `lab`, which the CLI turns on): what measures tuvcast rather than what an
+//! embedder runs. The CPU mirrors of the WGSL methods ([`mirror`]), the f64 reference
+//! ([`reference`]), the exact reference and accuracy metrics with the GPU FMA probe
+//! ([`accuracy`]), the stability suite ([`stability`]) and the count pass ([`count`]). The
+//! benches, reports and tests use it; a library built without default features compiles none
+//! of it.
+
+pub mod accuracy;
+// The count pass still lives in src/gpu/count.rs on this branch; the gpuhost branch moves it
+// here as `pub mod count;`, and this line goes.
+pub use crate::gpu::count;
+pub mod mirror;
+pub mod reference;
+pub mod stability;

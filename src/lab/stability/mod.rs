@@ -1,0 +1,127 @@
+//! The stability suite: deterministic generated scenes and rays, each meant to break some
+//! intersection method, scored against the exact reference ([`crate::lab::accuracy`]). The scenes and rays are
+//! in [`suites`]; this file runs a case on the GPU and the CPU mirrors and scores both.
+//!
+//! 1. `watertight`: a closed icosphere, a cube split into many triangles and a fan of 64
+//!    triangles around one vertex; rays aimed at shared edges and vertices (points computed in
+//!    f32 from the vertices), from perspective origins and along exact axis directions.
+//! 2. `grazing`: a split quad hit at 1e-1 … 1e-7 rad.
+//! 3. `far`: an icosphere and its viewpoint translated by 1e2 … 1e7.
+//! 4. `scale`: an icosphere scaled by 1e-6 … 1e6.
+//! 5. `degenerate`: zero-area, collinear and repeated-vertex triangles (never hit, never NaN),
+//!    and a right triangle with legs 2e-4 hit dead centre (MT97's fixed epsilon drops it).
+//! 6. `surface`: rays that start on a surface (points computed in f32 on a triangle), with
+//!    t_min = 0: a hit on the start triangle at tiny t is a self-intersection.
+
+pub mod suites;
+
+pub use suites::{
+    degenerate, fan, far, grazing, scale, split_cube, surface, surface_start_triangle, watertight,
+};
+
+use crate::lab::accuracy;
+use crate::lab::count::Ray32;
+use crate::scene::Geometry;
+
+/// One scene with its rays.
+#[derive(Clone, Debug)]
+pub struct Case {
+    pub suite: &'static str,
+    pub name: String,
+    /// The swept parameter (angle, offset, scale), 0 where there is none.
+    pub param: f64,
+    pub geometry: Geometry,
+    pub rays: Vec<Ray32>,
+    pub t_min: f32,
+}
+
+/// Every case of every suite.
+pub fn all() -> Vec<Case> {
+    let mut v = watertight();
+    v.extend(grazing());
+    v.extend(far());
+    v.extend(scale());
+    v.extend(degenerate());
+    v.extend(surface());
+    v
+}
+
+/// One method on one case: scored on the GPU and on the CPU mirror.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct CaseResult {
+    pub suite: &'static str,
+    pub case: String,
+    pub param: f64,
+    pub method: &'static str,
+    pub gpu: accuracy::Metrics,
+    pub cpu: accuracy::Metrics,
+    /// GPU against the plain (unfused) CPU mirror.
+    pub gpu_vs_cpu_plain: accuracy::Agreement,
+    /// GPU against the mirror with products contracted into FMAs.
+    pub gpu_vs_cpu_fused: accuracy::Agreement,
+    /// Suite 6: rays whose GPU nearest hit is their start triangle (a self-intersection).
+    pub self_hits: usize,
+}
+
+/// The exact reference of a case. In the `surface` suite the start triangle is left out:
+/// whether the f32 start point lies a hair in front of or behind it is not what the suite
+/// asks; a hit on it is counted as a self-intersection instead.
+pub fn reference(case: &Case) -> Vec<Vec<accuracy::ExactHit>> {
+    let mut r =
+        accuracy::exact_all(&case.geometry, &case.rays, case.t_min as f64, f64::INFINITY);
+    if case.suite == "surface" {
+        for (i, hits) in r.iter_mut().enumerate() {
+            let start = surface_start_triangle(case, i);
+            hits.retain(|h| h.id != start);
+        }
+    }
+    r
+}
+
+/// Runs `method` on `case` on the device and on the CPU mirrors, and scores both.
+pub fn run_case(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    counter: &crate::lab::count::RayCounter,
+    case: &Case,
+    exact: &[Vec<accuracy::ExactHit>],
+) -> crate::Result<CaseResult> {
+    use crate::lab::mirror::{count_cpu, Fused, Plain};
+    use accuracy::{measure, Agreement};
+    let method = counter.method();
+    let scene = crate::GpuScene::upload_for(device, queue, &case.geometry, method)?;
+    let gpu = counter.run(device, queue, &scene, &case.rays, case.t_min, f32::INFINITY)?;
+    let plain = count_cpu::<Plain>(
+        method,
+        &case.geometry,
+        &case.rays,
+        case.t_min,
+        f32::INFINITY,
+    );
+    let fused = count_cpu::<Fused>(
+        method,
+        &case.geometry,
+        &case.rays,
+        case.t_min,
+        f32::INFINITY,
+    );
+    let self_hits = if case.suite == "surface" {
+        gpu.iter()
+            .enumerate()
+            .filter(|(i, o)| o.id == surface_start_triangle(case, *i) && o.t < 1e-3)
+            .count()
+    } else {
+        0
+    };
+    Ok(CaseResult {
+        suite: case.suite,
+        case: case.name.clone(),
+        param: case.param,
+        method: method.name(),
+        gpu: measure(&gpu, exact, method == crate::Method::Mt97Cull),
+        cpu: measure(&plain, exact, method == crate::Method::Mt97Cull),
+        gpu_vs_cpu_plain: Agreement::of(&gpu, &plain),
+        gpu_vs_cpu_fused: Agreement::of(&gpu, &fused),
+        self_hits,
+    })
+}

@@ -12,31 +12,9 @@ use rayon::prelude::*;
 use tuvcast::accel::{brute_force, BuildConfig, Bvh, TraversalStats};
 use tuvcast::{Camera, Geometry};
 
-/// Möller–Trumbore, f32, double-sided; rejects a det below its own rounding error.
+/// The triangle test: MT97 in f32 as the shader rounds it (the lab's mirror).
 fn mt(tri: &[Vec3; 3], o: Vec3, d: Vec3) -> Option<(f32, f32, f32)> {
-    let [a, b, c] = *tri;
-    let (e1, e2) = (b - a, c - a);
-    let p = d.cross(e2);
-    let det = e1.dot(p);
-    if det
-        .abs()
-        .partial_cmp(&(1e-6 * e1.length() * e2.length() * d.length()))
-        != Some(std::cmp::Ordering::Greater)
-    {
-        return None;
-    }
-    let inv = 1.0 / det;
-    let s = o - a;
-    let u = s.dot(p) * inv;
-    if !(0.0..=1.0).contains(&u) {
-        return None;
-    }
-    let q = s.cross(e1);
-    let v = d.dot(q) * inv;
-    if v < 0.0 || u + v > 1.0 {
-        return None;
-    }
-    Some((e2.dot(q) * inv, u, v))
+    tuvcast::lab::mirror::mt97_f32(o, d, tri[0], tri[1], tri[2])
 }
 
 fn uv_sphere(rings: u32, segments: u32) -> Geometry {

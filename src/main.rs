@@ -23,7 +23,8 @@ enum Command {
     Render(cli::render::RenderArgs),
     /// Print what a glTF scene holds: triangles, vertices, bounds, cameras, GPU bytes.
     Info(cli::info::InfoArgs),
-    /// Measure the kernel's throughput on this adapter.
+    /// Measure throughput and accuracy on this adapter: `kernel` (the default), `methods` or
+    /// `accel`.
     Bench(cli::bench::BenchArgs),
     /// Compare two renders (directories or files) with tolerances; exit 0 on a match, 1 on a
     /// mismatch, 2 on an error.
@@ -36,7 +37,7 @@ fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"))
         .format_timestamp(None)
         .init();
-    let cli = Cli::parse();
+    let cli = Cli::parse_from(cli::bench::suite_alias(std::env::args_os()));
     let result = match &cli.command {
         Command::Render(a) => cli::render::run(a).map(|_| 0),
         Command::Info(a) => cli::info::run(a).map(|_| 0),

@@ -50,8 +50,8 @@ fn ten_million_triangles_render() {
         // f64 MT on the triangle the GPU reports.
         let tri = g.triangle(id as usize).map(|p| p.as_dvec3());
         let ray = camera.pixel_ray(col, row);
-        let (t, u, v) =
-            tuvcast::lab::reference::mt_f64(&ray, tri[0], tri[1], tri[2]).unwrap_or_else(|| {
+        let (t, u, v) = tuvcast::lab::reference::mt_f64(&ray, tri[0], tri[1], tri[2])
+            .unwrap_or_else(|| {
                 panic!("pixel ({col}, {row}): the f64 ray misses GPU triangle {id}")
             });
         assert!(

@@ -3,8 +3,8 @@
 //! GPU tests fail, not skip, without an adapter.
 
 use glam::{DVec3, Vec3};
-use tuvcast::lab::mirror::count_cpu;
 use tuvcast::lab::count::{Ray32, RayCounter};
+use tuvcast::lab::mirror::count_cpu;
 use tuvcast::lab::mirror::Plain;
 use tuvcast::lab::reference::ReferenceFrame;
 use tuvcast::{

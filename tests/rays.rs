@@ -10,8 +10,8 @@
 
 use glam::Vec3;
 use tuvcast::gpu::rays::{read_hits, RAY_BYTES, RAY_INVALID};
-use tuvcast::procedural::{icosphere, random_soup, SplitMix64};
 use tuvcast::lab::reference::{mt_f64, near_edge, nearest_f64};
+use tuvcast::procedural::{icosphere, random_soup, SplitMix64};
 use tuvcast::{
     Geometry, Method, Ray, RayBatch, RayCasterOptions, RayDesc, RayHit, Renderer, MISS_ID,
 };

@@ -1,15 +1,12 @@
 //! Subcommands of the `tuvcast` binary.
 
 pub mod bench;
-pub mod bench_accel;
-pub mod bench_rayquery;
 pub mod camera_args;
 pub mod diff;
 pub mod info;
 pub mod limit_args;
 pub mod rays;
 pub mod render;
-pub mod report;
 
 use std::path::{Path, PathBuf};
 

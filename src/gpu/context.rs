@@ -102,6 +102,22 @@ impl GpuContext {
     pub async fn with_limits_async(
         limits: impl FnOnce(&wgpu::Limits) -> wgpu::Limits,
     ) -> Result<GpuContext> {
+        Self::with_request_async(limits, |_, _| {}).await
+    }
+
+    /// Like [`GpuContext::new`], with the device request then adjusted by `adjust`, which sees
+    /// the adapter: for a caller that needs more than tuvcast asks for (the ray-query bench
+    /// adds experimental features and takes the adapter's full limits).
+    pub fn with_request(
+        adjust: impl FnOnce(&wgpu::Adapter, &mut wgpu::DeviceDescriptor<'static>),
+    ) -> Result<GpuContext> {
+        pollster::block_on(Self::with_request_async(wanted_limits, adjust))
+    }
+
+    async fn with_request_async(
+        limits: impl FnOnce(&wgpu::Limits) -> wgpu::Limits,
+        adjust: impl FnOnce(&wgpu::Adapter, &mut wgpu::DeviceDescriptor<'static>),
+    ) -> Result<GpuContext> {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         // Vulkan/Metal/DX12 unless WGPU_BACKEND says otherwise: probing GL on a headless
         // machine only prints EGL errors.
@@ -118,13 +134,15 @@ impl GpuContext {
             })?;
         let features = adapter.features() & wanted_features();
         let limits = limits(&adapter.limits());
+        let mut request = wgpu::DeviceDescriptor {
+            label: Some("tuvcast"),
+            required_features: features,
+            required_limits: limits,
+            ..Default::default()
+        };
+        adjust(&adapter, &mut request);
         let (device, queue) = adapter
-            .request_device(&wgpu::DeviceDescriptor {
-                label: Some("tuvcast"),
-                required_features: features,
-                required_limits: limits,
-                ..Default::default()
-            })
+            .request_device(&request)
             .await
             .map_err(|e| Error::RequestDevice(e.to_string()))?;
         let faults = GpuFaults::install(&device);

@@ -79,9 +79,8 @@ pub fn mt97_cull<A: Arith>(
 /// KEEP IN SYNC with shaders/mt_f64.wgsl (f64 throughout, so no [`Arith`] choice): the shader
 /// rejects a determinant below 1e-12 of the edges' lengths.
 pub fn mt_f64(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<Isect> {
-    let parallel = |det: f64, e1: glam::DVec3, e2: glam::DVec3| {
-        det * det <= 1e-24 * e1.dot(e1) * e2.dot(e2)
-    };
+    let parallel =
+        |det: f64, e1: glam::DVec3, e2: glam::DVec3| det * det <= 1e-24 * e1.dot(e1) * e2.dot(e2);
     let tri = [a, b, c].map(|p| p.as_dvec3());
     let (t, u, v) = mt64(orig.as_dvec3(), dir.as_dvec3(), tri, parallel, true)?;
     Some(Isect {

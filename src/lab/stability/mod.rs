@@ -67,8 +67,7 @@ pub struct CaseResult {
 /// whether the f32 start point lies a hair in front of or behind it is not what the suite
 /// asks; a hit on it is counted as a self-intersection instead.
 pub fn reference(case: &Case) -> Vec<Vec<accuracy::ExactHit>> {
-    let mut r =
-        accuracy::exact_all(&case.geometry, &case.rays, case.t_min as f64, f64::INFINITY);
+    let mut r = accuracy::exact_all(&case.geometry, &case.rays, case.t_min as f64, f64::INFINITY);
     if case.suite == "surface" {
         for (i, hits) in r.iter_mut().enumerate() {
             let start = surface_start_triangle(case, i);

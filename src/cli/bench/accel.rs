@@ -1,4 +1,4 @@
-//! `tuvcast bench --suite accel`: the BVH from 1k to 1M+ triangles (UV spheres, random soups,
+//! `tuvcast bench accel`: the BVH from 1k to 1M+ triangles (UV spheres, random soups,
 //! a real model) at 1024×768 primary rays, the plain list on small spheres for the `auto`
 //! crossover, and `--export DIR` to hand identical scenes and rays to benches/embree.
 
@@ -7,23 +7,24 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 use tuvcast::accel::{BuildConfig, Bvh, TraversalStats};
 use tuvcast::{
     procedural, Accel, BvhKernel, Camera, Geometry, GpuScene, RayCasterOptions, RenderOptions,
     Renderer,
 };
 
-use super::bench::BenchArgs;
-
-/// The benchmark's real model (assimp's test models; `scripts/setup-lavapipe.sh --test-models`).
-pub const ENGINE: &str =
-    "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
+use super::{median, object_camera, rayquery, write_json, ViewArgs, ENGINE};
 
 #[derive(Args, Debug)]
-pub struct AccelBenchArgs {
-    /// Scenes for --suite accel: sphere-N, soup-N (N with an optional k/m suffix) or a glTF
-    /// path; "engine" is assimp's 2CylinderEngine.glb.
+pub struct AccelArgs {
+    #[command(flatten)]
+    pub view: ViewArgs,
+    /// Also write the results as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Scenes: sphere-N, soup-N (N with an optional k/m suffix) or a glTF path; "engine" is
+    /// the --engine model.
     #[arg(
         long,
         value_delimiter = ',',
@@ -47,17 +48,29 @@ pub struct AccelBenchArgs {
     #[arg(long, value_delimiter = ',', default_value = "quad", value_parser = parse_kernel)]
     pub kernels: Vec<BvhKernel>,
     /// Also run wgpu's EXPERIMENTAL_RAY_QUERY (the driver's BVH) on each scene and compare
-    /// it with tuvcast (src/cli/bench_rayquery.rs).
+    /// it with tuvcast (src/cli/bench/rayquery.rs).
     #[arg(long)]
     pub ray_query: bool,
     /// Ray-query time budget per scene (build + frames), in seconds.
     #[arg(long, default_value_t = 60.0)]
     pub rq_timeout_s: f64,
+    /// The model the scene name "engine" stands for.
+    #[arg(long, value_name = "GLB", default_value = ENGINE)]
+    pub engine: PathBuf,
 }
 
 fn parse_kernel(s: &str) -> Result<BvhKernel, String> {
     BvhKernel::from_name(s)
         .ok_or_else(|| format!("unknown BVH kernel {s:?}: plain, subgroup or quad"))
+}
+
+/// Median times of a scene's renders (render + readback), in ms.
+#[derive(Clone, Copy)]
+struct Timing {
+    wall: f64,
+    gpu: f64,
+    /// Process CPU time (all threads).
+    cpu: f64,
 }
 
 #[derive(serde::Serialize, Clone)]
@@ -95,13 +108,10 @@ fn parse_count(s: &str) -> Result<usize> {
         * mul)
 }
 
-/// The scene's geometry and the camera it is viewed with.
-fn scene(name: &str, w: u32, h: u32) -> Result<(Geometry, Camera)> {
-    let view = |g: Geometry| -> Result<(Geometry, Camera)> {
-        // As `bench --suite kernel`: the object fills most of the view.
-        let c2w = tuvcast::look_at(DVec3::new(0.0, 0.3, 2.6), DVec3::ZERO, DVec3::Y)?;
-        Ok((g, Camera::perspective_vfov(w, h, 50.0, c2w)?))
-    };
+/// The scene's geometry and the camera it is viewed with ("engine" is `engine`).
+fn scene(name: &str, engine: &Path, w: u32, h: u32) -> Result<(Geometry, Camera)> {
+    // As `bench kernel`: the object fills most of the view.
+    let view = |g: Geometry| -> Result<(Geometry, Camera)> { Ok((g, object_camera(w, h)?)) };
     if let Some(n) = name.strip_prefix("sphere-") {
         return view(procedural::uv_sphere_about(parse_count(n)?));
     }
@@ -112,7 +122,7 @@ fn scene(name: &str, w: u32, h: u32) -> Result<(Geometry, Camera)> {
         return view(procedural::random_soup(n, 0x5EED, size));
     }
     let path = if name == "engine" {
-        Path::new(ENGINE)
+        engine
     } else {
         Path::new(name)
     };
@@ -127,18 +137,15 @@ fn scene(name: &str, w: u32, h: u32) -> Result<(Geometry, Camera)> {
     Ok((g, camera))
 }
 
-fn short_name(name: &str) -> String {
-    if name == "engine" {
-        return "2CylinderEngine".into();
-    }
-    Path::new(name)
-        .file_stem()
+/// The label of scene `name` in the output: a glTF file's stem ("engine": the engine's).
+fn short_name(name: &str, engine: &Path) -> String {
+    let path = if name == "engine" {
+        engine
+    } else {
+        Path::new(name)
+    };
+    path.file_stem()
         .map_or(name.into(), |s| s.to_string_lossy().into_owned())
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 /// The primary rays exactly as the shader forms them (f32, `RayGen`).
@@ -160,8 +167,9 @@ fn work(bvh: &Bvh, g: &Geometry, o: &[Vec3], d: &[Vec3]) -> (f64, f64) {
     let mut s = TraversalStats::default();
     let mut n = 0u64;
     for i in (0..o.len()).step_by(61) {
-        let test =
-            |t: &[Vec3; 3], o: Vec3, d: Vec3| tuvcast::lab::mirror::mt97_f32(o, d, t[0], t[1], t[2]);
+        let test = |t: &[Vec3; 3], o: Vec3, d: Vec3| {
+            tuvcast::lab::mirror::mt97_f32(o, d, t[0], t[1], t[2])
+        };
         bvh.intersect_counted(&g.positions, o[i], d[i], 0.0, f32::INFINITY, test, &mut s);
         n += 1;
     }
@@ -183,12 +191,43 @@ pub fn process_cpu_ms() -> f64 {
     (tick(11) + tick(12)) * 10.0
 }
 
+impl Row {
+    /// A row with the timing columns from `t` over `pixels` rays; the BVH and work columns
+    /// zero, for the caller to fill.
+    fn timed(
+        scene: String,
+        triangles: usize,
+        (accel, kernel): (&'static str, &'static str),
+        pixels: u64,
+        t: Timing,
+    ) -> Row {
+        Row {
+            scene,
+            triangles,
+            accel,
+            kernel,
+            pixels,
+            build_ms: 0.0,
+            nodes: 0,
+            depth: 0,
+            median_wall_ms: t.wall,
+            median_gpu_ms: t.gpu,
+            median_cpu_ms: t.cpu,
+            mrays_per_s: pixels as f64 / (t.wall * 1e-3) / 1e6,
+            mrays_per_cpu_s: pixels as f64 / (t.cpu.max(1.0) * 1e-3) / 1e6,
+            hit_pixels: 0,
+            nodes_per_ray: 0.0,
+            triangles_per_ray: 0.0,
+        }
+    }
+}
+
 fn time_renders(
     r: &mut Renderer,
     s: &GpuScene,
     camera: &Camera,
     repeat: usize,
-) -> Result<(f64, f64, f64, tuvcast::Frame)> {
+) -> Result<(Timing, tuvcast::Frame)> {
     let opts = RenderOptions::default();
     let mut frame = r.render(s, camera, &opts)?;
     let (mut wall, mut gpu, mut cpu) = (Vec::new(), Vec::new(), Vec::new());
@@ -199,7 +238,12 @@ fn time_renders(
         wall.push(r.last_stats().wall_ms);
         gpu.push(r.last_stats().gpu_wall_ms);
     }
-    Ok((median(wall), median(gpu), median(cpu), frame))
+    let t = Timing {
+        wall: median(wall),
+        gpu: median(gpu),
+        cpu: median(cpu),
+    };
+    Ok((t, frame))
 }
 
 fn write_npy<T: tuvcast::output::NpyElement>(
@@ -214,9 +258,37 @@ fn write_npy<T: tuvcast::output::NpyElement>(
     Ok(())
 }
 
-pub fn run(a: &BenchArgs) -> Result<()> {
-    let x = &a.accel;
-    let (w, h) = (a.width, a.height);
+/// `--export`: the scene's positions and triangles, the rays, and tuvcast's t and ids (NPY),
+/// under `dir`, for benches/embree.
+fn export(
+    dir: &Path,
+    g: &Geometry,
+    (o, d): (&[Vec3], &[Vec3]),
+    frame: &tuvcast::Frame,
+) -> Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let (w, h) = (frame.width as usize, frame.height as usize);
+    let flat = |v: &[Vec3]| -> Vec<f32> { v.iter().flat_map(|p| p.to_array()).collect() };
+    let tris: Vec<u32> = g.triangles.iter().flatten().copied().collect();
+    write_npy(
+        dir.join("positions.npy"),
+        &[g.positions.len(), 3],
+        &flat(&g.positions),
+    )?;
+    write_npy(dir.join("triangles.npy"), &[g.triangles.len(), 3], &tris)?;
+    write_npy(dir.join("origins.npy"), &[o.len(), 3], &flat(o))?;
+    write_npy(dir.join("dirs.npy"), &[d.len(), 3], &flat(d))?;
+    write_npy(dir.join("t.npy"), &[h, w], &frame.t)?;
+    write_npy(dir.join("ids.npy"), &[h, w], &frame.ids)?;
+    Ok(())
+}
+
+pub fn run(x: &AccelArgs) -> Result<()> {
+    let ViewArgs {
+        width: w,
+        height: h,
+        repeat,
+    } = x.view;
     let pixels = w as u64 * h as u64;
     let config = BuildConfig {
         max_leaf: x.max_leaf,
@@ -241,7 +313,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     let mut rows: Vec<Row> = Vec::new();
     let threads = rayon::current_num_threads();
     let mut rq = if x.ray_query {
-        super::bench_rayquery::RayQueryBench::new(x.rq_timeout_s)?
+        rayquery::RayQueryBench::new(x.rq_timeout_s)?
     } else {
         None
     };
@@ -254,51 +326,43 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     })?;
     let r = &mut kernels[0].1;
     for &n in &x.crossover {
-        let (g, camera) = scene(&format!("sphere-{n}"), w, h)?;
+        let (g, camera) = scene(&format!("sphere-{n}"), &x.engine, w, h)?;
         let sp = plain_r.upload(&g)?;
-        let (pw, pg, pc, _) = time_renders(&mut plain_r, &sp, &camera, a.repeat)?;
+        let (plain_t, _) = time_renders(&mut plain_r, &sp, &camera, repeat)?;
         let bvh = Bvh::build(&g, &config)?;
         let sb =
             GpuScene::upload_bvh_for(r.device(), r.queue(), &g, &bvh, tuvcast::Method::default())?;
-        let (bw, bg, bc, _) = time_renders(r, &sb, &camera, a.repeat)?;
-        for (accel, wall, gpu, cpu) in [("none", pw, pg, pc), ("bvh", bw, bg, bc)] {
-            println!(
-                "crossover sphere-{:<8} {:<5} {:>8.1} ms wall {:>8.1} ms cpu {:>8.2} Mrays/s {:>8.2} Mrays/cpu-s",
-                g.triangle_count(),
-                accel,
-                wall,
-                cpu,
-                pixels as f64 / (wall * 1e-3) / 1e6,
-                pixels as f64 / (cpu.max(1.0) * 1e-3) / 1e6
-            );
-            rows.push(Row {
-                scene: format!("crossover-sphere-{}", g.triangle_count()),
-                triangles: g.triangle_count(),
-                accel,
-                kernel: if accel == "bvh" { first_kernel } else { "-" },
-                pixels,
-                build_ms: if accel == "bvh" {
+        let (bvh_t, _) = time_renders(r, &sb, &camera, repeat)?;
+        for (accel, t) in [("none", plain_t), ("bvh", bvh_t)] {
+            let is_bvh = accel == "bvh";
+            let kernel = if is_bvh { first_kernel } else { "-" };
+            let scene = format!("crossover-sphere-{}", g.triangle_count());
+            let row = Row {
+                build_ms: if is_bvh {
                     bvh.stats().build_time.as_secs_f64() * 1e3
                 } else {
                     0.0
                 },
-                nodes: if accel == "bvh" { bvh.nodes().len() } else { 0 },
+                nodes: if is_bvh { bvh.nodes().len() } else { 0 },
                 depth: bvh.depth(),
-                median_wall_ms: wall,
-                median_gpu_ms: gpu,
-                median_cpu_ms: cpu,
-                mrays_per_s: pixels as f64 / (wall * 1e-3) / 1e6,
-                mrays_per_cpu_s: pixels as f64 / (cpu.max(1.0) * 1e-3) / 1e6,
-                hit_pixels: 0,
-                nodes_per_ray: 0.0,
-                triangles_per_ray: 0.0,
-            });
+                ..Row::timed(scene, g.triangle_count(), (accel, kernel), pixels, t)
+            };
+            println!(
+                "crossover sphere-{:<8} {:<5} {:>8.1} ms wall {:>8.1} ms cpu {:>8.2} Mrays/s {:>8.2} Mrays/cpu-s",
+                g.triangle_count(),
+                accel,
+                t.wall,
+                t.cpu,
+                row.mrays_per_s,
+                row.mrays_per_cpu_s
+            );
+            rows.push(row);
         }
     }
 
     for name in &x.scenes {
-        let (g, camera) = scene(name, w, h)?;
-        let label = short_name(name);
+        let (g, camera) = scene(name, &x.engine, w, h)?;
+        let label = short_name(name, &x.engine);
         let bvh = Bvh::build(&g, &config)?;
         let build_ms = bvh.stats().build_time.as_secs_f64() * 1e3;
         let (o, d) = rays(&camera);
@@ -314,7 +378,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                 tuvcast::Method::default(),
             )?;
             let upload_ms = t0.elapsed().as_secs_f64() * 1e3;
-            let (wall, gpu, cpu, frame) = time_renders(r, &s, &camera, a.repeat)?;
+            let (t, frame) = time_renders(r, &s, &camera, repeat)?;
             drop(s);
             if let Some(f) = &first {
                 let same_t =
@@ -326,26 +390,23 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                 }
             }
             let row = Row {
-                scene: label.clone(),
-                triangles: g.triangle_count(),
-                accel: "bvh",
-                kernel: kernel.name(),
-                pixels,
                 build_ms,
                 nodes: bvh.nodes().len(),
                 depth: bvh.depth(),
-                median_wall_ms: wall,
-                median_gpu_ms: gpu,
-                median_cpu_ms: cpu,
-                mrays_per_s: pixels as f64 / (wall * 1e-3) / 1e6,
-                mrays_per_cpu_s: pixels as f64 / (cpu.max(1.0) * 1e-3) / 1e6,
                 hit_pixels: frame.hit_count(),
                 nodes_per_ray: npr,
                 triangles_per_ray: tpr,
+                ..Row::timed(
+                    label.clone(),
+                    g.triangle_count(),
+                    ("bvh", kernel.name()),
+                    pixels,
+                    t,
+                )
             };
             println!(
                 "{:<16} {:>9} tris {:<8} build {:>7.1} ms ({threads} thr, upload {:.0} ms) {:>7.1} ms wall {:>7.1} ms cpu {:>6.2} Mrays/s {:>6.2} Mrays/cpu-s {:.1} nodes {:.1} tris/ray",
-                row.scene, row.triangles, row.kernel, build_ms, upload_ms, wall, cpu, row.mrays_per_s, row.mrays_per_cpu_s, npr, tpr
+                row.scene, row.triangles, row.kernel, build_ms, upload_ms, t.wall, t.cpu, row.mrays_per_s, row.mrays_per_cpu_s, npr, tpr
             );
             rows.push(row);
             first.get_or_insert(frame);
@@ -353,21 +414,11 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         let frame = first.unwrap();
         if let Some(q) = rq.as_mut() {
             let row = q.scene(&label, &g, &camera, &frame)?;
-            super::bench_rayquery::print_row(&row);
+            rayquery::print_row(&row);
             rq_rows.push(row);
         }
         if let Some(dir) = &x.export {
-            let dir = dir.join(&label);
-            std::fs::create_dir_all(&dir)?;
-            let pos: Vec<f32> = g.positions.iter().flat_map(|p| p.to_array()).collect();
-            let tris: Vec<u32> = g.triangles.iter().flatten().copied().collect();
-            write_npy(dir.join("positions.npy"), &[g.positions.len(), 3], &pos)?;
-            write_npy(dir.join("triangles.npy"), &[g.triangles.len(), 3], &tris)?;
-            let flat = |v: &[Vec3]| -> Vec<f32> { v.iter().flat_map(|p| p.to_array()).collect() };
-            write_npy(dir.join("origins.npy"), &[o.len(), 3], &flat(&o))?;
-            write_npy(dir.join("dirs.npy"), &[d.len(), 3], &flat(&d))?;
-            write_npy(dir.join("t.npy"), &[h as usize, w as usize], &frame.t)?;
-            write_npy(dir.join("ids.npy"), &[h as usize, w as usize], &frame.ids)?;
+            export(&dir.join(&label), &g, (&o, &d), &frame)?;
         }
     }
 
@@ -385,19 +436,19 @@ pub fn run(a: &BenchArgs) -> Result<()> {
     if let Some(g) = growth {
         println!("growth: time at ~1M / time at ~10k triangles (spheres) = {g:.2}");
     }
-    println!("adapter: {adapter}; {w}x{h} primary rays, median of {} (render + readback); build on {threads} threads", a.repeat);
+    println!("adapter: {adapter}; {w}x{h} primary rays, median of {repeat} (render + readback); build on {threads} threads");
     let v = serde_json::json!({
-        "adapter": adapter, "width": w, "height": h, "repeat": a.repeat, "build_threads": threads,
+        "adapter": adapter, "width": w, "height": h, "repeat": repeat, "build_threads": threads,
         "max_leaf": x.max_leaf, "bins": x.bins, "growth_1m_over_10k": growth, "rows": rows,
         "ray_query": rq.as_ref().map(|q| serde_json::json!({
             "adapter": q.adapter_name(), "timeout_s": x.rq_timeout_s, "rows": rq_rows,
         })),
     });
-    if let Some(p) = &a.json {
-        std::fs::write(p, serde_json::to_string_pretty(&v)?)?;
+    if let Some(p) = &x.json {
+        write_json(p, &v)?;
     }
     if let Some(dir) = &x.export {
-        std::fs::write(dir.join("tuvcast.json"), serde_json::to_string_pretty(&v)?)?;
+        write_json(&dir.join("tuvcast.json"), &v)?;
     }
     // A timed-out ray query may still run on the device; dropping it would wait for it.
     if let Some(q) = rq.filter(|q| q.is_stopped()) {

@@ -1,4 +1,4 @@
-//! `tuvcast bench --suite accel --ray-query`: the peer a wgpu user would pick instead of
+//! `tuvcast bench accel --ray-query`: the peer a wgpu user would pick instead of
 //! tuvcast's BVH, wgpu's `EXPERIMENTAL_RAY_QUERY` (VK_KHR_ray_query), which traverses the
 //! driver's own acceleration structure. Same scenes, camera and ray generation as the accel
 //! bench; answers compared on the hit mask and t only (the driver's triangle test is not MT97).
@@ -8,7 +8,7 @@
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
-use tuvcast::{Camera, Frame, Geometry};
+use tuvcast::{Camera, Frame, Geometry, GpuContext};
 
 /// Median of 5 timed frames, as the brief for this peer asks.
 const FRAMES: usize = 5;
@@ -61,37 +61,25 @@ enum Wait {
 impl RayQueryBench {
     /// Creates the device; `Ok(None)` (after printing why) when ray queries are unavailable.
     pub fn new(budget_s: f64) -> Result<Option<RayQueryBench>> {
-        pollster::block_on(Self::new_async(budget_s))
-    }
-
-    async fn new_async(budget_s: f64) -> Result<Option<RayQueryBench>> {
-        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
-        desc.backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY);
-        let instance = wgpu::Instance::new(desc);
-        let adapter = wgpu::util::initialize_adapter_from_env_or_default(&instance, None)
-            .await
-            .map_err(|e| anyhow::anyhow!("ray query: no adapter: {e}"))?;
-        let name = tuvcast::gpu::context::adapter_description(&adapter);
-        if !adapter
-            .features()
-            .contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY)
-        {
+        let ray_query = wgpu::Features::EXPERIMENTAL_RAY_QUERY;
+        let ctx = GpuContext::with_request(|adapter, request| {
+            if adapter.features().contains(ray_query) {
+                request.label = Some("tuvcast ray query bench");
+                request.required_features |= ray_query;
+                // The ray-tracing limits default to 0: take the adapter's own.
+                request.required_limits = adapter.limits();
+                // SAFETY: a benchmark of wgpu's experimental ray queries; we accept that
+                // the experimental API may have bugs (wgpu's condition for enabling it).
+                request.experimental_features = unsafe { wgpu::ExperimentalFeatures::enabled() };
+            }
+        })
+        .context("ray query: device")?;
+        let name = ctx.adapter_name();
+        if !ctx.device.features().contains(ray_query) {
             println!("ray query: {name} lacks EXPERIMENTAL_RAY_QUERY; skipped");
             return Ok(None);
         }
-        let (device, queue) = adapter
-            .request_device(&wgpu::DeviceDescriptor {
-                label: Some("tuvcast ray query bench"),
-                required_features: wgpu::Features::EXPERIMENTAL_RAY_QUERY,
-                // The ray-tracing limits default to 0: take the adapter's own.
-                required_limits: adapter.limits(),
-                // SAFETY: a benchmark of wgpu's experimental ray queries; we accept that
-                // the experimental API may have bugs (wgpu's condition for enabling it).
-                experimental_features: unsafe { wgpu::ExperimentalFeatures::enabled() },
-                ..Default::default()
-            })
-            .await
-            .context("ray query: request_device")?;
+        let GpuContext { device, queue, .. } = ctx;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("ray_query.wgsl"),
             source: wgpu::ShaderSource::Wgsl(tuvcast::shaders::RAY_QUERY.into()),

@@ -1,0 +1,337 @@
+//! `tuvcast bench methods`: every intersection method on the stability suite and on real
+//! scenes, side by side in one run. Writes `methods.csv`, `methods.json`, `methods_far.csv`
+//! ([`super::tables`]) and the charts `speed_vs_accuracy.{png,svg}` and
+//! `error_vs_distance.{png,svg}` ([`super::charts`]) into `--out`.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use tuvcast::gpu::pass::{create_targets, RayCaster, RayCasterOptions, RenderOptions, Targets};
+use tuvcast::lab::accuracy::{self, measure, Metrics};
+use tuvcast::lab::count::{CountOut, RayCounter};
+use tuvcast::lab::stability;
+use tuvcast::{procedural, Camera, Geometry, GpuContext, GpuScene, Method};
+
+use super::{charts, median, object_camera, tables, ViewArgs, ENGINE};
+
+#[derive(Args, Clone, Debug)]
+pub struct MethodsArgs {
+    #[command(flatten)]
+    pub view: ViewArgs,
+    /// Methods to run [default: all].
+    #[arg(long = "method", value_delimiter = ',', value_parser = crate::cli::render::parse_method)]
+    pub methods: Vec<Method>,
+    /// Output folder for the CSV, JSON and charts.
+    #[arg(long, default_value = "docs")]
+    pub out: PathBuf,
+    /// The real scene.
+    #[arg(long, default_value = ENGINE)]
+    pub scene: PathBuf,
+    /// Triangles of the procedural mesh.
+    #[arg(long, default_value_t = 100_000)]
+    pub procedural_triangles: usize,
+    /// A TTF font for the charts' text [default: DejaVuSans].
+    #[arg(long)]
+    pub font: Option<PathBuf>,
+}
+
+#[derive(serde::Serialize, Clone)]
+pub struct SpeedRow {
+    pub scene: String,
+    pub triangles: usize,
+    pub method: &'static str,
+    pub mrays_per_s: f64,
+    pub kernel_ms: Option<f64>,
+    pub wall_ms: f64,
+}
+
+/// One method's figures: what the tables and charts show.
+#[derive(serde::Serialize, Clone)]
+pub struct Row {
+    pub method: &'static str,
+    pub adapter: String,
+    pub bytes_per_triangle: u64,
+    pub extra_bytes_per_triangle: usize,
+    pub precomputes: &'static str,
+    /// Mrays/s on each real scene, in `scenes` order.
+    pub speed: Vec<SpeedRow>,
+    /// Suite 1 (watertight): holes and double hits per reference-hit ray.
+    pub hole_rate: f64,
+    pub double_hit_rate: f64,
+    /// Every suite but `surface` pooled (also for the t and uv errors).
+    pub all_hole_rate: f64,
+    /// Suite 6: rays whose nearest hit is their start triangle.
+    pub self_hits: usize,
+    pub t_rel: accuracy::Dist,
+    pub t_ulps: accuracy::Dist,
+    pub uv_abs: accuracy::Dist,
+    pub nonfinite: u64,
+    pub gpu_cpu_classification: f64,
+    pub gpu_cpu_bitwise_plain: f64,
+    pub gpu_cpu_bitwise_fused: f64,
+    pub per_suite: Vec<(String, Metrics)>,
+    pub far: Vec<(f64, Metrics)>,
+}
+
+/// Kernel time of one view from GPU timestamps (None without TIMESTAMP_QUERY), and wall time.
+fn time_view(
+    ctx: &GpuContext,
+    caster: &mut RayCaster,
+    scene: &GpuScene,
+    camera: &Camera,
+) -> Result<(Option<f64>, f64)> {
+    let (device, queue) = (&ctx.device, &ctx.queue);
+    let [d, b, i] = create_targets(
+        device,
+        camera.width,
+        camera.height,
+        wgpu::TextureUsages::empty(),
+    );
+    let targets = Targets {
+        depth: &d,
+        bary: &b,
+        ids: &i,
+    };
+    let plan = caster
+        .prepare(
+            device,
+            queue,
+            scene,
+            camera,
+            &targets,
+            &RenderOptions::default(),
+        )?
+        .clone();
+    let ranges = plan.split(tuvcast::gpu::renderer::DEFAULT_TESTS_PER_SUBMIT);
+    let ts = device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+    let n = 2 * ranges.len() as u32;
+    let qs = ts.then(|| {
+        device.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some("tuvcast bench"),
+            ty: wgpu::QueryType::Timestamp,
+            count: n,
+        })
+    });
+    let start = Instant::now();
+    for (k, r) in ranges.iter().enumerate() {
+        let mut enc = device.create_command_encoder(&Default::default());
+        let tw = qs.as_ref().map(|q| wgpu::ComputePassTimestampWrites {
+            query_set: q,
+            beginning_of_pass_write_index: Some(2 * k as u32),
+            end_of_pass_write_index: Some(2 * k as u32 + 1),
+        });
+        caster.encode_range(&mut enc, r.clone(), tw)?;
+        queue.submit([enc.finish()]);
+        device.poll(wgpu::PollType::wait_indefinitely())?;
+    }
+    let wall = start.elapsed().as_secs_f64() * 1e3;
+    let kernel = match qs {
+        None => None,
+        Some(q) => {
+            let size = 8 * n as u64;
+            let resolve = device.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let rb = device.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let mut enc = device.create_command_encoder(&Default::default());
+            enc.resolve_query_set(&q, 0..n, &resolve, 0);
+            enc.copy_buffer_to_buffer(&resolve, 0, &rb, 0, size);
+            queue.submit([enc.finish()]);
+            let slice = rb.slice(..);
+            slice.map_async(wgpu::MapMode::Read, |_| {});
+            device.poll(wgpu::PollType::wait_indefinitely())?;
+            let v: Vec<u64> = bytemuck::pod_collect_to_vec(
+                &slice
+                    .get_mapped_range()
+                    .map_err(|e| anyhow::anyhow!("{e:?}"))?,
+            );
+            let period = queue.get_timestamp_period() as f64;
+            Some(
+                v.chunks(2)
+                    .map(|p| p[1].saturating_sub(p[0]) as f64 * period * 1e-6)
+                    .sum(),
+            )
+        }
+    };
+    Ok((kernel, wall))
+}
+
+pub fn run(a: &MethodsArgs) -> Result<()> {
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let ctx = GpuContext::new()?;
+    let adapter = ctx.adapter_name();
+    let methods: Vec<Method> = if a.methods.is_empty() {
+        Method::ALL.to_vec()
+    } else {
+        a.methods.clone()
+    };
+    let methods: Vec<Method> = methods
+        .into_iter()
+        .filter(|m| {
+            let ok = m.available(&ctx.device);
+            if !ok {
+                eprintln!(
+                    "{}: not available on {adapter} (needs SHADER_F64), left out",
+                    m.name()
+                );
+            }
+            ok
+        })
+        .collect();
+
+    // Real scenes.
+    let mut scenes: Vec<(String, Geometry, Camera)> = Vec::new();
+    let engine = &a.scene;
+    match tuvcast::load(engine, &Default::default()) {
+        Ok(s) => {
+            let cam = Camera::framing(&s.bounds(), a.view.width, a.view.height)?;
+            scenes.push((
+                engine
+                    .file_stem()
+                    .unwrap_or_default()
+                    .to_string_lossy()
+                    .into_owned(),
+                s.geometry(),
+                cam,
+            ));
+        }
+        Err(e) => eprintln!("{}: {e}; left out", engine.display()),
+    }
+    let g = procedural::uv_sphere_about(a.procedural_triangles);
+    scenes.push((
+        format!("uv-sphere-{}", g.triangle_count()),
+        g,
+        object_camera(a.view.width, a.view.height)?,
+    ));
+
+    let cases = stability::all();
+    eprintln!(
+        "computing the exact reference for {} cases ...",
+        cases.len()
+    );
+    let refs: Vec<_> = cases.iter().map(stability::reference).collect();
+
+    let steps = methods.len() as u64
+        * (scenes.len() as u64 * (a.view.repeat as u64 + 1) + cases.len() as u64);
+    let bar = ProgressBar::new(steps).with_style(ProgressStyle::with_template(
+        "{bar:40} {pos}/{len} {msg} [{elapsed}]",
+    )?);
+    let mut rows = Vec::new();
+    for &m in &methods {
+        bar.set_message(m.name());
+        let mut speed = Vec::new();
+        for (name, g, cam) in &scenes {
+            let mut caster = RayCaster::new(
+                &ctx.device,
+                RayCasterOptions {
+                    method: m,
+                    ..Default::default()
+                },
+            )?;
+            let s = GpuScene::upload_for(&ctx.device, &ctx.queue, g, m)?;
+            time_view(&ctx, &mut caster, &s, cam)?; // warm-up
+            bar.inc(1);
+            let (mut k, mut w) = (Vec::new(), Vec::new());
+            for _ in 0..a.view.repeat.max(1) {
+                let (kt, wt) = time_view(&ctx, &mut caster, &s, cam)?;
+                k.extend(kt);
+                w.push(wt);
+                bar.inc(1);
+            }
+            let kernel_ms = (!k.is_empty()).then(|| median(k));
+            let wall_ms = median(w);
+            let px = (cam.width * cam.height) as f64;
+            speed.push(SpeedRow {
+                scene: name.clone(),
+                triangles: g.triangle_count(),
+                method: m.name(),
+                mrays_per_s: px / (kernel_ms.unwrap_or(wall_ms) * 1e-3) / 1e6,
+                kernel_ms,
+                wall_ms,
+            });
+        }
+        let counter = RayCounter::new(&ctx.device, m)?;
+        let mut pooled: Vec<(String, Vec<CountOut>, Vec<Vec<accuracy::ExactHit>>)> = Vec::new();
+        let (mut agree, mut plain_bits, mut fused_bits, mut total) =
+            (0usize, 0usize, 0usize, 0usize);
+        let mut far = Vec::new();
+        let mut self_hits = 0;
+        for (case, ex) in cases.iter().zip(&refs) {
+            let r = stability::run_case(&ctx.device, &ctx.queue, &counter, case, ex)?;
+            agree += r.gpu_vs_cpu_plain.classification;
+            plain_bits += r.gpu_vs_cpu_plain.bitwise;
+            fused_bits += r.gpu_vs_cpu_fused.bitwise;
+            total += r.gpu_vs_cpu_plain.rays;
+            self_hits += r.self_hits;
+            if case.suite == "far" {
+                far.push((case.param, r.gpu.clone()));
+            }
+            let s = GpuScene::upload_for(&ctx.device, &ctx.queue, &case.geometry, m)?;
+            let out = counter.run(
+                &ctx.device,
+                &ctx.queue,
+                &s,
+                &case.rays,
+                case.t_min,
+                f32::INFINITY,
+            )?;
+            match pooled.iter_mut().find(|p| p.0 == case.suite) {
+                Some(p) => {
+                    p.1.extend(out);
+                    p.2.extend(ex.iter().cloned());
+                }
+                None => pooled.push((case.suite.to_string(), out, ex.clone())),
+            }
+            bar.inc(1);
+        }
+        let cull = m == Method::Mt97Cull;
+        let per_suite: Vec<(String, Metrics)> = pooled
+            .iter()
+            .map(|(s, o, e)| (s.clone(), measure(o, e, cull)))
+            .collect();
+        // Pooled over every suite but `surface`, whose self-intersections are counted apart.
+        let kept = || pooled.iter().filter(|p| p.0 != "surface");
+        let all_out: Vec<CountOut> = kept().flat_map(|p| p.1.iter().copied()).collect();
+        let all_ex: Vec<Vec<accuracy::ExactHit>> =
+            kept().flat_map(|p| p.2.iter().cloned()).collect();
+        let all = measure(&all_out, &all_ex, cull);
+        let wt = &per_suite.iter().find(|p| p.0 == "watertight").unwrap().1;
+        rows.push(Row {
+            method: m.name(),
+            adapter: adapter.clone(),
+            bytes_per_triangle: tuvcast::gpu::scene::TRIANGLE_BYTES
+                + m.extra_bytes_per_triangle() as u64,
+            extra_bytes_per_triangle: m.extra_bytes_per_triangle(),
+            precomputes: m.precomputes(),
+            speed,
+            hole_rate: wt.hole_rate(),
+            double_hit_rate: wt.double_hit_rate(),
+            all_hole_rate: all.hole_rate(),
+            self_hits,
+            t_rel: all.t_rel,
+            t_ulps: all.t_ulps,
+            uv_abs: all.uv_abs,
+            nonfinite: all.nonfinite,
+            gpu_cpu_classification: agree as f64 / total.max(1) as f64,
+            gpu_cpu_bitwise_plain: plain_bits as f64 / total.max(1) as f64,
+            gpu_cpu_bitwise_fused: fused_bits as f64 / total.max(1) as f64,
+            per_suite,
+            far,
+        });
+    }
+    bar.finish_and_clear();
+    let fma = accuracy::probe_fma(&ctx.device, &ctx.queue)?;
+    tables::write(a, &rows, &adapter, &fma)?;
+    charts::draw(&a.out, a.font.as_deref(), &rows, &adapter)
+}

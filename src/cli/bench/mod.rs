@@ -1,0 +1,147 @@
+//! `tuvcast bench`: throughput and accuracy measurements, one subcommand per suite, each with
+//! its own flags: `kernel` (the default when no suite is named), `methods` and `accel`.
+//! `--suite NAME` still works as a hidden alias for the subcommand (see [`suite_alias`]).
+
+pub mod accel;
+pub mod charts;
+pub mod kernel;
+pub mod methods;
+pub mod rayquery;
+pub mod tables;
+
+use std::ffi::OsString;
+use std::path::Path;
+
+use anyhow::Result;
+use clap::{Args, Subcommand};
+use glam::DVec3;
+
+/// assimp's 2CylinderEngine, the benches' real model (`scripts/setup-lavapipe.sh
+/// --test-models` installs it).
+pub const ENGINE: &str =
+    "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
+
+#[derive(Args, Debug)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    pub suite: Option<Suite>,
+    /// With no suite named: the kernel suite's flags.
+    #[command(flatten)]
+    pub kernel: kernel::KernelArgs,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Suite {
+    /// Brute-force G tests/s of every method on UV spheres (the default suite).
+    Kernel(kernel::KernelArgs),
+    /// Every intersection method on the stability suite and on real scenes, with tables and
+    /// charts (use a small image, e.g. --width 128 --height 96).
+    Methods(methods::MethodsArgs),
+    /// The BVH on scenes from 1k to 1M triangles, with the plain list for the crossover (see
+    /// docs/accel.md).
+    Accel(accel::AccelArgs),
+}
+
+/// The view every suite renders, and how often.
+#[derive(Args, Debug, Clone)]
+pub struct ViewArgs {
+    /// Image width.
+    #[arg(long, default_value_t = 1024)]
+    pub width: u32,
+    /// Image height.
+    #[arg(long, default_value_t = 768)]
+    pub height: u32,
+    /// Timed renders per case (the median is reported), after one warm-up render.
+    #[arg(long, default_value_t = 5)]
+    pub repeat: usize,
+}
+
+pub fn run(a: &BenchArgs) -> Result<()> {
+    match &a.suite {
+        None => kernel::run(&a.kernel),
+        Some(Suite::Kernel(k)) => kernel::run(k),
+        Some(Suite::Methods(m)) => methods::run(m),
+        Some(Suite::Accel(x)) => accel::run(x),
+    }
+}
+
+/// The benches' view of a procedural object centred at the origin: it fills most of the
+/// image, as a model in a viewer would.
+pub fn object_camera(width: u32, height: u32) -> Result<tuvcast::Camera> {
+    let c2w = tuvcast::look_at(DVec3::new(0.0, 0.3, 2.6), DVec3::ZERO, DVec3::Y)?;
+    Ok(tuvcast::Camera::perspective_vfov(width, height, 50.0, c2w)?)
+}
+
+/// The median of a sample (the upper one of an even count).
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Rewrites `tuvcast bench ... --suite NAME ...` (or `--suite=NAME`) into `tuvcast bench NAME
+/// ...`, so that the command lines of before the suites became subcommands keep working.
+/// Anything else passes through unchanged.
+pub fn suite_alias(args: impl IntoIterator<Item = OsString>) -> Vec<OsString> {
+    let mut args: Vec<OsString> = args.into_iter().collect();
+    if args.get(1).is_none_or(|a| a != "bench") {
+        return args;
+    }
+    let mut suite = None;
+    let mut i = 2;
+    while i < args.len() {
+        let a = args[i].to_string_lossy().into_owned();
+        if a == "--suite" && i + 1 < args.len() {
+            suite = Some(args.remove(i + 1));
+            args.remove(i);
+        } else if let Some(name) = a.strip_prefix("--suite=") {
+            suite = Some(name.into());
+            args.remove(i);
+        } else {
+            i += 1;
+        }
+    }
+    if let Some(s) = suite {
+        args.insert(2, s);
+    }
+    args
+}
+
+/// Writes `v` as pretty JSON to `path`.
+pub fn write_json(path: &Path, v: &serde_json::Value) -> Result<()> {
+    std::fs::write(path, serde_json::to_string_pretty(v)?)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rewrite(line: &str) -> String {
+        let v = suite_alias(line.split(' ').map(OsString::from));
+        v.iter()
+            .map(|a| a.to_string_lossy())
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+
+    #[test]
+    fn suite_flag_becomes_the_subcommand() {
+        assert_eq!(
+            rewrite("tuvcast bench --suite accel --kernels quad"),
+            "tuvcast bench accel --kernels quad"
+        );
+        assert_eq!(
+            rewrite("tuvcast bench --width 128 --suite=methods --out docs"),
+            "tuvcast bench methods --width 128 --out docs"
+        );
+        assert_eq!(
+            rewrite("tuvcast bench --method mt97"),
+            "tuvcast bench --method mt97"
+        );
+        assert_eq!(
+            rewrite("tuvcast render --suite x"),
+            "tuvcast render --suite x"
+        );
+    }
+}

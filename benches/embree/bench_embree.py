@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Embree (embreex, robust scenes) on exactly the scenes and primary rays tuvcast benchmarked.
 
-    tuvcast bench --suite accel --export /tmp/accel   # writes <scene>/{positions,triangles,origins,dirs,t,ids}.npy
+    tuvcast bench accel --export /tmp/accel   # writes <scene>/{positions,triangles,origins,dirs,t,ids}.npy
     pip install -r benches/embree/requirements.txt
     python3 benches/embree/bench_embree.py /tmp/accel --threads 2 --json /tmp/accel/embree.json
 

@@ -50,31 +50,47 @@ const COLORS: [RGBColor; 7] = [
 trait Chart {
     /// The file name without extension.
     const STEM: &'static str;
-    fn draw<DB: DrawingBackend>(
-        root: DrawingArea<DB, plotters::coord::Shift>,
-        rows: &[Row],
-        adapter: &str,
-    ) -> Result<()>
-    where
-        DB::ErrorType: 'static;
+    fn draw<DB: DrawingBackend>(root: &Area<DB>, rows: &[Row], adapter: &str) -> Result<()>;
 }
+
+type Area<DB> = DrawingArea<DB, plotters::coord::Shift>;
 
 const SIZE: (u32, u32) = (900, 600);
 
 /// Writes chart `C` as `out/STEM.png` and `out/STEM.svg`.
 fn write_both<C: Chart>(out: &Path, rows: &[Row], adapter: &str) -> Result<()> {
     let png = out.join(format!("{}.png", C::STEM));
-    C::draw(
-        BitMapBackend::new(&png, SIZE).into_drawing_area(),
-        rows,
-        adapter,
-    )?;
+    on_white(BitMapBackend::new(&png, SIZE), |root| {
+        C::draw(root, rows, adapter)
+    })?;
     let svg = out.join(format!("{}.svg", C::STEM));
-    C::draw(
-        SVGBackend::new(&svg, SIZE).into_drawing_area(),
-        rows,
-        adapter,
-    )
+    on_white(SVGBackend::new(&svg, SIZE), |root| {
+        C::draw(root, rows, adapter)
+    })
+}
+
+/// Runs `draw` on a white canvas of `backend` and writes the result.
+fn on_white<DB: DrawingBackend>(
+    backend: DB,
+    draw: impl FnOnce(&Area<DB>) -> Result<()>,
+) -> Result<()> {
+    let root = backend.into_drawing_area();
+    root.fill(&WHITE).map_err(plot_err)?;
+    draw(&root)?;
+    root.present().map_err(plot_err)
+}
+
+/// The legend box both charts draw in their upper left corner.
+fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(plot_err)
 }
 
 /// plotters' errors carry the backend's type; the report only needs the message.
@@ -87,15 +103,7 @@ struct DistanceChart;
 
 impl Chart for SpeedChart {
     const STEM: &'static str = "speed_vs_accuracy";
-    fn draw<DB: DrawingBackend>(
-        root: DrawingArea<DB, plotters::coord::Shift>,
-        rows: &[Row],
-        adapter: &str,
-    ) -> Result<()>
-    where
-        DB::ErrorType: 'static,
-    {
-        root.fill(&WHITE).map_err(plot_err)?;
+    fn draw<DB: DrawingBackend>(root: &Area<DB>, rows: &[Row], adapter: &str) -> Result<()> {
         let speed = |r: &Row| r.speed.last().map_or(0.0, |s| s.mrays_per_s);
         let xmax = rows.iter().map(speed).fold(0.0, f64::max) * 1.25;
         let ymax = rows
@@ -108,7 +116,7 @@ impl Chart for SpeedChart {
             .first()
             .and_then(|r| r.speed.last())
             .map_or(String::new(), |s| s.scene.clone());
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(root)
             .caption(
                 format!("Speed vs watertightness ({})", short(adapter)),
                 ("sans-serif", 22),
@@ -143,29 +151,13 @@ impl Chart for SpeedChart {
                 )])
                 .map_err(plot_err)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(plot_err)?;
-        root.present().map_err(plot_err)?;
-        Ok(())
+        legend(&mut chart)
     }
 }
 
 impl Chart for DistanceChart {
     const STEM: &'static str = "error_vs_distance";
-    fn draw<DB: DrawingBackend>(
-        root: DrawingArea<DB, plotters::coord::Shift>,
-        rows: &[Row],
-        adapter: &str,
-    ) -> Result<()>
-    where
-        DB::ErrorType: 'static,
-    {
-        root.fill(&WHITE).map_err(plot_err)?;
+    fn draw<DB: DrawingBackend>(root: &Area<DB>, rows: &[Row], adapter: &str) -> Result<()> {
         let pts = |r: &Row| -> Vec<(f64, f64)> {
             r.far
                 .iter()
@@ -173,7 +165,7 @@ impl Chart for DistanceChart {
                 .collect()
         };
         let ymax = rows.iter().flat_map(pts).map(|p| p.1).fold(1e-6, f64::max) * 3.0;
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(root)
             .caption(
                 format!("t error vs distance from the origin ({})", short(adapter)),
                 ("sans-serif", 22),
@@ -204,15 +196,7 @@ impl Chart for DistanceChart {
                 .draw_series(pts(r).into_iter().map(|p| Circle::new(p, 3, c.filled())))
                 .map_err(plot_err)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(plot_err)?;
-        root.present().map_err(plot_err)?;
-        Ok(())
+        legend(&mut chart)
     }
 }
 

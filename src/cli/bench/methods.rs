@@ -277,15 +277,7 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
             if case.suite == "far" {
                 far.push((case.param, r.gpu.clone()));
             }
-            let s = GpuScene::upload_for(&ctx.device, &ctx.queue, &case.geometry, m)?;
-            let out = counter.run(
-                &ctx.device,
-                &ctx.queue,
-                &s,
-                &case.rays,
-                case.t_min,
-                f32::INFINITY,
-            )?;
+            let out = r.gpu_out;
             match pooled.iter_mut().find(|p| p.0 == case.suite) {
                 Some(p) => {
                     p.1.extend(out);

@@ -20,7 +20,7 @@ pub use suites::{
 };
 
 use crate::lab::accuracy;
-use crate::lab::count::Ray32;
+use crate::lab::count::{CountOut, Ray32};
 use crate::scene::Geometry;
 
 /// One scene with its rays.
@@ -61,6 +61,9 @@ pub struct CaseResult {
     pub gpu_vs_cpu_fused: accuracy::Agreement,
     /// Suite 6: rays whose GPU nearest hit is their start triangle (a self-intersection).
     pub self_hits: usize,
+    /// The GPU's answer per ray, for callers that pool rays across cases (the methods bench).
+    #[serde(skip)]
+    pub gpu_out: Vec<CountOut>,
 }
 
 /// The exact reference of a case. In the `surface` suite the start triangle is left out:
@@ -122,5 +125,6 @@ pub fn run_case(
         gpu_vs_cpu_plain: Agreement::of(&gpu, &plain),
         gpu_vs_cpu_fused: Agreement::of(&gpu, &fused),
         self_hits,
+        gpu_out: gpu,
     })
 }

@@ -10,12 +10,9 @@ use std::time::Instant;
 use glam::Vec3;
 use rayon::prelude::*;
 use tuvcast::accel::{brute_force, BuildConfig, Bvh, TraversalStats};
+// Möller–Trumbore, f32, double-sided; rejects a det below its own rounding error.
+use tuvcast::lab::mirror::mt_det_rel as mt;
 use tuvcast::{Camera, Geometry};
-
-/// The triangle test: MT97 in f32 as the shader rounds it (the lab's mirror).
-fn mt(tri: &[Vec3; 3], o: Vec3, d: Vec3) -> Option<(f32, f32, f32)> {
-    tuvcast::lab::mirror::mt97_f32(o, d, tri[0], tri[1], tri[2])
-}
 
 fn uv_sphere(rings: u32, segments: u32) -> Geometry {
     let mut pos = Vec::with_capacity(((rings + 1) * segments) as usize);

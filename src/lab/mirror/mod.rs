@@ -13,7 +13,7 @@ pub mod watertight;
 
 pub use arith::{Arith, Fused, Plain};
 pub use count_cpu::count_cpu;
-pub use mt::{mt97, mt97_cull, mt97_f32, mt_f64};
+pub use mt::{mt32, mt97, mt97_cull, mt97_f32, mt_det_rel, mt_f64};
 pub use planes::{baldwin_weber, havel_herout};
 pub use watertight::{edge_exact_sign, prod_err, watertight};
 

@@ -6,14 +6,20 @@ use glam::Vec3;
 use super::{Arith, Isect, Plain};
 use crate::lab::reference::mt64;
 
-/// KEEP IN SYNC with shaders/mt97.wgsl.
-pub fn mt97<A: Arith>(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<Isect> {
-    const EPSILON: f32 = 0.000001;
+/// Double-sided Möller–Trumbore in f32, rounding as `A` says: the arithmetic the f32 tests
+/// share. `parallel(det, e1, e2)` says which determinants count as no hit.
+#[inline]
+pub fn mt32<A: Arith>(
+    orig: Vec3,
+    dir: Vec3,
+    [a, b, c]: [Vec3; 3],
+    parallel: impl Fn(f32, Vec3, Vec3) -> bool,
+) -> Option<Isect> {
     let e1 = b - a;
     let e2 = c - a;
     let pv = A::cross(dir, e2);
     let det = A::dot(e1, pv);
-    if det.abs() < EPSILON {
+    if parallel(det, e1, e2) {
         return None;
     }
     let inv_det = 1.0 / det;
@@ -32,6 +38,29 @@ pub fn mt97<A: Arith>(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Optio
         u,
         v,
     })
+}
+
+/// KEEP IN SYNC with shaders/mt97.wgsl: the paper's fixed epsilon on the determinant.
+pub fn mt97<A: Arith>(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<Isect> {
+    const EPSILON: f32 = 0.000001;
+    mt32::<A>(orig, dir, [a, b, c], |det, _, _| det.abs() < EPSILON)
+}
+
+/// Möller–Trumbore in f32 that rejects a determinant only where it is below its own rounding
+/// error (about 3·ε·|e1|·|e2|·|d|; the threshold is 1e-6 ≈ 8·ε relative), as `(t, u, v)`: a
+/// triangle test for checking CPU BVH traversal against the brute-force loop
+/// ([`crate::accel::TriangleTest`]). Such a det says nothing about the ray: on a zero-area
+/// triangle it comes out as noise and the test would "hit" at the ray origin, in no box, where
+/// no BVH can agree with the loop; MT97's absolute epsilon does not exclude that at larger
+/// coordinates. NaN determinants are rejected too.
+pub fn mt_det_rel(tri: &[Vec3; 3], orig: Vec3, dir: Vec3) -> Option<(f32, f32, f32)> {
+    const DET_REL: f32 = 1e-6;
+    let noise = |det: f32, e1: Vec3, e2: Vec3| {
+        det.abs()
+            .partial_cmp(&(DET_REL * e1.length() * e2.length() * dir.length()))
+            != Some(std::cmp::Ordering::Greater)
+    };
+    mt32::<Plain>(orig, dir, *tri, noise).map(|h| (h.t, h.u, h.v))
 }
 
 /// [`mt97`] rounding as the WGSL says, as `(t, u, v)`: the triangle test of the CPU BVH

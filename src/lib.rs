@@ -5,6 +5,26 @@
 //! Data flows one way: glTF → [`Scene`] → [`Geometry`] → acceleration → GPU buffers → the pass
 //! → readback → outputs. See the README for the conventions (row order, pixel centres, depth
 //! kinds, barycentric order, miss values).
+//!
+//! ```
+//! use tuvcast::{Camera, RenderOptions, Renderer};
+//!
+//! # fn main() -> tuvcast::Result<()> {
+//! let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/default.glb");
+//! let scene = tuvcast::load(&path, &Default::default())?; // glTF → Scene
+//! let geometry = scene.geometry(); // world-space triangles
+//! let camera = Camera::framing(&geometry.bounds(), 64, 48)?; // or look_at / intrinsics / glTF
+//! let mut renderer = Renderer::new(Default::default())?; // a headless device
+//! let gpu = renderer.upload(&geometry)?; // GpuScene
+//! let frame = renderer.render(&gpu, &camera, &RenderOptions::default())?;
+//! assert!(frame.hit_count() > 0);
+//! println!("{} hits; id → glTF: {:?}", frame.hit_count(), scene.triangle_source(frame.ids[0]));
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! The lab (feature `lab`, on with the default `cli`): `tuvcast::lab` holds what measures tuvcast
+//! rather than what an embedder runs (CPU mirrors, references, accuracy and stability suites).
 
 pub mod accel;
 pub mod camera;

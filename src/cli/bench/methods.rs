@@ -10,8 +10,8 @@ use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use tuvcast::gpu::pass::{create_targets, RayCaster, RayCasterOptions, RenderOptions, Targets};
-use tuvcast::lab::accuracy::{self, measure, Metrics};
-use tuvcast::lab::count::{CountOut, RayCounter};
+use tuvcast::lab::accuracy::{self, Metrics};
+use tuvcast::lab::count::RayCounter;
 use tuvcast::lab::stability;
 use tuvcast::{procedural, Camera, Geometry, GpuContext, GpuScene, Method};
 
@@ -262,43 +262,14 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
             });
         }
         let counter = RayCounter::new(&ctx.device, m)?;
-        let mut pooled: Vec<(String, Vec<CountOut>, Vec<Vec<accuracy::ExactHit>>)> = Vec::new();
-        let (mut agree, mut plain_bits, mut fused_bits, mut total) =
-            (0usize, 0usize, 0usize, 0usize);
-        let mut far = Vec::new();
-        let mut self_hits = 0;
+        let mut pool = stability::Pool::default();
         for (case, ex) in cases.iter().zip(&refs) {
             let r = stability::run_case(&ctx.device, &ctx.queue, &counter, case, ex)?;
-            agree += r.gpu_vs_cpu_plain.classification;
-            plain_bits += r.gpu_vs_cpu_plain.bitwise;
-            fused_bits += r.gpu_vs_cpu_fused.bitwise;
-            total += r.gpu_vs_cpu_plain.rays;
-            self_hits += r.self_hits;
-            if case.suite == "far" {
-                far.push((case.param, r.gpu.clone()));
-            }
-            let out = r.gpu_out;
-            match pooled.iter_mut().find(|p| p.0 == case.suite) {
-                Some(p) => {
-                    p.1.extend(out);
-                    p.2.extend(ex.iter().cloned());
-                }
-                None => pooled.push((case.suite.to_string(), out, ex.clone())),
-            }
+            pool.add(case, ex, r);
             bar.inc(1);
         }
-        let cull = m == Method::Mt97Cull;
-        let per_suite: Vec<(String, Metrics)> = pooled
-            .iter()
-            .map(|(s, o, e)| (s.clone(), measure(o, e, cull)))
-            .collect();
-        // Pooled over every suite but `surface`, whose self-intersections are counted apart.
-        let kept = || pooled.iter().filter(|p| p.0 != "surface");
-        let all_out: Vec<CountOut> = kept().flat_map(|p| p.1.iter().copied()).collect();
-        let all_ex: Vec<Vec<accuracy::ExactHit>> =
-            kept().flat_map(|p| p.2.iter().cloned()).collect();
-        let all = measure(&all_out, &all_ex, cull);
-        let wt = &per_suite.iter().find(|p| p.0 == "watertight").unwrap().1;
+        let sum = pool.summary(m == Method::Mt97Cull);
+        let (all, wt) = (&sum.all, sum.suite("watertight").unwrap());
         rows.push(Row {
             method: m.name(),
             adapter: adapter.clone(),
@@ -310,16 +281,16 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
             hole_rate: wt.hole_rate(),
             double_hit_rate: wt.double_hit_rate(),
             all_hole_rate: all.hole_rate(),
-            self_hits,
+            self_hits: sum.self_hits,
             t_rel: all.t_rel,
             t_ulps: all.t_ulps,
             uv_abs: all.uv_abs,
             nonfinite: all.nonfinite,
-            gpu_cpu_classification: agree as f64 / total.max(1) as f64,
-            gpu_cpu_bitwise_plain: plain_bits as f64 / total.max(1) as f64,
-            gpu_cpu_bitwise_fused: fused_bits as f64 / total.max(1) as f64,
-            per_suite,
-            far,
+            gpu_cpu_classification: sum.classification,
+            gpu_cpu_bitwise_plain: sum.bitwise_plain,
+            gpu_cpu_bitwise_fused: sum.bitwise_fused,
+            per_suite: sum.per_suite.clone(),
+            far: sum.far.clone(),
         });
     }
     bar.finish_and_clear();

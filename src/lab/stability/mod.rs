@@ -13,7 +13,10 @@
 //! 6. `surface`: rays that start on a surface (points computed in f32 on a triangle), with
 //!    t_min = 0: a hit on the start triangle at tiny t is a self-intersection.
 
+pub mod pool;
 pub mod suites;
+
+pub use pool::{Pool, Summary};
 
 pub use suites::{
     degenerate, fan, far, grazing, scale, split_cube, surface, surface_start_triangle, watertight,

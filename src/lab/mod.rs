@@ -1,6 +1,6 @@
 //! The lab (feature `lab`, which the CLI turns on): what measures tuvcast rather than what an
 //! embedder runs. The CPU mirrors of the WGSL methods ([`mirror`]), the f64 reference
-//! ([`reference`]), the exact reference and accuracy metrics with the GPU FMA probe
+//! ([`mod@reference`]), the exact reference and accuracy metrics with the GPU FMA probe
 //! ([`accuracy`]), the stability suite ([`stability`]) and the count pass ([`count`]). The
 //! benches, reports and tests use it; a library built without default features compiles none
 //! of it.

@@ -1,9 +1,9 @@
 //! CPU mirrors of the WGSL intersection methods (`shaders/<name>.wgsl`), in f32 doing the same
-//! operations in the same order, one file per family: [`mt`], [`watertight`], [`planes`].
+//! operations in the same order, one file per family: [`mt`], [`mod@watertight`], [`planes`].
 //!
 //! KEEP IN SYNC with the shaders: each function names its WGSL twin. The mirrors are generic
 //! over [`Arith`] ([`arith`]), so the accuracy suite can ask whether the device fuses
-//! multiply-adds. [`count_cpu`] mirrors the whole count pass (`shaders/cast_count.wgsl`).
+//! multiply-adds. [`count_cpu()`] mirrors the whole count pass (`shaders/cast_count.wgsl`).
 
 pub mod arith;
 pub mod count_cpu;

@@ -5,10 +5,28 @@
 //! Data flows one way: glTF → [`Scene`] → [`Geometry`] → acceleration → GPU buffers → the pass
 //! → readback → outputs. See the README for the conventions (row order, pixel centres, depth
 //! kinds, barycentric order, miss values).
+//!
+//! ```
+//! use tuvcast::{Camera, RenderOptions, Renderer};
+//!
+//! # fn main() -> tuvcast::Result<()> {
+//! let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/default.glb");
+//! let scene = tuvcast::load(&path, &Default::default())?; // glTF → Scene
+//! let geometry = scene.geometry(); // world-space triangles
+//! let camera = Camera::framing(&geometry.bounds(), 64, 48)?; // or look_at / intrinsics / glTF
+//! let mut renderer = Renderer::new(Default::default())?; // a headless device
+//! let gpu = renderer.upload(&geometry)?; // GpuScene
+//! let frame = renderer.render(&gpu, &camera, &RenderOptions::default())?;
+//! assert!(frame.hit_count() > 0);
+//! println!("{} hits; id → glTF: {:?}", frame.hit_count(), scene.triangle_source(frame.ids[0]));
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! The lab (feature `lab`, on with the default `cli`): `tuvcast::lab` holds what measures tuvcast
+//! rather than what an embedder runs (CPU mirrors, references, accuracy and stability suites).
 
 pub mod accel;
-#[cfg(feature = "lab")]
-pub mod accuracy;
 pub mod bounds;
 pub mod camera;
 pub mod diff;
@@ -22,11 +40,8 @@ pub mod lab;
 pub mod layout;
 pub mod methods;
 pub mod procedural;
-pub mod reference;
 pub mod scene;
 pub mod shaders;
-#[cfg(feature = "lab")]
-pub mod stability;
 
 pub use accel::Accel;
 pub use bounds::Bounds;
@@ -43,5 +58,3 @@ pub use gpu::scene::{GpuScene, UploadOptions};
 pub use layout::{RayDesc, RayHit};
 pub use methods::Method;
 pub use scene::{Geometry, GltfProjection, Instance, Mesh, Scene, SceneCamera, TriangleSource};
-#[doc(hidden)]
-pub mod example_support;

@@ -1,4 +1,12 @@
-//! The lab: what serves tuvcast's own measurements and no embedder. Built with the `lab`
-//! feature (the CLI turns it on).
+//! The lab (feature `lab`, which the CLI turns on): what measures tuvcast rather than what an
+//! embedder runs. The CPU mirrors of the WGSL methods ([`mirror`]), the f64 reference
+//! ([`mod@reference`]), the exact reference and accuracy metrics with the GPU FMA probe
+//! ([`accuracy`]), the stability suite ([`stability`]) and the count pass ([`count`]). The
+//! benches, reports and tests use it; a library built without default features compiles none
+//! of it.
 
+pub mod accuracy;
 pub mod count;
+pub mod mirror;
+pub mod reference;
+pub mod stability;

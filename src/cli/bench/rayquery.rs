@@ -60,6 +60,8 @@ enum Wait {
 
 impl RayQueryBench {
     /// Creates the device; `Ok(None)` (after printing why) when ray queries are unavailable.
+    // The one unsafe call of the CLI: opting in to wgpu's experimental ray queries.
+    #[allow(unsafe_code)]
     pub fn new(budget_s: f64) -> Result<Option<RayQueryBench>> {
         let ray_query = wgpu::Features::EXPERIMENTAL_RAY_QUERY;
         let ctx = GpuContext::with_request(|adapter, request| {

@@ -4,6 +4,10 @@
 use crate::error::{Error, Result};
 
 /// A compute pipeline for `entry` of the WGSL `source`, with one bind group of `entries`.
+///
+/// The library's one unsafe block: every pass creates its pipelines here, so the reasons the
+/// trusted (unchecked) shaders are sound are stated once.
+#[allow(unsafe_code)]
 pub fn compute_pipeline(
     device: &wgpu::Device,
     label: &str,

@@ -14,6 +14,7 @@ mod assimp_models;
 mod bad_numeric;
 mod bvh;
 mod bvh_wgsl;
+mod conformance;
 mod fuzz_regressions;
 mod golden_harness;
 mod hostile_input;

@@ -31,9 +31,13 @@ pub struct Mesh {
 pub struct Instance {
     /// Index of the glTF node.
     pub node: usize,
+    /// The node's EXT_mesh_gpu_instancing instance (an index into its attribute accessors);
+    /// `None` for a node without the extension.
+    pub instance: Option<usize>,
     /// Index into [`Scene::meshes`].
     pub mesh: usize,
-    /// Node-to-world transform (the product of the node path's matrices).
+    /// Node-to-world transform (the product of the node path's matrices, times the instance's
+    /// own transform for an instanced node).
     pub world: DMat4,
 }
 
@@ -91,6 +95,10 @@ impl GltfProjection {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub struct TriangleSource {
     pub node: usize,
+    /// The node's EXT_mesh_gpu_instancing instance; `None` (and left out of JSON) for a node
+    /// without the extension.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub instance: Option<usize>,
     pub mesh: usize,
     pub primitive: usize,
     /// Index of the triangle within the primitive, after strips and fans are unrolled.
@@ -197,8 +205,8 @@ impl Scene {
         g
     }
 
-    /// Maps a triangle id of [`Scene::geometry`] back to the glTF node, mesh, primitive and the
-    /// primitive's own triangle index. `None` for `u32::MAX` (a miss) or an id out of range.
+    /// Maps a triangle id of [`Scene::geometry`] back to the glTF node, its instance (where it
+    /// uses EXT_mesh_gpu_instancing), mesh, primitive and the primitive's own triangle index. `None` for `u32::MAX` (a miss) or an id out of range.
     pub fn triangle_source(&self, id: u32) -> Option<TriangleSource> {
         let mut first = 0u64;
         for (inst, mesh) in self.placed() {
@@ -206,6 +214,7 @@ impl Scene {
             if (id as u64) < first + n {
                 return Some(TriangleSource {
                     node: inst.node,
+                    instance: inst.instance,
                     mesh: mesh.gltf_mesh,
                     primitive: mesh.primitive,
                     triangle: (id as u64 - first) as u32,
@@ -240,6 +249,7 @@ mod tests {
         };
         let at = |node, mesh| Instance {
             node,
+            instance: None,
             mesh,
             world: DMat4::IDENTITY,
         };

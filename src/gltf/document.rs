@@ -1,49 +1,36 @@
 //! Bytes → the `gltf` crate's validated document model: the GLB container, a cheap token count
 //! before parsing, and the fix-ups and gates that run on the loose JSON before it is typed.
 //!
-//! Two deviations from `gltf::Gltf::from_slice`, both where the crate is stricter than the spec:
-//! a scene without `nodes` gets an empty list before typed parsing (the field is optional in
-//! the schema, but required by the crate's serde model), and the validator's "unsupported"
-//! report for a required KHR_mesh_quantization is dropped, since this loader implements it (see
-//! [`validate`](super::validate)). Every other validation error is kept. Required extensions
-//! outside [`SUPPORTED_REQUIRED`] are refused by name.
+//! Deviations from `gltf::Gltf::from_slice`, all where the crate is stricter than the spec or
+//! looks at what a ray caster never reads: required extensions are judged by
+//! [`extensions`](super::extensions); EXT_mesh_gpu_instancing is read from the loose JSON
+//! ([`instancing`](super::instancing)); what the load never reads is pruned before typed
+//! parsing ([`unread`](super::unread)); a scene without `nodes` gets an empty list (the field is
+//! optional in the schema, but required by the crate's serde model); and the validator's
+//! reports on parts that are not read are dropped ([`validate`](super::validate)). A file whose
+//! `asset.minVersion` is above 2.0 is refused, as the spec asks of a 2.0 loader.
 
 use std::borrow::Cow;
+use std::collections::HashMap;
 use std::path::Path;
 
 use ::gltf::json;
 
-use super::{invalid, validate, within, Limits};
-use crate::error::{Error, Result};
+use super::{extensions, instancing, invalid, unread, validate, within, Limits};
+use crate::error::Result;
 
-/// Extensions a file may require: none of them changes which triangles are drawn or where,
-/// except KHR_mesh_quantization, which is implemented here.
-const SUPPORTED_REQUIRED: &[&str] = &[
-    "KHR_mesh_quantization",
-    "KHR_materials_pbrSpecularGlossiness",
-    "KHR_materials_unlit",
-    "KHR_materials_transmission",
-    "KHR_materials_ior",
-    "KHR_materials_emissive_strength",
-    "KHR_materials_clearcoat",
-    "KHR_materials_sheen",
-    "KHR_materials_specular",
-    "KHR_materials_volume",
-    "KHR_materials_variants",
-    "KHR_texture_transform",
-    "KHR_texture_basisu",
-    "KHR_lights_punctual",
-    "EXT_texture_webp",
-    "MSFT_texture_dds",
-];
+/// A parsed, validated document and what the load needs beside it.
+pub(super) struct Document {
+    pub root: json::Root,
+    /// The GLB binary chunk, where the file is GLB and has one.
+    pub blob: Option<Vec<u8>>,
+    /// EXT_mesh_gpu_instancing attributes, by node.
+    pub instancing: HashMap<usize, instancing::Attributes>,
+}
 
-/// Parses JSON (or GLB) into the crate's document model and validates it. Returns the document
-/// and the GLB binary chunk, if there is one.
-pub(super) fn parse(
-    bytes: &[u8],
-    name: &Path,
-    limits: &Limits,
-) -> Result<(json::Root, Option<Vec<u8>>)> {
+/// Parses JSON (or GLB) into the crate's document model, less what is never read, and
+/// validates it.
+pub(super) fn parse(bytes: &[u8], name: &Path, limits: &Limits) -> Result<Document> {
     let Container {
         json: json_bytes,
         bin: blob,
@@ -75,22 +62,58 @@ pub(super) fn parse(
             format!("asset.version is {version:?}; only glTF 2.x is supported"),
         ));
     }
-    if let Some(req) = value.get("extensionsRequired").and_then(|r| r.as_array()) {
-        for ext in req.iter().filter_map(|e| e.as_str()) {
-            if !SUPPORTED_REQUIRED.contains(&ext) {
-                return Err(Error::UnsupportedExtension {
-                    path: name.to_path_buf(),
-                    extension: ext.to_string(),
-                });
-            }
-        }
+    let min_version = value
+        .pointer("/asset/minVersion")
+        .and_then(|v| v.as_str())
+        .unwrap_or("2.0");
+    if !matches!(
+        min_version.split_once('.'),
+        Some(("2", "0")) | Some(("1" | "0", _))
+    ) {
+        return Err(invalid(
+            name,
+            format!("asset.minVersion is {min_version:?}; this loader implements glTF 2.0"),
+        ));
     }
+    extensions::check_required(&value, name)?;
+    let instancing = instancing::attributes(&value, name)?;
+    unread::prune(&mut value);
+    integral_floats_as_integers(&mut value);
     validate::extension_objects(&value, name)?;
     let root: json::Root =
         serde_json::from_value(value).map_err(|e| invalid(name, format!("schema: {e}")))?;
     validate::attribute_accessors(&root, name)?;
-    validate::schema(&root, name)?;
-    Ok((root, blob))
+    validate::schema(&root, name, &instancing)?;
+    Ok(Document {
+        root,
+        blob,
+        instancing,
+    })
+}
+
+/// JSON has one number type, so `1.0` and `1e0` are valid spellings of an index or a count
+/// (the validator accepts them); the crate's serde model wants integers there. A float with an
+/// integral value, exactly representable, is written as an integer; float fields read either.
+fn integral_floats_as_integers(v: &mut serde_json::Value) {
+    use serde_json::Value;
+    let mut stack = vec![v];
+    while let Some(v) = stack.pop() {
+        match v {
+            Value::Number(n) if n.is_f64() => {
+                let f = n.as_f64().unwrap_or(f64::NAN);
+                if f.fract() == 0.0 && f.abs() <= (1u64 << 53) as f64 {
+                    *v = if f >= 0.0 {
+                        Value::from(f as u64)
+                    } else {
+                        Value::from(f as i64)
+                    };
+                }
+            }
+            Value::Array(items) => stack.extend(items.iter_mut()),
+            Value::Object(map) => stack.extend(map.values_mut()),
+            _ => {}
+        }
+    }
 }
 
 /// A file's JSON text, and its GLB binary chunk where it is GLB.
@@ -122,6 +145,12 @@ fn unwrap_container<'b>(bytes: &'b [u8], name: &Path) -> Result<Container<'b>> {
         }
         Some(_) => {}
     }
+    // Bytes after the declared length are not part of the container (the validator warns of
+    // them); the crate would try to read them as a chunk.
+    let bytes = match declared {
+        Some(n) if n < bytes.len() as u64 => &bytes[..n as usize],
+        _ => bytes,
+    };
     let glb = ::gltf::binary::Glb::from_slice(bytes)
         .map_err(|e| invalid(name, format!("bad GLB container: {e}")))?;
     Ok(Container {

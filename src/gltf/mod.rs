@@ -1,23 +1,28 @@
 //! glTF 2.0 → [`Scene`]: only the positions and indices of what the chosen scene draws.
 //!
-//! The `gltf` crate parses and validates, with two of its limits worked around here (see
-//! `document`): it refuses files that require KHR_mesh_quantization, and a scene with no
-//! `nodes` field. Accessors are decoded here rather than with the crate's reader, because that
+//! The `gltf` crate parses and validates what the load reads, with its limits worked around
+//! here (see `document`): what a ray caster never reads (materials, textures, animations, ...)
+//! is pruned first, so errors there refuse nothing; required extensions that leave geometry
+//! alone are accepted; EXT_mesh_gpu_instancing, which the crate does not model, is read here. Accessors are decoded here rather than with the crate's reader, because that
 //! reader has no normalised-integer positions; every offset, stride and count is bounds-checked
 //! before anything is read or allocated. Images and textures are never loaded.
 //!
 //! One stage per file, in the order a load runs: `limits` (what the caller allows),
-//! `document` (bytes → validated JSON document, with `validate`), `nodes` (the scene walk
-//! that defines triangle ids, with `cameras`), `primitives` (one primitive's triangles),
+//! `document` (bytes → validated JSON document, with `extensions`, `unread` and `validate`),
+//! `nodes` (the scene walk that defines triangle ids, with `cameras` and `instancing`),
+//! `primitives` (one primitive's triangles),
 //! `accessor` (typed, bounds-checked element reads), `buffers` (buffer bytes, with `uri`).
 
 mod accessor;
 mod buffers;
 mod cameras;
 mod document;
+mod extensions;
+mod instancing;
 mod limits;
 mod nodes;
 mod primitives;
+mod unread;
 mod uri;
 mod validate;
 
@@ -60,10 +65,11 @@ pub fn load_slice(
         bytes.len() as u64,
         opts.limits.max_file_bytes,
     )?;
-    let (root, blob) = document::parse(bytes, name, &opts.limits)?;
+    let doc = document::parse(bytes, name, &opts.limits)?;
     let mut loader = Loader {
-        root: &root,
-        blob: blob.as_deref(),
+        root: &doc.root,
+        blob: doc.blob.as_deref(),
+        instancing: &doc.instancing,
         base_dir,
         name,
         limits: opts.limits,
@@ -91,6 +97,8 @@ struct Loader<'a> {
     root: &'a json::Root,
     /// The GLB binary chunk, where the file is GLB and has one.
     blob: Option<&'a [u8]>,
+    /// EXT_mesh_gpu_instancing attributes, by node.
+    instancing: &'a HashMap<usize, instancing::Attributes>,
     base_dir: Option<&'a Path>,
     /// The file's path, for messages.
     name: &'a Path,

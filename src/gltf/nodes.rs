@@ -87,7 +87,15 @@ impl Loader<'_> {
                 walk.out.cameras.push(placed);
             }
             if let Some(m) = node.mesh {
-                self.place_mesh(&mut walk, ni, m.value(), world)?;
+                match self.instance_transforms(ni)? {
+                    None => self.place_mesh(&mut walk, (ni, None), m.value(), world)?,
+                    // EXT_mesh_gpu_instancing: each instance in the node's local space.
+                    Some(locals) => {
+                        for (k, local) in locals.into_iter().enumerate() {
+                            self.place_mesh(&mut walk, (ni, Some(k)), m.value(), world * local)?;
+                        }
+                    }
+                }
             }
             stack.push((ni, parent, depth, true));
             if let Some(children) = &node.children {
@@ -99,9 +107,16 @@ impl Loader<'_> {
         Ok(walk.out)
     }
 
-    /// One instance per triangle primitive of mesh `mi`, drawn by node `ni` at `world`; each
-    /// primitive decoded on its first use.
-    fn place_mesh(&mut self, walk: &mut Walk, ni: usize, mi: usize, world: DMat4) -> Result<()> {
+    /// One instance per triangle primitive of mesh `mi`, drawn by node `ni` (as its
+    /// EXT_mesh_gpu_instancing instance `k`, where it has one) at `world`; each primitive
+    /// decoded on its first use.
+    fn place_mesh(
+        &mut self,
+        walk: &mut Walk,
+        (ni, k): (usize, Option<usize>),
+        mi: usize,
+        world: DMat4,
+    ) -> Result<()> {
         let root = self.root;
         let mesh = root
             .meshes
@@ -133,6 +148,7 @@ impl Loader<'_> {
             self.check_world_range(placed, ni, world, pos_accessor(mesh, pi))?;
             walk.out.instances.push(Instance {
                 node: ni,
+                instance: k,
                 mesh: id,
                 world,
             });

@@ -1,5 +1,6 @@
 //! One glTF primitive → a [`Mesh`]: its POSITION and index accessors read and checked, strips
-//! and fans unrolled into triangles. Points and lines are passed over (and counted).
+//! and fans unrolled into triangles. Points and lines are passed over (and counted), after
+//! their indices are checked for the primitive-restart value the spec forbids.
 
 use ::gltf::json::{
     self,
@@ -35,6 +36,9 @@ impl Loader<'_> {
             mode,
             Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
         ) {
+            if let Some(ia) = prim.indices {
+                self.read_indices(ia.value())?;
+            }
             self.skipped_modes += 1;
             return Ok(None);
         }
@@ -131,7 +135,20 @@ impl Loader<'_> {
                 "{here}: componentType must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT"
             )));
         }
-        self.read_elements(ai, component_size(ct), move |b| index(b, ct), 0)
+        let idx = self.read_elements(ai, component_size(ct), move |b| index(b, ct), 0)?;
+        // The spec forbids the type's largest value, which graphics APIs may read as a
+        // primitive restart: what such a file draws depends on the API.
+        let restart = match ct {
+            C::U8 => u8::MAX as u32,
+            C::U16 => u16::MAX as u32,
+            _ => u32::MAX,
+        };
+        if let Some(k) = idx.iter().position(|&i| i == restart) {
+            return Err(self.bad(format!(
+                "{here}: element {k} is {restart}, the primitive-restart value, which glTF forbids in indices"
+            )));
+        }
+        Ok(idx)
     }
 }
 

@@ -1,11 +1,15 @@
 //! The checks on a parsed document that the `gltf` crate leaves out or gets wrong: extension
 //! bodies that are not objects, attribute accessor indices its validator would index unchecked,
-//! and its own validator run with the reports this loader deliberately accepts dropped.
+//! and its own validator run with the reports this loader deliberately accepts dropped: those
+//! about accessors and buffer views that no primitive or instancing attribute reads, and the
+//! few where the crate is stricter than the spec.
 
+use std::collections::{BTreeSet, HashMap};
 use std::path::Path;
 
 use ::gltf::json::{self, validation::Checked};
 
+use super::instancing::{self, Attributes};
 use super::invalid;
 use crate::error::Result;
 
@@ -69,22 +73,33 @@ pub(super) fn attribute_accessors(root: &json::Root, name: &Path) -> Result<()> 
 }
 
 /// Runs the crate's validator and fails with the first five reports (and how many more there
-/// are), less the two kinds this loader accepts.
-pub(super) fn schema(root: &json::Root, name: &Path) -> Result<()> {
+/// are), less those this loader accepts (see the module docs).
+pub(super) fn schema(
+    root: &json::Root,
+    name: &Path,
+    instanced: &HashMap<usize, Attributes>,
+) -> Result<()> {
     use json::validation::Validate;
+    let read = Read::of(root, instanced);
     let mut errors = Vec::new();
     root.validate(root, json::Path::new, &mut |path, error| {
         let p = path().to_string();
         let allowed = match error {
-            json::validation::Error::Unsupported => p.contains("KHR_mesh_quantization"),
+            // Required extensions are judged by `extensions::check_required`.
+            json::validation::Error::Unsupported => p.starts_with("extensionsRequired"),
             // The spec requires POSITION min/max, but bounds are computed here from the data,
-            // and many exporters omit them.
+            // and many exporters omit them. An accessor without a buffer view (and without
+            // sparse) is all zeros in the spec; the crate wants a view or sparse storage.
+            // POSITION itself is optional in the spec: a primitive the scene draws without
+            // one is refused by the loader, one in a mesh no node draws is never read.
             json::validation::Error::Missing => {
-                p.contains("POSITION") && (p.ends_with(".min") || p.ends_with(".max"))
+                (p.contains("POSITION") && (p.ends_with(".min") || p.ends_with(".max")))
+                    || (p.starts_with("accessors[") && p.ends_with("].bufferView"))
+                    || p.ends_with(".attributes[\"POSITION\"]")
             }
             _ => false,
         };
-        if !allowed {
+        if !allowed && read.reads(&p) {
             errors.push(format!("{p}: {error}"));
         }
     });
@@ -99,4 +114,44 @@ pub(super) fn schema(root: &json::Root, name: &Path) -> Result<()> {
         String::new()
     };
     Err(invalid(name, format!("{}{more}", errors.join("; "))))
+}
+
+/// The accessors and buffer views the load reads: those of every primitive's POSITION and
+/// indices, and of every instancing attribute (over all meshes and nodes, not only the chosen
+/// scene's: the validator runs before the scene is chosen).
+struct Read {
+    accessors: BTreeSet<usize>,
+    views: BTreeSet<usize>,
+}
+
+impl Read {
+    fn of(root: &json::Root, instanced: &HashMap<usize, Attributes>) -> Read {
+        let mut accessors: BTreeSet<usize> = instancing::accessors(instanced).collect();
+        for prim in root.meshes.iter().flat_map(|m| &m.primitives) {
+            accessors.extend(prim.indices.map(|i| i.value()));
+            accessors.extend(prim.attributes.values().map(|a| a.value()));
+        }
+        let mut views = BTreeSet::new();
+        for acc in accessors.iter().filter_map(|&a| root.accessors.get(a)) {
+            views.extend(acc.buffer_view.map(|v| v.value()));
+            if let Some(s) = &acc.sparse {
+                views.insert(s.indices.buffer_view.value());
+                views.insert(s.values.buffer_view.value());
+            }
+        }
+        Read { accessors, views }
+    }
+
+    /// False for a validator path under an accessor or buffer view that is not read.
+    fn reads(&self, path: &str) -> bool {
+        let under = |prefix: &str, set: &BTreeSet<usize>| {
+            path.strip_prefix(prefix)
+                .and_then(|rest| rest.split(']').next())
+                .and_then(|i| i.parse::<usize>().ok())
+                .map(|i| set.contains(&i))
+        };
+        under("accessors[", &self.accessors)
+            .or_else(|| under("bufferViews[", &self.views))
+            .unwrap_or(true)
+    }
 }

@@ -191,17 +191,18 @@ const EXPECTATIONS: &[(&str, Expect)] = &[
     // `primitives` is an object, not an array.
     ("wrongTypes/badArray.gltf", Fails(Fail::InvalidGltf)),
     // textureInfo.extensions.KHR_texture_transform is a string; the core schema requires every
-    // value of an `extensions` object to be an object (extension.schema.json), whether or not
-    // the extension is implemented.
-    ("wrongTypes/badExtension.gltf", Fails(Fail::InvalidGltf)),
-    // normalTexture.scale is a string (and normalTexture has no `index`).
-    ("wrongTypes/badNumber.gltf", Fails(Fail::InvalidGltf)),
-    // pbrMetallicRoughness is an array.
-    ("wrongTypes/badObject.gltf", Fails(Fail::InvalidGltf)),
+    // value of an `extensions` object to be an object (extension.schema.json), but the error is
+    // in a material, which a ray caster never reads (issue 10: errors in unread parts do not
+    // refuse a file). The box itself is intact.
+    ("wrongTypes/badExtension.gltf", Loads(12)),
+    // normalTexture.scale is a string (and normalTexture has no `index`): in a material, unread.
+    ("wrongTypes/badNumber.gltf", Loads(12)),
+    // pbrMetallicRoughness is an array: in a material, unread.
+    ("wrongTypes/badObject.gltf", Loads(12)),
     // scenes[0].name is the number 42.
     ("wrongTypes/badString.gltf", Fails(Fail::InvalidGltf)),
-    // baseColorTexture.index is -1.
-    ("wrongTypes/badUint.gltf", Fails(Fail::InvalidGltf)),
+    // baseColorTexture.index is -1: in a material, unread.
+    ("wrongTypes/badUint.gltf", Loads(12)),
 ];
 
 fn root() -> &'static Path {

@@ -29,6 +29,18 @@ fn root() -> PathBuf {
 /// Valid files (no validator errors) that a glTF 2.0 loader must still refuse, and why.
 const MUST_REFUSE: &[(&str, &str)] = &[
     (
+        "validator/test/base/data/asset/min_version_valid.gltf",
+        "asset.minVersion is 2.1: the spec asks a client to check that it supports minVersion",
+    ),
+    (
+        "validator/test/base/data/root/named_objects.gltf",
+        "the drawn primitive's buffer has no uri in a .gltf file: its bytes are not there to read",
+    ),
+    (
+        "validator/test/base/data/root/unused_objects.gltf",
+        "the drawn primitive's buffer has no uri in a .gltf file: its bytes are not there to read",
+    ),
+    (
         "asset-generator/Positive/Compatibility/Compatibility_04.gltf",
         "asset.minVersion is 2.1: the suite says a 2.0 client must not load it",
     ),
@@ -83,10 +95,7 @@ fn models(dir: &Path, out: &mut Vec<PathBuf>) {
     for p in entries {
         if p.is_dir() {
             models(&p, out);
-        } else if matches!(
-            p.extension().and_then(|e| e.to_str()),
-            Some("gltf" | "glb")
-        ) {
+        } else if matches!(p.extension().and_then(|e| e.to_str()), Some("gltf" | "glb")) {
             out.push(p);
         }
     }
@@ -159,6 +168,7 @@ struct Table {
     invalid: usize,
     invalid_loaded: usize,
     invalid_refused: usize,
+    invalid_mismatch: usize,
     negative: usize,
     negative_refused: usize,
     panics: usize,
@@ -184,6 +194,7 @@ impl Table {
                 t.invalid += 1;
                 t.invalid_loaded += loaded as usize;
                 t.invalid_refused += matches!(c.outcome, Outcome::Refused(_)) as usize;
+                t.invalid_mismatch += mismatch as usize;
             }
         }
         t
@@ -201,8 +212,8 @@ impl fmt::Display for Table {
         )?;
         writeln!(
             f,
-            "| invalid (validator + Positive) | {} | {} | | {} |",
-            self.invalid, self.invalid_loaded, self.invalid_refused
+            "| invalid (validator + Positive) | {} | {} | {} | {} |",
+            self.invalid, self.invalid_loaded, self.invalid_mismatch, self.invalid_refused
         )?;
         writeln!(
             f,
@@ -226,7 +237,11 @@ fn conformance_suites() {
         match &c.outcome {
             Outcome::Panicked(msg) => failures.push(format!("{}: panicked: {msg}", c.name)),
             Outcome::Refused(e) => {
-                println!("refused {}{}: {e}", c.name, if c.valid { " (valid)" } else { "" });
+                println!(
+                    "refused {}{}: {e}",
+                    c.name,
+                    if c.valid { " (valid)" } else { "" }
+                );
                 if !e.to_string().contains(&path.display().to_string()) {
                     failures.push(format!("{}: the error does not name the file: {e}", c.name));
                 }
@@ -243,7 +258,7 @@ fn conformance_suites() {
                     failures.push(format!("{}: a Negative/ file loaded", c.name));
                 } else if let Some((_, why)) = must_refuse {
                     failures.push(format!("{}: loaded, but must be refused: {why}", c.name));
-                } else if c.valid && counted.as_ref() != Ok(loaded) {
+                } else if counted.as_ref() != Ok(loaded) {
                     failures.push(format!(
                         "{}: loaded {loaded} triangles, the counter says {counted:?}",
                         c.name

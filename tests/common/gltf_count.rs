@@ -10,7 +10,9 @@
 //! accessor's count for a non-indexed primitive, mode 4 (TRIANGLES, the default) draws `n / 3`,
 //! modes 5 (TRIANGLE_STRIP) and 6 (TRIANGLE_FAN) draw `max(n − 2, 0)`, and every other mode
 //! draws none. A primitive without POSITION draws none. Every node that reaches a mesh counts
-//! it again.
+//! it again, and a node with EXT_mesh_gpu_instancing counts it once per instance: the count of
+//! its attribute accessors (the counter takes the largest; the extension says they are equal).
+//! Counts only: an accessor without `bufferView` counts like any other.
 
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -22,7 +24,7 @@ use serde_json::Value;
 pub struct Count {
     /// Triangles, counting each node instance.
     pub triangles: usize,
-    /// (node, mesh, primitive) instances that draw at least one triangle.
+    /// (node, instance, mesh, primitive) placements that draw at least one triangle.
     pub instances: usize,
     /// Indices of the glTF meshes with at least one triangle-drawing primitive in the scene.
     pub meshes: BTreeSet<usize>,
@@ -130,6 +132,21 @@ pub fn primitive_triangles(doc: &Value, prim: &Value) -> Result<usize, String> {
     })
 }
 
+/// How many times a node draws its mesh: 1, or its EXT_mesh_gpu_instancing instance count.
+pub fn instance_count(doc: &Value, node: &Value) -> Result<usize, String> {
+    let Some(attrs) = node
+        .pointer("/extensions/EXT_mesh_gpu_instancing/attributes")
+        .and_then(Value::as_object)
+    else {
+        return Ok(1);
+    };
+    let mut n = 0;
+    for a in attrs.values() {
+        n = n.max(accessor_count(doc, a)?);
+    }
+    Ok(n)
+}
+
 /// Counts what scene `scene` (or the default: `scene`, else 0) of a parsed document draws.
 /// A file without scenes draws nothing; a scene without `nodes` draws nothing.
 pub fn count_json(doc: &Value, scene: Option<usize>) -> Result<Count, String> {
@@ -171,11 +188,12 @@ pub fn count_json(doc: &Value, scene: Option<usize>) -> Result<Count, String> {
             let mesh = meshes
                 .get(m)
                 .ok_or_else(|| format!("mesh {m} does not exist"))?;
+            let copies = instance_count(doc, node)?;
             for prim in array(mesh, "primitives") {
                 let t = primitive_triangles(doc, prim)?;
-                if t > 0 {
-                    count.triangles += t;
-                    count.instances += 1;
+                if t > 0 && copies > 0 {
+                    count.triangles += t * copies;
+                    count.instances += copies;
                     count.meshes.insert(m);
                 }
             }

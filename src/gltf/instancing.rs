@@ -17,6 +17,7 @@ use glam::{DMat4, DQuat, DVec3, DVec4};
 use serde_json::Value;
 
 use super::accessor::{component_size, coordinate};
+use super::nodes::trs;
 use super::{invalid, Loader};
 use crate::error::Result;
 
@@ -112,18 +113,10 @@ impl Loader<'_> {
         };
         let mut out = Vec::with_capacity(n);
         for k in 0..n {
-            let q = DQuat::from_vec4(DVec4::from_array(r[k]));
-            // As for node rotations: exporters round quaternions, and quantised ones are
-            // never exactly unit; an unnormalised one would scale the instance.
-            let q = if q.length_squared() > 0.0 {
-                q.normalize()
-            } else {
-                DQuat::IDENTITY
-            };
-            let m = DMat4::from_scale_rotation_translation(
-                DVec3::from_array(s[k]),
-                q,
+            let m = trs(
                 DVec3::from_array(t[k]),
+                DQuat::from_vec4(DVec4::from_array(r[k])),
+                DVec3::from_array(s[k]),
             );
             if !m.is_finite() {
                 return Err(self.bad(format!("{here}: instance {k}'s transform is not finite")));

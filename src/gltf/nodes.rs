@@ -202,17 +202,23 @@ fn local_transform(node: &json::Node) -> DMat4 {
     let t = node
         .translation
         .map_or(DVec3::ZERO, |t| DVec3::from_array(t.map(f64::from)));
-    let r = node.rotation.map_or(DQuat::IDENTITY, |q| {
-        let q = DQuat::from_array(q.0.map(f64::from));
-        // Exporters round quaternions; an unnormalised one would scale the node.
-        if q.length_squared() > 0.0 {
-            q.normalize()
-        } else {
-            DQuat::IDENTITY
-        }
-    });
+    let r = node
+        .rotation
+        .map_or(DQuat::IDENTITY, |q| DQuat::from_array(q.0.map(f64::from)));
     let s = node
         .scale
         .map_or(DVec3::ONE, |s| DVec3::from_array(s.map(f64::from)));
+    trs(t, r, s)
+}
+
+/// `T·R·S`, the glTF order for nodes and for EXT_mesh_gpu_instancing instances.
+pub(super) fn trs(t: DVec3, r: DQuat, s: DVec3) -> DMat4 {
+    // Exporters round quaternions (and quantised ones are never exactly unit); an
+    // unnormalised one would scale the node.
+    let r = if r.length_squared() > 0.0 {
+        r.normalize()
+    } else {
+        DQuat::IDENTITY
+    };
     DMat4::from_scale_rotation_translation(s, r, t)
 }

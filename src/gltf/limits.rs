@@ -13,8 +13,9 @@ pub struct Limits {
     /// Elements of any one accessor, and vertices of the whole scene counting instances (what
     /// [`Scene::geometry`](crate::Scene::geometry) allocates). Checked before decoding.
     pub max_vertices: u64,
-    /// Nodes in the file, and node visits while walking the scene (a node reachable along
-    /// several paths, which the spec forbids but a hostile file may do, counts each time).
+    /// Nodes in the file, node visits while walking the scene (a node reachable along
+    /// several paths, which the spec forbids but a hostile file may do, counts each time), and
+    /// the EXT_mesh_gpu_instancing instances of any one node.
     pub max_nodes: u64,
     /// Depth of the node hierarchy.
     pub max_depth: u64,

@@ -15,7 +15,7 @@ pub struct Limits {
     pub max_vertices: u64,
     /// Nodes in the file, node visits while walking the scene (a node reachable along
     /// several paths, which the spec forbids but a hostile file may do, counts each time), and
-    /// the EXT_mesh_gpu_instancing instances of any one node.
+    /// EXT_mesh_gpu_instancing instances, which count as visits.
     pub max_nodes: u64,
     /// Depth of the node hierarchy.
     pub max_depth: u64,

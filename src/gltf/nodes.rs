@@ -91,6 +91,14 @@ impl Loader<'_> {
                     None => self.place_mesh(&mut walk, (ni, None), m.value(), world)?,
                     // EXT_mesh_gpu_instancing: each instance in the node's local space.
                     Some(locals) => {
+                        // Instances count as visits, so that a node reached along many paths
+                        // cannot multiply its instances past the limit.
+                        visits += locals.len() as u64;
+                        self.within(
+                            "node visits, counting EXT_mesh_gpu_instancing instances",
+                            visits,
+                            self.limits.max_nodes,
+                        )?;
                         for (k, local) in locals.into_iter().enumerate() {
                             self.place_mesh(&mut walk, (ni, Some(k)), m.value(), world * local)?;
                         }

@@ -174,3 +174,27 @@ fn the_instance_count_is_limited_before_anything_is_read() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn instances_count_as_node_visits() {
+    // 3 instances under a limit of 3 nodes: 2 nodes visited, then 3 instances.
+    let limits = Limits {
+        max_nodes: 3,
+        ..Limits::default()
+    };
+    match load(&instanced(), limits) {
+        Err(Error::LimitExceeded { what, value, .. }) => {
+            assert!(
+                what.contains("counting EXT_mesh_gpu_instancing instances"),
+                "{what}"
+            );
+            assert_eq!(value, 5);
+        }
+        other => panic!("{other:?}"),
+    }
+    let limits = Limits {
+        max_nodes: 5,
+        ..Limits::default()
+    };
+    assert_eq!(load(&instanced(), limits).unwrap().triangle_count(), 3);
+}

@@ -87,7 +87,23 @@ impl Loader<'_> {
                 walk.out.cameras.push(placed);
             }
             if let Some(m) = node.mesh {
-                self.place_mesh(&mut walk, ni, m.value(), world)?;
+                match self.instance_transforms(ni)? {
+                    None => self.place_mesh(&mut walk, (ni, None), m.value(), world)?,
+                    // EXT_mesh_gpu_instancing: each instance in the node's local space.
+                    Some(locals) => {
+                        // Instances count as visits, so that a node reached along many paths
+                        // cannot multiply its instances past the limit.
+                        visits += locals.len() as u64;
+                        self.within(
+                            "node visits, counting EXT_mesh_gpu_instancing instances",
+                            visits,
+                            self.limits.max_nodes,
+                        )?;
+                        for (k, local) in locals.into_iter().enumerate() {
+                            self.place_mesh(&mut walk, (ni, Some(k)), m.value(), world * local)?;
+                        }
+                    }
+                }
             }
             stack.push((ni, parent, depth, true));
             if let Some(children) = &node.children {
@@ -99,9 +115,16 @@ impl Loader<'_> {
         Ok(walk.out)
     }
 
-    /// One instance per triangle primitive of mesh `mi`, drawn by node `ni` at `world`; each
-    /// primitive decoded on its first use.
-    fn place_mesh(&mut self, walk: &mut Walk, ni: usize, mi: usize, world: DMat4) -> Result<()> {
+    /// One instance per triangle primitive of mesh `mi`, drawn by node `ni` (as its
+    /// EXT_mesh_gpu_instancing instance `k`, where it has one) at `world`; each primitive
+    /// decoded on its first use.
+    fn place_mesh(
+        &mut self,
+        walk: &mut Walk,
+        (ni, k): (usize, Option<usize>),
+        mi: usize,
+        world: DMat4,
+    ) -> Result<()> {
         let root = self.root;
         let mesh = root
             .meshes
@@ -133,6 +156,7 @@ impl Loader<'_> {
             self.check_world_range(placed, ni, world, pos_accessor(mesh, pi))?;
             walk.out.instances.push(Instance {
                 node: ni,
+                instance: k,
                 mesh: id,
                 world,
             });
@@ -186,17 +210,23 @@ fn local_transform(node: &json::Node) -> DMat4 {
     let t = node
         .translation
         .map_or(DVec3::ZERO, |t| DVec3::from_array(t.map(f64::from)));
-    let r = node.rotation.map_or(DQuat::IDENTITY, |q| {
-        let q = DQuat::from_array(q.0.map(f64::from));
-        // Exporters round quaternions; an unnormalised one would scale the node.
-        if q.length_squared() > 0.0 {
-            q.normalize()
-        } else {
-            DQuat::IDENTITY
-        }
-    });
+    let r = node
+        .rotation
+        .map_or(DQuat::IDENTITY, |q| DQuat::from_array(q.0.map(f64::from)));
     let s = node
         .scale
         .map_or(DVec3::ONE, |s| DVec3::from_array(s.map(f64::from)));
+    trs(t, r, s)
+}
+
+/// `T·R·S`, the glTF order for nodes and for EXT_mesh_gpu_instancing instances.
+pub(super) fn trs(t: DVec3, r: DQuat, s: DVec3) -> DMat4 {
+    // Exporters round quaternions (and quantised ones are never exactly unit); an
+    // unnormalised one would scale the node.
+    let r = if r.length_squared() > 0.0 {
+        r.normalize()
+    } else {
+        DQuat::IDENTITY
+    };
     DMat4::from_scale_rotation_translation(s, r, t)
 }

@@ -29,7 +29,7 @@ use std::mem::size_of;
 
 use glam::Vec3;
 
-use super::build::{BuildConfig, BuildStats};
+use super::config::{BuildConfig, BuildStats};
 use super::ray_box::{overlaps, RayBox};
 use super::{in_range, Hit, TriangleTest};
 use crate::error::Result;

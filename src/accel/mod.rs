@@ -9,6 +9,7 @@
 
 pub mod build;
 pub mod bvh;
+pub mod config;
 pub mod policy;
 pub mod ray_box;
 
@@ -16,8 +17,8 @@ use glam::Vec3;
 
 use crate::scene::Geometry;
 
-pub use build::{BuildConfig, BuildStats};
 pub use bvh::{Bvh, BvhNode, TraversalStats, MAX_STACK};
+pub use config::{BuildConfig, BuildStats};
 pub use policy::{Accel, AUTO_BVH_MIN_TRIANGLES};
 pub use ray_box::RayBox;
 

@@ -22,4 +22,5 @@ mod hostile_input;
 mod instancing;
 mod loader_assets;
 mod shaders;
+mod source_rules;
 mod unread_parts;

@@ -1,5 +1,6 @@
 // Entry point: primary rays against a plain triangle list, one chunk of triangles per dispatch.
-// Composed after common.wgsl and the intersection method's file (src/shaders.rs).
+// Composed after common.wgsl, scene_bindings.wgsl and the intersection method's file
+// (src/shaders/mod.rs `cast_module`).
 //
 // Each dispatch covers one pixel tile and at most `max_chunk` triangles, because Debian 12's
 // Mesa 22.3 lavapipe silently ends an invocation after 65,535 loop iterations; the nearest hit
@@ -10,20 +11,25 @@
 // too) are common subexpressions of the 8 inlined tests. The same per-ray arithmetic runs as
 // with one ray per invocation, so results are bit-identical to it. Measured on Mesa 25
 // lavapipe at 1024x768: 1 ray per invocation 0.26, 2x2 quads 0.89-0.92, 4x2 blocks
-// 1.21-1.27 G tests/s (`tuvcast bench`).
+// 1.21-1.27 G tests/s (`tuvcast bench`). The block's rays are arrays walked by loops of
+// constant trip count, which the compiler unrolls into the same eight inlined tests as a
+// hand-unrolled body.
 
 @group(0) @binding(0) var<uniform> params: CastParams;
-@group(0) @binding(1) var<storage, read> positions: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read> triangles: array<vec4<u32>>;
 @group(0) @binding(3) var<storage, read_write> hits: array<Hit>;
-// The method's per-triangle data (src/shaders.rs: the method interface); 16 dummy bytes where
-// the method has none.
-@group(0) @binding(4) var<storage, read> tri_data: array<vec4<f32>>;
+
+// Rays per invocation: a 4x2 pixel block, ray j at (j % 4, j / 4).
+const BLOCK: u32 = 8u;
+
+// One invocation's rays and their nearest hits so far.
+struct Block {
+    o: array<vec3<f32>, BLOCK>,
+    d: array<vec3<f32>, BLOCK>,
+    best: array<Hit, BLOCK>,
+}
 
 fn keep(h: Isect, id: u32, best: Hit) -> Hit {
-    // t_min < t < t_max, both ends excluded (the explicit `< t_max`: `closer` alone would take
-    // t == t_max, since the start has t_max and the miss id).
-    if (h.hit && h.t > params.t_min && h.t < params.t_max && closer(h.t, id, best)) {
+    if (in_range(h, params.t_min, params.t_max) && closer(h.t, id, best)) {
         return Hit(h.t, h.u, h.v, id);
     }
     return best;
@@ -36,6 +42,20 @@ fn start(pixel: u32, inside: bool) -> Hit {
     return Hit(params.t_max, 0.0, 0.0, MISS_ID);
 }
 
+// The chunk's triangles against the block's rays: each triangle loaded once for all of them.
+fn cast_block(blk: ptr<function, Block>) {
+    let end = params.tri_first + params.tri_count;
+    for (var i = params.tri_first; i < end; i = i + 1u) {
+        let tri = triangles[i];
+        let a = positions[tri.x].xyz;
+        let b = positions[tri.y].xyz;
+        let c = positions[tri.z].xyz;
+        for (var j = 0u; j < BLOCK; j = j + 1u) {
+            (*blk).best[j] = keep(intersect((*blk).o[j], (*blk).d[j], i, a, b, c), i, (*blk).best[j]);
+        }
+    }
+}
+
 @compute @workgroup_size(8, 8, 1)
 fn cast_primary(@builtin(global_invocation_id) gid: vec3<u32>) {
     let q = params.tile_origin + vec2<u32>(4u, 2u) * gid.xy;
@@ -44,102 +64,32 @@ fn cast_primary(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let w = params.image_size.x;
-    let p0 = q + vec2<u32>(0u, 0u);
-    let in0 = p0.x < tile_end.x && p0.y < tile_end.y;
-    let p1 = q + vec2<u32>(1u, 0u);
-    let in1 = p1.x < tile_end.x && p1.y < tile_end.y;
-    let p2 = q + vec2<u32>(2u, 0u);
-    let in2 = p2.x < tile_end.x && p2.y < tile_end.y;
-    let p3 = q + vec2<u32>(3u, 0u);
-    let in3 = p3.x < tile_end.x && p3.y < tile_end.y;
-    let p4 = q + vec2<u32>(0u, 1u);
-    let in4 = p4.x < tile_end.x && p4.y < tile_end.y;
-    let p5 = q + vec2<u32>(1u, 1u);
-    let in5 = p5.x < tile_end.x && p5.y < tile_end.y;
-    let p6 = q + vec2<u32>(2u, 1u);
-    let in6 = p6.x < tile_end.x && p6.y < tile_end.y;
-    let p7 = q + vec2<u32>(3u, 1u);
-    let in7 = p7.x < tile_end.x && p7.y < tile_end.y;
-    let d0 = ray_dir(params, p0);
-    let d1 = ray_dir(params, p1);
-    let d2 = ray_dir(params, p2);
-    let d3 = ray_dir(params, p3);
-    let d4 = ray_dir(params, p4);
-    let d5 = ray_dir(params, p5);
-    let d6 = ray_dir(params, p6);
-    let d7 = ray_dir(params, p7);
-    var b0 = start(p0.y * w + p0.x, in0);
-    var b1 = start(p1.y * w + p1.x, in1);
-    var b2 = start(p2.y * w + p2.x, in2);
-    var b3 = start(p3.y * w + p3.x, in3);
-    var b4 = start(p4.y * w + p4.x, in4);
-    var b5 = start(p5.y * w + p5.x, in5);
-    var b6 = start(p6.y * w + p6.x, in6);
-    var b7 = start(p7.y * w + p7.x, in7);
-    let end = params.tri_first + params.tri_count;
+    var px: array<vec2<u32>, BLOCK>;
+    var inside: array<bool, BLOCK>;
+    var blk: Block;
+    for (var j = 0u; j < BLOCK; j = j + 1u) {
+        px[j] = q + vec2<u32>(j & 3u, j >> 2u);
+        inside[j] = px[j].x < tile_end.x && px[j].y < tile_end.y;
+        blk.d[j] = ray_dir(params, px[j]);
+        blk.best[j] = start(px[j].y * w + px[j].x, inside[j]);
+    }
+    // Two calls of one loop, so that the pinhole's copy sees a single origin and shares the
+    // method's origin terms across the block.
     if (params.shared_origin != 0u) {
-        // Pinhole: one origin for all eight rays.
-        let o = ray_origin(params, p0);
-        for (var i = params.tri_first; i < end; i = i + 1u) {
-            let tri = triangles[i];
-            let a = positions[tri.x].xyz;
-            let b = positions[tri.y].xyz;
-            let c = positions[tri.z].xyz;
-            b0 = keep(intersect(o, d0, i, a, b, c), i, b0);
-            b1 = keep(intersect(o, d1, i, a, b, c), i, b1);
-            b2 = keep(intersect(o, d2, i, a, b, c), i, b2);
-            b3 = keep(intersect(o, d3, i, a, b, c), i, b3);
-            b4 = keep(intersect(o, d4, i, a, b, c), i, b4);
-            b5 = keep(intersect(o, d5, i, a, b, c), i, b5);
-            b6 = keep(intersect(o, d6, i, a, b, c), i, b6);
-            b7 = keep(intersect(o, d7, i, a, b, c), i, b7);
+        let o = ray_origin(params, px[0]);
+        for (var j = 0u; j < BLOCK; j = j + 1u) {
+            blk.o[j] = o;
         }
+        cast_block(&blk);
     } else {
-        let o0 = ray_origin(params, p0);
-        let o1 = ray_origin(params, p1);
-        let o2 = ray_origin(params, p2);
-        let o3 = ray_origin(params, p3);
-        let o4 = ray_origin(params, p4);
-        let o5 = ray_origin(params, p5);
-        let o6 = ray_origin(params, p6);
-        let o7 = ray_origin(params, p7);
-        for (var i = params.tri_first; i < end; i = i + 1u) {
-            let tri = triangles[i];
-            let a = positions[tri.x].xyz;
-            let b = positions[tri.y].xyz;
-            let c = positions[tri.z].xyz;
-            b0 = keep(intersect(o0, d0, i, a, b, c), i, b0);
-            b1 = keep(intersect(o1, d1, i, a, b, c), i, b1);
-            b2 = keep(intersect(o2, d2, i, a, b, c), i, b2);
-            b3 = keep(intersect(o3, d3, i, a, b, c), i, b3);
-            b4 = keep(intersect(o4, d4, i, a, b, c), i, b4);
-            b5 = keep(intersect(o5, d5, i, a, b, c), i, b5);
-            b6 = keep(intersect(o6, d6, i, a, b, c), i, b6);
-            b7 = keep(intersect(o7, d7, i, a, b, c), i, b7);
+        for (var j = 0u; j < BLOCK; j = j + 1u) {
+            blk.o[j] = ray_origin(params, px[j]);
         }
+        cast_block(&blk);
     }
-    if (in0) {
-        hits[p0.y * w + p0.x] = b0;
-    }
-    if (in1) {
-        hits[p1.y * w + p1.x] = b1;
-    }
-    if (in2) {
-        hits[p2.y * w + p2.x] = b2;
-    }
-    if (in3) {
-        hits[p3.y * w + p3.x] = b3;
-    }
-    if (in4) {
-        hits[p4.y * w + p4.x] = b4;
-    }
-    if (in5) {
-        hits[p5.y * w + p5.x] = b5;
-    }
-    if (in6) {
-        hits[p6.y * w + p6.x] = b6;
-    }
-    if (in7) {
-        hits[p7.y * w + p7.x] = b7;
+    for (var j = 0u; j < BLOCK; j = j + 1u) {
+        if (inside[j]) {
+            hits[px[j].y * w + px[j].x] = blk.best[j];
+        }
     }
 }

@@ -2,7 +2,9 @@
 // suites (src/accuracy.rs). Per ray it keeps the nearest hit (as cast_brute.wgsl: t > t_min,
 // t < t_max, ties to the smaller id), counts every triangle the method reports hit in range
 // (so a ray through a shared edge shows a double hit), and counts tests that reported a hit
-// with a non-finite t, u or v (in range or not). Composed after common.wgsl and the method.
+// with a non-finite t, u or v (in range or not). Composed after common.wgsl, scene_bindings.wgsl
+// and the method (src/shaders/mod.rs `count_module`). Not a `trace()` user: it needs every hit,
+// not the nearest, so it walks the list itself.
 // One ray per invocation; triangles in chunks of at most `tri_count` (< 65,535, lavapipe's
 // loop limit), carried in `out`.
 //
@@ -32,10 +34,7 @@ struct CountOut {
 }
 
 @group(0) @binding(0) var<uniform> cparams: CountParams;
-@group(0) @binding(1) var<storage, read> positions: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read> triangles: array<vec4<u32>>;
 @group(0) @binding(3) var<storage, read_write> counts: array<CountOut>;
-@group(0) @binding(4) var<storage, read> tri_data: array<vec4<f32>>;
 // Two vec4 per ray: (origin, 0), (direction, 0).
 @group(0) @binding(5) var<storage, read> rays: array<vec4<f32>>;
 

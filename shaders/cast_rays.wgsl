@@ -1,6 +1,7 @@
-// Entry point: arbitrary ray batches (`cast_rays`) against a plain triangle list, one chunk of
-// triangles and one block of rays per dispatch. Composed after common.wgsl, the intersection
-// method's file and the `intersect` glue (src/shaders.rs `rays_module`).
+// Entry point: arbitrary ray batches (`cast_rays`), one block of rays per dispatch, each ray
+// searched by the composed traversal's `trace()` (src/shaders/mod.rs: `rays_module` with
+// trace_list.wgsl, one chunk of triangles per dispatch; `rays_bvh_module` with trace_bvh.wgsl,
+// the whole scene in one dispatch).
 //
 // KEEP IN SYNC with src/gpu/rays.rs: `RayParams`, `RayDesc` and `RayHit` mirror the host
 // structs field by field (32-byte rays and hits, 64-byte parameters).
@@ -8,10 +9,6 @@
 // The nearest hit is carried between triangle chunks in the output buffer itself (t, u, v, id);
 // the dispatch of the last chunk also writes the geometric normal. Chunks keep each invocation
 // under 65,535 loop iterations (Mesa 22.3 lavapipe ends an invocation beyond that).
-//
-// Acceleration hook: `nearest_in_range` is the brute-force triangle loop. A BVH traversal
-// replaces it with a function of the same signature that visits the leaves' triangles and calls
-// `consider` (see src/gpu/rays.rs, "Acceleration").
 
 struct RayParams {
     ray_first: u32,
@@ -47,11 +44,7 @@ struct RayHit {
 const RAY_INVALID: u32 = 1u;
 
 @group(0) @binding(0) var<uniform> rparams: RayParams;
-@group(0) @binding(1) var<storage, read> positions: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read> triangles: array<vec4<u32>>;
 @group(0) @binding(3) var<storage, read_write> out_hits: array<RayHit>;
-// The method's per-triangle data (see src/shaders.rs `Method::precompute`).
-@group(0) @binding(4) var<storage, read> tri_data: array<vec4<f32>>;
 @group(0) @binding(5) var<storage, read> rays: array<RayDesc>;
 
 // Exponent all ones: +-inf or NaN. Bit tests, so fast-math assumptions cannot drop them.
@@ -62,24 +55,6 @@ fn not_finite(x: f32) -> bool {
 fn is_nan(x: f32) -> bool {
     let b = bitcast<u32>(x);
     return (b & 0x7f800000u) == 0x7f800000u && (b & 0x007fffffu) != 0u;
-}
-
-// Nearest hit over triangles [first, first + count) with t_min < t < best.t, t measured along
-// the unit direction `dir`.
-fn nearest_in_range(orig: vec3<f32>, dir: vec3<f32>, t_min: f32, start: Hit, first: u32, count: u32) -> Hit {
-    var best = start;
-    let end = first + count;
-    for (var i = first; i < end; i = i + 1u) {
-        let tri = triangles[i];
-        let h = intersect(orig, dir, i, positions[tri.x].xyz, positions[tri.y].xyz, positions[tri.z].xyz);
-        // `closer` alone would accept t == t_max against the starting miss (t_max, MISS_ID);
-        // the range is exclusive at both ends, as in the image and BVH paths.
-        let in_range = h.t > t_min && (best.id != MISS_ID || h.t < best.t);
-        if (h.hit && in_range && closer(h.t, i, best)) {
-            best = Hit(h.t, h.u, h.v, i);
-        }
-    }
-    return best;
 }
 
 @compute @workgroup_size(64, 1, 1)
@@ -122,7 +97,8 @@ fn cast_rays(@builtin(global_invocation_id) gid: vec3<u32>) {
             best = Hit(c.t, c.u, c.v, c.id);
         }
     }
-    best = nearest_in_range(o, dir, t_min, best, rparams.tri_first, rparams.tri_count);
+    let traced = trace(o, dir, t_min, t_max, best, vec2<u32>(rparams.tri_first, rparams.tri_count));
+    best = traced.hit;
 
     if (rparams.last_chunk == 0u) {
         out_hits[r] = RayHit(best.t, best.u, best.v, best.id, vec3<f32>(0.0), 0u);
@@ -132,10 +108,10 @@ fn cast_rays(@builtin(global_invocation_id) gid: vec3<u32>) {
         out_hits[r] = miss;
         return;
     }
-    let tri = triangles[best.id];
-    let a = positions[tri.x].xyz;
-    let b = positions[tri.y].xyz;
-    let c = positions[tri.z].xyz;
+    let tri = load_tri(traced.slot);
+    let a = load_pos(tri.x);
+    let b = load_pos(tri.y);
+    let c = load_pos(tri.z);
     let n = normalize(cross(b - a, c - a));
     out_hits[r] = RayHit((best.t / l) / m, best.u, best.v, best.id, n, 0u);
 }

@@ -1,5 +1,5 @@
 // Shared declarations for tuvcast's compute entry points. Composed (prepended) by the host, see
-// src/shaders.rs.
+// src/shaders/mod.rs.
 //
 // KEEP IN SYNC with src/gpu/layout.rs: `CastParams` and `Hit` mirror the host structs field by
 // field; tests/shaders.rs checks sizes and offsets against naga's layout of these structs.
@@ -69,4 +69,19 @@ fn ray_dir(p: CastParams, px: vec2<u32>) -> vec3<f32> {
 // goes to the smaller triangle id, so the answer does not depend on the visiting order.
 fn closer(t: f32, id: u32, best: Hit) -> bool {
     return t < best.t || (t == best.t && id < best.id);
+}
+
+// Whether a test's hit lies in the accepted range t_min < t < t_max, both ends excluded (the
+// explicit `< t_max`: `closer` alone would take t == t_max against the starting miss, which
+// has t_max and the miss id).
+fn in_range(h: Isect, t_min: f32, t_max: f32) -> bool {
+    return h.hit && h.t > t_min && h.t < t_max;
+}
+
+// What `trace()` returns (src/shaders/mod.rs, the traversal interface): the nearest hit, with
+// the ORIGINAL triangle id, and the index of its triangle in the traversal's own triangle
+// buffer (`load_tri`), for the caller's normal.
+struct Traced {
+    hit: Hit,
+    slot: u32,
 }

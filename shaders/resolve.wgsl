@@ -1,5 +1,5 @@
 // Entry point: writes the carried nearest hits of one tile to the caller's storage textures.
-// Composed after common.wgsl (src/shaders.rs).
+// Composed after common.wgsl (src/shaders/mod.rs `resolve_module`); binds no scene buffers.
 //
 // Misses: depth = +inf, bary = (0, 0), id = 0xffffffff. Textures are indexed (col, row) with
 // row 0 at the top, the same as the host arrays.

@@ -11,12 +11,30 @@ fn parse(label: &str, src: &str) -> naga::Module {
 #[test]
 fn every_shader_module_validates() {
     let modules = tuvcast::shaders::all_modules();
-    assert!(modules.len() >= 2);
+    // Seven per-method modules for each method, then resolve and ray_query.
+    assert_eq!(modules.len(), 7 * tuvcast::Method::ALL.len() + 2);
+    let mut labels: Vec<&str> = modules.iter().map(|(l, _)| l.as_str()).collect();
+    labels.sort_unstable();
+    labels.dedup();
+    assert_eq!(labels.len(), modules.len(), "labels must be unique");
     for (label, src) in &modules {
         let module = parse(label, src);
         Validator::new(ValidationFlags::all(), Capabilities::all())
             .validate(&module)
             .unwrap_or_else(|e| panic!("{label}: {}", e.emit_to_string(src)));
+        // The entry point the host asks for, by the name it uses.
+        let entry = match label.split('+').next().unwrap() {
+            "cast_brute" => "cast_primary",
+            "cast_rays_bvh" => "cast_rays",
+            "ray_query" => "cast_ray_query",
+            other => other,
+        };
+        let names: Vec<&str> = module
+            .entry_points
+            .iter()
+            .map(|e| e.name.as_str())
+            .collect();
+        assert_eq!(names, [entry], "{label}: entry points");
     }
 }
 

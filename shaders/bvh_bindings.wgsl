@@ -1,0 +1,55 @@
+// The BVH's bindings 6..12 (the binding map: src/shaders/mod.rs) and its split-array loads,
+// composed into every BVH module after scene_bindings.wgsl and src/accel/bvh.wgsl (the node
+// struct). With a BVH, `triangles` (binding 2) holds the REORDERED triangles and `tri_data`
+// the method's data computed from them: `intersect`'s `tri` is the reordered index, and
+// `tri_ids` maps it back to the original id.
+//
+// Large scenes: one storage binding may be too small (lavapipe: 128 MiB), so nodes, reordered
+// triangles and positions are each split over several bindings by index range: element i of a
+// split array lives in binding i / split, at i % split (`BvhParams`). Unused bindings alias
+// the first buffer and are never read.
+
+struct BvhParams {
+    scene_scale: f32,
+    node_count: u32,
+    // Elements per binding of the split arrays.
+    node_split: u32,
+    tri_split: u32,
+    vert_split: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+@group(0) @binding(6) var<uniform> bvh: BvhParams;
+@group(0) @binding(7) var<storage, read> tri_ids: array<u32>;
+@group(0) @binding(8) var<storage, read> nodes: array<BvhNode>;
+@group(0) @binding(9) var<storage, read> nodes1: array<BvhNode>;
+@group(0) @binding(10) var<storage, read> nodes2: array<BvhNode>;
+@group(0) @binding(11) var<storage, read> triangles1: array<vec4<u32>>;
+@group(0) @binding(12) var<storage, read> positions1: array<vec4<f32>>;
+
+fn load_node(i: u32) -> BvhNode {
+    if (i < bvh.node_split) {
+        return nodes[i];
+    }
+    let j = i - bvh.node_split;
+    if (j < bvh.node_split) {
+        return nodes1[j];
+    }
+    return nodes2[j - bvh.node_split];
+}
+
+fn load_tri(i: u32) -> vec4<u32> {
+    if (i < bvh.tri_split) {
+        return triangles[i];
+    }
+    return triangles1[i - bvh.tri_split];
+}
+
+fn load_pos(i: u32) -> vec3<f32> {
+    if (i < bvh.vert_split) {
+        return positions[i].xyz;
+    }
+    return positions1[i - bvh.vert_split].xyz;
+}

@@ -1,0 +1,142 @@
+//! The binding map of the cast passes (group 0) as data, so that the host's bind groups and
+//! every composed module can be checked against one table (the tests below parse each module
+//! with naga). See the module docs of [`crate::shaders`] for the table in prose.
+
+/// The pass's parameters (uniform), declared by each entry point.
+pub const PARAMS: u32 = 0;
+/// Vertex positions (`vec4<f32>` each), from `scene_bindings.wgsl`.
+pub const POSITIONS: u32 = 1;
+/// Triangles (`vec4<u32>`: three indices and flags), from `scene_bindings.wgsl`.
+pub const TRIANGLES: u32 = 2;
+/// The pass's output (`read_write`), declared by each entry point.
+pub const OUTPUT: u32 = 3;
+/// The method's per-triangle data, from `scene_bindings.wgsl`.
+pub const TRI_DATA: u32 = 4;
+/// The input rays of `cast_rays` and `cast_count`.
+pub const RAYS: u32 = 5;
+/// The first of the BVH's bindings 6..=12 (`bvh_bindings.wgsl`, in the order of [`CAST`]).
+pub const BVH_FIRST: u32 = 6;
+
+/// Every binding of a cast module: the name its global has in every module, or `None` where
+/// each entry point names its own (parameters and output).
+pub const CAST: [(u32, Option<&str>); 13] = [
+    (PARAMS, None),
+    (POSITIONS, Some("positions")),
+    (TRIANGLES, Some("triangles")),
+    (OUTPUT, None),
+    (TRI_DATA, Some("tri_data")),
+    (RAYS, Some("rays")),
+    (BVH_FIRST, Some("bvh")),
+    (7, Some("tri_ids")),
+    (8, Some("nodes")),
+    (9, Some("nodes1")),
+    (10, Some("nodes2")),
+    (11, Some("triangles1")),
+    (12, Some("positions1")),
+];
+
+/// The resolve pass's bindings: parameters, the carried hits, then the three textures.
+pub const RESOLVE: [(u32, &str); 5] = [
+    (0, "params"),
+    (1, "hits"),
+    (2, "depth_out"),
+    (3, "bary_out"),
+    (4, "ids_out"),
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use naga::{AddressSpace, StorageAccess};
+
+    /// (binding, name, address space) of every bound global, after checking that each is in
+    /// group 0 and that no binding is declared twice.
+    fn bindings(label: &str, src: &str) -> Vec<(u32, String, AddressSpace)> {
+        let module = naga::front::wgsl::parse_str(src)
+            .unwrap_or_else(|e| panic!("{label}: {}", e.emit_to_string(src)));
+        let mut out: Vec<(u32, String, AddressSpace)> = Vec::new();
+        for (_, var) in module.global_variables.iter() {
+            let Some(rb) = &var.binding else { continue };
+            let name = var.name.clone().unwrap_or_default();
+            assert_eq!(rb.group, 0, "{label}: {name} in group {}", rb.group);
+            if let Some((_, other, _)) = out.iter().find(|(b, _, _)| *b == rb.binding) {
+                panic!(
+                    "{label}: binding {} declared twice ({other}, {name})",
+                    rb.binding
+                );
+            }
+            out.push((rb.binding, name, var.space));
+        }
+        out.sort_by_key(|b| b.0);
+        out
+    }
+
+    fn is_read_only_storage(space: AddressSpace) -> bool {
+        matches!(space, AddressSpace::Storage { access } if !access.contains(StorageAccess::STORE))
+    }
+
+    /// A cast module's bindings follow [`CAST`]: names, uniform params, a read_write output,
+    /// read-only inputs, and the sets each kind of pass needs.
+    fn check_cast(label: &str, got: &[(u32, String, AddressSpace)]) {
+        for (binding, name, space) in got {
+            let Some((_, want)) = CAST.iter().find(|(b, _)| b == binding) else {
+                panic!("{label}: binding {binding} ({name}) is not in the map");
+            };
+            if let Some(want) = want {
+                assert_eq!(name, want, "{label}: binding {binding}");
+            }
+            match *binding {
+                PARAMS | BVH_FIRST => {
+                    assert_eq!(*space, AddressSpace::Uniform, "{label}: {name}")
+                }
+                OUTPUT => assert!(
+                    matches!(space, AddressSpace::Storage { access } if access.contains(StorageAccess::STORE)),
+                    "{label}: {name} must be read_write storage"
+                ),
+                _ => assert!(
+                    is_read_only_storage(*space),
+                    "{label}: {name} must be read-only"
+                ),
+            }
+        }
+        let has = |b: u32| got.iter().any(|g| g.0 == b);
+        for b in [PARAMS, POSITIONS, TRIANGLES, OUTPUT, TRI_DATA] {
+            assert!(has(b), "{label}: binding {b} missing");
+        }
+        let entry = label.split('+').next().unwrap();
+        let wants_rays = matches!(entry, "cast_rays" | "cast_rays_bvh" | "cast_count");
+        assert_eq!(has(RAYS), wants_rays, "{label}: binding {RAYS}");
+        let wants_bvh = entry.contains("bvh");
+        for b in BVH_FIRST..=12 {
+            assert_eq!(has(b), wants_bvh, "{label}: binding {b}");
+        }
+    }
+
+    #[test]
+    fn every_module_follows_the_binding_map() {
+        let modules = crate::shaders::all_modules();
+        for (label, src) in &modules {
+            let got = bindings(label, src);
+            match label.as_str() {
+                "resolve" => {
+                    let names: Vec<(u32, &str)> =
+                        got.iter().map(|(b, n, _)| (*b, n.as_str())).collect();
+                    assert_eq!(names, RESOLVE, "resolve");
+                }
+                // Self-contained, for the ray-query bench; its own three bindings.
+                "ray_query" => assert_eq!(got.len(), 3, "ray_query"),
+                _ => check_cast(label, &got),
+            }
+        }
+    }
+
+    #[test]
+    fn a_binding_declared_twice_is_caught() {
+        let src = format!(
+            "{}\n@group(0) @binding(2) var<storage, read> again: array<u32>;\n",
+            crate::shaders::SCENE_BINDINGS
+        );
+        let caught = std::panic::catch_unwind(|| bindings("twice", &src));
+        assert!(caught.is_err());
+    }
+}

@@ -1,0 +1,141 @@
+//! Composition: the pieces of each module in order, the method's `intersect` glue and the
+//! traversal plug-in (see the module docs of [`crate::shaders`]), and the list of every module.
+
+use super::sources::*;
+use crate::methods::Method;
+
+/// The method's WGSL (one or more files), and the call that `intersect` forwards to.
+fn method_wgsl(method: Method) -> (&'static [&'static str], &'static str) {
+    match method {
+        Method::Mt97 => (&[MT97], "intersect_mt97(orig, dir, a, b, c)"),
+        Method::Mt97Cull => (&[MT97_CULL], "intersect_mt97_cull(orig, dir, tri, a, b, c)"),
+        Method::Watertight => (
+            &[WATERTIGHT_COMMON, WATERTIGHT],
+            "intersect_watertight(orig, dir, a, b, c)",
+        ),
+        Method::WatertightNoF64 => (
+            &[WATERTIGHT_COMMON, WATERTIGHT_NOF64],
+            "intersect_watertight_nof64(orig, dir, a, b, c)",
+        ),
+        Method::BaldwinWeber => (&[BALDWIN_WEBER], "intersect_baldwin_weber(orig, dir, tri)"),
+        Method::HavelHerout => (&[HAVEL_HEROUT], "intersect_havel_herout(orig, dir, tri)"),
+        Method::MtF64 => (&[MT_F64], "intersect_mt_f64(orig, dir, a, b, c)"),
+    }
+}
+
+/// The BVH pieces every BVH module shares: node layout and slab test, bindings 6..=12, the walk.
+const BVH_BASE: [&str; 3] = [BVH_NODES, BVH_BINDINGS, BVH_WALK];
+
+/// A traversal: what defines `trace()` (and `load_tri`, `load_pos`) in a module.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Traversal {
+    /// Brute force over a chunk of the plain triangle list (`trace_list.wgsl`).
+    List,
+    /// The BVH, one ray per walk (`trace_bvh.wgsl` over `bvh_walk.wgsl`, bindings 6..=12).
+    Bvh,
+}
+
+impl Traversal {
+    /// Every traversal.
+    pub const ALL: &'static [Traversal] = &[Traversal::List, Traversal::Bvh];
+
+    /// The traversal's WGSL files, in order.
+    fn wgsl(self) -> Vec<&'static str> {
+        match self {
+            Traversal::List => vec![TRACE_LIST],
+            Traversal::Bvh => [&BVH_BASE[..], &[TRACE_BVH]].concat(),
+        }
+    }
+}
+
+/// `common.wgsl`, the scene's bindings, `method`'s WGSL and the `intersect` glue, then `parts`.
+fn compose_parts(method: Method, parts: &[&str]) -> String {
+    let (files, call) = method_wgsl(method);
+    let src = files.join("\n");
+    let rest = parts.join("\n");
+    format!(
+        "{COMMON}\n{SCENE_BINDINGS}\n{src}\nfn intersect(orig: vec3<f32>, dir: vec3<f32>, tri: u32, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> Isect {{\n    return {call};\n}}\n{rest}"
+    )
+}
+
+/// `method`'s WGSL and the `intersect` glue, followed by the entry point's source `entry`:
+/// the full text of a cast module. `common.wgsl` and `scene_bindings.wgsl` come first.
+pub fn compose(method: Method, entry: &str) -> String {
+    compose_parts(method, &[entry])
+}
+
+/// [`compose`] with `traversal` plugged in ahead of `entry`, which calls its `trace()`.
+pub fn compose_traced(method: Method, traversal: Traversal, entry: &str) -> String {
+    compose_parts(method, &[&traversal.wgsl()[..], &[entry]].concat())
+}
+
+/// The full WGSL of the brute-force cast module for `method` (4x2 rays per invocation, its
+/// own loop over the chunk: see `cast_brute.wgsl`).
+pub fn cast_module(method: Method) -> String {
+    compose(method, CAST_BRUTE)
+}
+
+/// The full WGSL of the BVH cast module for `method`: `cast_bvh.wgsl` over
+/// [`Traversal::Bvh`]. `intersect`'s `tri` is the REORDERED index.
+pub fn bvh_module(method: Method) -> String {
+    compose_traced(method, Traversal::Bvh, CAST_BVH)
+}
+
+/// [`bvh_module`] with the subgroup-shared walk as entry point `cast_bvh_subgroup` (its own
+/// packet for `bvh_walk.wgsl`; needs `wgpu::Features::SUBGROUP`).
+pub fn bvh_subgroup_module(method: Method) -> String {
+    compose_parts(method, &[&BVH_BASE[..], &[CAST_BVH_SUBGROUP]].concat())
+}
+
+/// [`bvh_module`] with the 2x2-quad walk as entry point `cast_bvh_quad` (its own packet for
+/// `bvh_walk.wgsl`).
+pub fn bvh_quad_module(method: Method) -> String {
+    compose_parts(method, &[&BVH_BASE[..], &[CAST_BVH_QUAD]].concat())
+}
+
+/// The full WGSL of the ray-batch module for `method`: `cast_rays.wgsl` over
+/// [`Traversal::List`], in chunks of triangles.
+pub fn rays_module(method: Method) -> String {
+    compose_traced(method, Traversal::List, CAST_RAYS)
+}
+
+/// The ray-batch module over a BVH scene: `cast_rays.wgsl` over [`Traversal::Bvh`]
+/// (bindings 6..=12), the whole scene in one dispatch per ray block.
+pub fn rays_bvh_module(method: Method) -> String {
+    compose_traced(method, Traversal::Bvh, CAST_RAYS)
+}
+
+/// The full WGSL of the all-hits count module for `method`: `compose(method, CAST_COUNT)`.
+pub fn count_module(method: Method) -> String {
+    compose(method, CAST_COUNT)
+}
+
+/// The full WGSL of the resolve module.
+pub fn resolve_module() -> String {
+    format!("{COMMON}\n{RESOLVE}")
+}
+
+/// Every composed module with a label (`entry+method`, `entry` alone where no method is
+/// composed), for validation tests.
+pub fn all_modules() -> Vec<(String, String)> {
+    let per_method: [(&str, fn(Method) -> String); 7] = [
+        ("cast_brute", cast_module),
+        ("cast_count", count_module),
+        ("cast_bvh", bvh_module),
+        ("cast_bvh_subgroup", bvh_subgroup_module),
+        ("cast_bvh_quad", bvh_quad_module),
+        ("cast_rays", rays_module),
+        ("cast_rays_bvh", rays_bvh_module),
+    ];
+    let mut v: Vec<(String, String)> = per_method
+        .iter()
+        .flat_map(|(entry, module)| {
+            Method::ALL
+                .iter()
+                .map(move |m| (format!("{entry}+{}", m.name()), module(*m)))
+        })
+        .collect();
+    v.push(("resolve".into(), resolve_module()));
+    v.push(("ray_query".into(), RAY_QUERY.to_string()));
+    v
+}

@@ -1,0 +1,54 @@
+//! The WGSL texts, one constant per file under `shaders/` (and the BVH's node layout from
+//! `src/accel`), embedded at build time.
+
+/// Shared structs and helpers (`CastParams`, `Hit`, `Traced`, ray generation, the nearest-hit
+/// order and the accepted range).
+pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
+/// The scene's bindings 1, 2 and 4 (`positions`, `triangles`, `tri_data`), in every cast module.
+pub const SCENE_BINDINGS: &str = include_str!("../../shaders/scene_bindings.wgsl");
+
+/// Brute-force cast entry point (`cast_primary`).
+pub const CAST_BRUTE: &str = include_str!("../../shaders/cast_brute.wgsl");
+/// BVH cast entry point (`cast_bvh`): `trace()` per pixel.
+pub const CAST_BVH: &str = include_str!("../../shaders/cast_bvh.wgsl");
+/// BVH cast entry point with subgroup-shared traversal (`cast_bvh_subgroup`).
+pub const CAST_BVH_SUBGROUP: &str = include_str!("../../shaders/cast_bvh_subgroup.wgsl");
+/// BVH cast entry point with a 2x2 quad of rays per invocation (`cast_bvh_quad`).
+pub const CAST_BVH_QUAD: &str = include_str!("../../shaders/cast_bvh_quad.wgsl");
+/// Ray-batch entry point (`cast_rays`): arbitrary rays from a storage buffer, `trace()` each.
+pub const CAST_RAYS: &str = include_str!("../../shaders/cast_rays.wgsl");
+/// All-hits count entry point over explicit rays (`cast_count`), for the accuracy suite.
+pub const CAST_COUNT: &str = include_str!("../../shaders/cast_count.wgsl");
+/// Resolve entry point (`resolve`): carried hits → the caller's storage textures.
+pub const RESOLVE: &str = include_str!("../../shaders/resolve.wgsl");
+/// Ray-query entry point (`cast_ray_query`): primary rays through the driver's acceleration
+/// structure (`EXPERIMENTAL_RAY_QUERY`), for `bench --suite accel --ray-query`. Self-contained.
+pub const RAY_QUERY: &str = include_str!("../../shaders/ray_query.wgsl");
+
+/// Traversal: the plain triangle list (`trace`, `load_tri`, `load_pos`).
+pub const TRACE_LIST: &str = include_str!("../../shaders/trace_list.wgsl");
+/// Traversal: the BVH, one ray per walk (`trace` over [`BVH_WALK`]).
+pub const TRACE_BVH: &str = include_str!("../../shaders/trace_bvh.wgsl");
+/// The BVH's bindings 6..=12 and its split-array loads (`load_node`, `load_tri`, `load_pos`).
+pub const BVH_BINDINGS: &str = include_str!("../../shaders/bvh_bindings.wgsl");
+/// The BVH's stack-and-pop walk, generic over a ray packet (`bvh_walk`).
+pub const BVH_WALK: &str = include_str!("../../shaders/bvh_walk.wgsl");
+/// The BVH node layout and the ray/box test ([`crate::accel::BVH_WGSL`]).
+pub const BVH_NODES: &str = crate::accel::BVH_WGSL;
+
+/// Möller–Trumbore 1997.
+pub const MT97: &str = include_str!("../../shaders/mt97.wgsl");
+/// Möller–Trumbore 1997, back-face culling branch.
+pub const MT97_CULL: &str = include_str!("../../shaders/mt97_cull.wgsl");
+/// Woop–Benthin–Wald 2013, shared part (ray shear, finish, pbrt-v4's t bound).
+pub const WATERTIGHT_COMMON: &str = include_str!("../../shaders/watertight_common.wgsl");
+/// Woop–Benthin–Wald 2013 with the f64 fallback.
+pub const WATERTIGHT: &str = include_str!("../../shaders/watertight.wgsl");
+/// Woop–Benthin–Wald 2013 with FMA differences of products instead of f64.
+pub const WATERTIGHT_NOF64: &str = include_str!("../../shaders/watertight_nof64.wgsl");
+/// Baldwin–Weber 2016.
+pub const BALDWIN_WEBER: &str = include_str!("../../shaders/baldwin_weber.wgsl");
+/// Havel–Herout 2010.
+pub const HAVEL_HEROUT: &str = include_str!("../../shaders/havel_herout.wgsl");
+/// Möller–Trumbore in f64.
+pub const MT_F64: &str = include_str!("../../shaders/mt_f64.wgsl");

@@ -36,9 +36,6 @@ pub enum Traversal {
 }
 
 impl Traversal {
-    /// Every traversal.
-    pub const ALL: &'static [Traversal] = &[Traversal::List, Traversal::Bvh];
-
     /// The traversal's WGSL files, in order.
     fn wgsl(self) -> Vec<&'static str> {
         match self {
@@ -115,10 +112,13 @@ pub fn resolve_module() -> String {
     format!("{COMMON}\n{RESOLVE}")
 }
 
+/// A per-method module builder, as listed by [`all_modules`].
+type ModuleFn = fn(Method) -> String;
+
 /// Every composed module with a label (`entry+method`, `entry` alone where no method is
 /// composed), for validation tests.
 pub fn all_modules() -> Vec<(String, String)> {
-    let per_method: [(&str, fn(Method) -> String); 7] = [
+    let per_method: [(&str, ModuleFn); 7] = [
         ("cast_brute", cast_module),
         ("cast_count", count_module),
         ("cast_bvh", bvh_module),
@@ -138,4 +138,52 @@ pub fn all_modules() -> Vec<(String, String)> {
     v.push(("resolve".into(), resolve_module()));
     v.push(("ray_query".into(), RAY_QUERY.to_string()));
     v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// (name, type) of each argument and the result type of `name` in `module`; a named type
+    /// by its name, others by their shape (no handles, so modules can be compared).
+    fn signature(module: &naga::Module, name: &str) -> (Vec<(String, String)>, String) {
+        let ty = |h: naga::Handle<naga::Type>| {
+            let t = &module.types[h];
+            t.name.clone().unwrap_or_else(|| format!("{:?}", t.inner))
+        };
+        let (_, f) = module
+            .functions
+            .iter()
+            .find(|(_, f)| f.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("no fn {name}"));
+        let args = f
+            .arguments
+            .iter()
+            .map(|a| (a.name.clone().unwrap_or_default(), ty(a.ty)))
+            .collect();
+        (
+            args,
+            f.result.as_ref().map(|r| ty(r.ty)).unwrap_or_default(),
+        )
+    }
+
+    /// Every traversal implements the same contract (module docs): `trace`, `load_tri` and
+    /// `load_pos` with the same signatures, so an entry point composes with any of them.
+    #[test]
+    fn traversals_implement_one_trace_contract() {
+        let parse = |t: Traversal| {
+            let src = compose_traced(Method::Mt97, t, CAST_RAYS);
+            naga::front::wgsl::parse_str(&src)
+                .unwrap_or_else(|e| panic!("{t:?}: {}", e.emit_to_string(&src)))
+        };
+        let list = parse(Traversal::List);
+        let bvh = parse(Traversal::Bvh);
+        for name in ["trace", "load_tri", "load_pos"] {
+            assert_eq!(signature(&list, name), signature(&bvh, name), "{name}");
+        }
+        let (args, result) = signature(&list, "trace");
+        assert_eq!(result, "Traced");
+        let names: Vec<&str> = args.iter().map(|a| a.0.as_str()).collect();
+        assert_eq!(names, ["o", "d", "t_min", "t_max", "start", "span"]);
+    }
 }

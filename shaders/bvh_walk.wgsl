@@ -8,7 +8,8 @@
 //       whether some ray of the packet can accept a hit in node n, and the entry distance
 //       that orders two children (nearer first);
 //   fn packet_resumes(p: ptr<function, Packet>, node: u32, t: f32) -> bool
-//       whether a popped node (pushed with entry distance t) is still worth entering;
+//       whether a popped node (pushed with entry distance t) is still worth entering; a
+//       one-ray packet compares t with its nearest hit, a many-ray one re-tests the node;
 //   fn packet_leaf(p: ptr<function, Packet>, first: u32, end: u32)
 //       tests reordered triangles first..end against the packet's rays.
 //

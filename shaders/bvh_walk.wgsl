@@ -5,8 +5,13 @@
 //
 //   struct Packet                  (or `alias Packet = ...`) the rays and their nearest hits
 //   fn packet_enters(p: ptr<function, Packet>, n: BvhNode) -> NodeEntry
-//       whether some ray of the packet can accept a hit in node n, and the entry distance
-//       that orders two children (nearer first);
+//       this invocation's view of node n: whether its rays can accept a hit in it, and from
+//       which entry distance;
+//   fn packet_takes(e: NodeEntry) -> bool
+//       whether the walk enters a node so seen (for a subgroup-wide walk: any lane's view);
+//   fn packet_prefers(b: NodeEntry, a: NodeEntry) -> bool
+//       whether, both taken, child b is entered before child a (the nearer first);
+//       (these two come from bvh_walk_local.wgsl for a packet held by one invocation)
 //   fn packet_resumes(p: ptr<function, Packet>, node: u32, t: f32) -> bool
 //       whether a popped node (pushed with entry distance t) is still worth entering; a
 //       one-ray packet compares t with its nearest hit, a many-ray one re-tests the node;
@@ -74,7 +79,7 @@ fn lane_leaf(l: Lane, first: u32, end: u32, live: bool) -> Traced {
 }
 
 fn bvh_walk(p: ptr<function, Packet>) {
-    if (!packet_enters(p, load_node(0u)).hit) {
+    if (!packet_takes(packet_enters(p, load_node(0u)))) {
         return;
     }
     // Pending far children and their entry distances.
@@ -91,8 +96,10 @@ fn bvh_walk(p: ptr<function, Packet>) {
             let ib = n.index;
             let ea = packet_enters(p, load_node(ia));
             let eb = packet_enters(p, load_node(ib));
-            if (ea.hit && eb.hit) {
-                if (eb.t < ea.t) {
+            let ha = packet_takes(ea);
+            let hb = packet_takes(eb);
+            if (ha && hb) {
+                if (packet_prefers(eb, ea)) {
                     stack_node[sp] = ia;
                     stack_t[sp] = ea.t;
                     node = ib;
@@ -104,11 +111,11 @@ fn bvh_walk(p: ptr<function, Packet>) {
                 sp = sp + 1u;
                 continue;
             }
-            if (ea.hit) {
+            if (ha) {
                 node = ia;
                 continue;
             }
-            if (eb.hit) {
+            if (hb) {
                 node = ib;
                 continue;
             }

@@ -32,7 +32,7 @@ fn packet_enters(p: ptr<function, Packet>, n: BvhNode) -> NodeEntry {
 }
 
 fn packet_resumes(p: ptr<function, Packet>, node: u32, t: f32) -> bool {
-    return packet_enters(p, load_node(node)).hit;
+    return packet_takes(packet_enters(p, load_node(node)));
 }
 
 fn packet_leaf(p: ptr<function, Packet>, first: u32, end: u32) {

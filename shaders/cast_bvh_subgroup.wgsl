@@ -23,13 +23,22 @@ struct Packet {
     live: bool,
 }
 
+// This lane's view; the subgroup operations come in `packet_takes` and `packet_prefers`, so
+// that the smallest entry distance is only reduced where two children are both taken.
 fn packet_enters(p: ptr<function, Packet>, n: BvhNode) -> NodeEntry {
-    let e = lane_entry((*p).lane, n, (*p).live);
-    return NodeEntry(subgroupAny(e.hit), subgroupMin(select(SG_INF, e.t, e.hit)));
+    return lane_entry((*p).lane, n, (*p).live);
+}
+
+fn packet_takes(e: NodeEntry) -> bool {
+    return subgroupAny(e.hit);
+}
+
+fn packet_prefers(b: NodeEntry, a: NodeEntry) -> bool {
+    return subgroupMin(select(SG_INF, b.t, b.hit)) < subgroupMin(select(SG_INF, a.t, a.hit));
 }
 
 fn packet_resumes(p: ptr<function, Packet>, node: u32, t: f32) -> bool {
-    return packet_enters(p, load_node(node)).hit;
+    return packet_takes(packet_enters(p, load_node(node)));
 }
 
 fn packet_leaf(p: ptr<function, Packet>, first: u32, end: u32) {

@@ -40,7 +40,7 @@ impl Traversal {
     fn wgsl(self) -> Vec<&'static str> {
         match self {
             Traversal::List => vec![TRACE_LIST],
-            Traversal::Bvh => [&BVH_BASE[..], &[TRACE_BVH]].concat(),
+            Traversal::Bvh => [&BVH_BASE[..], &[BVH_WALK_LOCAL, TRACE_BVH]].concat(),
         }
     }
 }
@@ -87,7 +87,10 @@ pub fn bvh_subgroup_module(method: Method) -> String {
 /// [`bvh_module`] with the 2x2-quad walk as entry point `cast_bvh_quad` (its own packet for
 /// `bvh_walk.wgsl`).
 pub fn bvh_quad_module(method: Method) -> String {
-    compose_parts(method, &[&BVH_BASE[..], &[CAST_BVH_QUAD]].concat())
+    compose_parts(
+        method,
+        &[&BVH_BASE[..], &[BVH_WALK_LOCAL, CAST_BVH_QUAD]].concat(),
+    )
 }
 
 /// The full WGSL of the ray-batch module for `method`: `cast_rays.wgsl` over

@@ -33,6 +33,9 @@ pub const TRACE_BVH: &str = include_str!("../../shaders/trace_bvh.wgsl");
 pub const BVH_BINDINGS: &str = include_str!("../../shaders/bvh_bindings.wgsl");
 /// The BVH's stack-and-pop walk, generic over a ray packet (`bvh_walk`).
 pub const BVH_WALK: &str = include_str!("../../shaders/bvh_walk.wgsl");
+/// The walk's child choice for a packet held by one invocation (`packet_takes`,
+/// `packet_prefers`), for [`TRACE_BVH`] and [`CAST_BVH_QUAD`].
+pub const BVH_WALK_LOCAL: &str = include_str!("../../shaders/bvh_walk_local.wgsl");
 /// The BVH node layout and the ray/box test ([`crate::accel::BVH_WGSL`]).
 pub const BVH_NODES: &str = crate::accel::BVH_WGSL;
 

@@ -49,7 +49,8 @@
 //!
 //! `bvh_walk.wgsl` is itself generic over a *ray packet* (see its header): `trace_bvh.wgsl`
 //! walks one ray; the primary-ray kernels `cast_bvh_subgroup.wgsl` (a subgroup's rays) and
-//! `cast_bvh_quad.wgsl` (a 2x2 quad) bring their own packets to the same walk. Every
+//! `cast_bvh_quad.wgsl` (a 2x2 quad) bring their own packets to the same walk
+//! (`bvh_walk_local.wgsl` holds the child choice of the packets held by one invocation). Every
 //! traversal gives bit-identical answers: same `intersect`, same acceptance rule, and a
 //! conservative box test.
 //!

@@ -12,9 +12,12 @@
 //   fn packet_prefers(b: NodeEntry, a: NodeEntry) -> bool
 //       whether, both taken, child b is entered before child a (the nearer first);
 //       (these two come from bvh_walk_local.wgsl for a packet held by one invocation)
-//   fn packet_resumes(p: ptr<function, Packet>, node: u32, t: f32) -> bool
-//       whether a popped node (pushed with entry distance t) is still worth entering; a
-//       one-ray packet compares t with its nearest hit, a many-ray one re-tests the node;
+//   fn packet_push(p: ptr<function, Packet>, i: u32, e: NodeEntry)
+//       a far child seen as `e` is pushed at stack entry i (a one-ray packet keeps e.t);
+//   fn packet_resumes(p: ptr<function, Packet>, node: u32, i: u32) -> bool
+//       whether the node popped from entry i is still worth entering: a one-ray packet
+//       compares the kept distance with its nearest hit, a many-ray one re-tests the node
+//       (so it keeps nothing: a per-lane stack store costs as much as a node test);
 //   fn packet_leaf(p: ptr<function, Packet>, first: u32, end: u32)
 //       tests reordered triangles first..end against the packet's rays.
 //
@@ -82,9 +85,8 @@ fn bvh_walk(p: ptr<function, Packet>) {
     if (!packet_takes(packet_enters(p, load_node(0u)))) {
         return;
     }
-    // Pending far children and their entry distances.
+    // Pending far children (the packet keeps what else it needs per entry).
     var stack_node: array<u32, BVH_MAX_STACK>;
-    var stack_t: array<f32, BVH_MAX_STACK>;
     var sp = 0u;
     var node = 0u;
     for (var it = 0u; it < bvh.node_count; it = it + 1u) {
@@ -101,11 +103,11 @@ fn bvh_walk(p: ptr<function, Packet>) {
             if (ha && hb) {
                 if (packet_prefers(eb, ea)) {
                     stack_node[sp] = ia;
-                    stack_t[sp] = ea.t;
+                    packet_push(p, sp, ea);
                     node = ib;
                 } else {
                     stack_node[sp] = ib;
-                    stack_t[sp] = eb.t;
+                    packet_push(p, sp, eb);
                     node = ia;
                 }
                 sp = sp + 1u;
@@ -124,7 +126,7 @@ fn bvh_walk(p: ptr<function, Packet>) {
         var found = false;
         while (sp > 0u) {
             sp = sp - 1u;
-            if (packet_resumes(p, stack_node[sp], stack_t[sp])) {
+            if (packet_resumes(p, stack_node[sp], sp)) {
                 node = stack_node[sp];
                 found = true;
                 break;

@@ -31,7 +31,10 @@ fn packet_enters(p: ptr<function, Packet>, n: BvhNode) -> NodeEntry {
     return NodeEntry(e < QUAD_INF, e);
 }
 
-fn packet_resumes(p: ptr<function, Packet>, node: u32, t: f32) -> bool {
+// Re-tested on pop (packet_resumes): nothing to keep.
+fn packet_push(p: ptr<function, Packet>, i: u32, e: NodeEntry) {}
+
+fn packet_resumes(p: ptr<function, Packet>, node: u32, i: u32) -> bool {
     return packet_takes(packet_enters(p, load_node(node)));
 }
 

@@ -8,7 +8,7 @@
 // transformed by rows 0 and 1 gives (u, v). A degenerate triangle (zero normal, or a map that
 // overflows f32) gets the marker rows 0, 0, (0, 0, 0, 1): its direction z is 0, never a hit.
 //
-// KEEP IN SYNC with src/methods/mod.rs `baldwin_weber` and `baldwin_weber_precompute`.
+// KEEP IN SYNC with src/lab/mirror/planes.rs `baldwin_weber` and src/methods/precompute.rs `baldwin_weber`.
 
 fn intersect_baldwin_weber(orig: vec3<f32>, dir: vec3<f32>, tri: u32) -> Isect {
     var r = Isect(false, 0.0, 0.0, 0.0);

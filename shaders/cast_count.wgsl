@@ -1,5 +1,5 @@
 // Entry point: explicit rays against a plain triangle list, for the accuracy and stability
-// suites (src/accuracy.rs). Per ray it keeps the nearest hit (as cast_brute.wgsl: t > t_min,
+// suites (src/lab/accuracy/). Per ray it keeps the nearest hit (as cast_brute.wgsl: t > t_min,
 // t < t_max, ties to the smaller id), counts every triangle the method reports hit in range
 // (so a ray through a shared edge shows a double hit), and counts tests that reported a hit
 // with a non-finite t, u or v (in range or not). Composed after common.wgsl, scene_bindings.wgsl
@@ -8,7 +8,7 @@
 // One ray per invocation; triangles in chunks of at most `tri_count` (< 65,535, lavapipe's
 // loop limit), carried in `out`.
 //
-// KEEP IN SYNC with src/gpu/count.rs (`CountParams`, `CountOut`) and its CPU mirror
+// KEEP IN SYNC with src/layout/count.rs (`CountParams`, `CountOut`; checked by tests/cpu/shaders.rs), src/lab/count.rs and its CPU mirror
 // `accuracy::count_cpu`.
 
 struct CountParams {

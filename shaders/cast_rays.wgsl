@@ -3,7 +3,7 @@
 // trace_list.wgsl, one chunk of triangles per dispatch; `rays_bvh_module` with trace_bvh.wgsl,
 // the whole scene in one dispatch).
 //
-// KEEP IN SYNC with src/gpu/rays.rs: `RayParams`, `RayDesc` and `RayHit` mirror the host
+// KEEP IN SYNC with src/layout/rays.rs (checked by tests/cpu/shaders.rs): `RayParams`, `RayDesc` and `RayHit` mirror the host
 // structs field by field (32-byte rays and hits, 64-byte parameters).
 //
 // The nearest hit is carried between triangle chunks in the output buffer itself (t, u, v, id);

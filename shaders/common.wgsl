@@ -1,7 +1,7 @@
 // Shared declarations for tuvcast's compute entry points. Composed (prepended) by the host, see
 // src/shaders/mod.rs.
 //
-// KEEP IN SYNC with src/gpu/layout.rs: `CastParams` and `Hit` mirror the host structs field by
+// KEEP IN SYNC with src/layout/cast.rs (checked by tests/cpu/shaders.rs): `CastParams` and `Hit` mirror the host structs field by
 // field; tests/shaders.rs checks sizes and offsets against naga's layout of these structs.
 
 // One dispatch's parameters: a pixel tile and a triangle chunk.

@@ -4,7 +4,7 @@
 // [1] a * a - p written plainly: 2^-24 where the compiler contracts it into an fma;
 // [2] dot((a, 0, 0), (a, 0, 0)) - p ... as [1], for the dot builtin (via a vec3 with a
 //     second term that forces a real reduction: (a, 1, 0)·(a, -1, 0) + 1 - p).
-// See src/accuracy.rs `probe_fma`.
+// See src/lab/accuracy/fma_probe.rs `probe_fma`.
 
 @group(0) @binding(0) var<storage, read> x: vec4<f32>;
 @group(0) @binding(1) var<storage, read_write> out: vec4<f32>;

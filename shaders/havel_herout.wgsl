@@ -6,7 +6,7 @@
 // division at the end; inside where u', v' and det - u' - v' have one sign (inclusive). A
 // degenerate triangle gets all-zero data: det = 0, never a hit.
 //
-// KEEP IN SYNC with src/methods/mod.rs `havel_herout` and `havel_herout_precompute`.
+// KEEP IN SYNC with src/lab/mirror/planes.rs `havel_herout` and src/methods/precompute.rs `havel_herout`.
 
 fn intersect_havel_herout(orig: vec3<f32>, dir: vec3<f32>, tri: u32) -> Isect {
     var r = Isect(false, 0.0, 0.0, 0.0);

@@ -3,7 +3,7 @@
 // drops small valid triangles (det scales with edge length squared): a property of MT97 that
 // the stability suite measures.
 //
-// KEEP IN SYNC with src/reference.rs `mt97_f32` (the CPU mirror does the same arithmetic).
+// KEEP IN SYNC with src/lab/mirror/mt.rs `mt97` (the CPU mirror does the same arithmetic).
 
 const MT97_EPSILON: f32 = 0.000001;
 

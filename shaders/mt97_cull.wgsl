@@ -5,7 +5,7 @@
 // world space; the test flips the sign of det, u, v and t for it (exact negations, so the
 // arithmetic is otherwise identical). P = (1-u-v) A + u B + v C.
 //
-// KEEP IN SYNC with src/methods/mod.rs `mt97_cull` (the CPU mirror).
+// KEEP IN SYNC with src/lab/mirror/mt.rs `mt97_cull` (the CPU mirror).
 
 const MT97_CULL_EPSILON: f32 = 0.000001;
 

@@ -5,7 +5,7 @@
 // zero-area triangles give det at rounding-noise level, ~1e-16 relative, while the grazing
 // suite's 1e-7 rad rays give ~1e-7. P = (1-u-v) A + u B + v C.
 //
-// KEEP IN SYNC with src/methods/mod.rs `mt_f64` (the CPU mirror).
+// KEEP IN SYNC with src/lab/mirror/mt.rs `mt_f64` (the CPU mirror).
 
 fn intersect_mt_f64(orig: vec3<f32>, dir: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> Isect {
     var r = Isect(false, 0.0, 0.0, 0.0);

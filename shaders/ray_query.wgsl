@@ -1,5 +1,5 @@
 // Primary rays through wgpu's EXPERIMENTAL_RAY_QUERY (VK_KHR_ray_query): the driver's own
-// acceleration structure, for `tuvcast bench --suite accel --ray-query` (src/cli/bench_rayquery.rs).
+// acceleration structure, for `tuvcast bench accel --ray-query` (src/cli/bench/rayquery.rs).
 // Same ray generation as common.wgsl (`RayGen` affine form, unit direction); writes the
 // committed hit's t, +inf on a miss. Self-contained: not composed with common.wgsl.
 enable wgpu_ray_query;

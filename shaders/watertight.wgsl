@@ -2,7 +2,7 @@
 // function comes out exactly 0, all three are recomputed in f64, where the products of f32
 // values are exact, so the sign is exact. Needs SHADER_F64. Shared code: watertight_common.wgsl.
 //
-// KEEP IN SYNC with src/methods/mod.rs `watertight` (the CPU mirror).
+// KEEP IN SYNC with src/lab/mirror/watertight.rs `watertight` (the CPU mirror).
 
 fn wt_edges_f64(pa: vec3<f32>, pb: vec3<f32>, pc: vec3<f32>) -> vec3<f32> {
     let ax = f64(pa.x);

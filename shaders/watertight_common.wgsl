@@ -14,7 +14,7 @@
 // (`IntersectTriangle`, pbrt-v4 src/pbrt/shapes.h): a hit whose t might be ≤ 0 is refused,
 // which also keeps a ray that starts on a surface from hitting it.
 //
-// KEEP IN SYNC with src/methods/mod.rs `watertight` (the CPU mirror).
+// KEEP IN SYNC with src/lab/mirror/watertight.rs `watertight` (the CPU mirror).
 
 const WT_EPS: f32 = 5.9604645e-8; // 2^-24, f32's unit roundoff
 

@@ -8,10 +8,10 @@
 //   made by masking the mantissa (so no compiler contraction or rounding mode can alter the
 //   split, and every partial product is exact, so contraction cannot alter the sums either).
 // pbrt-v4's FMA difference of products would do the same with two fma()s, but only where
-// fma is fused, and lavapipe's is not (src/accuracy.rs `probe_fma`, docs/methods.md).
+// fma is fused, and lavapipe's is not (src/lab/accuracy/fma_probe.rs `probe_fma`, docs/methods.md).
 // Barring overflow and underflow. Shared code: watertight_common.wgsl.
 //
-// KEEP IN SYNC with src/methods/mod.rs `watertight` and `edge_exact_sign` (the CPU mirror).
+// KEEP IN SYNC with src/lab/mirror/watertight.rs `watertight` and `edge_exact_sign` (the CPU mirror).
 
 // The exact rounding error a*b - p of p = fl(a*b) (Dekker; exact barring under/overflow).
 fn wt_prod_err(a: f32, b: f32, p: f32) -> f32 {

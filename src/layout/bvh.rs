@@ -1,4 +1,4 @@
-//! The BVH's GPU structs (src/accel/bvh.wgsl, shaders/bvh_traverse.wgsl): a flat
+//! The BVH's GPU structs (src/accel/bvh.wgsl, shaders/bvh_bindings.wgsl): a flat
 //! [`BvhNode`] (layout and meaning: [`crate::accel::bvh`]) and the traversal's [`BvhParams`].
 //! Checked against the WGSL by tests/shaders.rs (and, with the constants, tests/bvh_wgsl.rs).
 

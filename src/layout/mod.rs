@@ -35,7 +35,7 @@ pub(crate) use fields;
 pub enum Module {
     /// `shaders::resolve_module()` (common.wgsl).
     Resolve,
-    /// `shaders::bvh_module(m)` (bvh.wgsl, bvh_traverse.wgsl).
+    /// `shaders::bvh_module(m)` (bvh.wgsl, bvh_bindings.wgsl).
     Bvh,
     /// `shaders::rays_module(m)` (cast_rays.wgsl).
     Rays,

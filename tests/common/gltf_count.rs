@@ -1,6 +1,6 @@
 //! An independent triangle counter for glTF files, for checking tuvcast's loader.
 //!
-//! It shares no code with `tuvcast::gltf_load` (nor with the `gltf` crate): it reads the JSON
+//! It shares no code with `tuvcast::gltf` (nor with the `gltf` crate): it reads the JSON
 //! with `serde_json` (taking it out of a GLB container itself), walks the chosen scene's node
 //! tree, and counts triangles from each reachable primitive's mode and accessor counts. It reads
 //! no binary data, so it says nothing about whether the file's buffers are valid; the tests use

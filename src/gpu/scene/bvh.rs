@@ -72,7 +72,7 @@ pub(crate) struct BvhBuffers {
 }
 
 impl BvhBuffers {
-    /// Bind-group entries 6..=12 (`bvh_traverse.wgsl`).
+    /// Bind-group entries 6..=12 (`bvh_bindings.wgsl`).
     pub fn bind_entries(&self) -> Vec<wgpu::BindGroupEntry<'_>> {
         let bufs = [
             &self.params,

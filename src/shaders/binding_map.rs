@@ -16,6 +16,8 @@ pub const TRI_DATA: u32 = 4;
 pub const RAYS: u32 = 5;
 /// The first of the BVH's bindings 6..=12 (`bvh_bindings.wgsl`, in the order of [`CAST`]).
 pub const BVH_FIRST: u32 = 6;
+/// The last of the BVH's bindings.
+pub const BVH_LAST: u32 = 12;
 
 /// Every binding of a cast module: the name its global has in every module, or `None` where
 /// each entry point names its own (parameters and output).

@@ -15,14 +15,11 @@
 
 use crate::layout::BvhParams;
 
-pub const PARAMS: u32 = 0;
-pub const POSITIONS: u32 = 1;
-pub const TRIANGLES: u32 = 2;
-pub const OUTPUT: u32 = 3;
-pub const TRI_DATA: u32 = 4;
-pub const RAYS: u32 = 5;
-pub const BVH_FIRST: u32 = 6;
-pub const BVH_LAST: u32 = 12;
+// The numbers come from the shaders' side, where a test checks every composed module against
+// them: the host binds what the WGSL declares, by construction.
+pub use crate::shaders::binding_map::{
+    BVH_FIRST, BVH_LAST, OUTPUT, PARAMS, POSITIONS, RAYS, TRIANGLES, TRI_DATA,
+};
 
 /// What a pass binds beyond the scene (bindings 1, 2, 4 and, for a BVH, 6..=12).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

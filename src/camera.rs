@@ -100,7 +100,9 @@ pub fn look_at(eye: DVec3, target: DVec3, up: DVec3) -> Result<DMat4> {
         ));
     }
     let f = target - eye;
-    if f.length() <= 1e-12 * eye.length().max(1.0) {
+    // Relative to the larger of the two points, so that a scene in nanometres works like one
+    // in kilometres; `== 0.0` covers eye = target = 0 (an exact zero, at any scale).
+    if f.length() == 0.0 || f.length() <= 1e-12 * eye.length().max(target.length()) {
         return Err(Error::InvalidArgument(
             "look-at eye and target coincide: the view direction has zero length".into(),
         ));
@@ -205,10 +207,22 @@ impl Camera {
     /// An automatic camera that frames `bounds` from the front-right-above, 45° vertical fov.
     pub fn framing(bounds: &Bounds, width: u32, height: u32) -> Result<Self> {
         let vfov = 45f64;
+        // Every length below is the bounds' own (or, for a single point, 1e-6 of its distance
+        // from the origin), never a fixed magnitude: scaling the scene by 2^k scales the eye
+        // by 2^k exactly, so the image does not change (tests/gpu/scale_sweep.rs).
         let (center, radius) = if bounds.is_empty() {
             (DVec3::ZERO, 1.0)
         } else {
-            (bounds.center(), (0.5 * bounds.diagonal()).max(1e-6))
+            let c = bounds.center();
+            let r = 0.5 * bounds.diagonal();
+            let r = if r > 0.0 {
+                r
+            } else if c.length() > 0.0 {
+                1e-6 * c.length()
+            } else {
+                1e-6
+            };
+            (c, r)
         };
         let aspect = width.max(1) as f64 / height.max(1) as f64;
         // Fit the bounding sphere in the narrower of the two fovs.

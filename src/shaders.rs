@@ -45,7 +45,9 @@ pub const BVH_TRAVERSE: &str = include_str!("../shaders/bvh_traverse.wgsl");
 pub const RESOLVE: &str = include_str!("../shaders/resolve.wgsl");
 /// Ray-batch entry point (`cast_rays`): arbitrary rays from a storage buffer.
 pub const CAST_RAYS: &str = include_str!("../shaders/cast_rays.wgsl");
-/// Möller–Trumbore 1997.
+/// Möller–Trumbore with no fixed epsilon (the default).
+pub const MT: &str = include_str!("../shaders/mt.wgsl");
+/// Möller–Trumbore 1997, the paper's literal variant.
 pub const MT97: &str = include_str!("../shaders/mt97.wgsl");
 /// Möller–Trumbore 1997, back-face culling branch.
 pub const MT97_CULL: &str = include_str!("../shaders/mt97_cull.wgsl");
@@ -70,6 +72,7 @@ pub const CAST_COUNT: &str = include_str!("../shaders/cast_count.wgsl");
 /// The method's WGSL (one or more files), and the call that `intersect` forwards to.
 fn method_wgsl(method: Method) -> (&'static [&'static str], &'static str) {
     match method {
+        Method::Mt => (&[MT], "intersect_mt(orig, dir, a, b, c)"),
         Method::Mt97 => (&[MT97], "intersect_mt97(orig, dir, a, b, c)"),
         Method::Mt97Cull => (&[MT97_CULL], "intersect_mt97_cull(orig, dir, tri, a, b, c)"),
         Method::Watertight => (

@@ -26,7 +26,7 @@ pub struct RaysArgs {
     #[arg(long = "scene", value_name = "N")]
     pub scene_index: Option<usize>,
     /// Ray/triangle intersection method.
-    #[arg(long, default_value = "mt97", value_parser = super::render::parse_method)]
+    #[arg(long, default_value = "mt", value_parser = super::render::parse_method)]
     pub method: Method,
     /// t_min for (N, 6) input, in units of each ray's direction.
     #[arg(long, default_value_t = 0.0)]

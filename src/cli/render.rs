@@ -24,7 +24,7 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub camera: CameraArgs,
     /// Ray/triangle intersection method.
-    #[arg(long, default_value = "mt97", value_parser = parse_method)]
+    #[arg(long, default_value = "mt", value_parser = parse_method)]
     pub method: Method,
     /// Acceleration: none (every ray tests every triangle), bvh (binned-SAH BVH built on the
     /// host), or auto (the plain list below the measured crossover triangle count, else bvh).

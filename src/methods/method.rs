@@ -8,8 +8,14 @@ use crate::scene::Geometry;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
 #[non_exhaustive]
 pub enum Method {
-    /// Möller–Trumbore 1997, double-sided, with the paper's epsilon on the determinant.
+    /// Möller–Trumbore with no fixed epsilon, double-sided (the default): MT97's arithmetic,
+    /// refusing only `det == 0`, with inclusive barycentric bounds. Scale-invariant, and
+    /// bit-identical to [`Method::Mt97`] wherever MT97 hits.
     #[default]
+    Mt,
+    /// Möller–Trumbore 1997 as the paper writes it: double-sided, with its fixed epsilon 1e-6 on
+    /// the determinant (which drops every triangle with edges below ~1e-3: kept as the
+    /// literal reference, not a default).
     Mt97,
     /// Möller–Trumbore 1997, the paper's back-face culling branch (honours mirrored instances).
     Mt97Cull,
@@ -27,6 +33,7 @@ pub enum Method {
 
 impl Method {
     pub const ALL: &'static [Method] = &[
+        Method::Mt,
         Method::Mt97,
         Method::Mt97Cull,
         Method::Watertight,
@@ -38,6 +45,7 @@ impl Method {
 
     pub fn name(self) -> &'static str {
         match self {
+            Method::Mt => "mt",
             Method::Mt97 => "mt97",
             Method::Mt97Cull => "mt97-cull",
             Method::Watertight => "watertight",
@@ -69,7 +77,7 @@ impl Method {
     /// What the method precomputes per triangle, in words.
     pub fn precomputes(self) -> &'static str {
         match self {
-            Method::Mt97 | Method::Mt97Cull | Method::MtF64 => {
+            Method::Mt | Method::Mt97 | Method::Mt97Cull | Method::MtF64 => {
                 "nothing (vertices and indices only)"
             }
             Method::Watertight | Method::WatertightNoF64 => "nothing (the shear is per ray)",

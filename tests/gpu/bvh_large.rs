@@ -65,7 +65,7 @@ fn ten_million_triangles_render() {
             let o = rg.o0 + fx * rg.o_dx + fy * rg.o_dy;
             let d = (rg.d0 + fx * rg.d_dx + fy * rg.d_dy).normalize();
             let test = |t: &[Vec3; 3], o: Vec3, d: Vec3| {
-                tuvcast::lab::mirror::mt97_f32(o, d, t[0], t[1], t[2])
+                tuvcast::lab::mirror::mt_f32(o, d, t[0], t[1], t[2])
             };
             let h = bvh
                 .intersect(&g.positions, o, d, 0.0, f32::INFINITY, test)

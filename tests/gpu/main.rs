@@ -14,4 +14,5 @@ mod gpu_faults;
 mod gpu_reference;
 mod methods;
 mod rays;
+mod scale_sweep;
 mod stability;

@@ -91,7 +91,7 @@ fn stability_suite_holds_each_methods_promises() {
         (1, 1),
         "mt97 should drop the 2e-4 triangle"
     );
-    for m in ["watertight-nof64", "baldwin-weber", "havel-herout"] {
+    for m in ["mt", "watertight-nof64", "baldwin-weber", "havel-herout"] {
         let r = find(m, "right-triangle-2e-4").unwrap();
         assert_eq!(r.gpu.holes, 0, "{m} should hit the 2e-4 triangle");
     }

@@ -162,14 +162,13 @@ fn rays(camera: &Camera) -> (Vec<Vec3>, Vec<Vec3>) {
     (o, d)
 }
 
-/// CPU traversal work per ray on every 61st ray (MT97 in f32).
+/// CPU traversal work per ray on every 61st ray (the default method, `mt`, in f32).
 fn work(bvh: &Bvh, g: &Geometry, o: &[Vec3], d: &[Vec3]) -> (f64, f64) {
     let mut s = TraversalStats::default();
     let mut n = 0u64;
     for i in (0..o.len()).step_by(61) {
-        let test = |t: &[Vec3; 3], o: Vec3, d: Vec3| {
-            tuvcast::lab::mirror::mt97_f32(o, d, t[0], t[1], t[2])
-        };
+        let test =
+            |t: &[Vec3; 3], o: Vec3, d: Vec3| tuvcast::lab::mirror::mt_f32(o, d, t[0], t[1], t[2]);
         bvh.intersect_counted(&g.positions, o[i], d[i], 0.0, f32::INFINITY, test, &mut s);
         n += 1;
     }

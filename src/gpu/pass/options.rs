@@ -80,7 +80,7 @@ impl RayCasterOptions {
 impl Default for RayCasterOptions {
     fn default() -> Self {
         RayCasterOptions {
-            method: Method::Mt97,
+            method: Method::Mt,
             max_chunk: 32_768,
             max_tests_per_dispatch: 1 << 28,
             max_bvh_pixels_per_dispatch: 1 << 18,

@@ -172,7 +172,7 @@ pub(super) fn upload(
     if indexes_triangles && nt > tri_split {
         return Err(Error::DeviceLimit(format!(
             "the {} method reads per-triangle data from one storage binding, which holds {tri_split} \
-             triangles on this device; this scene has {nt} (use mt97, watertight or mt-f64, whose \
+             triangles on this device; this scene has {nt} (use mt, mt97, watertight or mt-f64, whose \
              data is split over bindings)",
             method.name()
         )));

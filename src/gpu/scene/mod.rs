@@ -64,7 +64,7 @@ pub struct GpuScene {
 const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::COPY_DST);
 
 impl GpuScene {
-    /// Uploads `geometry` for the default method ([`Method::Mt97`], which precomputes
+    /// Uploads `geometry` for the default method ([`Method::Mt`], which precomputes
     /// nothing). Fails with [`Error::DeviceLimit`], naming the sizes, where a buffer would
     /// exceed the device's `max_storage_buffer_binding_size` or `max_buffer_size`, and with
     /// [`Error::Gpu`] where the device runs out of memory allocating them.
@@ -140,7 +140,7 @@ impl GpuScene {
         }
     }
 
-    /// [`GpuScene::upload_bvh_for`] for the default method ([`Method::Mt97`]).
+    /// [`GpuScene::upload_bvh_for`] for the default method ([`Method::Mt`]).
     pub fn upload_bvh(
         device: &wgpu::Device,
         queue: &wgpu::Queue,

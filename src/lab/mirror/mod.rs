@@ -13,7 +13,7 @@ pub mod watertight;
 
 pub use arith::{Arith, Fused, Plain};
 pub use count_cpu::count_cpu;
-pub use mt::{mt32, mt97, mt97_cull, mt97_f32, mt_det_rel, mt_f64};
+pub use mt::{mt, mt32, mt97, mt97_cull, mt97_f32, mt_det_rel, mt_f32, mt_f64, pow2_scale};
 pub use planes::{baldwin_weber, havel_herout};
 pub use watertight::{edge_exact_sign, prod_err, watertight};
 
@@ -44,6 +44,7 @@ pub struct TriInput<'a> {
 pub fn intersect<A: Arith>(method: Method, orig: Vec3, dir: Vec3, tri: &TriInput) -> Option<Isect> {
     let (a, b, c) = (tri.a, tri.b, tri.c);
     match method {
+        Method::Mt => mt::<A>(orig, dir, a, b, c),
         Method::Mt97 => mt97::<A>(orig, dir, a, b, c),
         Method::Mt97Cull => mt97_cull::<A>(orig, dir, a, b, c, tri.mirrored),
         Method::Watertight => watertight::<A>(orig, dir, a, b, c, true),

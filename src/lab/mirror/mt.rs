@@ -1,4 +1,5 @@
-//! The Möller–Trumbore mirrors: MT97 double-sided and culling in f32, and the f64 variant
+//! The Möller–Trumbore mirrors: the default with no fixed epsilon, MT97 double-sided and
+//! culling in f32, and the f64 variant
 //! (on [`crate::lab::reference::mt64`], the one f64 Möller–Trumbore).
 
 use glam::Vec3;
@@ -7,7 +8,9 @@ use super::{Arith, Isect, Plain};
 use crate::lab::reference::mt64;
 
 /// Double-sided Möller–Trumbore in f32, rounding as `A` says: the arithmetic the f32 tests
-/// share. `parallel(det, e1, e2)` says which determinants count as no hit.
+/// share. `parallel(det, e1, e2)` says which determinants count as no hit. The bounds are
+/// positive comparisons, so a NaN u or v is no hit (shaders/mt.wgsl's form; MT97's WGSL
+/// negates them, which differs only where an intermediate overflows).
 #[inline]
 pub fn mt32<A: Arith>(
     orig: Vec3,
@@ -15,28 +18,58 @@ pub fn mt32<A: Arith>(
     [a, b, c]: [Vec3; 3],
     parallel: impl Fn(f32, Vec3, Vec3) -> bool,
 ) -> Option<Isect> {
-    let e1 = b - a;
-    let e2 = c - a;
+    mt32_edges::<A>(dir, [b - a, c - a, orig - a], parallel)
+}
+
+/// [`mt32`] from the edges `e1 = b - a`, `e2 = c - a` and `tv = orig - a`.
+#[inline]
+fn mt32_edges<A: Arith>(
+    dir: Vec3,
+    [e1, e2, tv]: [Vec3; 3],
+    parallel: impl Fn(f32, Vec3, Vec3) -> bool,
+) -> Option<Isect> {
     let pv = A::cross(dir, e2);
     let det = A::dot(e1, pv);
     if parallel(det, e1, e2) {
         return None;
     }
     let inv_det = 1.0 / det;
-    let tv = orig - a;
     let u = A::dot(tv, pv) * inv_det;
     if !(0.0..=1.0).contains(&u) {
         return None;
     }
     let qv = A::cross(tv, e1);
     let v = A::dot(dir, qv) * inv_det;
-    if v < 0.0 || u + v > 1.0 {
+    if !(v >= 0.0 && u + v <= 1.0) {
         return None;
     }
     Some(Isect {
         t: A::dot(e2, qv) * inv_det,
         u,
         v,
+    })
+}
+
+/// KEEP IN SYNC with shaders/mt.wgsl `mt_pow2_scale`: `(s, 1/s)`, the power of two that maps
+/// `m`'s binade to [1, 2), exponents clamped so that both are normal.
+pub fn pow2_scale(m: f32) -> (f32, f32) {
+    let eb = ((m.to_bits() >> 23) & 0xff).clamp(1, 253);
+    (f32::from_bits((254 - eb) << 23), f32::from_bits(eb << 23))
+}
+
+/// KEEP IN SYNC with shaders/mt.wgsl: MT97's arithmetic with no fixed epsilon, refusing only
+/// `det == 0` (and, through the positive comparisons of [`mt32`], a NaN u or v: what an
+/// overflowing `1/det` gives).
+/// The edges and `orig - a` are scaled by [`pow2_scale`] of the largest edge component (exact),
+/// t scaled back by its inverse (exact): MT97's bits wherever MT97 stays in the normal range.
+pub fn mt<A: Arith>(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<Isect> {
+    let (e1, e2) = (b - a, c - a);
+    let (s, inv_s) = pow2_scale(e1.abs().max_element().max(e2.abs().max_element()));
+    let scaled = [e1 * s, e2 * s, (orig - a) * s];
+    let h = mt32_edges::<A>(dir, scaled, |det, _, _| det == 0.0)?;
+    Some(Isect {
+        t: h.t * inv_s,
+        ..h
     })
 }
 
@@ -61,6 +94,13 @@ pub fn mt_det_rel(tri: &[Vec3; 3], orig: Vec3, dir: Vec3) -> Option<(f32, f32, f
             != Some(std::cmp::Ordering::Greater)
     };
     mt32::<Plain>(orig, dir, *tri, noise).map(|h| (h.t, h.u, h.v))
+}
+
+/// [`mt`] (the default method) rounding as the WGSL says, as `(t, u, v)`: the triangle test
+/// of the CPU BVH traversal ([`crate::accel::TriangleTest`]) where it must agree with the
+/// GPU's default.
+pub fn mt_f32(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<(f32, f32, f32)> {
+    mt::<Plain>(orig, dir, a, b, c).map(|h| (h.t, h.u, h.v))
 }
 
 /// [`mt97`] rounding as the WGSL says, as `(t, u, v)`: the triangle test of the CPU BVH
@@ -117,4 +157,54 @@ pub fn mt_f64(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<Isect>
         u: u as f32,
         v: v as f32,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pow2_scale_maps_the_binade_to_one_and_stays_normal() {
+        for m in [
+            1.0f32,
+            1.5,
+            3.0,
+            1e-30,
+            1e30,
+            f32::MIN_POSITIVE,
+            f32::MAX,
+            0.0,
+            1e-45,
+        ] {
+            let (s, inv) = pow2_scale(m);
+            assert!(
+                s.is_normal() && inv.is_normal() && s * inv == 1.0,
+                "{m}: {s} {inv}"
+            );
+            if m.is_normal() && m < 1e38 && m > 1e-37 {
+                assert!((1.0..2.0).contains(&(m * s)), "{m}: {}", m * s);
+            }
+        }
+    }
+
+    #[test]
+    fn mt_is_mt97_where_mt97_hits_and_scales_exactly_where_it_does_not() {
+        let (a, b, c) = (
+            Vec3::ZERO,
+            Vec3::new(2.0, 0.1, 0.0),
+            Vec3::new(0.3, 1.0, 0.2),
+        );
+        let d = Vec3::new(0.1, 0.05, -1.0).normalize();
+        let o = Vec3::new(0.7, 0.3, 3.0);
+        let h97 = mt97::<Plain>(o, d, a, b, c).unwrap();
+        assert_eq!(mt::<Plain>(o, d, a, b, c), Some(h97));
+        for k in [-40, -20, -10, 10, 40] {
+            let s = 2f32.powi(k);
+            let h = mt::<Plain>(o * s, d, a * s, b * s, c * s).unwrap();
+            assert_eq!((h.u, h.v, h.t), (h97.u, h97.v, h97.t * s), "2^{k}");
+        }
+        // MT97's epsilon drops the same triangle at a quarter of a millimetre (det ≈ 5e-7).
+        let s = 2f32.powi(-12);
+        assert!(mt97::<Plain>(o * s, d, a * s, b * s, c * s).is_none());
+    }
 }

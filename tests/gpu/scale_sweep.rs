@@ -1,0 +1,106 @@
+//! Scale invariance of the default path (issue 10): an icosphere and its automatic camera
+//! scaled by 2^k, k = -40 … 40, rendered with the default method through `Accel::Auto` (a BVH
+//! here) and through the plain list. Scaling by a power of two is exact in f32 and f64, so a
+//! method with no fixed-magnitude constant gives the same hit mask, ids and (u, v) bits at every
+//! k, and t scaled exactly: `t_k == t_0 · 2^k` bit for bit. MT97's absolute epsilon fails this
+//! (its sphere at 2^-10 renders empty), which the test shows too. GPU tests fail, not skip,
+//! without an adapter.
+
+use tuvcast::{procedural, Accel, Camera, Frame, Geometry, Method, RayCasterOptions, Renderer};
+
+const W: u32 = 96;
+const H: u32 = 72;
+
+fn renderer(method: Method, accel: Accel) -> Renderer {
+    Renderer::new(RayCasterOptions {
+        method,
+        ..Default::default()
+    })
+    .unwrap_or_else(|e| {
+        panic!("cannot create the renderer (GPU tests fail, not skip, without an adapter): {e}")
+    })
+    .with_upload_options(tuvcast::UploadOptions::with_accel(accel))
+}
+
+/// The icosphere scaled by 2^k (exact: a power of two only moves exponents).
+fn scaled(g: &Geometry, k: i32) -> Geometry {
+    let s = 2f32.powi(k);
+    Geometry::new(
+        g.positions.iter().map(|p| *p * s).collect(),
+        g.triangles.clone(),
+    )
+}
+
+/// Renders the scene scaled by 2^k through its own automatic camera (`Camera::framing`, whose
+/// eye must scale exactly too).
+fn render(r: &mut Renderer, base: &Geometry, k: i32, want: Accel) -> Frame {
+    let g = scaled(base, k);
+    let cam = Camera::framing(&g.bounds(), W, H).unwrap();
+    let s = r.upload(&g).unwrap();
+    assert_eq!(s.accel(), want);
+    r.render(&s, &cam, &Default::default()).unwrap()
+}
+
+/// Asserts that `f` is `f0` with t scaled by 2^k, bit for bit.
+fn assert_scaled(label: &str, f0: &Frame, f: &Frame, k: i32) {
+    let s = 2f32.powi(k);
+    for i in 0..f0.pixel_count() {
+        let px = (i % W as usize, i / W as usize);
+        assert_eq!(f.ids[i], f0.ids[i], "{label} 2^{k}: id at {px:?}");
+        if f0.ids[i] == tuvcast::MISS_ID {
+            continue;
+        }
+        assert_eq!(
+            f.t[i].to_bits(),
+            (f0.t[i] * s).to_bits(),
+            "{label} 2^{k}: t at {px:?}: {} vs {} · 2^{k}",
+            f.t[i],
+            f0.t[i]
+        );
+        assert_eq!(
+            (f.uv[i][0].to_bits(), f.uv[i][1].to_bits()),
+            (f0.uv[i][0].to_bits(), f0.uv[i][1].to_bits()),
+            "{label} 2^{k}: uv at {px:?}"
+        );
+    }
+}
+
+fn exponents() -> impl Iterator<Item = i32> {
+    (-40..=40).step_by(8).chain([-10, -1, 1, 10])
+}
+
+#[test]
+fn default_path_is_scale_invariant_from_2_pow_minus_40_to_2_pow_40() {
+    let base = procedural::icosphere(3);
+    assert_eq!(Method::default(), Method::Mt);
+    for (label, accel, want) in [
+        ("auto (bvh)", Accel::Auto, Accel::Bvh),
+        ("none", Accel::None, Accel::None),
+    ] {
+        let mut r = renderer(Method::default(), accel);
+        let f0 = render(&mut r, &base, 0, want);
+        let n = f0.hit_count();
+        assert!(
+            n > W as usize * H as usize / 8,
+            "{label}: the sphere is in view ({n} hits)"
+        );
+        for k in exponents() {
+            assert_scaled(label, &f0, &render(&mut r, &base, k, want), k);
+        }
+    }
+}
+
+#[test]
+fn mt97_loses_the_millimetre_sphere_that_the_default_keeps() {
+    // The finding of issue 10: MT97's 1e-6 on det (∝ edge²) refuses every triangle of the
+    // sphere at 2^-10; the default, with no fixed epsilon, renders it like the one at 2^0.
+    let base = procedural::icosphere(3);
+    let mut mt97 = renderer(Method::Mt97, Accel::Auto);
+    assert!(render(&mut mt97, &base, 0, Accel::Bvh).hit_count() > 0);
+    assert_eq!(render(&mut mt97, &base, -10, Accel::Bvh).hit_count(), 0);
+    let mut mt = renderer(Method::Mt, Accel::Auto);
+    assert_eq!(
+        render(&mut mt, &base, -10, Accel::Bvh).hit_count(),
+        render(&mut mt, &base, 0, Accel::Bvh).hit_count()
+    );
+}

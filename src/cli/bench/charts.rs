@@ -1,5 +1,6 @@
 //! The methods suite's charts, each as PNG and SVG: speed against watertightness
-//! (`speed_vs_accuracy`) and t error against distance from the origin (`error_vs_distance`).
+//! (`speed_vs_accuracy`), speed against disagreement with mt-f64 on real files
+//! (`real_scenes`) and t error against distance from the origin (`error_vs_distance`).
 //! Text needs a TTF font found at run time (`--font`, else DejaVuSans).
 
 use std::path::Path;
@@ -15,6 +16,9 @@ pub fn draw(out: &Path, font_path: Option<&Path>, rows: &[Row], adapter: &str) -
         Some(bytes) => {
             let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
             write_both::<SpeedChart>(out, rows, adapter)?;
+            if rows.iter().any(|r| r.real.is_some()) {
+                write_both::<RealChart>(out, rows, adapter)?;
+            }
             write_both::<DistanceChart>(out, rows, adapter)
         }
         None => {
@@ -36,7 +40,7 @@ fn font(given: Option<&Path>) -> Option<&'static [u8]> {
         .map(|v| &*Box::leak(v.into_boxed_slice()))
 }
 
-const COLORS: [RGBColor; 7] = [
+const COLORS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -44,6 +48,7 @@ const COLORS: [RGBColor; 7] = [
     RGBColor(148, 103, 189),
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
 ];
 
 /// A chart that draws on any plotters backend, so it can be written as PNG and as SVG.
@@ -99,28 +104,36 @@ fn plot_err(e: impl std::fmt::Display) -> anyhow::Error {
 }
 
 struct SpeedChart;
+struct RealChart;
 struct DistanceChart;
 
-impl Chart for SpeedChart {
-    const STEM: &'static str = "speed_vs_accuracy";
-    fn draw<DB: DrawingBackend>(root: &Area<DB>, rows: &[Row], adapter: &str) -> Result<()> {
+/// What a speed scatter plots against the speed on the last timed scene: one point per row.
+struct Scatter<'a> {
+    title: String,
+    y_desc: &'static str,
+    /// The y value (a percentage) and the legend label of a row.
+    y: &'a dyn Fn(&Row) -> f64,
+    label: &'a dyn Fn(&Row) -> String,
+    /// The least y range drawn.
+    y_min_range: f64,
+}
+
+impl Scatter<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &Area<DB>, rows: &[&Row]) -> Result<()> {
         let speed = |r: &Row| r.speed.last().map_or(0.0, |s| s.mrays_per_s);
-        let xmax = rows.iter().map(speed).fold(0.0, f64::max) * 1.25;
+        let xmax = rows.iter().map(|r| speed(r)).fold(0.0, f64::max) * 1.25;
         let ymax = rows
             .iter()
-            .map(|r| 100.0 * r.hole_rate)
+            .map(|r| (self.y)(r))
             .fold(0.0, f64::max)
-            .max(1.0)
+            .max(self.y_min_range)
             * 1.15;
         let scene = rows
             .first()
             .and_then(|r| r.speed.last())
             .map_or(String::new(), |s| s.scene.clone());
         let mut chart = ChartBuilder::on(root)
-            .caption(
-                format!("Speed vs watertightness ({})", short(adapter)),
-                ("sans-serif", 22),
-            )
+            .caption(&self.title, ("sans-serif", 22))
             .margin(15)
             .x_label_area_size(45)
             .y_label_area_size(60)
@@ -128,20 +141,19 @@ impl Chart for SpeedChart {
             .map_err(plot_err)?;
         chart
             .configure_mesh()
-            .x_desc(format!("Mrays/s, brute force, {scene} (GPU timestamps)"))
-            .y_desc("holes, % of rays at shared edges/vertices")
+            .x_desc(format!(
+                "Mrays/s, default path (BVH), {scene} (GPU timestamps)"
+            ))
+            .y_desc(self.y_desc)
             .draw()
             .map_err(plot_err)?;
         for (i, r) in rows.iter().enumerate() {
             let c = COLORS[i % COLORS.len()];
-            let p = (speed(r), 100.0 * r.hole_rate);
+            let p = (speed(r), (self.y)(r));
             chart
                 .draw_series([Circle::new(p, 6, c.filled())])
                 .map_err(plot_err)?
-                .label(format!(
-                    "{} ({} B/tri, t p99 {:.1e})",
-                    r.method, r.bytes_per_triangle, r.t_rel.p99
-                ))
+                .label((self.label)(r))
                 .legend(move |(x, y)| Circle::new((x + 8, y), 5, c.filled()));
             chart
                 .draw_series([Text::new(
@@ -152,6 +164,48 @@ impl Chart for SpeedChart {
                 .map_err(plot_err)?;
         }
         legend(&mut chart)
+    }
+}
+
+impl Chart for SpeedChart {
+    const STEM: &'static str = "speed_vs_accuracy";
+    fn draw<DB: DrawingBackend>(root: &Area<DB>, rows: &[Row], adapter: &str) -> Result<()> {
+        Scatter {
+            title: format!("Speed vs watertightness ({})", short(adapter)),
+            y_desc: "holes, % of rays at shared edges/vertices",
+            y: &|r| 100.0 * r.hole_rate,
+            label: &|r| {
+                format!(
+                    "{} ({} B/tri, t p99 {:.1e})",
+                    r.method, r.bytes_per_triangle, r.t_rel.p99
+                )
+            },
+            y_min_range: 1.0,
+        }
+        .draw(root, &rows.iter().collect::<Vec<_>>())
+    }
+}
+
+impl Chart for RealChart {
+    const STEM: &'static str = "real_scenes";
+    fn draw<DB: DrawingBackend>(root: &Area<DB>, rows: &[Row], adapter: &str) -> Result<()> {
+        let rows: Vec<&Row> = rows.iter().filter(|r| r.real.is_some()).collect();
+        let files = rows
+            .first()
+            .and_then(|r| r.real.as_ref())
+            .map_or(0, |x| x.files);
+        let diff = |r: &Row| 100.0 * r.real.as_ref().map_or(0.0, |x| x.mask_rate());
+        Scatter {
+            title: format!(
+                "Speed vs agreement with mt-f64 on {files} real files ({})",
+                short(adapter)
+            ),
+            y_desc: "hit mask differs from mt-f64, % of its hit pixels",
+            y: &diff,
+            label: &|r| format!("{} ({:.3}%)", r.method, diff(r)),
+            y_min_range: 0.1,
+        }
+        .draw(root, &rows)
     }
 }
 

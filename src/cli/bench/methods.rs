@@ -1,7 +1,9 @@
 //! `tuvcast bench methods`: every intersection method on the stability suite and on real
-//! scenes, side by side in one run. Writes `methods.csv`, `methods.json`, `methods_far.csv`
-//! ([`super::tables`]) and the charts `speed_vs_accuracy.{png,svg}` and
-//! `error_vs_distance.{png,svg}` ([`super::charts`]) into `--out`.
+//! scenes, side by side in one run. Speed is measured on the default path (`Accel::Auto`, so a
+//! BVH for both timed scenes); accuracy on real files against `mt-f64` ([`super::real`]).
+//! Writes `methods.csv`, `methods.json`, `methods_far.csv` ([`super::tables`]) and the charts
+//! `speed_vs_accuracy`, `real_scenes` and `error_vs_distance` (`.png`, `.svg`,
+//! [`super::charts`]) into `--out`.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -13,8 +15,9 @@ use tuvcast::gpu::pass::{create_targets, RayCaster, RayCasterOptions, RenderOpti
 use tuvcast::lab::accuracy::{self, Metrics};
 use tuvcast::lab::count::RayCounter;
 use tuvcast::lab::stability;
-use tuvcast::{procedural, Camera, Geometry, GpuContext, GpuScene, Method};
+use tuvcast::{procedural, Camera, Geometry, GpuContext, GpuScene, Method, UploadOptions};
 
+use super::real::{self, RealAccuracy};
 use super::{charts, median, object_camera, tables, ViewArgs, ENGINE};
 
 #[derive(Args, Clone, Debug)]
@@ -30,6 +33,15 @@ pub struct MethodsArgs {
     /// The real scene.
     #[arg(long, default_value = ENGINE)]
     pub scene: PathBuf,
+    /// Folders whose valid glTF files are the real scenes of the accuracy column (rendered
+    /// against mt-f64; e.g. also /usr/share/assimp/models/glTF2).
+    #[arg(long = "real-dir", default_value = "tests/conformance")]
+    pub real_dirs: Vec<PathBuf>,
+    /// Image width and height of each real-scene render.
+    #[arg(long, default_value_t = 128)]
+    pub real_width: u32,
+    #[arg(long, default_value_t = 96)]
+    pub real_height: u32,
     /// Triangles of the procedural mesh.
     #[arg(long, default_value_t = 100_000)]
     pub procedural_triangles: usize,
@@ -43,6 +55,8 @@ pub struct SpeedRow {
     pub scene: String,
     pub triangles: usize,
     pub method: &'static str,
+    /// The acceleration the default path chose for the scene.
+    pub accel: &'static str,
     pub mrays_per_s: f64,
     pub kernel_ms: Option<f64>,
     pub wall_ms: f64,
@@ -74,6 +88,8 @@ pub struct Row {
     pub gpu_cpu_bitwise_fused: f64,
     pub per_suite: Vec<(String, Metrics)>,
     pub far: Vec<(f64, Metrics)>,
+    /// Real files against mt-f64 (None where mt-f64 is not available).
+    pub real: Option<RealAccuracy>,
 }
 
 /// Kernel time of one view from GPU timestamps (None without TIMESTAMP_QUERY), and wall time.
@@ -221,6 +237,19 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
         cases.len()
     );
     let refs: Vec<_> = cases.iter().map(stability::reference).collect();
+    let real_set = real::load(&a.real_dirs, a.real_width, a.real_height)?;
+    eprintln!(
+        "real scenes: {} files with geometry ({} invalid, {} refused, {} without triangles left out)",
+        real_set.scenes.len(),
+        real_set.invalid,
+        real_set.refused,
+        real_set.empty
+    );
+    let real_ref = if Method::MtF64.available(&ctx.device) && !real_set.scenes.is_empty() {
+        Some(real::render_all(Method::MtF64, &real_set.scenes)?)
+    } else {
+        None
+    };
 
     let steps = methods.len() as u64
         * (scenes.len() as u64 * (a.view.repeat as u64 + 1) + cases.len() as u64);
@@ -239,7 +268,9 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
                     ..Default::default()
                 },
             )?;
-            let s = GpuScene::upload_for(&ctx.device, &ctx.queue, g, m)?;
+            // The default path: what `tuvcast render` does with this scene.
+            let s =
+                GpuScene::upload_accel(&ctx.device, &ctx.queue, g, &UploadOptions::default(), m)?;
             time_view(&ctx, &mut caster, &s, cam)?; // warm-up
             bar.inc(1);
             let (mut k, mut w) = (Vec::new(), Vec::new());
@@ -256,6 +287,7 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
                 scene: name.clone(),
                 triangles: g.triangle_count(),
                 method: m.name(),
+                accel: s.accel().name(),
                 mrays_per_s: px / (kernel_ms.unwrap_or(wall_ms) * 1e-3) / 1e6,
                 kernel_ms,
                 wall_ms,
@@ -268,6 +300,13 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
             pool.add(case, ex, r);
             bar.inc(1);
         }
+        let real = match &real_ref {
+            Some(e) => {
+                let frames = real::render_all(m, &real_set.scenes)?;
+                Some(real::compare(&real_set.scenes, &frames, e))
+            }
+            None => None,
+        };
         let sum = pool.summary(m == Method::Mt97Cull);
         let (all, wt) = (&sum.all, sum.suite("watertight").unwrap());
         rows.push(Row {
@@ -291,6 +330,7 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
             gpu_cpu_bitwise_fused: sum.bitwise_fused,
             per_suite: sum.per_suite.clone(),
             far: sum.far.clone(),
+            real,
         });
     }
     bar.finish_and_clear();

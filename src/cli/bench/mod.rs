@@ -7,6 +7,7 @@ pub mod charts;
 pub mod kernel;
 pub mod methods;
 pub mod rayquery;
+pub mod real;
 pub mod tables;
 
 use std::ffi::OsString;

@@ -11,14 +11,20 @@ use super::write_json;
 /// Writes `methods.csv`, `methods_far.csv` and `methods.json` into `--out` and prints the
 /// summary table.
 pub fn write(a: &MethodsArgs, rows: &[Row], adapter: &str, fma: &FmaReport) -> Result<()> {
-    let mut csv = String::from("method,scene,triangles,mrays_per_s,kernel_ms,wall_ms,hole_rate,double_hit_rate,all_suites_hole_rate,t_rel_p50,t_rel_p99,t_rel_max,t_ulps_p50,t_ulps_p99,t_ulps_max,uv_abs_p50,uv_abs_p99,uv_abs_max,nonfinite,bytes_per_triangle,gpu_cpu_classification,gpu_cpu_bitwise,adapter\n");
+    let mut csv = String::from("method,scene,triangles,mrays_per_s,kernel_ms,wall_ms,hole_rate,double_hit_rate,all_suites_hole_rate,t_rel_p50,t_rel_p99,t_rel_max,t_ulps_p50,t_ulps_p99,t_ulps_max,uv_abs_p50,uv_abs_p99,uv_abs_max,nonfinite,bytes_per_triangle,gpu_cpu_classification,gpu_cpu_bitwise,accel,real_files,real_pixels,real_reference_hits,real_mask_diff,real_lost,real_id_diff,adapter\n");
     for r in rows {
+        let real = r.real.as_ref().map_or(",,,,,".to_string(), |x| {
+            format!(
+                "{},{},{},{},{},{}",
+                x.files, x.pixels, x.reference_hits, x.mask_diff, x.lost, x.id_diff
+            )
+        });
         for s in &r.speed {
             csv += &format!(
-                "{},{},{},{:.6},{},{:.2},{:.6},{:.6},{:.6},{:.3e},{:.3e},{:.3e},{:.2},{:.2},{:.2},{:.3e},{:.3e},{:.3e},{},{},{:.6},{:.6},\"{}\"\n",
+                "{},{},{},{:.6},{},{:.2},{:.6},{:.6},{:.6},{:.3e},{:.3e},{:.3e},{:.2},{:.2},{:.2},{:.3e},{:.3e},{:.3e},{},{},{:.6},{:.6},{},{real},\"{}\"\n",
                 r.method, s.scene, s.triangles, s.mrays_per_s, s.kernel_ms.map_or("".into(), |k| format!("{k:.2}")), s.wall_ms, r.hole_rate, r.double_hit_rate, r.all_hole_rate,
                 r.t_rel.p50, r.t_rel.p99, r.t_rel.max, r.t_ulps.p50, r.t_ulps.p99, r.t_ulps.max, r.uv_abs.p50, r.uv_abs.p99, r.uv_abs.max, r.nonfinite, r.bytes_per_triangle,
-                r.gpu_cpu_classification, r.gpu_cpu_bitwise_plain, adapter
+                r.gpu_cpu_classification, r.gpu_cpu_bitwise_plain, s.accel, adapter
             );
         }
     }
@@ -50,7 +56,7 @@ pub fn write(a: &MethodsArgs, rows: &[Row], adapter: &str, fma: &FmaReport) -> R
     });
     write_json(&a.out.join("methods.json"), &v)?;
     println!(
-        "{:<17} {:>10} {:>10} {:>9} {:>9} {:>10} {:>10} {:>10} {:>5} {:>5}",
+        "{:<17} {:>10} {:>10} {:>9} {:>9} {:>10} {:>10} {:>10} {:>5} {:>5} {:>9} {:>9} {:>8}",
         "method",
         "Mrays/s[0]",
         "Mrays/s[1]",
@@ -60,7 +66,10 @@ pub fn write(a: &MethodsArgs, rows: &[Row], adapter: &str, fma: &FmaReport) -> R
         "t p99",
         "t max",
         "B/tri",
-        "self"
+        "self",
+        "real mask",
+        "real lost",
+        "real ids"
     );
     for r in rows {
         let sp: Vec<String> = r
@@ -68,8 +77,15 @@ pub fn write(a: &MethodsArgs, rows: &[Row], adapter: &str, fma: &FmaReport) -> R
             .iter()
             .map(|s| format!("{:.5}", s.mrays_per_s))
             .collect();
+        let (mask, lost, ids) = r.real.as_ref().map_or(Default::default(), |x| {
+            (
+                x.mask_diff.to_string(),
+                x.lost.to_string(),
+                x.id_diff.to_string(),
+            )
+        });
         println!(
-            "{:<17} {:>10} {:>10} {:>8.3}% {:>8.3}% {:>10.2e} {:>10.2e} {:>10.2e} {:>5} {:>5}",
+            "{:<17} {:>10} {:>10} {:>8.3}% {:>8.3}% {:>10.2e} {:>10.2e} {:>10.2e} {:>5} {:>5} {:>9} {:>9} {:>8}",
             r.method,
             sp.first().cloned().unwrap_or_default(),
             sp.get(1).cloned().unwrap_or_default(),
@@ -79,7 +95,10 @@ pub fn write(a: &MethodsArgs, rows: &[Row], adapter: &str, fma: &FmaReport) -> R
             r.t_rel.p99,
             r.t_rel.max,
             r.bytes_per_triangle,
-            r.self_hits
+            r.self_hits,
+            mask,
+            lost,
+            ids
         );
     }
     println!(

@@ -1,0 +1,169 @@
+//! The methods suite's real scenes: every glTF file under `--real-dir` that is valid and has
+//! geometry, rendered through its framing camera by each method on the default path
+//! (`Accel::Auto`: a BVH from 16 triangles on) and by `mt-f64`, the f64 reference. Per method,
+//! the pixels whose hit mask or triangle id differs from the reference's: how much real surface
+//! a method loses (or invents) on files nobody here wrote, next to the synthetic suite.
+//!
+//! A file is valid unless a glTF-Validator report beside it (`<file>.report.json`, as in the
+//! validator's test suite, or `ValidatorResults/<stem>.json`, as in the Asset Generator's)
+//! counts errors; a file without a report counts as valid. Files that do not load, or load
+//! with no triangle, are left out and counted.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Result;
+use tuvcast::{Camera, Frame, Geometry, Method, RayCasterOptions, Renderer, MISS_ID};
+
+/// One method against the reference, summed over the files.
+#[derive(serde::Serialize, Clone, Debug, Default)]
+pub struct RealAccuracy {
+    pub files: usize,
+    pub pixels: u64,
+    /// Pixels the reference hits.
+    pub reference_hits: u64,
+    /// Pixels hit by one of the two only.
+    pub mask_diff: u64,
+    /// Of those, hit by the reference only (surface lost).
+    pub lost: u64,
+    /// Pixels both hit, on different triangles.
+    pub id_diff: u64,
+    /// Files with at least one mask difference.
+    pub files_with_mask_diff: usize,
+    /// The files with the most mask differences (file, pixels), most first, at most 8.
+    pub worst: Vec<(String, u64)>,
+}
+
+impl RealAccuracy {
+    /// Mask differences per reference hit.
+    pub fn mask_rate(&self) -> f64 {
+        self.mask_diff as f64 / self.reference_hits.max(1) as f64
+    }
+}
+
+/// A loaded real scene and its camera.
+pub struct RealScene {
+    pub name: String,
+    pub geometry: Geometry,
+    pub camera: Camera,
+}
+
+/// What was found under the folders: the scenes, and the files left out.
+pub struct RealSet {
+    pub scenes: Vec<RealScene>,
+    pub invalid: usize,
+    pub refused: usize,
+    pub empty: usize,
+}
+
+/// Every `.gltf`/`.glb` under `dir`, sorted, recursively (none where `dir` does not exist).
+fn models(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let mut entries: Vec<PathBuf> = rd.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            models(&p, out);
+        } else if matches!(p.extension().and_then(|e| e.to_str()), Some("gltf" | "glb")) {
+            out.push(p);
+        }
+    }
+}
+
+/// The error count of the validator report beside `model`, if there is one.
+fn report_errors(model: &Path) -> Option<u64> {
+    let file = model.file_name()?.to_str()?;
+    let stem = file.rsplit_once('.')?.0;
+    let beside = model.with_file_name(format!("{file}.report.json"));
+    let generator = model
+        .parent()?
+        .join("ValidatorResults")
+        .join(format!("{stem}.json"));
+    [beside, generator].iter().find_map(|p| {
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p).ok()?).ok()?;
+        v.pointer("/issues/numErrors")?.as_u64()
+    })
+}
+
+/// Loads the valid files with geometry under `dirs`, each with its framing camera.
+pub fn load(dirs: &[PathBuf], width: u32, height: u32) -> Result<RealSet> {
+    let mut files = Vec::new();
+    for d in dirs {
+        models(d, &mut files);
+    }
+    let mut set = RealSet {
+        scenes: Vec::new(),
+        invalid: 0,
+        refused: 0,
+        empty: 0,
+    };
+    for f in files {
+        if report_errors(&f).is_some_and(|n| n > 0) {
+            set.invalid += 1;
+            continue;
+        }
+        let Ok(scene) = tuvcast::load(&f, &Default::default()) else {
+            set.refused += 1;
+            continue;
+        };
+        let geometry = scene.geometry();
+        if geometry.triangle_count() == 0 {
+            set.empty += 1;
+            continue;
+        }
+        let camera = Camera::framing(&geometry.bounds(), width, height)?;
+        set.scenes.push(RealScene {
+            name: f.display().to_string(),
+            geometry,
+            camera,
+        });
+    }
+    Ok(set)
+}
+
+/// Every scene rendered by `method` on the default path.
+pub fn render_all(method: Method, scenes: &[RealScene]) -> Result<Vec<Frame>> {
+    let mut r = Renderer::new(RayCasterOptions {
+        method,
+        ..Default::default()
+    })?;
+    scenes
+        .iter()
+        .map(|s| {
+            let g = r.upload(&s.geometry)?;
+            Ok(r.render(&g, &s.camera, &Default::default())?)
+        })
+        .collect()
+}
+
+/// `frames` against the reference's, pixel by pixel.
+pub fn compare(scenes: &[RealScene], frames: &[Frame], reference: &[Frame]) -> RealAccuracy {
+    let mut acc = RealAccuracy {
+        files: scenes.len(),
+        ..Default::default()
+    };
+    let mut per_file = Vec::new();
+    for ((s, f), e) in scenes.iter().zip(frames).zip(reference) {
+        let mut mask = 0;
+        for (&a, &b) in f.ids.iter().zip(&e.ids) {
+            acc.pixels += 1;
+            acc.reference_hits += (b != MISS_ID) as u64;
+            if (a == MISS_ID) != (b == MISS_ID) {
+                mask += 1;
+                acc.lost += (a == MISS_ID) as u64;
+            } else if a != b {
+                acc.id_diff += 1;
+            }
+        }
+        acc.mask_diff += mask;
+        if mask > 0 {
+            acc.files_with_mask_diff += 1;
+            per_file.push((s.name.clone(), mask));
+        }
+    }
+    per_file.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+    per_file.truncate(8);
+    acc.worst = per_file;
+    acc
+}

@@ -16,7 +16,7 @@ pub fn draw(out: &Path, font_path: Option<&Path>, rows: &[Row], adapter: &str) -
         Some(bytes) => {
             let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
             write_both::<SpeedChart>(out, rows, adapter)?;
-            if rows.iter().any(|r| r.real.is_some()) {
+            if rows.iter().any(|r| !r.real.is_empty()) {
                 write_both::<RealChart>(out, rows, adapter)?;
             }
             write_both::<DistanceChart>(out, rows, adapter)
@@ -189,20 +189,34 @@ impl Chart for SpeedChart {
 impl Chart for RealChart {
     const STEM: &'static str = "real_scenes";
     fn draw<DB: DrawingBackend>(root: &Area<DB>, rows: &[Row], adapter: &str) -> Result<()> {
-        let rows: Vec<&Row> = rows.iter().filter(|r| r.real.is_some()).collect();
-        let files = rows
-            .first()
-            .and_then(|r| r.real.as_ref())
-            .map_or(0, |x| x.files);
-        let diff = |r: &Row| 100.0 * r.real.as_ref().map_or(0.0, |x| x.mask_rate());
+        let rows: Vec<&Row> = rows.iter().filter(|r| !r.real.is_empty()).collect();
+        let first = rows.first().map_or(&[][..], |r| &r.real[..]);
+        let files = first.first().map_or(0, |x| x.files);
+        let scales: Vec<String> = first.iter().map(|x| format!("2^{}", x.scale_exp)).collect();
+        // Pooled over the scales: lost or invented pixels per pixel the reference hits.
+        let diff = |r: &Row| {
+            let (d, n) = r
+                .real
+                .iter()
+                .fold((0, 0), |(d, n), x| (d + x.mask_diff, n + x.reference_hits));
+            100.0 * d as f64 / n.max(1) as f64
+        };
+        let per_scale = |r: &Row| -> String {
+            r.real
+                .iter()
+                .map(|x| format!("{:.2}%", 100.0 * x.mask_rate()))
+                .collect::<Vec<_>>()
+                .join(" / ")
+        };
         Scatter {
             title: format!(
-                "Speed vs agreement with mt-f64 on {files} real files ({})",
+                "Speed vs agreement with mt-f64: {files} real files at {} ({})",
+                scales.join(", "),
                 short(adapter)
             ),
             y_desc: "hit mask differs from mt-f64, % of its hit pixels",
             y: &diff,
-            label: &|r| format!("{} ({:.3}%)", r.method, diff(r)),
+            label: &|r| format!("{} ({})", r.method, per_scale(r)),
             y_min_range: 0.1,
         }
         .draw(root, &rows)

@@ -37,6 +37,15 @@ pub struct MethodsArgs {
     /// against mt-f64; e.g. also /usr/share/assimp/models/glTF2).
     #[arg(long = "real-dir", default_value = "tests/conformance")]
     pub real_dirs: Vec<PathBuf>,
+    /// Exponents k: each real file is also rendered scaled by 2^k (0: as it is; -10: a model
+    /// about a unit across becomes about a millimetre).
+    #[arg(
+        long = "real-scale",
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        default_value = "0,-10"
+    )]
+    pub real_scales: Vec<i32>,
     /// Image width and height of each real-scene render.
     #[arg(long, default_value_t = 128)]
     pub real_width: u32,
@@ -88,8 +97,9 @@ pub struct Row {
     pub gpu_cpu_bitwise_fused: f64,
     pub per_suite: Vec<(String, Metrics)>,
     pub far: Vec<(f64, Metrics)>,
-    /// Real files against mt-f64 (None where mt-f64 is not available).
-    pub real: Option<RealAccuracy>,
+    /// Real files against mt-f64, one per `--real-scale` (empty where mt-f64 is not
+    /// available).
+    pub real: Vec<RealAccuracy>,
 }
 
 /// Kernel time of one view from GPU timestamps (None without TIMESTAMP_QUERY), and wall time.
@@ -237,9 +247,9 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
         cases.len()
     );
     let refs: Vec<_> = cases.iter().map(stability::reference).collect();
-    let real_set = real::load(&a.real_dirs, a.real_width, a.real_height)?;
+    let real_set = real::load(&a.real_dirs, &a.real_scales, a.real_width, a.real_height)?;
     eprintln!(
-        "real scenes: {} files with geometry ({} invalid, {} refused, {} without triangles left out)",
+        "real scenes: {} renders of files with geometry ({} invalid, {} refused, {} without triangles left out)",
         real_set.scenes.len(),
         real_set.invalid,
         real_set.refused,
@@ -303,9 +313,9 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
         let real = match &real_ref {
             Some(e) => {
                 let frames = real::render_all(m, &real_set.scenes)?;
-                Some(real::compare(&real_set.scenes, &frames, e))
+                real::compare(&real_set.scenes, &a.real_scales, &frames, e)
             }
-            None => None,
+            None => Vec::new(),
         };
         let sum = pool.summary(m == Method::Mt97Cull);
         let (all, wt) = (&sum.all, sum.suite("watertight").unwrap());

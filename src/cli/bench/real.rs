@@ -8,6 +8,11 @@
 //! validator's test suite, or `ValidatorResults/<stem>.json`, as in the Asset Generator's)
 //! counts errors; a file without a report counts as valid. Files that do not load, or load
 //! with no triangle, are left out and counted.
+//!
+//! Each file is also rendered scaled by 2^k for every `--real-scale` exponent k (the camera
+//! frames the scaled bounds, so the exact image is the same): the test files are about a unit
+//! across, and a model in metres with millimetre detail is the case where a fixed-magnitude
+//! epsilon loses surface.
 
 use std::path::{Path, PathBuf};
 
@@ -17,6 +22,8 @@ use tuvcast::{Camera, Frame, Geometry, Method, RayCasterOptions, Renderer, MISS_
 /// One method against the reference, summed over the files.
 #[derive(serde::Serialize, Clone, Debug, Default)]
 pub struct RealAccuracy {
+    /// The scenes were scaled by 2^scale_exp.
+    pub scale_exp: i32,
     pub files: usize,
     pub pixels: u64,
     /// Pixels the reference hits.
@@ -40,9 +47,10 @@ impl RealAccuracy {
     }
 }
 
-/// A loaded real scene and its camera.
+/// A loaded real scene (scaled by 2^scale_exp) and its camera.
 pub struct RealScene {
     pub name: String,
+    pub scale_exp: i32,
     pub geometry: Geometry,
     pub camera: Camera,
 }
@@ -86,8 +94,9 @@ fn report_errors(model: &Path) -> Option<u64> {
     })
 }
 
-/// Loads the valid files with geometry under `dirs`, each with its framing camera.
-pub fn load(dirs: &[PathBuf], width: u32, height: u32) -> Result<RealSet> {
+/// Loads the valid files with geometry under `dirs`, each scaled by 2^k for every k of
+/// `scale_exps`, with its framing camera.
+pub fn load(dirs: &[PathBuf], scale_exps: &[i32], width: u32, height: u32) -> Result<RealSet> {
     let mut files = Vec::new();
     for d in dirs {
         models(d, &mut files);
@@ -112,12 +121,21 @@ pub fn load(dirs: &[PathBuf], width: u32, height: u32) -> Result<RealSet> {
             set.empty += 1;
             continue;
         }
-        let camera = Camera::framing(&geometry.bounds(), width, height)?;
-        set.scenes.push(RealScene {
-            name: f.display().to_string(),
-            geometry,
-            camera,
-        });
+        for &k in scale_exps {
+            // A power of two: exact, so the f64 reference sees the same scene, scaled.
+            let s = 2f32.powi(k);
+            let g = Geometry::new(
+                geometry.positions.iter().map(|p| *p * s).collect(),
+                geometry.triangles.clone(),
+            );
+            let camera = Camera::framing(&g.bounds(), width, height)?;
+            set.scenes.push(RealScene {
+                name: f.display().to_string(),
+                scale_exp: k,
+                geometry: g,
+                camera,
+            });
+        }
     }
     Ok(set)
 }
@@ -137,14 +155,30 @@ pub fn render_all(method: Method, scenes: &[RealScene]) -> Result<Vec<Frame>> {
         .collect()
 }
 
-/// `frames` against the reference's, pixel by pixel.
-pub fn compare(scenes: &[RealScene], frames: &[Frame], reference: &[Frame]) -> RealAccuracy {
+/// `frames` against the reference's, pixel by pixel, one summary per scale in `scale_exps`.
+pub fn compare(
+    scenes: &[RealScene],
+    scale_exps: &[i32],
+    frames: &[Frame],
+    reference: &[Frame],
+) -> Vec<RealAccuracy> {
+    scale_exps
+        .iter()
+        .map(|&k| compare_at(scenes, k, frames, reference))
+        .collect()
+}
+
+fn compare_at(scenes: &[RealScene], k: i32, frames: &[Frame], reference: &[Frame]) -> RealAccuracy {
     let mut acc = RealAccuracy {
-        files: scenes.len(),
+        scale_exp: k,
         ..Default::default()
     };
     let mut per_file = Vec::new();
     for ((s, f), e) in scenes.iter().zip(frames).zip(reference) {
+        if s.scale_exp != k {
+            continue;
+        }
+        acc.files += 1;
         let mut mask = 0;
         for (&a, &b) in f.ids.iter().zip(&e.ids) {
             acc.pixels += 1;

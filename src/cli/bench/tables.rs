@@ -1,5 +1,6 @@
 //! The methods suite's tables: `methods.csv` (one line per method and scene),
-//! `methods_far.csv` (the `far` suite's error against distance), `methods.json` (everything)
+//! `methods_far.csv` (the `far` suite's error against distance), `methods_real.csv` (real
+//! files against mt-f64, one line per method and scale), `methods.json` (everything)
 //! and the summary printed at the end.
 
 use anyhow::Result;
@@ -8,20 +9,15 @@ use tuvcast::lab::accuracy::FmaReport;
 use super::methods::{MethodsArgs, Row};
 use super::write_json;
 
-/// Writes `methods.csv`, `methods_far.csv` and `methods.json` into `--out` and prints the
+/// Writes `methods.csv`, `methods_far.csv`, `methods_real.csv` and `methods.json` into `--out`
+/// and prints the
 /// summary table.
 pub fn write(a: &MethodsArgs, rows: &[Row], adapter: &str, fma: &FmaReport) -> Result<()> {
-    let mut csv = String::from("method,scene,triangles,mrays_per_s,kernel_ms,wall_ms,hole_rate,double_hit_rate,all_suites_hole_rate,t_rel_p50,t_rel_p99,t_rel_max,t_ulps_p50,t_ulps_p99,t_ulps_max,uv_abs_p50,uv_abs_p99,uv_abs_max,nonfinite,bytes_per_triangle,gpu_cpu_classification,gpu_cpu_bitwise,accel,real_files,real_pixels,real_reference_hits,real_mask_diff,real_lost,real_id_diff,adapter\n");
+    let mut csv = String::from("method,scene,triangles,mrays_per_s,kernel_ms,wall_ms,hole_rate,double_hit_rate,all_suites_hole_rate,t_rel_p50,t_rel_p99,t_rel_max,t_ulps_p50,t_ulps_p99,t_ulps_max,uv_abs_p50,uv_abs_p99,uv_abs_max,nonfinite,bytes_per_triangle,gpu_cpu_classification,gpu_cpu_bitwise,accel,adapter\n");
     for r in rows {
-        let real = r.real.as_ref().map_or(",,,,,".to_string(), |x| {
-            format!(
-                "{},{},{},{},{},{}",
-                x.files, x.pixels, x.reference_hits, x.mask_diff, x.lost, x.id_diff
-            )
-        });
         for s in &r.speed {
             csv += &format!(
-                "{},{},{},{:.6},{},{:.2},{:.6},{:.6},{:.6},{:.3e},{:.3e},{:.3e},{:.2},{:.2},{:.2},{:.3e},{:.3e},{:.3e},{},{},{:.6},{:.6},{},{real},\"{}\"\n",
+                "{},{},{},{:.6},{},{:.2},{:.6},{:.6},{:.6},{:.3e},{:.3e},{:.3e},{:.2},{:.2},{:.2},{:.3e},{:.3e},{:.3e},{},{},{:.6},{:.6},{},\"{}\"\n",
                 r.method, s.scene, s.triangles, s.mrays_per_s, s.kernel_ms.map_or("".into(), |k| format!("{k:.2}")), s.wall_ms, r.hole_rate, r.double_hit_rate, r.all_hole_rate,
                 r.t_rel.p50, r.t_rel.p99, r.t_rel.max, r.t_ulps.p50, r.t_ulps.p99, r.t_ulps.max, r.uv_abs.p50, r.uv_abs.p99, r.uv_abs.max, r.nonfinite, r.bytes_per_triangle,
                 r.gpu_cpu_classification, r.gpu_cpu_bitwise_plain, s.accel, adapter
@@ -46,6 +42,26 @@ pub fn write(a: &MethodsArgs, rows: &[Row], adapter: &str, fma: &FmaReport) -> R
         }
     }
     std::fs::write(a.out.join("methods_far.csv"), far)?;
+    let mut real = String::from(
+        "method,scale_exp,files,pixels,reference_hits,mask_diff,lost,id_diff,files_with_mask_diff\n",
+    );
+    for r in rows {
+        for x in &r.real {
+            real += &format!(
+                "{},{},{},{},{},{},{},{},{}\n",
+                r.method,
+                x.scale_exp,
+                x.files,
+                x.pixels,
+                x.reference_hits,
+                x.mask_diff,
+                x.lost,
+                x.id_diff,
+                x.files_with_mask_diff
+            );
+        }
+    }
+    std::fs::write(a.out.join("methods_real.csv"), real)?;
     let v = serde_json::json!({
         "adapter": adapter,
         "image": [a.view.width, a.view.height],
@@ -56,7 +72,7 @@ pub fn write(a: &MethodsArgs, rows: &[Row], adapter: &str, fma: &FmaReport) -> R
     });
     write_json(&a.out.join("methods.json"), &v)?;
     println!(
-        "{:<17} {:>10} {:>10} {:>9} {:>9} {:>10} {:>10} {:>10} {:>5} {:>5} {:>9} {:>9} {:>8}",
+        "{:<17} {:>10} {:>10} {:>9} {:>9} {:>10} {:>10} {:>10} {:>5} {:>5}  {}",
         "method",
         "Mrays/s[0]",
         "Mrays/s[1]",
@@ -67,9 +83,7 @@ pub fn write(a: &MethodsArgs, rows: &[Row], adapter: &str, fma: &FmaReport) -> R
         "t max",
         "B/tri",
         "self",
-        "real mask",
-        "real lost",
-        "real ids"
+        "real files vs mt-f64 (scale: mask diff, lost, id diff)"
     );
     for r in rows {
         let sp: Vec<String> = r
@@ -77,15 +91,18 @@ pub fn write(a: &MethodsArgs, rows: &[Row], adapter: &str, fma: &FmaReport) -> R
             .iter()
             .map(|s| format!("{:.5}", s.mrays_per_s))
             .collect();
-        let (mask, lost, ids) = r.real.as_ref().map_or(Default::default(), |x| {
-            (
-                x.mask_diff.to_string(),
-                x.lost.to_string(),
-                x.id_diff.to_string(),
-            )
-        });
+        let real: Vec<String> = r
+            .real
+            .iter()
+            .map(|x| {
+                format!(
+                    "2^{}: {} {} {}",
+                    x.scale_exp, x.mask_diff, x.lost, x.id_diff
+                )
+            })
+            .collect();
         println!(
-            "{:<17} {:>10} {:>10} {:>8.3}% {:>8.3}% {:>10.2e} {:>10.2e} {:>10.2e} {:>5} {:>5} {:>9} {:>9} {:>8}",
+            "{:<17} {:>10} {:>10} {:>8.3}% {:>8.3}% {:>10.2e} {:>10.2e} {:>10.2e} {:>5} {:>5}  {}",
             r.method,
             sp.first().cloned().unwrap_or_default(),
             sp.get(1).cloned().unwrap_or_default(),
@@ -96,9 +113,7 @@ pub fn write(a: &MethodsArgs, rows: &[Row], adapter: &str, fma: &FmaReport) -> R
             r.t_rel.max,
             r.bytes_per_triangle,
             r.self_hits,
-            mask,
-            lost,
-            ids
+            real.join("; ")
         );
     }
     println!(

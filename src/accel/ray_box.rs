@@ -22,6 +22,11 @@
 //! ±[`DIR_MIN`]. The ray then drifts by at most `DIR_MIN·t` across that axis, far inside δ for
 //! any real scene, and every quantity stays finite (for coordinates below ~2^60).
 //! The box's own bounds need no rounding: they are min/max of the f32 vertices, which is exact.
+//!
+//! Scale: no constant here has a length unit. δ is relative to the origin and the scene
+//! (scaling both by 2^k scales δ, and `pad_t`, by 2^k exactly), γ(3) is relative to t, and
+//! [`DIR_MIN`] applies to the unit direction, which scaling does not change. So a scene and
+//! its camera scaled by a power of two visit the same boxes (tests/gpu/scale_sweep.rs).
 
 use glam::Vec3;
 

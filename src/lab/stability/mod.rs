@@ -113,6 +113,7 @@ pub fn run_case(
     let self_hits = if case.suite == "surface" {
         gpu.iter()
             .enumerate()
+            // 1e-3 of the unit icosphere's radius: the surface suite has one fixed scale.
             .filter(|(i, o)| o.id == surface_start_triangle(case, *i) && o.t < 1e-3)
             .count()
     } else {

@@ -164,5 +164,32 @@ fn markdown(rows: &[Row]) -> String {
         }
         out += "\n";
     }
+    out += "\n";
+    out += &per_suite_markdown(rows);
+    out
+}
+
+/// Holes / double hits / other-triangle hits (of the rays the reference hits) per suite.
+fn per_suite_markdown(rows: &[Row]) -> String {
+    let Some(first) = rows.first() else {
+        return String::new();
+    };
+    let mut out = String::from("| method |");
+    let mut rule = String::from("|---|");
+    for (suite, _) in &first.per_suite {
+        out += &format!(" {suite}: holes / doubles / other-tri |");
+        rule += "---|";
+    }
+    out += &format!("\n{rule}\n");
+    for r in rows {
+        out += &format!("| `{}` |", r.method);
+        for (_, m) in &r.per_suite {
+            out += &format!(
+                " {} / {} / {} (of {}) |",
+                m.holes, m.double_hits, m.other_triangle, m.ref_hit_rays
+            );
+        }
+        out += "\n";
+    }
     out
 }

@@ -95,6 +95,14 @@ fn stability_suite_holds_each_methods_promises() {
         let r = find(m, "right-triangle-2e-4").unwrap();
         assert_eq!(r.gpu.holes, 0, "{m} should hit the 2e-4 triangle");
     }
+    // The default has no fixed epsilon: no scaled sphere (1e-6 … 1e6) loses a ray, where MT97
+    // loses the 1e-6 and 1e-4 ones.
+    let mt_scale_holes: usize = results
+        .iter()
+        .filter(|r| r.method == "mt" && r.suite == "scale")
+        .map(|r| r.gpu.holes + r.cpu.holes)
+        .sum();
+    assert_eq!(mt_scale_holes, 0, "mt has holes in the scale suite");
     // MT97 is not watertight: rays aimed at shared edges and vertices find holes (a property
     // of the method; the count is reported in docs/methods.md).
     let mt_holes: usize = results

@@ -74,7 +74,7 @@ pub fn write(a: &MethodsArgs, rows: &[Row], adapter: &str, fma: &FmaReport) -> R
     });
     write_json(&a.out.join("methods.json"), &v)?;
     println!(
-        "{:<17} {:>10} {:>10} {:>9} {:>9} {:>10} {:>10} {:>10} {:>5} {:>5}  {}",
+        "{:<17} {:>10} {:>10} {:>9} {:>9} {:>10} {:>10} {:>10} {:>5} {:>5}  real files vs mt-f64 (scale: mask diff, lost, id diff)",
         "method",
         "Mrays/s[0]",
         "Mrays/s[1]",
@@ -85,7 +85,6 @@ pub fn write(a: &MethodsArgs, rows: &[Row], adapter: &str, fma: &FmaReport) -> R
         "t max",
         "B/tri",
         "self",
-        "real files vs mt-f64 (scale: mask diff, lost, id diff)"
     );
     for r in rows {
         let sp: Vec<String> = r

@@ -14,5 +14,6 @@ mod gpu_faults;
 mod gpu_reference;
 mod methods;
 mod rays;
+mod real_accuracy;
 mod scale_sweep;
 mod stability;

@@ -320,3 +320,42 @@ impl Camera {
         self.cam_to_world * DMat4::from_diagonal(glam::DVec4::new(1.0, -1.0, -1.0, 1.0))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn look_at_and_framing_have_no_fixed_length_scale() {
+        // A camera a few picometres from its target is a camera (the floor was max(|eye|, 1)).
+        let tiny = 2f64.powi(-40);
+        assert!(look_at(DVec3::Z * tiny, DVec3::ZERO, DVec3::Y).is_ok());
+        // Framing bounds scaled by 2^k scales the eye by 2^k exactly and keeps the rotation.
+        let b = Bounds {
+            min: DVec3::new(-1.0, -0.5, -2.0),
+            max: DVec3::new(3.0, 1.0, 0.25),
+        };
+        let c0 = Camera::framing(&b, 64, 48).unwrap();
+        for k in [-40, -10, 10, 40] {
+            let s = 2f64.powi(k);
+            let bk = Bounds {
+                min: b.min * s,
+                max: b.max * s,
+            };
+            let ck = Camera::framing(&bk, 64, 48).unwrap();
+            assert_eq!(
+                ck.cam_to_world.w_axis,
+                c0.cam_to_world.w_axis * glam::DVec4::new(s, s, s, 1.0)
+            );
+            assert_eq!(
+                DMat3::from_mat4(ck.cam_to_world),
+                DMat3::from_mat4(c0.cam_to_world)
+            );
+        }
+        // A single point is framed relative to its distance from the origin.
+        let p = DVec3::new(tiny, 0.0, 0.0);
+        let c = Camera::framing(&Bounds { min: p, max: p }, 64, 48).unwrap();
+        let d = (c.cam_to_world.w_axis.truncate() - p).length();
+        assert!(d > 0.0 && d < 1e-3 * tiny, "{d}");
+    }
+}

@@ -100,7 +100,9 @@ pub fn look_at(eye: DVec3, target: DVec3, up: DVec3) -> Result<DMat4> {
         ));
     }
     let f = target - eye;
-    if f.length() <= 1e-12 * eye.length().max(1.0) {
+    // Relative to the larger of the two points, so that a scene in nanometres works like one
+    // in kilometres; `== 0.0` covers eye = target = 0 (an exact zero, at any scale).
+    if f.length() == 0.0 || f.length() <= 1e-12 * eye.length().max(target.length()) {
         return Err(Error::InvalidArgument(
             "look-at eye and target coincide: the view direction has zero length".into(),
         ));
@@ -205,10 +207,22 @@ impl Camera {
     /// An automatic camera that frames `bounds` from the front-right-above, 45° vertical fov.
     pub fn framing(bounds: &Bounds, width: u32, height: u32) -> Result<Self> {
         let vfov = 45f64;
+        // Every length below is the bounds' own (or, for a single point, 1e-6 of its distance
+        // from the origin), never a fixed magnitude: scaling the scene by 2^k scales the eye
+        // by 2^k exactly, so the image does not change (tests/gpu/scale_sweep.rs).
         let (center, radius) = if bounds.is_empty() {
             (DVec3::ZERO, 1.0)
         } else {
-            (bounds.center(), (0.5 * bounds.diagonal()).max(1e-6))
+            let c = bounds.center();
+            let r = 0.5 * bounds.diagonal();
+            let r = if r > 0.0 {
+                r
+            } else if c.length() > 0.0 {
+                1e-6 * c.length()
+            } else {
+                1e-6
+            };
+            (c, r)
         };
         let aspect = width.max(1) as f64 / height.max(1) as f64;
         // Fit the bounding sphere in the narrower of the two fovs.
@@ -304,5 +318,44 @@ impl Camera {
     /// Camera-to-world in the OpenCV frame (+X right, +Y down, +Z forward).
     pub fn cam_to_world_opencv(&self) -> DMat4 {
         self.cam_to_world * DMat4::from_diagonal(glam::DVec4::new(1.0, -1.0, -1.0, 1.0))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn look_at_and_framing_have_no_fixed_length_scale() {
+        // A camera a few picometres from its target is a camera (the floor was max(|eye|, 1)).
+        let tiny = 2f64.powi(-40);
+        assert!(look_at(DVec3::Z * tiny, DVec3::ZERO, DVec3::Y).is_ok());
+        // Framing bounds scaled by 2^k scales the eye by 2^k exactly and keeps the rotation.
+        let b = Bounds {
+            min: DVec3::new(-1.0, -0.5, -2.0),
+            max: DVec3::new(3.0, 1.0, 0.25),
+        };
+        let c0 = Camera::framing(&b, 64, 48).unwrap();
+        for k in [-40, -10, 10, 40] {
+            let s = 2f64.powi(k);
+            let bk = Bounds {
+                min: b.min * s,
+                max: b.max * s,
+            };
+            let ck = Camera::framing(&bk, 64, 48).unwrap();
+            assert_eq!(
+                ck.cam_to_world.w_axis,
+                c0.cam_to_world.w_axis * glam::DVec4::new(s, s, s, 1.0)
+            );
+            assert_eq!(
+                DMat3::from_mat4(ck.cam_to_world),
+                DMat3::from_mat4(c0.cam_to_world)
+            );
+        }
+        // A single point is framed relative to its distance from the origin.
+        let p = DVec3::new(tiny, 0.0, 0.0);
+        let c = Camera::framing(&Bounds { min: p, max: p }, 64, 48).unwrap();
+        let d = (c.cam_to_world.w_axis.truncate() - p).length();
+        assert!(d > 0.0 && d < 1e-3 * tiny, "{d}");
     }
 }

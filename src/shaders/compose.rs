@@ -7,6 +7,7 @@ use crate::methods::Method;
 /// The method's WGSL (one or more files), and the call that `intersect` forwards to.
 fn method_wgsl(method: Method) -> (&'static [&'static str], &'static str) {
     match method {
+        Method::Mt => (&[MT], "intersect_mt(orig, dir, a, b, c)"),
         Method::Mt97 => (&[MT97], "intersect_mt97(orig, dir, a, b, c)"),
         Method::Mt97Cull => (&[MT97_CULL], "intersect_mt97_cull(orig, dir, tri, a, b, c)"),
         Method::Watertight => (

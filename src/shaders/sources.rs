@@ -39,7 +39,9 @@ pub const BVH_WALK_LOCAL: &str = include_str!("../../shaders/bvh_walk_local.wgsl
 /// The BVH node layout and the ray/box test ([`crate::accel::BVH_WGSL`]).
 pub const BVH_NODES: &str = crate::accel::BVH_WGSL;
 
-/// Möller–Trumbore 1997.
+/// Möller–Trumbore with no fixed epsilon (the default).
+pub const MT: &str = include_str!("../../shaders/mt.wgsl");
+/// Möller–Trumbore 1997, the paper's literal variant.
 pub const MT97: &str = include_str!("../../shaders/mt97.wgsl");
 /// Möller–Trumbore 1997, back-face culling branch.
 pub const MT97_CULL: &str = include_str!("../../shaders/mt97_cull.wgsl");

@@ -5,4 +5,5 @@
 pub mod errors;
 pub mod gltf_count;
 pub mod golden;
+pub mod gpu;
 pub mod hostile;

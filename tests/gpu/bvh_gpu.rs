@@ -3,6 +3,7 @@
 //! procedural scenes (curved, soup, axis-aligned with exact ties, finite ranges, origins
 //! inside) and on real models. GPU tests fail, not skip, without an adapter.
 
+use crate::common::gpu::renderer;
 use std::path::Path;
 
 use glam::{DVec3, Vec3};
@@ -10,17 +11,6 @@ use tuvcast::{
     procedural, Accel, BvhKernel, Camera, Frame, Geometry, Method, Projection, RayCasterOptions,
     RenderOptions, Renderer, MISS_ID,
 };
-
-fn renderer(method: Method, accel: Accel) -> Renderer {
-    Renderer::new(RayCasterOptions {
-        method,
-        ..Default::default()
-    })
-    .unwrap_or_else(|e| {
-        panic!("cannot create the renderer (GPU tests fail, not skip, without an adapter): {e}")
-    })
-    .with_upload_options(tuvcast::UploadOptions::with_accel(accel))
-}
 
 fn cam(w: u32, h: u32, eye: DVec3, target: DVec3, vfov: f64) -> Camera {
     let c2w = tuvcast::look_at(eye, target, DVec3::Y).unwrap();

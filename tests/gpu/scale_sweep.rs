@@ -6,21 +6,11 @@
 //! (its sphere at 2^-10 renders empty), which the test shows too. GPU tests fail, not skip,
 //! without an adapter.
 
-use tuvcast::{procedural, Accel, Camera, Frame, Geometry, Method, RayCasterOptions, Renderer};
+use crate::common::gpu::renderer;
+use tuvcast::{procedural, Accel, Camera, Frame, Geometry, Method, Renderer};
 
 const W: u32 = 96;
 const H: u32 = 72;
-
-fn renderer(method: Method, accel: Accel) -> Renderer {
-    Renderer::new(RayCasterOptions {
-        method,
-        ..Default::default()
-    })
-    .unwrap_or_else(|e| {
-        panic!("cannot create the renderer (GPU tests fail, not skip, without an adapter): {e}")
-    })
-    .with_upload_options(tuvcast::UploadOptions::with_accel(accel))
-}
 
 /// The icosphere scaled by 2^k (exact: a power of two only moves exponents).
 fn scaled(g: &Geometry, k: i32) -> Geometry {

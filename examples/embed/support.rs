@@ -16,6 +16,7 @@
 // The example's binary and the test each use part of this file.
 #![allow(dead_code)]
 
+use tuvcast::gpu::kit::read_rows;
 use tuvcast::gpu::pass::create_targets;
 use tuvcast::gpu::renderer::padded_row_bytes;
 use tuvcast::{
@@ -418,7 +419,7 @@ pub fn run_embed(
     if let Some(e) = pollster::block_on(scope.pop()) {
         return Err(Error::Gpu(format!("embed example: {e}")));
     }
-    let [composite, raster, depth] = reads.map(|(buf, bpp)| read_padded(device, &buf, w, h, bpp));
+    let [composite, raster, depth] = reads.map(|(buf, bpp)| read_rows(device, &buf, w, h, bpp));
     Ok(EmbedOutput {
         width: w,
         height: h,
@@ -441,36 +442,4 @@ fn tex_entry(binding: u32, filterable: bool) -> wgpu::BindGroupLayoutEntry {
         },
         count: None,
     }
-}
-
-fn read_padded(
-    device: &wgpu::Device,
-    buf: &wgpu::Buffer,
-    w: u32,
-    h: u32,
-    bpp: u32,
-) -> Result<Vec<u8>> {
-    let slice = buf.slice(..);
-    let (tx, rx) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| Error::Gpu(format!("waiting for the GPU: {e}")))?;
-    rx.recv()
-        .map_err(|_| Error::Gpu("readback callback dropped".into()))?
-        .map_err(|e| Error::Gpu(format!("mapping a readback buffer: {e}")))?;
-    let (padded, row) = (padded_row_bytes(w, bpp) as usize, (w * bpp) as usize);
-    let mut out = Vec::with_capacity(row * h as usize);
-    {
-        let data = slice
-            .get_mapped_range()
-            .map_err(|e| Error::Gpu(format!("reading a readback buffer: {e:?}")))?;
-        for r in 0..h as usize {
-            out.extend_from_slice(&data[r * padded..r * padded + row]);
-        }
-    }
-    buf.unmap();
-    Ok(out)
 }

@@ -17,20 +17,12 @@ for a in "$@"; do
   esac
 done
 
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+cd "$(dirname "$0")/.."
+. scripts/lib/prereq.sh
 
 have_vulkan_driver() {
   ldconfig -p 2>/dev/null | grep -q 'libvulkan\.so\.1' || return 1
   ls /usr/share/vulkan/icd.d/*.json /etc/vulkan/icd.d/*.json >/dev/null 2>&1 || return 1
-}
-
-updated=0
-apt_update() {
-  if [ "$updated" -eq 0 ]; then
-    $SUDO apt-get update -qq
-    updated=1
-  fi
 }
 
 # Prints the URIs of the machine's own Debian main archive entry (not -security), from either a
@@ -71,8 +63,8 @@ backports_entry() {
     echo "Suites: bookworm-backports"
     echo "Components: main"
     [ -f "$keyring" ] && echo "Signed-By: $keyring"
-  } | $SUDO tee "$list" >/dev/null
-  updated=0
+  } | as_root "adding the bookworm-backports apt entry ($list)" tee "$list" >/dev/null
+  apt_updated=0
 }
 
 if have_vulkan_driver; then
@@ -80,16 +72,12 @@ if have_vulkan_driver; then
 else
   codename=$(. /etc/os-release 2>/dev/null && echo "${VERSION_CODENAME:-}")
   if [ "$codename" = "bookworm" ] && backports_entry; then
-    apt_update
-    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq -t bookworm-backports \
-      mesa-vulkan-drivers libvulkan1
+    apt_install -t bookworm-backports mesa-vulkan-drivers libvulkan1
   else
-    apt_update
-    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq mesa-vulkan-drivers libvulkan1
+    apt_install mesa-vulkan-drivers libvulkan1
   fi
 fi
 
 if [ "$want_models" -eq 1 ] && [ ! -d /usr/share/assimp/models/glTF2 ]; then
-  apt_update
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq assimp-testmodels
+  apt_install assimp-testmodels
 fi

@@ -163,15 +163,18 @@ assert (np.isinf(t[~hit])).all() and (uv[~hit] == 0).all()
 assert (uv[hit] >= 0).all() and (uv[hit].sum(axis=-1) <= 1 + 1e-6).all()
 print("numpy ok", int(hit.sum()))
 "#;
-    let out = Command::new("python3")
+    // scripts/test.sh sets TUVCAST_PYTHON to a python3 that has numpy (Debian's python3-numpy
+    // on a stock Debian 12, whose python3 refuses `pip install`).
+    let python = std::env::var("TUVCAST_PYTHON").unwrap_or_else(|_| "python3".into());
+    let out = Command::new(&python)
         .arg("-c")
         .arg(script)
         .arg(&d)
         .output()
-        .expect("python3");
+        .unwrap_or_else(|e| panic!("{python}: {e}"));
     assert!(
         out.status.success(),
-        "numpy check failed (scripts/test.sh installs numpy): {}{}",
+        "numpy check failed (scripts/test.sh installs python3-numpy): {}{}",
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );

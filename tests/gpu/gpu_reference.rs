@@ -7,17 +7,46 @@
 //! - t: relative error ≤ 1e-5 (f32 carries ~6e-8; MT's divisions and the f32 ray direction
 //!   add a few ulps, well inside this);
 //! - (u, v): absolute error ≤ 1e-4.
+//!
+//! Every reference test runs the default method on BOTH paths, pinned: the chunked triangle
+//! list (`Accel::None`) and the BVH (`Accel::Bvh`), and asserts that the two agree bit for bit
+//! (the BVH's promise). `scripts/test.sh` runs these on Debian 12's stock Mesa 22.3 as well.
 
 use glam::{DMat4, DVec3, Vec3};
 use tuvcast::lab::reference::ReferenceFrame;
-use tuvcast::{Camera, Frame, Geometry, RenderOptions, Renderer, MISS_ID};
+use tuvcast::{Accel, Camera, Frame, Geometry, Method, RenderOptions, Renderer, MISS_ID};
 
 const EDGE_REL: f64 = 2e-6;
 
-fn renderer() -> Renderer {
-    Renderer::new(Default::default()).unwrap_or_else(|e| {
-        panic!("cannot create the renderer (GPU tests fail, not skip, without an adapter): {e}")
-    })
+/// The two paths every test here runs.
+const PATHS: [Accel; 2] = [Accel::None, Accel::Bvh];
+
+fn renderer(accel: Accel) -> Renderer {
+    crate::common::gpu::renderer(Method::default(), accel)
+}
+
+/// Renders `geom` on every path of [`PATHS`], asserts that they agree bit for bit, and returns
+/// the list's frame.
+fn render_paths(geom: &Geometry, camera: &Camera, opts: &RenderOptions) -> Frame {
+    let frames: Vec<Frame> = PATHS
+        .iter()
+        .map(|&accel| {
+            let mut r = renderer(accel);
+            let scene = r.upload(geom).unwrap();
+            r.render(&scene, camera, opts).unwrap()
+        })
+        .collect();
+    for (accel, f) in PATHS.iter().zip(&frames).skip(1) {
+        let a = &frames[0];
+        assert_eq!(a.ids, f.ids, "{accel:?}: ids differ from the list's");
+        assert_eq!(
+            bytemuck::cast_slice::<f32, u32>(&a.t),
+            bytemuck::cast_slice::<f32, u32>(&f.t),
+            "{accel:?}: t differs from the list's"
+        );
+        assert_eq!(a.uv, f.uv, "{accel:?}: uv differs from the list's");
+    }
+    frames.into_iter().next().unwrap()
 }
 
 struct Check {
@@ -69,9 +98,7 @@ fn compare(gpu: &Frame, reference: &ReferenceFrame) -> Check {
 }
 
 fn run(geom: &Geometry, camera: &Camera) -> Check {
-    let mut r = renderer();
-    let scene = r.upload(geom).unwrap();
-    let gpu = r.render(&scene, camera, &RenderOptions::default()).unwrap();
+    let gpu = render_paths(geom, camera, &RenderOptions::default());
     let reference = ReferenceFrame::render(geom, camera, 0.0, f64::INFINITY, EDGE_REL);
     let c = compare(&gpu, &reference);
     assert!(
@@ -88,7 +115,7 @@ fn cam(w: u32, h: u32, eye: DVec3, target: DVec3, vfov: f64) -> Camera {
 }
 
 #[test]
-fn asymmetric_triangle_pins_u_v_order() {
+fn asymmetric_triangle_pins_u_v_order_on_list_and_bvh() {
     // A at the origin, B far along x, C near along y: u grows toward B, v toward C.
     let g = Geometry::new(
         vec![
@@ -113,8 +140,6 @@ fn asymmetric_triangle_pins_u_v_order() {
     );
 
     // And directly: the pixel whose ray points at P = 0.5A + 0.25B + 0.25C must read u≈0.25, v≈0.25.
-    let mut r = renderer();
-    let s = r.upload(&g).unwrap();
     let p = DVec3::new(0.5, 0.25, 0.0);
     let ortho = Camera::new(
         1,
@@ -126,7 +151,7 @@ fn asymmetric_triangle_pins_u_v_order() {
         DMat4::from_translation(p + DVec3::Z),
     )
     .unwrap();
-    let f = r.render(&s, &ortho, &RenderOptions::default()).unwrap();
+    let f = render_paths(&g, &ortho, &RenderOptions::default());
     assert_eq!(f.ids[0], 0);
     assert!(
         (f.uv[0][0] - 0.25).abs() < 1e-6 && (f.uv[0][1] - 0.25).abs() < 1e-6,
@@ -145,7 +170,7 @@ fn icosphere(subdiv: u32) -> Geometry {
 }
 
 #[test]
-fn random_soup_overlapping_triangles() {
+fn random_soup_overlapping_triangles_on_list_and_bvh() {
     let g = soup(300, 7, 0.6);
     let camera = cam(48, 40, DVec3::new(0.3, 0.4, 3.5), DVec3::ZERO, 50.0);
     let c = run(&g, &camera);
@@ -153,7 +178,7 @@ fn random_soup_overlapping_triangles() {
 }
 
 #[test]
-fn closed_icosphere_perspective_and_orthographic() {
+fn closed_icosphere_perspective_and_orthographic_on_list_and_bvh() {
     let g = icosphere(2);
     let camera = cam(48, 48, DVec3::new(1.5, 1.0, 2.5), DVec3::ZERO, 45.0);
     let c = run(&g, &camera);
@@ -174,7 +199,7 @@ fn closed_icosphere_perspective_and_orthographic() {
 }
 
 #[test]
-fn intrinsics_camera_off_centre() {
+fn intrinsics_camera_off_centre_on_list_and_bvh() {
     let g = icosphere(1);
     let c2w = tuvcast::look_at(DVec3::new(0.0, 0.5, 3.0), DVec3::ZERO, DVec3::Y).unwrap();
     let k = tuvcast::Projection::Perspective {
@@ -189,7 +214,7 @@ fn intrinsics_camera_off_centre() {
 }
 
 #[test]
-fn assimp_sample_model() {
+fn assimp_sample_model_on_list_and_bvh() {
     let path =
         std::path::Path::new("/usr/share/assimp/models/glTF2/BoxTextured-glTF/BoxTextured.gltf");
     assert!(
@@ -206,7 +231,7 @@ fn assimp_sample_model() {
 
 /// Many tiles and chunks (forced tiny) give bit-identical images to a single dispatch.
 #[test]
-fn tiles_and_chunks_do_not_change_the_answer() {
+fn list_tiles_and_chunks_do_not_change_the_answer() {
     let g = soup(500, 3, 0.5);
     let camera = cam(70, 45, DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, 60.0);
     let mut whole = Renderer::new(tuvcast::RayCasterOptions {
@@ -244,16 +269,12 @@ fn tiles_and_chunks_do_not_change_the_answer() {
 /// Mesa 22.3 lavapipe ends an invocation after 65,535 loop iterations. With 70,000 triangles
 /// of which only the last is visible, an unchunked loop would return all misses.
 #[test]
-fn last_of_seventy_thousand_triangles_is_tested() {
+fn last_of_seventy_thousand_triangles_is_tested_on_list_and_bvh() {
     let n = 70_000u32;
     let g = tuvcast::procedural::last_one_visible(n);
     let camera = cam(16, 16, DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, 40.0);
-    // The plain list: the chunks are what is under test.
-    let mut r = Renderer::new(tuvcast::RayCasterOptions::default())
-        .unwrap()
-        .with_upload_options(tuvcast::UploadOptions::with_accel(tuvcast::Accel::None));
-    let s = r.upload(&g).unwrap();
-    let f = r.render(&s, &camera, &RenderOptions::default()).unwrap();
+    // The list's chunks and the BVH's walk are what is under test.
+    let f = render_paths(&g, &camera, &RenderOptions::default());
     let hits = f.ids.iter().filter(|&&i| i == n - 1).count();
     assert!(hits > 50, "only {hits} pixels hit the last triangle");
     assert!(f.ids.iter().all(|&i| i == n - 1 || i == MISS_ID));
@@ -273,28 +294,31 @@ fn chunks_at_or_above_the_old_lavapipe_limit_are_refused() {
 }
 
 #[test]
-fn same_input_gives_bit_identical_output() {
+fn same_input_gives_bit_identical_output_on_list_and_bvh() {
     let g = icosphere(3);
     let camera = cam(64, 48, DVec3::new(1.0, 1.2, 2.0), DVec3::ZERO, 50.0);
-    let mut r = renderer();
-    let s = r.upload(&g).unwrap();
-    let a = r.render(&s, &camera, &RenderOptions::default()).unwrap();
-    let b = r.render(&s, &camera, &RenderOptions::default()).unwrap();
-    let mut r2 = renderer();
-    let s2 = r2.upload(&g).unwrap();
-    let c = r2.render(&s2, &camera, &RenderOptions::default()).unwrap();
-    for f in [&b, &c] {
-        assert_eq!(
-            bytemuck::cast_slice::<f32, u32>(&a.t),
-            bytemuck::cast_slice::<f32, u32>(&f.t)
-        );
-        assert_eq!(a.ids, f.ids);
-        assert_eq!(a.uv, f.uv);
+    for accel in PATHS {
+        let mut r = renderer(accel);
+        let s = r.upload(&g).unwrap();
+        let a = r.render(&s, &camera, &RenderOptions::default()).unwrap();
+        let b = r.render(&s, &camera, &RenderOptions::default()).unwrap();
+        let mut r2 = renderer(accel);
+        let s2 = r2.upload(&g).unwrap();
+        let c = r2.render(&s2, &camera, &RenderOptions::default()).unwrap();
+        for f in [&b, &c] {
+            assert_eq!(
+                bytemuck::cast_slice::<f32, u32>(&a.t),
+                bytemuck::cast_slice::<f32, u32>(&f.t),
+                "{accel:?}"
+            );
+            assert_eq!(a.ids, f.ids, "{accel:?}");
+            assert_eq!(a.uv, f.uv, "{accel:?}");
+        }
     }
 }
 
 #[test]
-fn t_min_keeps_a_surface_from_hitting_itself() {
+fn t_min_keeps_a_surface_from_hitting_itself_on_list_and_bvh() {
     // A ray that starts exactly on a triangle: with t_min = 1e-4 it passes through to the one behind.
     let g = Geometry::new(
         vec![
@@ -318,36 +342,30 @@ fn t_min_keeps_a_surface_from_hitting_itself() {
         c2w,
     )
     .unwrap();
-    let mut r = renderer();
-    let s = r.upload(&g).unwrap();
-    let f = r
-        .render(
-            &s,
-            &ortho,
-            &RenderOptions {
-                t_min: 1e-4,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+    let f = render_paths(
+        &g,
+        &ortho,
+        &RenderOptions {
+            t_min: 1e-4,
+            ..Default::default()
+        },
+    );
     assert!(f.ids.iter().all(|&i| i == 1), "{:?}", f.ids);
-    let f = r
-        .render(
-            &s,
-            &ortho,
-            &RenderOptions {
-                t_max: 0.5,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+    let f = render_paths(
+        &g,
+        &ortho,
+        &RenderOptions {
+            t_max: 0.5,
+            ..Default::default()
+        },
+    );
     assert!(f.ids.iter().all(|&i| i == MISS_ID || i == 0), "{:?}", f.ids);
 }
 
 /// Readback strips wgpu's 256-byte row padding for any width (widths whose rows are and are
 /// not multiples of 256 bytes).
 #[test]
-fn any_image_width_reads_back_correctly() {
+fn any_image_width_reads_back_correctly_on_list_and_bvh() {
     let g = icosphere(1);
     for (w, h) in [(1, 1), (7, 3), (33, 5), (64, 2), (65, 9), (129, 4)] {
         let camera = cam(w, h, DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, 60.0);
@@ -358,7 +376,7 @@ fn any_image_width_reads_back_correctly() {
 /// Loaded scenes with node transforms (TRS, matrix, mirrored instances) against the reference,
 /// through their own glTF cameras, and ids mapped back to glTF.
 #[test]
-fn loaded_assets_through_their_cameras() {
+fn loaded_assets_through_their_cameras_on_list_and_bvh() {
     for name in [
         "default.glb",
         "transforms.gltf",
@@ -375,9 +393,7 @@ fn loaded_assets_through_their_cameras() {
             Some(c) => Camera::new(40, 30, c.projection.fit(40, 30), c.cam_to_world).unwrap(),
             None => Camera::framing(&g.bounds(), 40, 30).unwrap(),
         };
-        let mut r = renderer();
-        let s = r.upload(&g).unwrap();
-        let gpu = r.render(&s, &camera, &RenderOptions::default()).unwrap();
+        let gpu = render_paths(&g, &camera, &RenderOptions::default());
         let reference = ReferenceFrame::render(&g, &camera, 0.0, f64::INFINITY, EDGE_REL);
         let c = compare(&gpu, &reference);
         assert!(c.hits > 5, "{name}: {} hits", c.hits);

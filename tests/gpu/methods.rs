@@ -8,8 +8,8 @@ use tuvcast::lab::mirror::count_cpu;
 use tuvcast::lab::mirror::Plain;
 use tuvcast::lab::reference::ReferenceFrame;
 use tuvcast::{
-    procedural, Camera, Geometry, GpuContext, GpuScene, Method, RayCasterOptions, RenderOptions,
-    Renderer, MISS_ID,
+    procedural, Accel, Camera, Geometry, GpuContext, GpuScene, Method, RayCasterOptions,
+    RenderOptions, Renderer, UploadOptions, MISS_ID,
 };
 
 fn camera() -> Camera {
@@ -38,7 +38,7 @@ fn names_round_trip_and_features_are_declared() {
 }
 
 #[test]
-fn every_method_matches_the_f64_reference_through_the_cast_pass() {
+fn every_method_on_list_and_bvh_matches_the_f64_reference_through_the_cast_pass() {
     let ctx = GpuContext::new()
         .unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
     let g = scene();
@@ -48,17 +48,32 @@ fn every_method_matches_the_f64_reference_through_the_cast_pass() {
         if !m.available(&ctx.device) {
             continue;
         }
-        let ctx2 = GpuContext::new().unwrap();
-        let mut r = Renderer::with_context(
-            ctx2,
-            RayCasterOptions {
-                method: m,
-                ..Default::default()
-            },
-        )
-        .unwrap();
-        let s = r.upload(&g).unwrap();
-        let f = r.render(&s, &cam, &RenderOptions::default()).unwrap();
+        // Both paths, pinned: the BVH must give the list's bits.
+        let frames: Vec<_> = [Accel::None, Accel::Bvh]
+            .into_iter()
+            .map(|accel| {
+                let mut r = Renderer::with_context(
+                    GpuContext::new().unwrap(),
+                    RayCasterOptions {
+                        method: m,
+                        ..Default::default()
+                    },
+                )
+                .unwrap()
+                .with_upload_options(UploadOptions::with_accel(accel));
+                let s = r.upload(&g).unwrap();
+                r.render(&s, &cam, &RenderOptions::default()).unwrap()
+            })
+            .collect();
+        let (f, bvh) = (&frames[0], &frames[1]);
+        assert_eq!(f.ids, bvh.ids, "{}: BVH ids", m.name());
+        assert_eq!(
+            bytemuck::cast_slice::<f32, u32>(&f.t),
+            bytemuck::cast_slice::<f32, u32>(&bvh.t),
+            "{}: BVH t",
+            m.name()
+        );
+        assert_eq!(f.uv, bvh.uv, "{}: BVH uv", m.name());
         let mut compared = 0;
         for i in 0..f.pixel_count() {
             if reference.near_edge[i] {

@@ -13,15 +13,27 @@ use tuvcast::gpu::rays::{read_hits, RAY_BYTES, RAY_INVALID};
 use tuvcast::lab::reference::{mt_f64, near_edge, nearest_f64};
 use tuvcast::procedural::{icosphere, random_soup, SplitMix64};
 use tuvcast::{
-    Geometry, Method, Ray, RayBatch, RayCasterOptions, RayDesc, RayHit, Renderer, MISS_ID,
+    Accel, Geometry, Method, Ray, RayBatch, RayCasterOptions, RayDesc, RayHit, Renderer,
+    UploadOptions, MISS_ID,
 };
 
 const EDGE_REL: f64 = 2e-6;
 
-fn renderer(opts: RayCasterOptions) -> Renderer {
-    Renderer::new(opts).unwrap_or_else(|e| {
-        panic!("cannot create the renderer (GPU tests fail, not skip, without an adapter): {e}")
-    })
+/// The two paths a ray batch can take, pinned where a test means one: the chunked triangle
+/// list (`cast_rays.wgsl` over `trace_list.wgsl`, carrying the best hit across chunks) and the
+/// BVH (`trace_bvh.wgsl`).
+const PATHS: [Accel; 2] = [Accel::None, Accel::Bvh];
+
+fn renderer(opts: RayCasterOptions, accel: Accel) -> Renderer {
+    Renderer::new(opts)
+        .unwrap_or_else(|e| {
+            panic!("cannot create the renderer (GPU tests fail, not skip, without an adapter): {e}")
+        })
+        .with_upload_options(UploadOptions::with_accel(accel))
+}
+
+fn bits(h: &[RayHit]) -> &[u32] {
+    bytemuck::cast_slice(h)
 }
 
 /// Rays from random points on a sphere of radius 3 toward random points near the origin, with
@@ -141,7 +153,7 @@ fn depth_ambiguous(
 }
 
 #[test]
-fn every_method_matches_the_f64_reference() {
+fn every_method_on_list_and_bvh_matches_the_f64_reference() {
     let scenes = [
         ("icosphere", icosphere(2)),
         ("soup", random_soup(300, 11, 0.6)),
@@ -152,14 +164,24 @@ fn every_method_matches_the_f64_reference() {
         if method == Method::Mt97Cull {
             continue;
         }
-        let mut r = renderer(RayCasterOptions {
+        let opts = RayCasterOptions {
             method,
             ..Default::default()
-        });
+        };
+        let mut list = renderer(opts, Accel::None);
+        let mut bvh = renderer(opts, Accel::Bvh);
         for (name, g) in &scenes {
-            let s = r.upload(g).unwrap();
             let rays = random_rays(3000, 5);
-            let res = r.cast_rays(&s, &rays).unwrap();
+            let s = list.upload(g).unwrap();
+            let res = list.cast_rays(&s, &rays).unwrap();
+            let s = bvh.upload(g).unwrap();
+            let through_bvh = bvh.cast_rays(&s, &rays).unwrap();
+            assert_eq!(
+                bits(&res.hits),
+                bits(&through_bvh.hits),
+                "{name} / {}: the BVH differs from the list",
+                method.name()
+            );
             assert_eq!(res.invalid_rays, 0);
             let st = check(g, &rays, &res.hits);
             assert!(
@@ -196,7 +218,7 @@ fn t_is_in_units_of_the_given_direction() {
         ],
         vec![[0, 1, 2], [0, 2, 3]],
     );
-    let mut r = renderer(Default::default());
+    let mut r = renderer(Default::default(), Accel::Auto);
     let s = r.upload(&g).unwrap();
     let rays: Vec<RayDesc> = [0.5f32, 1.0, 2.0]
         .iter()
@@ -223,7 +245,7 @@ fn t_is_in_units_of_the_given_direction() {
 #[test]
 fn invalid_rays_are_counted_misses_without_nan() {
     let g = icosphere(1);
-    let mut r = renderer(Default::default());
+    let mut r = renderer(Default::default(), Accel::Auto);
     let s = r.upload(&g).unwrap();
     let good = RayDesc::new([0.0, 0.0, 3.0], [0.0, 0.0, -1.0]);
     let nan = f32::NAN;
@@ -289,51 +311,84 @@ fn invalid_rays_are_counted_misses_without_nan() {
     assert_eq!(r.cast_rays(&s, &[]).unwrap().hits.len(), 0);
 }
 
-/// Tiny chunks and ray blocks, and a large batch split into host batches, change nothing.
+/// On the list path, tiny triangle chunks (so each ray's best hit is carried across 14 chunks:
+/// `cast_rays.wgsl`'s multi-chunk carry), tiny ray blocks, and a batch split into host
+/// submissions, change nothing.
 #[test]
-fn chunks_and_blocks_do_not_change_the_answer() {
+fn list_chunks_and_blocks_do_not_change_the_answer() {
     let g = random_soup(500, 3, 0.5);
     let rays = random_rays(5000, 9);
-    let mut whole = renderer(RayCasterOptions {
-        max_tests_per_dispatch: u64::MAX / 2,
-        ..Default::default()
-    });
+    // The plan really has middle chunks (neither first nor last), so the carry runs.
+    let steps = tuvcast::gpu::plan::ray_steps(5000, 500, false, 37, 64 * 37, u32::MAX);
+    assert!(steps.iter().any(|s| !s.first_chunk && !s.last_chunk));
+    assert_eq!(steps.iter().filter(|s| s.ray_first == 0).count(), 14);
+    let mut whole = renderer(
+        RayCasterOptions {
+            max_tests_per_dispatch: u64::MAX / 2,
+            ..Default::default()
+        },
+        Accel::None,
+    );
     let s = whole.upload(&g).unwrap();
     let a = whole.cast_rays(&s, &rays).unwrap();
-    let mut split = renderer(RayCasterOptions {
-        max_chunk: 37,
-        max_tests_per_dispatch: 64 * 37,
-        ..Default::default()
-    });
+    let mut split = renderer(
+        RayCasterOptions {
+            max_chunk: 37,
+            max_tests_per_dispatch: 64 * 37,
+            ..Default::default()
+        },
+        Accel::None,
+    );
     split.set_tests_per_submit(200_000);
     let s2 = split.upload(&g).unwrap();
     let b = split.cast_rays(&s2, &rays).unwrap();
-    assert_eq!(
-        bytemuck::cast_slice::<RayHit, u32>(&a.hits),
-        bytemuck::cast_slice::<RayHit, u32>(&b.hits)
-    );
+    assert_eq!(bits(&a.hits), bits(&b.hits));
     check(&g, &rays, &a.hits);
+}
+
+/// On the BVH path, small ray blocks and a batch split into host submissions change nothing,
+/// and equal the list.
+#[test]
+fn bvh_blocks_do_not_change_the_answer() {
+    let g = random_soup(500, 3, 0.5);
+    let rays = random_rays(5000, 9);
+    let mut list = renderer(Default::default(), Accel::None);
+    let s = list.upload(&g).unwrap();
+    let a = list.cast_rays(&s, &rays).unwrap();
+    let mut split = renderer(
+        RayCasterOptions {
+            max_tests_per_dispatch: 64 * 37,
+            ..Default::default()
+        },
+        Accel::Bvh,
+    );
+    split.set_tests_per_submit(20_000);
+    let s2 = split.upload(&g).unwrap();
+    let b = split.cast_rays(&s2, &rays).unwrap();
+    assert_eq!(bits(&a.hits), bits(&b.hits));
 }
 
 /// Mesa 22.3 lavapipe ends an invocation after 65,535 loop iterations: with 70,000 triangles
 /// of which only the last is in the rays' way, an unchunked loop would miss.
 #[test]
-fn last_of_seventy_thousand_triangles_is_tested() {
+fn last_of_seventy_thousand_triangles_is_tested_on_list_and_bvh() {
     let n = 70_000u32;
     let g = tuvcast::procedural::last_one_visible(n);
-    let mut r = renderer(Default::default());
-    let s = r.upload(&g).unwrap();
     let rays: Vec<RayDesc> = (0..64)
         .map(|i| RayDesc::new([(i as f32 / 64.0 - 0.5) * 0.5, -0.2, 2.0], [0.0, 0.0, -1.0]))
         .collect();
-    let res = r.cast_rays(&s, &rays).unwrap();
-    assert!(
-        res.hits.iter().all(|h| h.id == n - 1),
-        "{:?}",
-        res.hits.iter().map(|h| h.id).collect::<Vec<_>>()
-    );
-    // The normal is in the file's vertex order: (1,0,0)-(-1,0,0) × (0,2,0) → +z.
-    assert_eq!(res.hits[0].normal, [0.0, 0.0, 1.0]);
+    for accel in PATHS {
+        let mut r = renderer(Default::default(), accel);
+        let s = r.upload(&g).unwrap();
+        let res = r.cast_rays(&s, &rays).unwrap();
+        assert!(
+            res.hits.iter().all(|h| h.id == n - 1),
+            "{accel:?}: {:?}",
+            res.hits.iter().map(|h| h.id).collect::<Vec<_>>()
+        );
+        // The normal is in the file's vertex order: (1,0,0)-(-1,0,0) × (0,2,0) → +z.
+        assert_eq!(res.hits[0].normal, [0.0, 0.0, 1.0]);
+    }
 }
 
 /// The encode-style path with the caller's own buffers equals the slice path bit for bit.
@@ -342,7 +397,7 @@ fn buffer_path_equals_slice_path() {
     let g = icosphere(2);
     let mut rays = random_rays(777, 21);
     rays[5].dir = [0.0; 3]; // one invalid ray
-    let mut r = renderer(Default::default());
+    let mut r = renderer(Default::default(), Accel::Auto);
     let s = r.upload(&g).unwrap();
     let from_slice = r.cast_rays(&s, &rays).unwrap();
     assert_eq!(from_slice.invalid_rays, 1);

@@ -9,7 +9,8 @@
 #      they need (gcc, Mesa lavapipe from bookworm-backports, assimp-testmodels,
 #      python3-numpy). A stock Debian 12 has no Rust that can build tuvcast (its rustc is 1.63,
 #      and step 1 checks that the scripts say so), so this host's rustup toolchain is
-#      bind-mounted, as a user would have installed it by following that message.
+#      bind-mounted (at the same paths), as a user would have installed it by following that
+#      message.
 # Needs root, debootstrap and network access. Logs go to target/stock-debian/*.log.
 #   scripts/check-stock-debian.sh
 set -euo pipefail
@@ -37,12 +38,14 @@ cleanup() {
 }
 trap cleanup EXIT
 bind "$repo" "$repo"
-bind "$cargo_home" /opt/cargo
-bind "$rustup_home" /opt/rustup
+# At the same paths as here, so that cargo in the root builds the same artefacts as this host
+# (the registry's paths are in them) and reuses this checkout's target/ instead of clobbering it.
+bind "$cargo_home" "$cargo_home"
+bind "$rustup_home" "$rustup_home"
 bind /dev /dev
 mkdir -p "$root/proc" && mount -t proc proc "$root/proc" && mounts+=("$root/proc")
 cp /etc/resolv.conf "$root/etc/resolv.conf"
-in_root() { chroot "$root" env -i HOME=/root LANG=C.UTF-8 "$@"; }
+in_root() { chroot "$root" env -i HOME=/root LANG=C.UTF-8 PATH=/usr/sbin:/usr/bin:/sbin:/bin "$@"; }
 fail=0
 expect_message() {
   local what="$1" pattern="$2" log="$3"
@@ -70,7 +73,7 @@ else
   expect_message "not root, no sudo" "needs root" "$base/no-root.log" \
     in_root su tester -c "env -i HOME=/home/tester PATH=/opt/stand-in:/usr/bin:/bin bash -c 'cd $repo && scripts/test.sh'"
 fi
-rust_env=(PATH=/opt/cargo/bin:/usr/sbin:/usr/bin:/sbin:/bin CARGO_HOME=/opt/cargo RUSTUP_HOME=/opt/rustup)
+rust_env=(PATH="$cargo_home/bin:/usr/sbin:/usr/bin:/sbin:/bin" CARGO_HOME="$cargo_home" RUSTUP_HOME="$rustup_home")
 for cmd in render-default.sh test.sh; do
   if in_root "${rust_env[@]}" bash -c "cd '$repo' && scripts/$cmd" >"$base/$cmd.log" 2>&1; then
     echo "ok: scripts/$cmd as root on a stock Debian 12 ($(grep -E 'tuvcast:|test.sh:' "$base/$cmd.log" | tail -n 1 | cut -c1-100))"

@@ -7,8 +7,10 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// The file could not be read (missing, unreadable, or a directory).
-    #[error("{path}: cannot read file: {source}")]
+    /// The file could not be read (missing, unreadable, or a directory). The OS error is the
+    /// [source](std::error::Error::source), not part of this message: print the chain
+    /// (anyhow's `{:#}`) to see both, once each.
+    #[error("{path}: cannot read file")]
     Io {
         path: PathBuf,
         #[source]
@@ -43,6 +45,9 @@ pub enum Error {
     /// The requested scene, camera or mesh does not exist.
     #[error("{0}")]
     NotFound(String),
+    /// A user-supplied BVH does not fit the geometry it is uploaded with.
+    #[error("invalid BVH: {0}")]
+    InvalidBvh(crate::accel::BvhError),
     /// A parameter is out of range (resolution 0, NaN camera, zero fov, ...).
     #[error("invalid argument: {0}")]
     InvalidArgument(String),
@@ -81,6 +86,12 @@ pub enum Error {
         actual: PathBuf,
         reason: String,
     },
+}
+
+impl From<crate::accel::BvhError> for Error {
+    fn from(e: crate::accel::BvhError) -> Self {
+        Error::InvalidBvh(e)
+    }
 }
 
 /// Shorthand used across the crate.

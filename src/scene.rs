@@ -137,6 +137,11 @@ impl Geometry {
     pub fn triangle_count(&self) -> usize {
         self.triangles.len()
     }
+    /// Whether triangle `id` is mirrored: `mirrored[id]`, false where a hand-built geometry's
+    /// `mirrored` is shorter than its triangle list.
+    pub fn is_mirrored(&self, id: usize) -> bool {
+        self.mirrored.get(id).copied().unwrap_or(false)
+    }
     /// The three vertices of triangle `id`, in index order (A, B, C).
     pub fn triangle(&self, id: usize) -> [Vec3; 3] {
         let [a, b, c] = self.triangles[id];

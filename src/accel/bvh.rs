@@ -32,7 +32,7 @@ use glam::Vec3;
 use super::config::{BuildConfig, BuildStats};
 use super::ray_box::{overlaps, RayBox};
 use super::{in_range, Hit, TriangleTest};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::scene::Geometry;
 
 pub use crate::layout::BvhNode;
@@ -71,11 +71,60 @@ pub struct Bvh {
     pub(super) stats: BuildStats,
 }
 
+/// A BVH's raw arrays, as [`Bvh::from_parts`] takes them and [`Bvh::into_parts`] gives them
+/// back (to store a tree and load it again, or to test the validator). Nothing here is
+/// trusted: the GPU upload checks a `Bvh` made from parts like any other
+/// ([`CheckedBvh`](super::CheckedBvh)).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BvhParts {
+    /// Nodes, root first, in the depth-first layout of the [module](self).
+    pub nodes: Vec<BvhNode>,
+    /// Index triples in leaf order.
+    pub triangles: Vec<[u32; 3]>,
+    /// Reordered position → original triangle id.
+    pub original_ids: Vec<u32>,
+    /// Largest coordinate magnitude of the geometry.
+    pub scene_scale: f32,
+    /// Longest root-to-leaf path in edges, as claimed (the validator recomputes it).
+    pub depth: u32,
+}
+
 impl Bvh {
     /// Builds a binned-SAH BVH over `geom` (see [`BuildConfig`]). Fails on a configuration out
     /// of range, an index outside `geom.positions`, or more than 2^31 − 1 triangles.
     pub fn build(geom: &Geometry, config: &BuildConfig) -> Result<Bvh> {
         super::build::build(geom, config)
+    }
+
+    /// A BVH from raw arrays, unchecked: [`CheckedBvh::new`](super::CheckedBvh::new) checks it
+    /// against a geometry, and the GPU upload takes only a checked one. Its CPU traversal
+    /// ([`Bvh::intersect`]) may panic on a malformed tree; check it first. Build statistics
+    /// other than the depth and the counts are zero.
+    pub fn from_parts(parts: BvhParts) -> Bvh {
+        let stats = BuildStats {
+            node_count: parts.nodes.len(),
+            leaf_count: parts.nodes.iter().filter(|n| n.is_leaf()).count(),
+            depth: parts.depth,
+            ..BuildStats::default()
+        };
+        Bvh {
+            nodes: parts.nodes,
+            triangles: parts.triangles,
+            original_ids: parts.original_ids,
+            scene_scale: parts.scene_scale,
+            stats,
+        }
+    }
+
+    /// The raw arrays (see [`Bvh::from_parts`]).
+    pub fn into_parts(self) -> BvhParts {
+        BvhParts {
+            depth: self.stats.depth,
+            nodes: self.nodes,
+            triangles: self.triangles,
+            original_ids: self.original_ids,
+            scene_scale: self.scene_scale,
+        }
     }
 
     /// The nodes, root first; never empty. Upload with `bytemuck::cast_slice(bvh.nodes())`.
@@ -126,10 +175,24 @@ impl Bvh {
     }
 
     /// Per-triangle data (by original id, such as `Geometry::mirrored`) in the BVH's order.
-    pub fn reorder<T: Clone>(&self, per_triangle: &[T]) -> Vec<T> {
+    /// Fails with [`Error::InvalidArgument`] unless `per_triangle` has one entry per triangle
+    /// (a hand-built `Geometry` may have a short `mirrored`; see [`Geometry::is_mirrored`]).
+    pub fn reorder<T: Clone>(&self, per_triangle: &[T]) -> Result<Vec<T>> {
+        if per_triangle.len() != self.original_ids.len() {
+            return Err(Error::InvalidArgument(format!(
+                "per-triangle data has {} entries, but the BVH has {} triangles",
+                per_triangle.len(),
+                self.original_ids.len()
+            )));
+        }
+        // `get`: a BVH from parts may hold an id out of range.
         self.original_ids
             .iter()
-            .map(|&id| per_triangle[id as usize].clone())
+            .map(|&id| {
+                per_triangle.get(id as usize).cloned().ok_or_else(|| {
+                    Error::InvalidArgument(format!("the BVH's id map holds {id}, out of range"))
+                })
+            })
             .collect()
     }
 

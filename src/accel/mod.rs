@@ -12,15 +12,17 @@ pub mod bvh;
 pub mod config;
 pub mod policy;
 pub mod ray_box;
+pub mod validate;
 
 use glam::Vec3;
 
 use crate::scene::Geometry;
 
-pub use bvh::{Bvh, BvhNode, TraversalStats, MAX_STACK};
+pub use bvh::{Bvh, BvhNode, BvhParts, TraversalStats, MAX_STACK};
 pub use config::{BuildConfig, BuildStats};
 pub use policy::{Accel, AUTO_BVH_MIN_TRIANGLES};
 pub use ray_box::RayBox;
+pub use validate::{BvhError, CheckedBvh};
 
 /// WGSL declarations mirroring this module: the node struct, the constants and the ray/box
 /// test (`bvh_ray`, `bvh_interval`, `bvh_overlaps`). Prepend to a shader that traverses.

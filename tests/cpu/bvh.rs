@@ -750,6 +750,6 @@ fn reorder_follows_original_ids() {
     let g = soup(100, 5, 3.0, 0.5);
     let bvh = Bvh::build(&g, &BuildConfig::default()).unwrap();
     let ids: Vec<u32> = (0..100).collect();
-    assert_eq!(bvh.reorder(&ids), bvh.original_ids());
+    assert_eq!(bvh.reorder(&ids).unwrap(), bvh.original_ids());
     assert!(bvh.bytes_per_triangle() > 16.0);
 }

@@ -22,7 +22,7 @@
 
 use std::mem::size_of;
 
-use crate::accel::{BuildStats, Bvh, MAX_STACK};
+use crate::accel::{BuildStats, Bvh, CheckedBvh};
 use crate::error::{Error, Result};
 use crate::gpu::kit::bind::{entry, BVH_FIRST};
 use crate::gpu::kit::buffers::binding_max;
@@ -129,30 +129,19 @@ pub(super) struct Uploaded {
     pub buffers: BvhBuffers,
 }
 
-/// Uploads `geometry` with a BVH already built over it (by [`Bvh::build`] on this geometry),
-/// and `method`'s per-triangle data computed from the REORDERED triangles (the shader's
-/// `intersect` gets the reordered index as `tri`), split over bindings where one is too small.
+/// Uploads a BVH checked against its geometry ([`CheckedBvh`]: every index, leaf range and
+/// child in range, the depth recomputed), and `method`'s per-triangle data computed from the
+/// REORDERED triangles (the shader's `intersect` gets the reordered index as `tri`), split
+/// over bindings where one is too small.
 pub(super) fn upload(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
-    geometry: &Geometry,
-    bvh: &Bvh,
+    checked: &CheckedBvh<'_>,
     method: Method,
 ) -> Result<Uploaded> {
+    let (bvh, geometry) = (checked.bvh(), checked.geometry());
+    // Finite positions (the indices are the checked BVH's).
     validate(geometry)?;
-    if bvh.triangle_count() != geometry.triangle_count() {
-        return Err(Error::InvalidArgument(format!(
-            "the BVH has {} triangles but the geometry {}",
-            bvh.triangle_count(),
-            geometry.triangle_count()
-        )));
-    }
-    if bvh.depth() as usize > MAX_STACK {
-        return Err(Error::InvalidArgument(format!(
-            "BVH depth {} exceeds the shader's stack of {MAX_STACK}",
-            bvh.depth()
-        )));
-    }
     let nv = geometry.positions.len() as u64;
     let nt = geometry.triangle_count() as u64;
     let nn = bvh.nodes().len() as u64;
@@ -177,11 +166,14 @@ pub(super) fn upload(
             method.name()
         )));
     }
+    let mirrored: Vec<bool> = (bvh.original_ids().iter())
+        .map(|&id| geometry.is_mirrored(id as usize))
+        .collect();
     let method_data = if method.vec4s_per_triangle() > 0 {
         let reordered = Geometry {
             positions: geometry.positions.clone(),
             triangles: bvh.triangles().to_vec(),
-            mirrored: bvh.reorder(&geometry.mirrored),
+            mirrored: mirrored.clone(),
         };
         method.precompute(&reordered)
     } else {
@@ -197,7 +189,7 @@ pub(super) fn upload(
     };
     scoped(device, wgpu::ErrorFilter::OutOfMemory, what, || {
         let pos = pack_positions(geometry);
-        let tris = pack_triangles(bvh.triangles(), &bvh.reorder(&geometry.mirrored));
+        let tris = pack_triangles(bvh.triangles(), &mirrored);
         let [positions, positions1] = two_parts(
             device,
             queue,

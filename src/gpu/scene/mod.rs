@@ -8,7 +8,7 @@ pub mod pack;
 pub use bvh::{bvh_gpu_bytes, BvhInfo, NODE_BINDINGS, TRIANGLE_BINDINGS, VERTEX_BINDINGS};
 pub use pack::{pack, Packed, TRIANGLE_BYTES, VERTEX_BYTES};
 
-use crate::accel::{Accel, BuildConfig, Bvh};
+use crate::accel::{Accel, BuildConfig, Bvh, CheckedBvh};
 use crate::error::{Error, Result};
 use crate::gpu::kit::bind::{entry, POSITIONS, TRIANGLES, TRI_DATA};
 use crate::gpu::kit::buffers::{binding_max, create, grown_size};
@@ -150,9 +150,13 @@ impl GpuScene {
         Self::upload_bvh_for(device, queue, geometry, bvh, Method::default())
     }
 
-    /// Uploads `geometry` with a BVH already built over it (by [`Bvh::build`] on this
-    /// geometry), and `method`'s per-triangle data computed from the REORDERED triangles (the
-    /// shader's `intersect` gets the reordered index as `tri`).
+    /// Uploads `geometry` with a BVH built over it (by [`Bvh::build`] on this geometry, or
+    /// assembled with [`Bvh::from_parts`]), and `method`'s per-triangle data computed from the
+    /// REORDERED triangles (the shader's `intersect` gets the reordered index as `tri`).
+    ///
+    /// The shaders run unchecked, so the BVH is checked against `geometry` first
+    /// ([`CheckedBvh::new`]): a BVH of another geometry, or a malformed one, fails with
+    /// [`Error::InvalidBvh`] naming the first fault.
     pub fn upload_bvh_for(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -160,7 +164,18 @@ impl GpuScene {
         bvh: &Bvh,
         method: Method,
     ) -> Result<GpuScene> {
-        let up = bvh::upload(device, queue, geometry, bvh, method)?;
+        Self::upload_checked_bvh(device, queue, &CheckedBvh::new(bvh, geometry)?, method)
+    }
+
+    /// [`GpuScene::upload_bvh_for`] with a BVH already checked against its geometry.
+    pub fn upload_checked_bvh(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        checked: &CheckedBvh<'_>,
+        method: Method,
+    ) -> Result<GpuScene> {
+        let geometry = checked.geometry();
+        let up = bvh::upload(device, queue, checked, method)?;
         Ok(GpuScene {
             positions: up.positions,
             triangles: up.triangles,

@@ -21,7 +21,7 @@ use crate::gpu::kit::{
     Scratch,
 };
 use crate::gpu::plan::{Kernel, Plan};
-use crate::gpu::scene::GpuScene;
+use crate::gpu::scene::{GpuScene, Stamp};
 use crate::layout::{CastParams, Hit};
 use crate::shaders;
 
@@ -30,6 +30,8 @@ struct Prepared {
     resolve_bg: wgpu::BindGroup,
     bvh: bool,
     plan: Plan,
+    /// The scene's generation the bind groups were built at.
+    scene: Stamp,
 }
 
 /// Tuvcast's compute pipelines plus per-view scratch buffers (grown as needed, reused).
@@ -133,6 +135,7 @@ impl RayCaster {
             resolve_bg,
             bvh: scene.is_bvh(),
             plan,
+            scene: scene.stamp(),
         });
         Ok(&self.prepared.as_ref().unwrap().plan)
     }
@@ -249,6 +252,7 @@ impl RayCaster {
         let p = self.prepared.as_ref().ok_or_else(|| {
             Error::InvalidArgument("RayCaster::encode called before prepare".into())
         })?;
+        p.scene.check("RayCaster")?;
         let dispatches = p.plan.dispatches();
         if range.end > dispatches.len() {
             return Err(Error::InvalidArgument(format!(

@@ -44,12 +44,21 @@ impl Targets<'_> {
                     tex.usage()
                 )));
             }
+            // The resolve pass binds a default view: with more than one mip level or layer
+            // that view is not the single storage view its layout takes, and wgpu would raise
+            // a validation error (or panic without an error scope) instead of an `Error`.
             if tex.dimension() != wgpu::TextureDimension::D2
                 || tex.depth_or_array_layers() != 1
                 || tex.sample_count() != 1
+                || tex.mip_level_count() != 1
             {
                 return Err(Error::InvalidArgument(format!(
-                    "{name} target must be a single-sampled 2-D texture with one layer"
+                    "{name} target must be a single-sampled 2-D texture with one layer and one \
+                     mip level (has {:?}, {} layers, {} samples, {} mip levels)",
+                    tex.dimension(),
+                    tex.depth_or_array_layers(),
+                    tex.sample_count(),
+                    tex.mip_level_count()
                 )));
             }
             let s = (tex.width(), tex.height());

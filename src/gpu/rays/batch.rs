@@ -7,7 +7,7 @@ use crate::gpu::kit::params::{offset, slot_binding};
 use crate::gpu::kit::{compute_pipeline, pass_layout_entries, scoped, Output, ParamSlots};
 use crate::gpu::pass::RayCasterOptions;
 use crate::gpu::plan::ray_steps;
-use crate::gpu::scene::GpuScene;
+use crate::gpu::scene::{GpuScene, Stamp};
 use crate::layout::RayParams;
 use crate::shaders;
 
@@ -16,6 +16,8 @@ struct PreparedBatch {
     /// (param slot, workgroups) per dispatch.
     steps: Vec<(u32, u32)>,
     bvh: bool,
+    /// The scene's generation the bind group was built at.
+    scene: Stamp,
 }
 
 /// The ray-batch pipelines (plain list and BVH) plus their parameter buffer (grown as needed,
@@ -90,6 +92,7 @@ impl RayBatch {
                 bind_group: None,
                 steps: Vec::new(),
                 bvh: false,
+                scene: scene.stamp(),
             });
             return Ok(());
         }
@@ -138,6 +141,7 @@ impl RayBatch {
             bind_group: Some(bind_group),
             steps,
             bvh,
+            scene: scene.stamp(),
         });
         Ok(())
     }
@@ -147,6 +151,7 @@ impl RayBatch {
         let p = self.prepared.as_ref().ok_or_else(|| {
             Error::InvalidArgument("RayBatch::encode called before prepare".into())
         })?;
+        p.scene.check("RayBatch")?;
         let Some(bind_group) = &p.bind_group else {
             return Ok(());
         };

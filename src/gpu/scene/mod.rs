@@ -3,10 +3,14 @@
 //! both, are in [`mod@pack`]; what to upload with is [`UploadOptions`].
 
 pub mod bvh;
+mod generation;
 pub mod pack;
 
 pub use bvh::{bvh_gpu_bytes, BvhInfo, NODE_BINDINGS, TRIANGLE_BINDINGS, VERTEX_BINDINGS};
 pub use pack::{pack, Packed, TRIANGLE_BYTES, VERTEX_BYTES};
+pub(crate) use generation::Stamp;
+
+use generation::Generation;
 
 use crate::accel::{Accel, BuildConfig, Bvh, CheckedBvh};
 use crate::error::{Error, Result};
@@ -59,6 +63,9 @@ pub struct GpuScene {
     pub(crate) vertex_count: u32,
     pub(crate) triangle_count: u32,
     pub(crate) accel: SceneAccel,
+    /// Bumped by every [`GpuScene::update`]; passes that cache bind groups keep a
+    /// [`Stamp`] of it and refuse to encode with stale ones.
+    generation: Generation,
 }
 
 const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::COPY_DST);
@@ -104,6 +111,7 @@ impl GpuScene {
                 vertex_count: 0,
                 triangle_count: 0,
                 accel: SceneAccel::List,
+                generation: Generation::default(),
             })
         })?;
         s.write(queue, &packed);
@@ -184,6 +192,7 @@ impl GpuScene {
             vertex_count: geometry.positions.len() as u32,
             triangle_count: geometry.triangle_count() as u32,
             accel: SceneAccel::Bvh(up.buffers),
+            generation: Generation::default(),
         })
     }
 
@@ -198,6 +207,10 @@ impl GpuScene {
     /// On an error the previous geometry stays in place.
     /// A scene with a BVH is rebuilt and re-uploaded with the default
     /// [`BuildConfig`].
+    ///
+    /// Bumps [`GpuScene::generation`]: a [`crate::RayCaster`] or [`crate::RayBatch`] prepared
+    /// before then refuses to encode ([`Error::InvalidArgument`]) until prepared again, as its
+    /// bind groups hold the old buffers.
     pub fn update(
         &mut self,
         device: &wgpu::Device,
@@ -206,7 +219,11 @@ impl GpuScene {
     ) -> Result<()> {
         if self.is_bvh() {
             let opts = UploadOptions::with_accel(Accel::Bvh);
-            *self = GpuScene::upload_accel(device, queue, geometry, &opts, self.method)?;
+            let mut fresh = GpuScene::upload_accel(device, queue, geometry, &opts, self.method)?;
+            // The same scene to its passes: keep the counter their stamps share.
+            std::mem::swap(&mut fresh.generation, &mut self.generation);
+            *self = fresh;
+            self.generation.bump();
             return Ok(());
         }
         let packed = pack(geometry, &device.limits())?;
@@ -239,7 +256,18 @@ impl GpuScene {
         }
         self.write(queue, &packed);
         self.write_method_data(queue, &data);
+        self.generation.bump();
         Ok(())
+    }
+
+    /// How many times [`GpuScene::update`] has changed this scene (0 after upload).
+    pub fn generation(&self) -> u64 {
+        self.generation.get()
+    }
+
+    /// What a pass keeps with the bind groups it builds from this scene.
+    pub(crate) fn stamp(&self) -> Stamp {
+        self.generation.stamp()
     }
 
     fn check_size(device: &wgpu::Device, what: &str, n: u64, g: &Geometry) -> Result<()> {

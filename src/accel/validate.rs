@@ -137,7 +137,10 @@ fn check_triangles(bvh: &Bvh, g: &Geometry) -> Result<(), BvhError> {
             Some(s) if !*s => *s = true,
             _ => return Err(BvhError::BadId { at, id }),
         }
-        if tris[at] != g.triangles[id as usize] {
+    }
+    // After the whole permutation: a repeated id is named as such, not as a wrong triangle.
+    for (at, (&id, t)) in ids.iter().zip(tris).enumerate() {
+        if *t != g.triangles[id as usize] {
             return Err(BvhError::OtherTriangle { at, id });
         }
     }

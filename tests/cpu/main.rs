@@ -14,6 +14,7 @@ mod common;
 mod assimp_models;
 mod bad_numeric;
 mod bvh;
+mod bvh_validate;
 mod bvh_wgsl;
 mod conformance;
 mod fuzz_regressions;

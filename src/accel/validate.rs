@@ -45,7 +45,11 @@ pub enum BvhError {
     #[error(
         "reordered triangle {at} has vertex index {index}, but the geometry has {vertices} vertices"
     )]
-    VertexOutOfRange { at: usize, index: u32, vertices: usize },
+    VertexOutOfRange {
+        at: usize,
+        index: u32,
+        vertices: usize,
+    },
     #[error("the id map gives reordered triangle {at} the id {id}, out of range or repeated")]
     BadId { at: usize, id: u32 },
     #[error(
@@ -53,7 +57,11 @@ pub enum BvhError {
     )]
     OtherTriangle { at: usize, id: u32 },
     #[error("node {node} has child {child}, outside the {nodes} nodes")]
-    ChildOutOfRange { node: usize, child: u32, nodes: usize },
+    ChildOutOfRange {
+        node: usize,
+        child: u32,
+        nodes: usize,
+    },
     #[error("node {node}'s second child {child} does not point forward (a walk might not end)")]
     ChildNotForward { node: usize, child: u32 },
     #[error("node {node} is reached twice")]
@@ -62,7 +70,9 @@ pub enum BvhError {
     NotDepthFirst { node: usize, expected: usize },
     #[error("node {node} is not reachable from the root")]
     Unreached { node: usize },
-    #[error("leaf {node} holds triangles {first}..{first}+{count}, past the {triangles} triangles")]
+    #[error(
+        "leaf {node} holds triangles {first}..{first}+{count}, past the {triangles} triangles"
+    )]
     LeafPastEnd {
         node: usize,
         first: u32,
@@ -75,7 +85,9 @@ pub enum BvhError {
     TooDeep { depth: usize, max: usize },
     #[error("the BVH says it is {stored} deep, but it is {actual} deep")]
     WrongDepth { stored: u32, actual: usize },
-    #[error("the scene scale {stored} does not cover the vertices used (largest magnitude {needed})")]
+    #[error(
+        "the scene scale {stored} does not cover the vertices used (largest magnitude {needed})"
+    )]
     SceneScale { stored: f32, needed: f32 },
 }
 

@@ -36,7 +36,11 @@ fn every_built_tree_passes() {
             cfg.max_leaf = max_leaf;
             let bvh = Bvh::build(&g, &cfg).unwrap();
             let checked = CheckedBvh::new(&bvh, &g);
-            assert!(checked.is_ok(), "{} triangles: {checked:?}", g.triangle_count());
+            assert!(
+                checked.is_ok(),
+                "{} triangles: {checked:?}",
+                g.triangle_count()
+            );
             // From parts and back is the same tree, and passes too.
             assert_eq!(check(bvh.into_parts(), &g), Ok(()));
         }
@@ -79,7 +83,10 @@ fn a_bad_id_map_is_refused() {
     let g = random_soup(40, 3, 0.2);
     let mut p = built(&g);
     p.original_ids[5] = 40;
-    assert!(matches!(check(p, &g), Err(BvhError::BadId { at: 5, id: 40 })));
+    assert!(matches!(
+        check(p, &g),
+        Err(BvhError::BadId { at: 5, id: 40 })
+    ));
     let mut p = built(&g);
     p.original_ids[5] = p.original_ids[6];
     assert!(matches!(check(p, &g), Err(BvhError::BadId { .. })));

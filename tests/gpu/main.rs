@@ -15,5 +15,6 @@ mod gpu_reference;
 mod methods;
 mod rays;
 mod real_accuracy;
+mod safety;
 mod scale_sweep;
 mod stability;

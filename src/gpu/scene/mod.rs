@@ -7,8 +7,8 @@ mod generation;
 pub mod pack;
 
 pub use bvh::{bvh_gpu_bytes, BvhInfo, NODE_BINDINGS, TRIANGLE_BINDINGS, VERTEX_BINDINGS};
-pub use pack::{pack, Packed, TRIANGLE_BYTES, VERTEX_BYTES};
 pub(crate) use generation::Stamp;
+pub use pack::{pack, Packed, TRIANGLE_BYTES, VERTEX_BYTES};
 
 use generation::Generation;
 

@@ -94,6 +94,26 @@ impl From<crate::accel::BvhError> for Error {
     }
 }
 
+/// `err` and its [sources](std::error::Error::source), joined by ": ", each said once. The
+/// convention is that an error either prints its source or returns it, never both (tuvcast's
+/// own variants keep it); where one breaks it (the OS error inside a third-party error, say),
+/// a source whose message the text so far already contains is left out, so a missing file
+/// reads "…: cannot read file: No such file or directory (os error 2)", not with the OS error
+/// twice. The CLI prints its errors with this.
+pub fn report(err: &(dyn std::error::Error + 'static)) -> String {
+    let mut out = err.to_string();
+    let mut next = err.source();
+    while let Some(e) = next {
+        let m = e.to_string();
+        if !m.is_empty() && !out.contains(&m) {
+            out.push_str(": ");
+            out.push_str(&m);
+        }
+        next = e.source();
+    }
+    out
+}
+
 /// Shorthand used across the crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 

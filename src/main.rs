@@ -48,7 +48,9 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => ExitCode::from(code as u8),
         Err(e) => {
-            eprintln!("tuvcast: error: {e:#}");
+            // Each cause once (see `tuvcast::error::report`), not anyhow's `{:#}`, which
+            // repeats a cause that an error both prints and returns.
+            eprintln!("tuvcast: error: {}", tuvcast::error::report(e.as_ref()));
             ExitCode::from(2)
         }
     }

@@ -5,3 +5,4 @@
 mod atomic_output;
 mod cli;
 mod cli_diff;
+mod error_messages;

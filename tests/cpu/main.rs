@@ -17,6 +17,7 @@ mod bvh;
 mod bvh_validate;
 mod bvh_wgsl;
 mod conformance;
+mod error_report;
 mod fuzz_regressions;
 mod golden_harness;
 mod hostile_input;

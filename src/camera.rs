@@ -44,13 +44,35 @@ impl Projection {
 }
 
 /// A camera fitted to an image: size, projection and placement.
+///
+/// The fields are private so that every camera has passed [`Camera::new`]'s checks (a size of
+/// at least 1×1, finite positive intrinsics or view size, a finite invertible pose made rigid):
+/// the ray generator the shaders evaluate is then finite. Build one with [`Camera::new`],
+/// [`Camera::perspective_vfov`] or [`Camera::framing`], read it with the getters, and change
+/// it with [`Camera::with_size`] or [`Camera::with_pose`], which check again.
+///
+/// ```compile_fail,E0451
+/// // A camera of size 0 with NaN intrinsics cannot be written down...
+/// let c = tuvcast::Camera {
+///     width: 0,
+///     height: 0,
+///     projection: tuvcast::Projection::Orthographic { width: f64::NAN, height: 1.0 },
+///     cam_to_world: glam::DMat4::ZERO,
+/// };
+/// ```
+///
+/// ```compile_fail,E0616
+/// // ...nor made from a valid one.
+/// let mut c = tuvcast::Camera::framing(&tuvcast::Bounds::EMPTY, 8, 8).unwrap();
+/// c.width = 0;
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
-    pub width: u32,
-    pub height: u32,
-    pub projection: Projection,
+    width: u32,
+    height: u32,
+    projection: Projection,
     /// Camera-to-world, glTF frame (+X right, +Y up, −Z forward), rigid.
-    pub cam_to_world: DMat4,
+    cam_to_world: DMat4,
 }
 
 /// A ray in f64.
@@ -233,6 +255,32 @@ impl Camera {
         let eye = center + dir * dist;
         let c2w = look_at(eye, center, DVec3::Y)?;
         Camera::perspective_vfov(width, height, vfov, c2w)
+    }
+
+    /// Image width in pixels (at least 1).
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+    /// Image height in pixels (at least 1).
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+    /// The projection, in pixels (pinhole) or scene units (orthographic).
+    pub fn projection(&self) -> Projection {
+        self.projection
+    }
+    /// Camera-to-world, glTF frame (+X right, +Y up, −Z forward), rigid.
+    pub fn cam_to_world(&self) -> DMat4 {
+        self.cam_to_world
+    }
+    /// This camera with another pose, checked as by [`Camera::new`].
+    pub fn with_pose(&self, cam_to_world: DMat4) -> Result<Camera> {
+        Camera::new(self.width, self.height, self.projection, cam_to_world)
+    }
+    /// This camera's projection and pose at another image size, unscaled (intrinsics stay in
+    /// the old pixels), checked as by [`Camera::new`].
+    pub fn with_size(&self, width: u32, height: u32) -> Result<Camera> {
+        Camera::new(width, height, self.projection, self.cam_to_world)
     }
 
     /// World-space unit optical axis.

@@ -203,7 +203,7 @@ pub fn run_embed(
     scene: &Scene,
     camera: &Camera,
 ) -> Result<EmbedOutput> {
-    let (w, h) = (camera.width, camera.height);
+    let (w, h) = (camera.width(), camera.height());
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     use wgpu::TextureUsages as U;
 
@@ -290,7 +290,7 @@ pub fn run_embed(
 
     // Shading range from the scene's bounding sphere as seen from the camera.
     let bounds = scene.bounds();
-    let eye = camera.cam_to_world.w_axis.truncate();
+    let eye = camera.cam_to_world().w_axis.truncate();
     let (c, r) = if bounds.is_empty() {
         (glam::DVec3::ZERO, 1.0)
     } else {

@@ -93,7 +93,7 @@ impl CameraArgs {
         } else if self.target.is_some() {
             bail!("--target needs --eye");
         } else {
-            Camera::framing(&bounds, width, height)?.cam_to_world
+            Camera::framing(&bounds, width, height)?.cam_to_world()
         };
 
         // Projection.

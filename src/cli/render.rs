@@ -65,12 +65,12 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     let max_pixels = a
         .max_image_pixels
         .unwrap_or(tuvcast::DEFAULT_MAX_IMAGE_PIXELS);
-    let pixels = camera.width as u64 * camera.height as u64;
+    let pixels = camera.width() as u64 * camera.height() as u64;
     if pixels > max_pixels {
         anyhow::bail!(
             "image {}x{} has {pixels} pixels, above the limit of {max_pixels} (--max-image-pixels)",
-            camera.width,
-            camera.height
+            camera.width(),
+            camera.height()
         );
     }
     let load_ms = ms(t0);
@@ -172,7 +172,7 @@ fn rows(m: glam::DMat4) -> [[f64; 4]; 4] {
 }
 
 pub fn camera_json(c: &Camera) -> serde_json::Value {
-    let (kind, extra) = match c.projection {
+    let (kind, extra) = match c.projection() {
         Projection::Perspective { fx, fy, cx, cy } => (
             "perspective",
             json!({ "fx": fx, "fy": fy, "cx": cx, "cy": cy }),
@@ -186,7 +186,7 @@ pub fn camera_json(c: &Camera) -> serde_json::Value {
         "projection": kind,
         "params": extra,
         "K": c.k_matrix(),
-        "cam_to_world": rows(c.cam_to_world),
+        "cam_to_world": rows(c.cam_to_world()),
         "cam_to_world_opencv": rows(c.cam_to_world_opencv()),
     })
 }

@@ -148,7 +148,7 @@ impl Renderer {
         camera: &Camera,
         opts: &RenderOptions,
     ) -> Result<Frame> {
-        let (w, h) = (camera.width, camera.height);
+        let (w, h) = (camera.width(), camera.height());
         if opts.depth != DepthKind::RayT {
             return Err(Error::InvalidArgument(
                 "Renderer::render reads ray t back and computes z itself (Frame::z): \
@@ -317,7 +317,7 @@ fn read_frame(device: &wgpu::Device, set: &TargetSet, camera: &Camera) -> Result
 
 /// Camera-space z from ray distance t, in f64 with the camera's exact ray directions.
 pub fn camera_z(camera: &Camera, t: &[f32], ids: &[u32]) -> Vec<f32> {
-    let w = camera.width as usize;
+    let w = camera.width() as usize;
     let fwd = camera.forward();
     t.iter()
         .zip(ids)
@@ -326,7 +326,7 @@ pub fn camera_z(camera: &Camera, t: &[f32], ids: &[u32]) -> Vec<f32> {
             if id == MISS_ID {
                 return f32::INFINITY;
             }
-            match camera.projection {
+            match camera.projection() {
                 Projection::Orthographic { .. } => t,
                 Projection::Perspective { .. } => {
                     let r = camera.pixel_ray((i % w) as u32, (i / w) as u32);

@@ -139,11 +139,11 @@ impl ReferenceFrame {
         t_max: f64,
         edge_rel: f64,
     ) -> ReferenceFrame {
-        let n = camera.width as usize * camera.height as usize;
+        let n = camera.width() as usize * camera.height() as usize;
         let mut hits = Vec::with_capacity(n);
         let mut near = Vec::with_capacity(n);
-        for row in 0..camera.height {
-            for col in 0..camera.width {
+        for row in 0..camera.height() {
+            for col in 0..camera.width() {
                 let ray = camera.pixel_ray(col, row);
                 hits.push(nearest_f64(geom, &ray, t_min, t_max));
                 let scale = ray.origin.length();
@@ -153,8 +153,8 @@ impl ReferenceFrame {
             }
         }
         ReferenceFrame {
-            width: camera.width,
-            height: camera.height,
+            width: camera.width(),
+            height: camera.height(),
             hits,
             near_edge: near,
         }

@@ -16,6 +16,7 @@ mod bad_numeric;
 mod bvh;
 mod bvh_validate;
 mod bvh_wgsl;
+mod camera_checked;
 mod conformance;
 mod error_report;
 mod fuzz_regressions;

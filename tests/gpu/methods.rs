@@ -98,8 +98,8 @@ fn gpu_matches_the_cpu_mirror_per_pixel() {
         .unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
     let g = scene();
     let cam = camera();
-    let rays: Vec<Ray32> = (0..cam.height)
-        .flat_map(|row| (0..cam.width).map(move |col| (col, row)))
+    let rays: Vec<Ray32> = (0..cam.height())
+        .flat_map(|row| (0..cam.width()).map(move |col| (col, row)))
         .map(|(col, row)| {
             let r = cam.pixel_ray(col, row);
             Ray32 {

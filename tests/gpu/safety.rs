@@ -96,7 +96,7 @@ fn a_malformed_bvh_is_refused_at_upload() {
 /// Depth bits and ids of one view through the embedded pass.
 fn cast(ctx: &GpuContext, caster: &mut RayCaster, scene: &GpuScene, cam: &Camera) -> Vec<u32> {
     let (d, q) = (&ctx.device, &ctx.queue);
-    let (w, h) = (cam.width, cam.height);
+    let (w, h) = (cam.width(), cam.height());
     let [depth, bary, ids] = create_targets(d, w, h, wgpu::TextureUsages::COPY_SRC);
     let targets = Targets {
         depth: &depth,
@@ -173,8 +173,8 @@ fn a_ray_batch_prepared_before_update_refuses_then_matches_a_fresh_upload() {
     let (d, q) = (&ctx.device, &ctx.queue);
     let (small, big) = (icosphere(1), icosphere(3));
     let cam = camera(16, 12);
-    let rays: Vec<RayDesc> = (0..cam.height)
-        .flat_map(|r| (0..cam.width).map(move |c| (c, r)))
+    let rays: Vec<RayDesc> = (0..cam.height())
+        .flat_map(|r| (0..cam.width()).map(move |c| (c, r)))
         .map(|(c, r)| {
             let ray = cam.pixel_ray(c, r);
             RayDesc {

@@ -152,8 +152,8 @@ fn short_name(name: &str, engine: &Path) -> String {
 fn rays(camera: &Camera) -> (Vec<Vec3>, Vec<Vec3>) {
     let g = camera.ray_gen();
     let (mut o, mut d) = (Vec::new(), Vec::new());
-    for row in 0..camera.height {
-        for col in 0..camera.width {
+    for row in 0..camera.height() {
+        for col in 0..camera.width() {
             let (fx, fy) = (col as f32, row as f32);
             o.push(g.o0 + fx * g.o_dx + fy * g.o_dy);
             d.push((g.d0 + fx * g.d_dx + fy * g.d_dy).normalize());

@@ -112,8 +112,8 @@ fn time_view(
     let (device, queue) = (&ctx.device, &ctx.queue);
     let [d, b, i] = create_targets(
         device,
-        camera.width,
-        camera.height,
+        camera.width(),
+        camera.height(),
         wgpu::TextureUsages::empty(),
     );
     let targets = Targets {
@@ -292,7 +292,7 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
             }
             let kernel_ms = (!k.is_empty()).then(|| median(k));
             let wall_ms = median(w);
-            let px = (cam.width * cam.height) as f64;
+            let px = (cam.width() * cam.height()) as f64;
             speed.push(SpeedRow {
                 scene: name.clone(),
                 triangles: g.triangle_count(),

@@ -197,7 +197,7 @@ impl RayQueryBench {
             );
             return Ok(row);
         }
-        let (w, h) = (camera.width, camera.height);
+        let (w, h) = (camera.width(), camera.height());
         let pixels = w as u64 * h as u64;
         let budget_s = self.budget.as_secs_f64();
         let start = Instant::now();

@@ -192,10 +192,11 @@ impl RayCaster {
     ) -> Result<(u32, u32)> {
         let (w, h) = targets.validate()?;
         scene.check_serves(self.opts.method, "caster")?;
-        if (w, h) != (camera.width, camera.height) {
+        if (w, h) != (camera.width(), camera.height()) {
             return Err(Error::InvalidArgument(format!(
                 "camera is {}x{} but the targets are {w}x{h}",
-                camera.width, camera.height
+                camera.width(),
+                camera.height()
             )));
         }
         let max_dim = device.limits().max_texture_dimension_2d;

@@ -63,10 +63,7 @@ fn soup(n: usize, seed: u64) -> Geometry {
 fn report(name: &str, g: &Geometry, step: u32) {
     println!("== {name}: {} triangles", g.triangle_count());
     for parallel in [true, false] {
-        let cfg = BuildConfig {
-            parallel,
-            ..BuildConfig::default()
-        };
+        let cfg = BuildConfig::default().with_parallel(parallel);
         let t = Instant::now();
         let bvh = Bvh::build(g, &cfg).unwrap();
         let outer = t.elapsed();

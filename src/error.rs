@@ -47,7 +47,7 @@ pub enum Error {
     NotFound(String),
     /// A user-supplied BVH does not fit the geometry it is uploaded with.
     #[error("invalid BVH: {0}")]
-    InvalidBvh(crate::accel::BvhError),
+    InvalidBvh(BvhError),
     /// A parameter is out of range (resolution 0, NaN camera, zero fov, ...).
     #[error("invalid argument: {0}")]
     InvalidArgument(String),
@@ -88,8 +88,8 @@ pub enum Error {
     },
 }
 
-impl From<crate::accel::BvhError> for Error {
-    fn from(e: crate::accel::BvhError) -> Self {
+impl From<BvhError> for Error {
+    fn from(e: BvhError) -> Self {
         Error::InvalidBvh(e)
     }
 }
@@ -112,6 +112,70 @@ pub fn report(err: &(dyn std::error::Error + 'static)) -> String {
         next = e.source();
     }
     out
+}
+
+/// Why a BVH does not fit a geometry ([`crate::accel::CheckedBvh::new`]; its module lists the
+/// rules). Here, beside [`Error`], so that `error` depends on no other module.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum BvhError {
+    #[error("the BVH has no nodes (even an empty BVH has its root leaf)")]
+    NoNodes,
+    #[error(
+        "the BVH has {triangles} triangles and {ids} ids, but the geometry has {geometry} triangles"
+    )]
+    TriangleCount {
+        triangles: usize,
+        ids: usize,
+        geometry: usize,
+    },
+    #[error(
+        "reordered triangle {at} has vertex index {index}, but the geometry has {vertices} vertices"
+    )]
+    VertexOutOfRange {
+        at: usize,
+        index: u32,
+        vertices: usize,
+    },
+    #[error("the id map gives reordered triangle {at} the id {id}, out of range or repeated")]
+    BadId { at: usize, id: u32 },
+    #[error(
+        "reordered triangle {at} is not the geometry's triangle {id}: the BVH was built on another geometry"
+    )]
+    OtherTriangle { at: usize, id: u32 },
+    #[error("node {node} has child {child}, outside the {nodes} nodes")]
+    ChildOutOfRange {
+        node: usize,
+        child: u32,
+        nodes: usize,
+    },
+    #[error("node {node}'s second child {child} does not point forward (a walk might not end)")]
+    ChildNotForward { node: usize, child: u32 },
+    #[error("node {node} is reached twice")]
+    ReachedTwice { node: usize },
+    #[error("node {node} is not in depth-first order: expected node {expected} there")]
+    NotDepthFirst { node: usize, expected: usize },
+    #[error("node {node} is not reachable from the root")]
+    Unreached { node: usize },
+    #[error(
+        "leaf {node} holds triangles {first}..{first}+{count}, past the {triangles} triangles"
+    )]
+    LeafPastEnd {
+        node: usize,
+        first: u32,
+        count: u32,
+        triangles: usize,
+    },
+    #[error("node {node}'s box does not contain its children or its triangles")]
+    BoxNotContained { node: usize },
+    #[error("the tree is {depth} deep, above the shader's stack of {max}")]
+    TooDeep { depth: usize, max: usize },
+    #[error("the BVH says it is {stored} deep, but it is {actual} deep")]
+    WrongDepth { stored: u32, actual: usize },
+    #[error(
+        "the scene scale {stored} does not cover the vertices used (largest magnitude {needed})"
+    )]
+    SceneScale { stored: f32, needed: f32 },
 }
 
 /// Shorthand used across the crate.

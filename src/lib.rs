@@ -28,6 +28,7 @@
 
 pub mod accel;
 pub mod bounds;
+mod builder;
 pub mod camera;
 pub mod diff;
 pub mod error;

@@ -11,6 +11,7 @@ use glam::{DMat4, Vec3};
 // Re-exported so that `scene::Bounds`, its home before it moved out, still names it.
 pub use crate::bounds::Bounds;
 use crate::camera::Projection;
+use crate::error::{Error, Result};
 
 /// Triangle geometry of one glTF primitive, in the primitive's local space.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -106,11 +107,16 @@ pub struct TriangleSource {
 }
 
 /// What a glTF scene draws: local geometry, its placements, and the cameras.
+///
+/// Its references hold by construction: the fields are private, and [`Scene::new`] (which
+/// the loader uses too) checks that every instance names one of the meshes and every
+/// mesh's triangles index its own positions. To edit a scene, take it apart with
+/// [`Scene::into_parts`] and build it again.
 #[derive(Clone, Debug, Default)]
 pub struct Scene {
-    pub meshes: Vec<Mesh>,
-    pub instances: Vec<Instance>,
-    pub cameras: Vec<SceneCamera>,
+    meshes: Vec<Mesh>,
+    instances: Vec<Instance>,
+    cameras: Vec<SceneCamera>,
 }
 
 /// The flattened, world-space triangle list that acceleration and the GPU consume.
@@ -161,13 +167,60 @@ impl Geometry {
 }
 
 impl Scene {
-    /// Each instance with its mesh, in instance order. An instance whose `mesh` index is out of
-    /// range (possible only in a hand-built scene; the loader never makes one) is passed over,
-    /// by every method alike, so counts, bounds, geometry and triangle ids stay consistent.
+    /// A scene from its parts. Fails with [`Error::InvalidArgument`] where an instance's `mesh`
+    /// is not an index into `meshes`, or a mesh's triangle indexes past its positions.
+    pub fn new(
+        meshes: Vec<Mesh>,
+        instances: Vec<Instance>,
+        cameras: Vec<SceneCamera>,
+    ) -> Result<Scene> {
+        if let Some((k, i)) = (instances.iter().enumerate()).find(|(_, i)| i.mesh >= meshes.len()) {
+            return Err(Error::InvalidArgument(format!(
+                "instance {k} (node {}) draws mesh {}, but the scene has {} meshes",
+                i.node,
+                i.mesh,
+                meshes.len()
+            )));
+        }
+        for (k, m) in meshes.iter().enumerate() {
+            let n = m.positions.len();
+            if let Some(t) = m
+                .triangles
+                .iter()
+                .find(|t| t.iter().any(|&i| i as usize >= n))
+            {
+                return Err(Error::InvalidArgument(format!(
+                    "mesh {k} has triangle {t:?}, but only {n} positions"
+                )));
+            }
+        }
+        Ok(Scene {
+            meshes,
+            instances,
+            cameras,
+        })
+    }
+    /// The parts [`Scene::new`] took, to edit and build again.
+    pub fn into_parts(self) -> (Vec<Mesh>, Vec<Instance>, Vec<SceneCamera>) {
+        (self.meshes, self.instances, self.cameras)
+    }
+    /// The decoded primitives, each once however many instances draw it.
+    pub fn meshes(&self) -> &[Mesh] {
+        &self.meshes
+    }
+    /// One placement of a mesh per drawing node (and EXT_mesh_gpu_instancing instance), in
+    /// triangle-id order.
+    pub fn instances(&self) -> &[Instance] {
+        &self.instances
+    }
+    /// The cameras the scene's nodes place.
+    pub fn cameras(&self) -> &[SceneCamera] {
+        &self.cameras
+    }
+
+    /// Each instance with its mesh, in instance order ([`Scene::new`] checked every index).
     fn placed(&self) -> impl Iterator<Item = (&Instance, &Mesh)> {
-        self.instances
-            .iter()
-            .filter_map(|i| self.meshes.get(i.mesh).map(|m| (i, m)))
+        self.instances.iter().map(|i| (i, &self.meshes[i.mesh]))
     }
     /// Triangles drawn, counting each instance.
     pub fn triangle_count(&self) -> usize {
@@ -246,8 +299,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn an_instance_of_a_missing_mesh_is_passed_over_alike() {
-        let mesh = Mesh {
+    fn a_scene_with_a_bad_reference_cannot_be_built() {
+        let mesh = || Mesh {
             positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
             triangles: vec![[0, 1, 2]],
             ..Mesh::default()
@@ -258,15 +311,19 @@ mod tests {
             mesh,
             world: DMat4::IDENTITY,
         };
-        let scene = Scene {
-            meshes: vec![mesh],
-            instances: vec![at(0, 7), at(1, 0)],
-            cameras: Vec::new(),
-        };
-        assert_eq!(scene.triangle_count(), 1);
-        assert_eq!(scene.vertex_count(), 3);
-        assert_eq!(scene.geometry().triangle_count(), 1);
-        assert_eq!(scene.triangle_source(0).map(|s| s.node), Some(1));
-        assert_eq!(scene.bounds().max.x, 1.0);
+        // An instance of a mesh that does not exist (the methods indexed `meshes[i.mesh]`).
+        let err = Scene::new(vec![mesh()], vec![at(0, 7), at(1, 0)], Vec::new()).unwrap_err();
+        assert!(err.to_string().contains("draws mesh 7"), "{err}");
+        // A mesh whose triangle indexes past its positions.
+        let mut bad = mesh();
+        bad.triangles.push([0, 1, 3]);
+        let err = Scene::new(vec![bad], vec![at(0, 0)], Vec::new()).unwrap_err();
+        assert!(err.to_string().contains("only 3 positions"), "{err}");
+        // A good one, and its parts round-trip.
+        let scene = Scene::new(vec![mesh()], vec![at(0, 0), at(1, 0)], Vec::new()).unwrap();
+        assert_eq!((scene.triangle_count(), scene.vertex_count()), (2, 6));
+        assert_eq!(scene.triangle_source(1).map(|s| s.node), Some(1));
+        let (m, i, c) = scene.into_parts();
+        assert!(Scene::new(m, i, c).is_ok());
     }
 }

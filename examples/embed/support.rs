@@ -126,7 +126,7 @@ impl EmbedOutput {
 /// The camera for `scene`: its first glTF camera fitted to `width`×`height`, else a framing
 /// camera.
 pub fn scene_camera(scene: &Scene, width: u32, height: u32) -> Result<Camera> {
-    match scene.cameras.first() {
+    match scene.cameras().first() {
         Some(c) => Camera::new(
             width,
             height,

@@ -13,8 +13,10 @@ pub const MAX_BINS: usize = 32;
 /// The largest allowed `max_leaf`.
 pub const MAX_LEAF_LIMIT: usize = 64;
 
-/// How the BVH is built.
+/// How the BVH is built. `#[non_exhaustive]`: outside the crate, start from
+/// `BuildConfig::default()` and set fields with the `with_*` methods.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct BuildConfig {
     /// SAH bins per axis, 2..=[`MAX_BINS`].
     pub bins: usize,
@@ -39,6 +41,14 @@ impl Default for BuildConfig {
         }
     }
 }
+
+crate::builder::with_fields!(BuildConfig {
+    with_bins: bins: usize,
+    with_max_leaf: max_leaf: usize,
+    with_traversal_cost: traversal_cost: f32,
+    with_intersect_cost: intersect_cost: f32,
+    with_parallel: parallel: bool,
+});
 
 impl BuildConfig {
     /// Checks every field's range; [`Bvh::build`](super::Bvh::build)(super::Bvh::build) calls it first.

@@ -26,70 +26,8 @@
 use glam::Vec3;
 
 use super::bvh::{Bvh, BvhNode, MAX_STACK};
+pub use crate::error::BvhError;
 use crate::scene::Geometry;
-
-/// Why a [`Bvh`] does not fit a [`Geometry`] (see the [module](self) for the rules).
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum BvhError {
-    #[error("the BVH has no nodes (even an empty BVH has its root leaf)")]
-    NoNodes,
-    #[error(
-        "the BVH has {triangles} triangles and {ids} ids, but the geometry has {geometry} triangles"
-    )]
-    TriangleCount {
-        triangles: usize,
-        ids: usize,
-        geometry: usize,
-    },
-    #[error(
-        "reordered triangle {at} has vertex index {index}, but the geometry has {vertices} vertices"
-    )]
-    VertexOutOfRange {
-        at: usize,
-        index: u32,
-        vertices: usize,
-    },
-    #[error("the id map gives reordered triangle {at} the id {id}, out of range or repeated")]
-    BadId { at: usize, id: u32 },
-    #[error(
-        "reordered triangle {at} is not the geometry's triangle {id}: the BVH was built on another geometry"
-    )]
-    OtherTriangle { at: usize, id: u32 },
-    #[error("node {node} has child {child}, outside the {nodes} nodes")]
-    ChildOutOfRange {
-        node: usize,
-        child: u32,
-        nodes: usize,
-    },
-    #[error("node {node}'s second child {child} does not point forward (a walk might not end)")]
-    ChildNotForward { node: usize, child: u32 },
-    #[error("node {node} is reached twice")]
-    ReachedTwice { node: usize },
-    #[error("node {node} is not in depth-first order: expected node {expected} there")]
-    NotDepthFirst { node: usize, expected: usize },
-    #[error("node {node} is not reachable from the root")]
-    Unreached { node: usize },
-    #[error(
-        "leaf {node} holds triangles {first}..{first}+{count}, past the {triangles} triangles"
-    )]
-    LeafPastEnd {
-        node: usize,
-        first: u32,
-        count: u32,
-        triangles: usize,
-    },
-    #[error("node {node}'s box does not contain its children or its triangles")]
-    BoxNotContained { node: usize },
-    #[error("the tree is {depth} deep, above the shader's stack of {max}")]
-    TooDeep { depth: usize, max: usize },
-    #[error("the BVH says it is {stored} deep, but it is {actual} deep")]
-    WrongDepth { stored: u32, actual: usize },
-    #[error(
-        "the scene scale {stored} does not cover the vertices used (largest magnitude {needed})"
-    )]
-    SceneScale { stored: f32, needed: f32 },
-}
 
 /// A [`Bvh`] checked against the [`Geometry`] it is borrowed with. The borrow keeps both
 /// unchanged for as long as the proof is held, so an upload taking a `CheckedBvh` needs no checks

@@ -47,18 +47,18 @@ impl CameraArgs {
         let chosen = match &self.camera {
             Some(key) => Some(scene.find_camera(key).with_context(|| {
                 let names: Vec<String> = scene
-                    .cameras
+                    .cameras()
                     .iter()
                     .enumerate()
                     .map(|(i, c)| format!("{i}: {}", c.name.as_deref().unwrap_or("(unnamed)")))
                     .collect();
                 format!(
                     "no glTF camera {key:?} in the scene (it has {}: [{}])",
-                    scene.cameras.len(),
+                    scene.cameras().len(),
                     names.join(", ")
                 )
             })?),
-            None if self.eye.is_none() && self.target.is_none() => scene.cameras.first(),
+            None if self.eye.is_none() && self.target.is_none() => scene.cameras().first(),
             None => None,
         };
         let width = self.width;

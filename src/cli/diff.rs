@@ -43,13 +43,12 @@ pub struct DiffArgs {
 impl DiffArgs {
     /// The tolerances these flags ask for.
     pub fn tolerances(&self) -> Tolerances {
-        Tolerances {
-            max_abs: self.max_abs,
-            max_rel: self.max_rel,
-            max_mismatched_ids: self.max_mismatched_ids,
-            max_mismatched_fraction: self.max_mismatched_fraction,
-            preview_max_abs: self.max_preview_abs,
-        }
+        Tolerances::default()
+            .with_max_abs(self.max_abs)
+            .with_max_rel(self.max_rel)
+            .with_max_mismatched_ids(self.max_mismatched_ids)
+            .with_max_mismatched_fraction(self.max_mismatched_fraction)
+            .with_preview_max_abs(self.max_preview_abs)
     }
 }
 

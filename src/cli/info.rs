@@ -88,7 +88,7 @@ pub fn run(a: &InfoArgs) -> Result<()> {
         }
     }
     let cameras: Vec<serde_json::Value> = scene
-        .cameras
+        .cameras()
         .iter()
         .enumerate()
         .map(|(i, c)| {
@@ -105,7 +105,7 @@ pub fn run(a: &InfoArgs) -> Result<()> {
     if a.json {
         let v = serde_json::json!({
             "file": name.display().to_string(),
-            "triangles": tris, "vertices": verts, "instances": scene.instances.len(), "meshes": scene.meshes.len(),
+            "triangles": tris, "vertices": verts, "instances": scene.instances().len(), "meshes": scene.meshes().len(),
             "bounds_min": if b.is_empty() { None } else { Some(b.min.to_array()) },
             "bounds_max": if b.is_empty() { None } else { Some(b.max.to_array()) },
             "cameras": cameras, "gpu": methods,
@@ -118,8 +118,8 @@ pub fn run(a: &InfoArgs) -> Result<()> {
     println!("vertices:   {verts}");
     println!(
         "instances:  {} (of {} distinct primitives)",
-        scene.instances.len(),
-        scene.meshes.len()
+        scene.instances().len(),
+        scene.meshes().len()
     );
     if b.is_empty() {
         println!("bounds:     (empty)");
@@ -130,7 +130,7 @@ pub fn run(a: &InfoArgs) -> Result<()> {
             b.max.to_array()
         );
     }
-    println!("cameras:    {}", scene.cameras.len());
+    println!("cameras:    {}", scene.cameras().len());
     for c in &cameras {
         println!(
             "  [{}] {} at {}: {}",

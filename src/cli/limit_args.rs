@@ -20,12 +20,9 @@ pub struct LimitArgs {
 impl LimitArgs {
     pub fn limits(&self) -> Limits {
         let d = Limits::default();
-        Limits {
-            max_triangles: self.max_triangles.unwrap_or(d.max_triangles),
-            max_buffer_bytes: self.max_buffer_bytes.unwrap_or(d.max_buffer_bytes),
-            max_file_bytes: self.max_file_bytes.unwrap_or(d.max_file_bytes),
-            ..d
-        }
+        d.with_max_triangles(self.max_triangles.unwrap_or(d.max_triangles))
+            .with_max_buffer_bytes(self.max_buffer_bytes.unwrap_or(d.max_buffer_bytes))
+            .with_max_file_bytes(self.max_file_bytes.unwrap_or(d.max_file_bytes))
     }
 }
 

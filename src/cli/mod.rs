@@ -28,7 +28,9 @@ pub fn load_scene_with(
     scene: Option<usize>,
     limits: tuvcast::Limits,
 ) -> tuvcast::Result<(tuvcast::Scene, PathBuf)> {
-    let opts = tuvcast::LoadOptions { scene, limits };
+    let opts = tuvcast::LoadOptions::default()
+        .with_scene(scene)
+        .with_limits(limits);
     match path {
         Some(p) => Ok((tuvcast::load(p, &opts)?, p.to_path_buf())),
         None => {

@@ -78,10 +78,7 @@ pub fn run(a: &RaysArgs) -> Result<()> {
     }
     let rays = read_rays(&a.rays, a.t_min, a.t_max)?;
     let (scene, _) = super::load_scene(Some(&a.scene), a.scene_index)?;
-    let mut renderer = Renderer::new(RayCasterOptions {
-        method: a.method,
-        ..Default::default()
-    })?;
+    let mut renderer = Renderer::new(RayCasterOptions::default().with_method(a.method))?;
     let gpu = renderer.upload(&scene.geometry())?;
     let res = renderer.cast_rays(&gpu, &rays)?;
 

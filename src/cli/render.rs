@@ -77,20 +77,15 @@ pub fn run(a: &RenderArgs) -> Result<()> {
 
     let t1 = Instant::now();
     let geometry = scene.geometry();
-    let mut renderer = Renderer::new(RayCasterOptions {
-        method: a.method,
-        ..Default::default()
-    })?
-    .with_upload_options(tuvcast::UploadOptions::with_accel(a.accel));
+    let mut renderer = Renderer::new(RayCasterOptions::default().with_method(a.method))?
+        .with_upload_options(tuvcast::UploadOptions::with_accel(a.accel));
     renderer.set_max_image_pixels(max_pixels);
     let gpu = renderer.upload(&geometry)?;
     let upload_ms = ms(t1);
 
-    let opts = RenderOptions {
-        t_min: a.t_min,
-        t_max: a.t_max,
-        ..Default::default()
-    };
+    let opts = RenderOptions::default()
+        .with_t_min(a.t_min)
+        .with_t_max(a.t_max);
     let frame = renderer.render(&gpu, &camera, &opts)?;
     let stats = renderer.last_stats().clone();
 
@@ -113,9 +108,9 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         "scene_stats": {
             "triangles": scene.triangle_count(),
             "vertices": scene.vertex_count(),
-            "instances": scene.instances.len(),
-            "meshes": scene.meshes.len(),
-            "cameras": scene.cameras.len(),
+            "instances": scene.instances().len(),
+            "meshes": scene.meshes().len(),
+            "cameras": scene.cameras().len(),
             "bounds_min": if bounds.is_empty() { json!(null) } else { json!(bounds.min.to_array()) },
             "bounds_max": if bounds.is_empty() { json!(null) } else { json!(bounds.max.to_array()) },
             "gpu_bytes": gpu.gpu_bytes(),

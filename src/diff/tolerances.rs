@@ -5,7 +5,10 @@ use serde::Serialize;
 use crate::error::{Error, Result};
 
 /// How far apart two renders may be and still match. See the rules in [`crate::diff`].
+/// `#[non_exhaustive]`: outside the crate, start from `Tolerances::default()` (or
+/// [`Tolerances::exact`]) and set fields with the `with_*` methods.
 #[derive(Clone, Debug, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct Tolerances {
     /// Absolute tolerance on float values. Default `1e-5`.
     pub max_abs: f64,
@@ -33,9 +36,17 @@ impl Default for Tolerances {
     }
 }
 
+crate::builder::with_fields!(Tolerances {
+    with_max_abs: max_abs: f64,
+    with_max_rel: max_rel: f64,
+    with_max_mismatched_ids: max_mismatched_ids: usize,
+    with_max_mismatched_fraction: max_mismatched_fraction: f64,
+    with_preview_max_abs: preview_max_abs: f64,
+});
+
 impl Tolerances {
     /// Exact comparison: every tolerance and allowance zero.
-    pub fn exact() -> Self {
+    pub const fn exact() -> Self {
         Tolerances {
             max_abs: 0.0,
             max_rel: 0.0,

@@ -1,7 +1,9 @@
 //! What a caller allows a load to cost ([`Limits`]) and which scene it loads ([`LoadOptions`]).
 
-/// Resource bounds, checked before anything is allocated.
+/// Resource bounds, checked before anything is allocated. `#[non_exhaustive]`: outside the
+/// crate, start from `Limits::default()` and set fields with the `with_*` methods.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub struct Limits {
     /// Size of the glTF/GLB file itself.
     pub max_file_bytes: u64,
@@ -40,10 +42,27 @@ impl Default for Limits {
     }
 }
 
-/// How to load a file.
+crate::builder::with_fields!(Limits {
+    with_max_file_bytes: max_file_bytes: u64,
+    with_max_buffer_bytes: max_buffer_bytes: u64,
+    with_max_triangles: max_triangles: u64,
+    with_max_vertices: max_vertices: u64,
+    with_max_nodes: max_nodes: u64,
+    with_max_depth: max_depth: u64,
+    with_max_json_tokens: max_json_tokens: u64,
+});
+
+/// How to load a file. `#[non_exhaustive]`: outside the crate, start from
+/// `LoadOptions::default()` and set fields with the `with_*` methods.
 #[derive(Clone, Debug, Default)]
+#[non_exhaustive]
 pub struct LoadOptions {
     /// The scene to load; `None` picks the file's default scene, else scene 0.
     pub scene: Option<usize>,
     pub limits: Limits,
 }
+
+crate::builder::with_fields!(LoadOptions {
+    with_scene: scene: Option<usize>,
+    with_limits: limits: Limits,
+});

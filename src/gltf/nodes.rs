@@ -10,10 +10,18 @@ use super::{primitives::pos_accessor, Loader};
 use crate::error::{Error, Result};
 use crate::scene::{Instance, Mesh, Scene};
 
+/// The parts of the [`Scene`] the walk builds.
+#[derive(Default)]
+struct Parts {
+    meshes: Vec<Mesh>,
+    instances: Vec<Instance>,
+    cameras: Vec<crate::scene::SceneCamera>,
+}
+
 /// What the walk has built so far.
 #[derive(Default)]
 struct Walk {
-    out: Scene,
+    out: Parts,
     /// Index into `out.meshes` of each (glTF mesh, primitive) decoded so far, so that a mesh
     /// several nodes draw is decoded once.
     mesh_ids: HashMap<(usize, usize), usize>,
@@ -112,7 +120,13 @@ impl Loader<'_> {
                 }
             }
         }
-        Ok(walk.out)
+        let Parts {
+            meshes,
+            instances,
+            cameras,
+        } = walk.out;
+        // The walk checked each index as it decoded it; this fails only on a loader bug.
+        Scene::new(meshes, instances, cameras).map_err(|e| self.bad(e.to_string()))
     }
 
     /// One instance per triangle primitive of mesh `mi`, drawn by node `ni` (as its

@@ -306,8 +306,8 @@ fn models_load_or_fail_as_expected() {
 fn assimp_cameras_are_read() {
     let path = root().join("cameras/Cameras.gltf");
     let scene = load(&path, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(scene.cameras.len(), 2);
-    let (p, o) = (&scene.cameras[0], &scene.cameras[1]);
+    assert_eq!(scene.cameras().len(), 2);
+    let (p, o) = (&scene.cameras()[0], &scene.cameras()[1]);
     assert_eq!((p.camera, p.node, o.camera, o.node), (0, 1, 1, 2));
     assert_eq!(
         p.projection,

@@ -557,7 +557,7 @@ fn empty_one_and_two_triangles() {
     two.triangles.push([1, 3, 2]);
     two.mirrored.push(false);
     for max_leaf in [1, 4] {
-        let cfg = BuildConfig { max_leaf, ..cfg };
+        let cfg = cfg.with_max_leaf(max_leaf);
         let bvh = build_checked(&two, &cfg);
         let a = agree(&two, &bvh, &all_rays(&two, 300, 2), 0.0, f32::INFINITY);
         assert!(a.hits > 0);
@@ -569,16 +569,8 @@ fn sphere_agrees_with_brute_force() {
     let g = uv_sphere(48, 96, 1.5, Vec3::new(0.3, -0.2, 0.1));
     for cfg in [
         BuildConfig::default(),
-        BuildConfig {
-            bins: 8,
-            max_leaf: 1,
-            ..BuildConfig::default()
-        },
-        BuildConfig {
-            bins: 32,
-            max_leaf: 8,
-            ..BuildConfig::default()
-        },
+        BuildConfig::default().with_bins(8).with_max_leaf(1),
+        BuildConfig::default().with_bins(32).with_max_leaf(8),
     ] {
         let bvh = build_checked(&g, &cfg);
         let a = agree(&g, &bvh, &all_rays(&g, 600, 11), 0.0, f32::INFINITY);
@@ -615,10 +607,7 @@ fn soup_agrees_with_brute_force_in_ranges() {
 fn grid_and_axis_aligned_faces_agree_with_ties() {
     for g in [grid(16, 12), boxes_and_planes()] {
         for max_leaf in [1, 4] {
-            let cfg = BuildConfig {
-                max_leaf,
-                ..BuildConfig::default()
-            };
+            let cfg = BuildConfig::default().with_max_leaf(max_leaf);
             let bvh = build_checked(&g, &cfg);
             let mut rays = all_rays(&g, 500, 5);
             rays.extend(axis_rays(&g, 40, 40));
@@ -664,11 +653,7 @@ fn depth_is_bounded_on_pathological_input() {
     // Along the chain, through every triangle, both ways.
     rays.push((Vec3::new(-1.0, 0.002, 0.002), Vec3::X));
     rays.push((Vec3::new(1e36, 0.002, 0.002), Vec3::NEG_X));
-    let peel = BuildConfig {
-        bins: 2,
-        max_leaf: 1,
-        ..BuildConfig::default()
-    };
+    let peel = BuildConfig::default().with_bins(2).with_max_leaf(1);
     for cfg in [peel, BuildConfig::default()] {
         let bvh = build_checked(&g, &cfg);
         assert!(bvh.depth() as usize <= MAX_STACK);
@@ -683,14 +668,7 @@ fn depth_is_bounded_on_pathological_input() {
 fn parallel_and_sequential_builds_are_identical() {
     let g = soup(40_000, 42, 50.0, 0.5);
     let par = Bvh::build(&g, &BuildConfig::default()).unwrap();
-    let seq = Bvh::build(
-        &g,
-        &BuildConfig {
-            parallel: false,
-            ..BuildConfig::default()
-        },
-    )
-    .unwrap();
+    let seq = Bvh::build(&g, &BuildConfig::default().with_parallel(false)).unwrap();
     assert_eq!(par.nodes(), seq.nodes());
     assert_eq!(par.original_ids(), seq.original_ids());
     check_invariants(&g, &par, &BuildConfig::default());
@@ -722,22 +700,10 @@ fn far_camera_agrees() {
 fn bad_config_and_bad_indices_are_errors() {
     let g = grid(2, 2);
     for cfg in [
-        BuildConfig {
-            bins: 1,
-            ..BuildConfig::default()
-        },
-        BuildConfig {
-            bins: 33,
-            ..BuildConfig::default()
-        },
-        BuildConfig {
-            max_leaf: 0,
-            ..BuildConfig::default()
-        },
-        BuildConfig {
-            traversal_cost: f32::NAN,
-            ..BuildConfig::default()
-        },
+        BuildConfig::default().with_bins(1),
+        BuildConfig::default().with_bins(33),
+        BuildConfig::default().with_max_leaf(0),
+        BuildConfig::default().with_traversal_cost(f32::NAN),
     ] {
         assert!(Bvh::build(&g, &cfg).is_err(), "{cfg:?}");
     }

@@ -250,7 +250,7 @@ fn reorder_refuses_short_data() {
     let bvh = Bvh::build(&g, &BuildConfig::default()).unwrap();
     let err = bvh.reorder(&g.mirrored).unwrap_err();
     assert!(matches!(err, tuvcast::Error::InvalidArgument(_)), "{err}");
-    assert_eq!(bvh.reorder(&vec![1u8; 10]).unwrap(), vec![1u8; 10]);
+    assert_eq!(bvh.reorder(&[1u8; 10]).unwrap(), vec![1u8; 10]);
     // Where a flag is absent it is false, as the upload packs it.
     assert!(!g.is_mirrored(7));
 }

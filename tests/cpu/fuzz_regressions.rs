@@ -10,15 +10,14 @@ use tuvcast::{Error, Limits, LoadOptions};
 
 /// The limits the fuzz targets use (fuzz/fuzz_targets/*.rs).
 fn fuzz_limits() -> Limits {
-    Limits {
-        max_file_bytes: 1 << 20,
-        max_buffer_bytes: 16 << 20,
-        max_triangles: 1 << 20,
-        max_vertices: 3 << 20,
-        max_nodes: 1 << 14,
-        max_depth: 256,
-        max_json_tokens: 1 << 20,
-    }
+    Limits::default()
+        .with_max_file_bytes(1 << 20)
+        .with_max_buffer_bytes(16 << 20)
+        .with_max_triangles(1 << 20)
+        .with_max_vertices(3 << 20)
+        .with_max_nodes(1 << 14)
+        .with_max_depth(256)
+        .with_max_json_tokens(1 << 20)
 }
 
 fn dir() -> PathBuf {
@@ -27,10 +26,7 @@ fn dir() -> PathBuf {
 
 /// The `prepare` target's steps; returns the load result's error, if any.
 fn replay(bytes: &[u8], limits: Limits) -> Option<Error> {
-    let opts = LoadOptions {
-        scene: None,
-        limits,
-    };
+    let opts = LoadOptions::default().with_scene(None).with_limits(limits);
     match tuvcast::load_slice(bytes, None, Path::new("fuzz.gltf"), &opts) {
         Err(e) => Some(e),
         Ok(scene) => {

@@ -115,11 +115,9 @@ fn mismatch_writes_actual_and_difference() {
     }
 
     // Within a looser tolerance and allowance the same frame passes, and the stale artefacts go.
-    let loose = Tolerances {
-        max_abs: 1.0,
-        max_mismatched_ids: 1,
-        ..Tolerances::default()
-    };
+    let loose = Tolerances::default()
+        .with_max_abs(1.0)
+        .with_max_mismatched_ids(1);
     g.check("perturbed", &f, &loose);
     assert!(!actual.exists() && !difference.exists());
 

@@ -21,10 +21,7 @@ fn zeros(count: u64, component_type: u32, ty: &str) -> Value {
 }
 
 fn load_doc(doc: &Value, limits: Limits) -> tuvcast::Result<Scene> {
-    let opts = LoadOptions {
-        scene: None,
-        limits,
-    };
+    let opts = LoadOptions::default().with_scene(None).with_limits(limits);
     tuvcast::load_slice(&bytes(doc), None, Path::new("hostile.gltf"), &opts)
 }
 
@@ -104,10 +101,7 @@ fn huge_index_count_is_refused_from_the_counts_before_decoding() {
         .unwrap()
         .push(zeros(300_000_000, 5125, "SCALAR"));
     d["meshes"][0]["primitives"][0]["indices"] = json!(1);
-    let limits = Limits {
-        max_vertices: 400_000_000,
-        ..Limits::default()
-    };
+    let limits = Limits::default().with_max_vertices(400_000_000);
     let (value, limit) = expect_limit(&d, limits, "triangle count with meshes[0].primitives[0]");
     assert_eq!((value, limit), (100_000_000, 50_000_000));
 }
@@ -142,22 +136,13 @@ fn buffer_bytes_are_summed_over_buffers() {
         .as_array_mut()
         .unwrap()
         .push(json!({ "attributes": { "POSITION": 1 } }));
-    let limits = Limits {
-        max_buffer_bytes: 50,
-        ..Limits::default()
-    };
+    let limits = Limits::default().with_max_buffer_bytes(50);
     let (value, limit) = expect_limit(&d, limits, "buffer 1");
     assert_eq!((value, limit), (72, 50));
     assert_eq!(
-        load_doc(
-            &d,
-            Limits {
-                max_buffer_bytes: 72,
-                ..Limits::default()
-            }
-        )
-        .unwrap()
-        .triangle_count(),
+        load_doc(&d, Limits::default().with_max_buffer_bytes(72))
+            .unwrap()
+            .triangle_count(),
         2
     );
 }
@@ -192,14 +177,7 @@ fn a_billion_node_visits_through_shared_children_are_refused() {
 fn node_count_in_the_file_is_limited() {
     let mut d = triangle();
     d["nodes"] = Value::Array((0..101).map(|_| json!({})).collect());
-    expect_limit(
-        &d,
-        Limits {
-            max_nodes: 100,
-            ..Limits::default()
-        },
-        "node count",
-    );
+    expect_limit(&d, Limits::default().with_max_nodes(100), "node count");
 }
 
 #[test]
@@ -213,10 +191,7 @@ fn instanced_vertices_are_limited_before_the_scene_is_flattened() {
         .unwrap()
         .push(zeros(3, 5121, "SCALAR"));
     d["meshes"][0]["primitives"][0]["indices"] = json!(1);
-    let limits = Limits {
-        max_vertices: 4_000_000,
-        ..Limits::default()
-    };
+    let limits = Limits::default().with_max_vertices(4_000_000);
     let (value, _) = expect_limit(&d, limits, "vertex count (counting instances)");
     assert_eq!(value, 5_000_000);
 }
@@ -227,10 +202,7 @@ fn file_size_is_limited() {
     let n = bytes(&d).len() as u64;
     expect_limit(
         &d,
-        Limits {
-            max_file_bytes: n - 1,
-            ..Limits::default()
-        },
+        Limits::default().with_max_file_bytes(n - 1),
         "file size",
     );
 }
@@ -287,7 +259,7 @@ fn quantized_positions_that_overflow_in_world_space_are_refused_naming_the_acces
     d["bufferViews"][0] = json!({ "buffer": 0, "byteLength": 24, "byteStride": 8 });
     d["buffers"][0] = json!({ "byteLength": 24, "uri": data_uri(&bin) });
     let s = load_doc(&d, Limits::default()).unwrap();
-    assert_eq!(s.meshes[0].positions[1].x, 30000.0);
+    assert_eq!(s.meshes()[0].positions[1].x, 30000.0);
     d["nodes"][0]["scale"] = json!([1e36, 1.0, 1.0]);
     let e = load_doc(&d, Limits::default()).unwrap_err();
     let m = e.to_string();
@@ -423,16 +395,10 @@ fn external_files_count_their_real_size_against_the_buffer_limit() {
     std::fs::write(d.root.join("model/big.bin"), big).unwrap();
     let path = d.root.join("model/big.gltf");
     std::fs::write(&path, bytes(&triangle_external("big.bin"))).unwrap();
-    let limits = Limits {
-        max_buffer_bytes: 1000,
-        ..Limits::default()
-    };
+    let limits = Limits::default().with_max_buffer_bytes(1000);
     match tuvcast::load(
         &path,
-        &LoadOptions {
-            scene: None,
-            limits,
-        },
+        &LoadOptions::default().with_scene(None).with_limits(limits),
     ) {
         Err(Error::LimitExceeded { value, .. }) => assert_eq!(value, 4096),
         other => panic!("expected LimitExceeded, got {other:?}"),
@@ -454,19 +420,13 @@ fn json_token_count_is_limited_before_parsing() {
     // 1M empty extras objects: 2M tokens in 3 MB of JSON, which would parse into ~300 MB.
     let mut d = triangle();
     d["extras"] = Value::Array(vec![json!({}); 1_000_000]);
-    let limits = Limits {
-        max_json_tokens: 1_000_000,
-        ..Limits::default()
-    };
+    let limits = Limits::default().with_max_json_tokens(1_000_000);
     let (value, _) = expect_limit(&d, limits, "JSON structural token count");
     assert!(value > 2_000_000, "{value}");
     // Punctuation inside strings is not structure: a name full of it costs nothing.
     let mut d = triangle();
     d["nodes"][0]["name"] = json!("{[,:\\\"]}".repeat(100_000));
-    let limits = Limits {
-        max_json_tokens: 100,
-        ..Limits::default()
-    };
+    let limits = Limits::default().with_max_json_tokens(100);
     assert_eq!(load_doc(&d, limits).unwrap().triangle_count(), 1);
 }
 

@@ -15,10 +15,7 @@ use serde_json::{json, Value};
 use tuvcast::{Error, Limits, LoadOptions, Scene};
 
 fn load(doc: &Value, limits: Limits) -> tuvcast::Result<Scene> {
-    let opts = LoadOptions {
-        scene: None,
-        limits,
-    };
+    let opts = LoadOptions::default().with_scene(None).with_limits(limits);
     tuvcast::load_slice(&bytes(doc), None, Path::new("instanced.gltf"), &opts)
 }
 
@@ -178,10 +175,7 @@ fn the_instance_count_is_limited_before_anything_is_read() {
 #[test]
 fn instances_count_as_node_visits() {
     // 3 instances under a limit of 3 nodes: 2 nodes visited, then 3 instances.
-    let limits = Limits {
-        max_nodes: 3,
-        ..Limits::default()
-    };
+    let limits = Limits::default().with_max_nodes(3);
     match load(&instanced(), limits) {
         Err(Error::LimitExceeded { what, value, .. }) => {
             assert!(
@@ -192,9 +186,6 @@ fn instances_count_as_node_visits() {
         }
         other => panic!("{other:?}"),
     }
-    let limits = Limits {
-        max_nodes: 5,
-        ..Limits::default()
-    };
+    let limits = Limits::default().with_max_nodes(5);
     assert_eq!(load(&instanced(), limits).unwrap().triangle_count(), 3);
 }

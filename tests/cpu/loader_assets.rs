@@ -89,7 +89,7 @@ fn files_in(dir: &Path) -> BTreeSet<String> {
 /// The loaded primitive `primitive` of glTF mesh `mesh`.
 fn mesh_of(scene: &Scene, mesh: usize, primitive: usize) -> &Mesh {
     scene
-        .meshes
+        .meshes()
         .iter()
         .find(|m| m.gltf_mesh == mesh && m.primitive == primitive)
         .unwrap_or_else(|| panic!("mesh {mesh} primitive {primitive} was not loaded"))
@@ -155,7 +155,7 @@ fn check_triangles(label: &str, mesh: &Mesh, stored: &[Vec3], corners: &[u32], m
 
 /// Structural invariants every loaded scene must keep.
 fn check_invariants(name: &str, scene: &Scene) {
-    for (k, m) in scene.meshes.iter().enumerate() {
+    for (k, m) in scene.meshes().iter().enumerate() {
         assert!(
             m.positions.iter().all(|p| p.is_finite()),
             "{name}: mesh {k} has a non-finite position"
@@ -166,9 +166,9 @@ fn check_invariants(name: &str, scene: &Scene) {
             "{name}: mesh {k} has an index >= its {n} positions"
         );
     }
-    for inst in &scene.instances {
+    for inst in scene.instances() {
         assert!(
-            inst.mesh < scene.meshes.len(),
+            inst.mesh < scene.meshes().len(),
             "{name}: instance mesh index"
         );
         assert!(inst.world.is_finite(), "{name}: instance transform");
@@ -213,7 +213,7 @@ fn every_asset_is_listed_and_matches_the_independent_count() {
                         counted.triangles
                     ));
                 }
-                let meshes: BTreeSet<usize> = scene.meshes.iter().map(|m| m.gltf_mesh).collect();
+                let meshes: BTreeSet<usize> = scene.meshes().iter().map(|m| m.gltf_mesh).collect();
                 if meshes != counted.meshes {
                     failures.push(format!(
                         "{name}: loader has glTF meshes {meshes:?}, the counter {:?}",
@@ -338,8 +338,8 @@ fn counter_follows_the_counting_rules() {
 #[test]
 fn triangle_asym_keeps_the_file_vertex_order() {
     let scene = load_asset("triangle_asym.gltf");
-    assert_eq!(scene.meshes.len(), 1);
-    let m = &scene.meshes[0];
+    assert_eq!(scene.meshes().len(), 1);
+    let m = &scene.meshes()[0];
     check_triangles("triangle_asym", m, &ASYM.map(v3), &[0, 1, 2], 4);
     assert_eq!(m.triangles, vec![[0, 1, 2]]);
     assert_eq!(m.positions, ASYM.map(v3).to_vec());
@@ -397,7 +397,7 @@ fn permute(v: &[Vec3], perm: &[usize]) -> Vec<Vec3> {
 #[test]
 fn strips_unroll_in_spec_order() {
     let scene = load_asset("strip.gltf");
-    assert_eq!(scene.meshes.len(), 2);
+    assert_eq!(scene.meshes().len(), 2);
     let p0 = zigzag(6, 0.0, 0.0);
     check_triangles(
         "strip prim 0",
@@ -424,7 +424,7 @@ fn strips_unroll_in_spec_order() {
 #[test]
 fn fans_unroll_in_spec_order() {
     let scene = load_asset("fan.gltf");
-    assert_eq!(scene.meshes.len(), 2);
+    assert_eq!(scene.meshes().len(), 2);
     let p0 = fan_points(6, Vec3::ZERO);
     check_triangles(
         "fan prim 0",
@@ -472,7 +472,7 @@ fn flat_tris(n: usize, x0: f64) -> Vec<Vec3> {
 #[test]
 fn index_component_types_and_strides() {
     let scene = load_asset("indices_u8_u16_u32.gltf");
-    assert_eq!(scene.meshes.len(), 4);
+    assert_eq!(scene.meshes().len(), 4);
     let p0 = [Vec3::ZERO, Vec3::X, Vec3::Y];
     check_triangles(
         "u8 (accessor byteOffset 1)",
@@ -528,7 +528,7 @@ fn sparse_values_are_substituted() {
         &[0, 1, 2],
         4,
     );
-    for m in &scene.meshes {
+    for m in scene.meshes() {
         assert!(
             !m.positions.iter().any(|p| p.z != 0.0),
             "a base value (7,7,7) or (9,9,9) survived in {:?}",
@@ -612,7 +612,7 @@ fn dequantize(c: i32, bits: u32, signed: bool, normalized: bool) -> f32 {
 #[test]
 fn quantized_positions_dequantize() {
     let scene = load_asset("quantized.gltf");
-    assert_eq!(scene.meshes.len(), QUANT.len());
+    assert_eq!(scene.meshes().len(), QUANT.len());
     for (k, &(bits, signed, norm, raw, scale, tx)) in QUANT.iter().enumerate() {
         let label = format!("quantized mesh {k} ({bits}-bit, signed {signed}, normalized {norm})");
         let want: Vec<Vec3> = raw
@@ -621,9 +621,9 @@ fn quantized_positions_dequantize() {
             .collect();
         check_triangles(&label, mesh_of(&scene, k, 0), &want, &[0, 1, 2], 4);
         let inst = scene
-            .instances
+            .instances()
             .iter()
-            .find(|i| scene.meshes[i.mesh].gltf_mesh == k)
+            .find(|i| scene.meshes()[i.mesh].gltf_mesh == k)
             .unwrap();
         let world = DMat4::from_scale_rotation_translation(
             DVec3::splat(scale as f32 as f64),
@@ -634,7 +634,7 @@ fn quantized_positions_dequantize() {
             mat_close(inst.world, world, 1e-12),
             "{label}: node transform"
         );
-        for (p, w) in scene.meshes[inst.mesh].positions.iter().zip(&want) {
+        for (p, w) in scene.meshes()[inst.mesh].positions.iter().zip(&want) {
             let got = inst.world.transform_point3(p.as_dvec3());
             let exp = w.as_dvec3() * scale + DVec3::new(tx, 0.0, 0.0);
             assert!(dclose(got, exp, 1e-6), "{label}: world {got} vs {exp}");
@@ -667,8 +667,8 @@ fn quat_z90() -> DQuat {
 #[test]
 fn transforms_compose_and_mirror() {
     let scene = load_asset("transforms.gltf");
-    assert_eq!(scene.instances.len(), 4);
-    assert_eq!(scene.meshes.len(), 2, "each drawn primitive is held once");
+    assert_eq!(scene.instances().len(), 4);
+    assert_eq!(scene.meshes().len(), 2, "each drawn primitive is held once");
     let root = DMat4::from_scale_rotation_translation(
         DVec3::splat(2.0),
         quat_z90(),
@@ -705,7 +705,7 @@ fn transforms_compose_and_mirror() {
     ];
     for (node, world, mirrored) in expected {
         let inst = scene
-            .instances
+            .instances()
             .iter()
             .find(|i| i.node == node)
             .unwrap_or_else(|| panic!("no instance for node {node}"));
@@ -716,21 +716,21 @@ fn transforms_compose_and_mirror() {
         );
         assert_eq!(inst.mirrored(), mirrored, "node {node}: mirrored()");
     }
-    let by_node = |n: usize| scene.instances.iter().find(|i| i.node == n).unwrap();
+    let by_node = |n: usize| scene.instances().iter().find(|i| i.node == n).unwrap();
     assert_eq!(by_node(1).mesh, by_node(2).mesh, "mesh 0 instanced twice");
     assert_eq!(by_node(3).mesh, by_node(4).mesh, "mesh 1 instanced twice");
-    assert_eq!(scene.meshes[by_node(1).mesh].gltf_mesh, 0);
-    assert_eq!(scene.meshes[by_node(3).mesh].gltf_mesh, 1);
+    assert_eq!(scene.meshes()[by_node(1).mesh].gltf_mesh, 0);
+    assert_eq!(scene.meshes()[by_node(3).mesh].gltf_mesh, 1);
 
     // World corners of child_matrix's triangle, worked by hand: the matrix maps A=(0,0,0) to
     // (0.5,0,1), B=(2,0,0) to (2.5,0,1), C=(0,1,0) to (0.5,0,4); scale 2, then +90° about Z
     // ((x,y) → (−y,x)), then +(1,2,3).
     let g = scene.geometry();
     let first = scene
-        .instances
+        .instances()
         .iter()
         .take_while(|i| i.node != 1)
-        .map(|i| scene.meshes[i.mesh].triangles.len())
+        .map(|i| scene.meshes()[i.mesh].triangles.len())
         .sum::<usize>();
     let t = g.triangle(first);
     let want = [
@@ -744,8 +744,8 @@ fn transforms_compose_and_mirror() {
     );
     // Geometry's per-triangle mirrored flags follow the instances.
     let mut id = 0;
-    for inst in &scene.instances {
-        for _ in &scene.meshes[inst.mesh].triangles {
+    for inst in scene.instances() {
+        for _ in &scene.meshes()[inst.mesh].triangles {
             assert_eq!(g.mirrored[id], inst.mirrored(), "triangle {id}");
             let src = scene.triangle_source(id as u32).unwrap();
             assert_eq!(src.node, inst.node);
@@ -758,7 +758,7 @@ fn transforms_compose_and_mirror() {
 fn multi_scene_loads_only_the_chosen_scene() {
     let path = assets().join("multi_scene.gltf");
     let gltf_meshes = |s: &Scene| {
-        s.meshes
+        s.meshes()
             .iter()
             .map(|m| m.gltf_mesh)
             .collect::<BTreeSet<_>>()
@@ -767,20 +767,17 @@ fn multi_scene_loads_only_the_chosen_scene() {
     let default = load_asset("multi_scene.gltf");
     assert_eq!(default.triangle_count(), 3, "`scene: 1` is the default");
     assert_eq!(gltf_meshes(&default), BTreeSet::from([1]));
-    assert_eq!(default.instances.len(), 1);
-    assert_eq!(default.instances[0].node, 1);
+    assert_eq!(default.instances().len(), 1);
+    assert_eq!(default.instances()[0].node, 1);
     // node 1 sits under the group node's (0, 2, 0)
     assert!(dclose(
-        default.instances[0].world.w_axis.truncate(),
+        default.instances()[0].world.w_axis.truncate(),
         DVec3::new(0.0, 2.0, 0.0),
         0.0
     ));
 
     for (choice, tris, mesh) in [(0, 2, 0), (1, 3, 1)] {
-        let opts = LoadOptions {
-            scene: Some(choice),
-            ..Default::default()
-        };
+        let opts = LoadOptions::default().with_scene(Some(choice));
         let s = load_opts("multi_scene.gltf", &opts);
         assert_eq!(s.triangle_count(), tris, "scene {choice}");
         assert_eq!(gltf_meshes(&s), BTreeSet::from([mesh]), "scene {choice}");
@@ -788,10 +785,7 @@ fn multi_scene_loads_only_the_chosen_scene() {
         assert_eq!(counted.triangles, tris);
     }
 
-    let opts = LoadOptions {
-        scene: Some(2),
-        ..Default::default()
-    };
+    let opts = LoadOptions::default().with_scene(Some(2));
     match load(&path, &opts) {
         Err(Error::NotFound(msg)) => assert!(msg.contains("2"), "{msg}"),
         Err(e) => panic!("scene 2: expected NotFound, got {} ({e})", errors::kind(&e)),
@@ -824,17 +818,17 @@ fn assert_rigid(label: &str, m: DMat4) {
 fn cameras_have_names_projections_and_placement() {
     let scene = load_asset("cameras.gltf");
     assert_eq!(
-        scene.cameras.len(),
+        scene.cameras().len(),
         4,
         "four camera nodes in the scene; `orphan_cam` (node 7) is outside it: {:?}",
         scene
-            .cameras
+            .cameras()
             .iter()
             .map(|c| (c.node, &c.name))
             .collect::<Vec<_>>()
     );
     assert!(
-        scene.cameras.iter().all(|c| c.node != 7),
+        scene.cameras().iter().all(|c| c.node != 7),
         "orphan_cam loaded"
     );
 
@@ -912,7 +906,7 @@ fn cameras_have_names_projections_and_placement() {
             ymag: 1.5
         }
     );
-    for c in &scene.cameras {
+    for c in scene.cameras() {
         assert_rigid(c.name.as_deref().unwrap_or("?"), c.cam_to_world);
     }
     // rig: T(0,1,0) · Ry(90°); ortho_parent: T(1,0,0) · S(2); node: T(0,0,4) · Rx(−30°)
@@ -929,7 +923,7 @@ fn cameras_have_names_projections_and_placement() {
     // Lookup by index and by name.
     assert_eq!(
         scene.find_camera("1").map(|c| c.node),
-        Some(scene.cameras[1].node)
+        Some(scene.cameras()[1].node)
     );
     assert!(scene.find_camera("no such camera").is_none());
 }
@@ -951,9 +945,13 @@ fn points_and_lines_are_skipped() {
     let scene = load_asset("points_lines.gltf");
     assert_eq!(scene.triangle_count(), 2);
     assert!(
-        scene.meshes.iter().all(|m| m.primitive == 0),
+        scene.meshes().iter().all(|m| m.primitive == 0),
         "only the TRIANGLES primitive is drawn: {:?}",
-        scene.meshes.iter().map(|m| m.primitive).collect::<Vec<_>>()
+        scene
+            .meshes()
+            .iter()
+            .map(|m| m.primitive)
+            .collect::<Vec<_>>()
     );
     check_triangles(
         "points_lines prim 0",
@@ -975,7 +973,7 @@ fn a_scene_of_points_loads_empty() {
 fn default_scene_is_framed_by_its_camera() {
     let scene = load_asset("default.glb");
     assert_eq!(scene.triangle_count(), 735);
-    assert_eq!(scene.instances.len(), 5);
+    assert_eq!(scene.instances().len(), 5);
     let cam = scene.find_camera("default").expect("camera `default`");
     let GltfProjection::Perspective { yfov, aspect_ratio } = cam.projection else {
         panic!("the default camera is perspective");
@@ -1004,7 +1002,7 @@ fn default_scene_is_framed_by_its_camera() {
     );
     // Nested TRS: objects (0,0,0.3) > sphere (-1.4,0.8,1.0), scale 0.8
     let sphere = scene
-        .instances
+        .instances()
         .iter()
         .find(|i| i.node == 0)
         .expect("sphere instance");

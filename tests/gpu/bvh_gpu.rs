@@ -59,11 +59,11 @@ fn check(label: &str, geom: &Geometry, camera: &Camera, opts: &RenderOptions) ->
             &[BvhKernel::Quad]
         };
         for &kernel in kernels {
-            let mut bvh = Renderer::new(RayCasterOptions {
-                method: m,
-                bvh_kernel: kernel,
-                ..Default::default()
-            })
+            let mut bvh = Renderer::new(
+                RayCasterOptions::default()
+                    .with_method(m)
+                    .with_bvh_kernel(kernel),
+            )
             .unwrap()
             .with_upload_options(tuvcast::UploadOptions::with_accel(Accel::Bvh));
             let sb = bvh.upload(geom).unwrap();
@@ -110,11 +110,7 @@ fn sphere_soup_and_ranges_match_the_plain_list() {
     assert!(hits > 1000, "{hits} hits");
     // A finite range cutting through the sphere: near hits before t_min and far ones after
     // t_max are dropped identically.
-    let cut = RenderOptions {
-        t_min: 2.0,
-        t_max: 2.7,
-        ..Default::default()
-    };
+    let cut = RenderOptions::default().with_t_min(2.0).with_t_max(2.7);
     let hits = check("uv sphere in (2, 2.7)", &sphere, &camera, &cut);
     assert!(hits > 100, "{hits} hits");
 

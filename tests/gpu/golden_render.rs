@@ -27,13 +27,12 @@ use glam::DVec3;
 use tuvcast::diff::Tolerances;
 use tuvcast::{Camera, Frame, Projection, RenderOptions, Renderer};
 
-const TOLERANCES: Tolerances = Tolerances {
-    max_abs: 1e-5,
-    max_rel: 1e-5,
-    max_mismatched_ids: 2,
-    max_mismatched_fraction: 0.002,
-    preview_max_abs: 1.0 / 256.0,
-};
+const TOLERANCES: Tolerances = Tolerances::exact()
+    .with_max_abs(1e-5)
+    .with_max_rel(1e-5)
+    .with_max_mismatched_ids(2)
+    .with_max_mismatched_fraction(0.002)
+    .with_preview_max_abs(1.0 / 256.0);
 
 fn load(name: &str) -> tuvcast::Scene {
     let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -69,7 +68,7 @@ fn assert_identical(name: &str, a: &Frame, b: &Frame) {
 }
 
 fn scene_camera(scene: &tuvcast::Scene, w: u32, h: u32) -> Camera {
-    let c = scene.cameras.first().expect("the asset has a camera");
+    let c = scene.cameras().first().expect("the asset has a camera");
     Camera::new(w, h, c.projection.fit(w, h), c.cam_to_world).unwrap()
 }
 

@@ -185,11 +185,9 @@ fn a_large_render_is_split_into_several_submissions_with_the_same_result() {
     // 96 × 64 × 300 = 1.8M tests; at most 200k per submission, over small dispatches.
     // The plain list: its chunks and tiles are what is under test (the default `auto` would
     // take the BVH, which has no triangle chunks).
-    let opts = tuvcast::RayCasterOptions {
-        max_chunk: 100,
-        max_tests_per_dispatch: 64 * 64 * 100,
-        ..Default::default()
-    };
+    let opts = tuvcast::RayCasterOptions::default()
+        .with_max_chunk(100)
+        .with_max_tests_per_dispatch(64 * 64 * 100);
     let mut r = Renderer::with_context(context(tuvcast::gpu::context::wanted_limits), opts)
         .unwrap()
         .with_upload_options(tuvcast::UploadOptions::with_accel(tuvcast::Accel::None));

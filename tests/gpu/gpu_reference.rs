@@ -209,10 +209,9 @@ fn assimp_sample_model() {
 fn tiles_and_chunks_do_not_change_the_answer() {
     let g = soup(500, 3, 0.5);
     let camera = cam(70, 45, DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, 60.0);
-    let mut whole = Renderer::new(tuvcast::RayCasterOptions {
-        max_tests_per_dispatch: u64::MAX / 2,
-        ..Default::default()
-    })
+    let mut whole = Renderer::new(
+        tuvcast::RayCasterOptions::default().with_max_tests_per_dispatch(u64::MAX / 2),
+    )
     .unwrap()
     .with_upload_options(tuvcast::UploadOptions::with_accel(tuvcast::Accel::None));
     let s = whole.upload(&g).unwrap();
@@ -220,11 +219,11 @@ fn tiles_and_chunks_do_not_change_the_answer() {
         .render(&s, &camera, &RenderOptions::default())
         .unwrap();
     assert_eq!(whole.last_stats().dispatches, 2, "one cast and one resolve");
-    let mut split = Renderer::new(tuvcast::RayCasterOptions {
-        max_chunk: 37,
-        max_tests_per_dispatch: 64 * 37,
-        ..Default::default()
-    })
+    let mut split = Renderer::new(
+        tuvcast::RayCasterOptions::default()
+            .with_max_chunk(37)
+            .with_max_tests_per_dispatch(64 * 37),
+    )
     .unwrap()
     .with_upload_options(tuvcast::UploadOptions::with_accel(tuvcast::Accel::None));
     split.set_tests_per_submit(100_000);
@@ -264,10 +263,7 @@ fn chunks_at_or_above_the_old_lavapipe_limit_are_refused() {
     let ctx = tuvcast::GpuContext::new().unwrap();
     let e = tuvcast::RayCaster::new(
         &ctx.device,
-        tuvcast::RayCasterOptions {
-            max_chunk: 65_535,
-            ..Default::default()
-        },
+        tuvcast::RayCasterOptions::default().with_max_chunk(65_535),
     );
     assert!(e.is_err());
 }
@@ -321,25 +317,11 @@ fn t_min_keeps_a_surface_from_hitting_itself() {
     let mut r = renderer();
     let s = r.upload(&g).unwrap();
     let f = r
-        .render(
-            &s,
-            &ortho,
-            &RenderOptions {
-                t_min: 1e-4,
-                ..Default::default()
-            },
-        )
+        .render(&s, &ortho, &RenderOptions::default().with_t_min(1e-4))
         .unwrap();
     assert!(f.ids.iter().all(|&i| i == 1), "{:?}", f.ids);
     let f = r
-        .render(
-            &s,
-            &ortho,
-            &RenderOptions {
-                t_max: 0.5,
-                ..Default::default()
-            },
-        )
+        .render(&s, &ortho, &RenderOptions::default().with_t_max(0.5))
         .unwrap();
     assert!(f.ids.iter().all(|&i| i == MISS_ID || i == 0), "{:?}", f.ids);
 }
@@ -371,7 +353,7 @@ fn loaded_assets_through_their_cameras() {
             .join(name);
         let scene = tuvcast::load(&path, &Default::default()).unwrap();
         let g = scene.geometry();
-        let camera = match scene.cameras.first() {
+        let camera = match scene.cameras().first() {
             Some(c) => Camera::new(40, 30, c.projection.fit(40, 30), c.cam_to_world).unwrap(),
             None => Camera::framing(&g.bounds(), 40, 30).unwrap(),
         };
@@ -386,17 +368,17 @@ fn loaded_assets_through_their_cameras() {
                 .triangle_source(id)
                 .unwrap_or_else(|| panic!("{name}: id {id} maps to nothing"));
             let inst = scene
-                .instances
+                .instances()
                 .iter()
                 .find(|i| {
                     i.node == src.node
                         && (
-                            scene.meshes[i.mesh].gltf_mesh,
-                            scene.meshes[i.mesh].primitive,
+                            scene.meshes()[i.mesh].gltf_mesh,
+                            scene.meshes()[i.mesh].primitive,
                         ) == (src.mesh, src.primitive)
                 })
                 .unwrap();
-            let mesh = &scene.meshes[inst.mesh];
+            let mesh = &scene.meshes()[inst.mesh];
             let local = mesh.triangles[src.triangle as usize];
             let world = local.map(|k| {
                 inst.world

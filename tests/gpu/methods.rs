@@ -49,14 +49,8 @@ fn every_method_matches_the_f64_reference_through_the_cast_pass() {
             continue;
         }
         let ctx2 = GpuContext::new().unwrap();
-        let mut r = Renderer::with_context(
-            ctx2,
-            RayCasterOptions {
-                method: m,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        let mut r =
+            Renderer::with_context(ctx2, RayCasterOptions::default().with_method(m)).unwrap();
         let s = r.upload(&g).unwrap();
         let f = r.render(&s, &cam, &RenderOptions::default()).unwrap();
         let mut compared = 0;
@@ -177,11 +171,8 @@ fn culling_honours_mirrored_instances() {
 
 #[test]
 fn scene_and_caster_methods_must_match() {
-    let mut r = Renderer::new(RayCasterOptions {
-        method: Method::BaldwinWeber,
-        ..Default::default()
-    })
-    .unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
+    let mut r = Renderer::new(RayCasterOptions::default().with_method(Method::BaldwinWeber))
+        .unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
     let g = scene();
     let plain = GpuScene::upload(r.device(), r.queue(), &g).unwrap();
     let e = r
@@ -203,15 +194,9 @@ fn f64_methods_need_shader_f64() {
     .unwrap();
     for m in [Method::Watertight, Method::MtF64] {
         assert!(!m.available(&device));
-        let e = tuvcast::RayCaster::new(
-            &device,
-            RayCasterOptions {
-                method: m,
-                ..Default::default()
-            },
-        )
-        .err()
-        .unwrap();
+        let e = tuvcast::RayCaster::new(&device, RayCasterOptions::default().with_method(m))
+            .err()
+            .unwrap();
         assert!(matches!(e, tuvcast::Error::MissingFeature(_)), "{e}");
         assert!(e.to_string().contains("SHADER_F64"), "{e}");
     }

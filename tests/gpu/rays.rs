@@ -152,10 +152,7 @@ fn every_method_matches_the_f64_reference() {
         if method == Method::Mt97Cull {
             continue;
         }
-        let mut r = renderer(RayCasterOptions {
-            method,
-            ..Default::default()
-        });
+        let mut r = renderer(RayCasterOptions::default().with_method(method));
         for (name, g) in &scenes {
             let s = r.upload(g).unwrap();
             let rays = random_rays(3000, 5);
@@ -294,17 +291,14 @@ fn invalid_rays_are_counted_misses_without_nan() {
 fn chunks_and_blocks_do_not_change_the_answer() {
     let g = random_soup(500, 3, 0.5);
     let rays = random_rays(5000, 9);
-    let mut whole = renderer(RayCasterOptions {
-        max_tests_per_dispatch: u64::MAX / 2,
-        ..Default::default()
-    });
+    let mut whole = renderer(RayCasterOptions::default().with_max_tests_per_dispatch(u64::MAX / 2));
     let s = whole.upload(&g).unwrap();
     let a = whole.cast_rays(&s, &rays).unwrap();
-    let mut split = renderer(RayCasterOptions {
-        max_chunk: 37,
-        max_tests_per_dispatch: 64 * 37,
-        ..Default::default()
-    });
+    let mut split = renderer(
+        RayCasterOptions::default()
+            .with_max_chunk(37)
+            .with_max_tests_per_dispatch(64 * 37),
+    );
     split.set_tests_per_submit(200_000);
     let s2 = split.upload(&g).unwrap();
     let b = split.cast_rays(&s2, &rays).unwrap();

@@ -58,13 +58,10 @@ fn scenes() -> Vec<(String, Geometry, Camera)> {
 }
 
 fn render_all(method: Method, scenes: &[(String, Geometry, Camera)]) -> Vec<Frame> {
-    let mut r = Renderer::new(RayCasterOptions {
-        method,
-        ..Default::default()
-    })
-    .unwrap_or_else(|e| {
-        panic!("cannot create the renderer (GPU tests fail, not skip, without an adapter): {e}")
-    });
+    let mut r =
+        Renderer::new(RayCasterOptions::default().with_method(method)).unwrap_or_else(|e| {
+            panic!("cannot create the renderer (GPU tests fail, not skip, without an adapter): {e}")
+        });
     scenes
         .iter()
         .map(|(_, g, cam)| {

@@ -285,21 +285,14 @@ pub fn run(x: &AccelArgs) -> Result<()> {
         repeat,
     } = x.view;
     let pixels = w as u64 * h as u64;
-    let config = BuildConfig {
-        max_leaf: x.max_leaf,
-        bins: x.bins,
-        ..Default::default()
-    };
+    let config = BuildConfig::default()
+        .with_max_leaf(x.max_leaf)
+        .with_bins(x.bins);
     let mut kernels: Vec<(BvhKernel, Renderer)> = Vec::new();
     for &k in &x.kernels {
-        let r = Renderer::new(RayCasterOptions {
-            bvh_kernel: k,
-            ..Default::default()
-        })?
-        .with_upload_options(tuvcast::UploadOptions {
-            accel: Accel::Bvh,
-            bvh_build: config,
-        });
+        let r = Renderer::new(RayCasterOptions::default().with_bvh_kernel(k))?.with_upload_options(
+            tuvcast::UploadOptions::with_accel(Accel::Bvh).with_bvh_build(config),
+        );
         kernels.push((k, r));
     }
     if kernels.is_empty() {

@@ -53,11 +53,8 @@ pub fn run(a: &KernelArgs) -> Result<()> {
         let g = procedural::uv_sphere_about(n);
         let camera = object_camera(width, height)?;
         for &m in &methods {
-            let mut r = Renderer::new(RayCasterOptions {
-                method: m,
-                ..Default::default()
-            })?
-            .with_upload_options(tuvcast::UploadOptions::with_accel(tuvcast::Accel::None));
+            let mut r = Renderer::new(RayCasterOptions::default().with_method(m))?
+                .with_upload_options(tuvcast::UploadOptions::with_accel(tuvcast::Accel::None));
             adapter = r.adapter_name();
             let s = r.upload(&g)?;
             r.render(&s, &camera, &RenderOptions::default())?;

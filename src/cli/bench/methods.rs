@@ -271,13 +271,8 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
         bar.set_message(m.name());
         let mut speed = Vec::new();
         for (name, g, cam) in &scenes {
-            let mut caster = RayCaster::new(
-                &ctx.device,
-                RayCasterOptions {
-                    method: m,
-                    ..Default::default()
-                },
-            )?;
+            let mut caster =
+                RayCaster::new(&ctx.device, RayCasterOptions::default().with_method(m))?;
             // The default path: what `tuvcast render` does with this scene.
             let s =
                 GpuScene::upload_accel(&ctx.device, &ctx.queue, g, &UploadOptions::default(), m)?;

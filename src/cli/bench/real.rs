@@ -142,10 +142,7 @@ pub fn load(dirs: &[PathBuf], scale_exps: &[i32], width: u32, height: u32) -> Re
 
 /// Every scene rendered by `method` on the default path.
 pub fn render_all(method: Method, scenes: &[RealScene]) -> Result<Vec<Frame>> {
-    let mut r = Renderer::new(RayCasterOptions {
-        method,
-        ..Default::default()
-    })?;
+    let mut r = Renderer::new(RayCasterOptions::default().with_method(method))?;
     scenes
         .iter()
         .map(|s| {

@@ -5,8 +5,10 @@
 use crate::error::{Error, Result};
 use crate::methods::Method;
 
-/// Pipeline-creation options.
+/// Pipeline-creation options. `#[non_exhaustive]`: outside the crate, start from
+/// `RayCasterOptions::default()` and set fields with the `with_*` methods.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct RayCasterOptions {
     pub method: Method,
     /// Most triangles one invocation tests per dispatch. Must stay below 65,535.
@@ -56,6 +58,14 @@ impl BvhKernel {
         BvhKernel::ALL.iter().copied().find(|k| k.name() == s)
     }
 }
+
+crate::builder::with_fields!(RayCasterOptions {
+    with_method: method: Method,
+    with_max_chunk: max_chunk: u32,
+    with_max_tests_per_dispatch: max_tests_per_dispatch: u64,
+    with_max_bvh_pixels_per_dispatch: max_bvh_pixels_per_dispatch: u32,
+    with_bvh_kernel: bvh_kernel: BvhKernel,
+});
 
 impl RayCasterOptions {
     /// Checks the options every pipeline that takes them relies on: chunks must stay below
@@ -109,8 +119,10 @@ impl DepthKind {
     }
 }
 
-/// Per-view options.
+/// Per-view options. `#[non_exhaustive]`: outside the crate, start from
+/// `RenderOptions::default()` and set fields with the `with_*` methods.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct RenderOptions {
     /// Hits need `t > t_min` (keeps a ray that starts on a surface from hitting it).
     pub t_min: f32,
@@ -128,6 +140,12 @@ impl Default for RenderOptions {
         }
     }
 }
+
+crate::builder::with_fields!(RenderOptions {
+    with_t_min: t_min: f32,
+    with_t_max: t_max: f32,
+    with_depth: depth: DepthKind,
+});
 
 impl RenderOptions {
     /// NaN bounds are refused; infinite ones are fine (and `t_min = -inf` too).

@@ -23,6 +23,7 @@ use crate::scene::Geometry;
 /// How a scene is uploaded: its acceleration, and how a BVH is built. Apart from the pass's
 /// [`RayCasterOptions`](crate::RayCasterOptions): a pass casts with whatever the scene holds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
 pub struct UploadOptions {
     /// The acceleration ([`Accel::Auto`]: by triangle count).
     pub accel: Accel,
@@ -30,8 +31,13 @@ pub struct UploadOptions {
     pub bvh_build: BuildConfig,
 }
 
+crate::builder::with_fields!(UploadOptions {
+    with_bvh_build: bvh_build: BuildConfig,
+});
+
 impl UploadOptions {
-    /// The default build with acceleration `accel`.
+    /// The default build with acceleration `accel` (a constructor: `#[non_exhaustive]`, so
+    /// outside the crate start here or from `default()`, and add `with_bvh_build`).
     pub fn with_accel(accel: Accel) -> UploadOptions {
         UploadOptions {
             accel,

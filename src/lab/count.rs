@@ -57,6 +57,13 @@ impl RayCounter {
     }
 
     /// Casts `rays` against `scene` (uploaded for this method) and reads the results back.
+    ///
+    /// Plain-list scenes only: a BVH scene is refused with
+    /// [`Error::InvalidArgument`](crate::Error::InvalidArgument). The pass counts every hit of every triangle, which is what the suites
+    /// measure; a BVH scene holds its triangles reordered and split over bindings, so this
+    /// kernel would read only the first binding (past its end where the triangles are split)
+    /// and report reordered ids. Counting all hits gains nothing from a BVH, so refusing is
+    /// the honest answer, not a missing feature.
     pub fn run(
         &self,
         device: &wgpu::Device,
@@ -69,7 +76,9 @@ impl RayCounter {
         scene.check_serves(self.method, "counter")?;
         if scene.is_bvh() {
             return Err(crate::Error::InvalidArgument(
-                "the count pass tests every triangle: upload the scene without a BVH".into(),
+                "the count pass tests every triangle of the plain list (a BVH scene's are reordered \
+                 and split over bindings): upload the scene with Accel::None"
+                    .into(),
             ));
         }
         use wgpu::BufferUsages as U;

@@ -22,10 +22,15 @@ pub fn compute_pipeline(
     // SAFETY: naga's runtime checks are (1) clamped buffer indices and (2) a counter that
     // bounds every loop. (1) is unneeded because every index the shaders read is validated on
     // the host before upload (`GpuScene` refuses triangles whose indices are not below the
-    // vertex count; pixel, ray and triangle ranges come from the host's plan, and buffers are
-    // sized for them: a ray batch's `prepare` checks that its buffers hold `count` elements).
-    // (2) is unneeded because every loop runs over a count from the uniform parameters, and a
-    // BVH traversal enters each node at most once with a stack the host checks is deep enough.
+    // vertex count, and uploads a BVH only as a `CheckedBvh`: every vertex index, id, leaf
+    // range and child checked against that geometry; pixel, ray and triangle ranges come from
+    // the host's plan, and buffers are sized for them: a ray batch's `prepare` checks that its
+    // buffers hold `count` elements), and because a pass encodes only with bind groups of the
+    // scene's current buffers (`GpuScene::update` bumps a generation that `encode` checks).
+    // (2) is unneeded because every brute-force loop runs over a count from the uniform
+    // parameters, and a BVH traversal's loops are bounded by node data that `CheckedBvh`
+    // proved: children point forward and no node is shared (each node entered at most once),
+    // leaf ranges lie inside the triangle list, and the recomputed depth fits the stack.
     // Together they cost about 2.5x in the brute-force loop on lavapipe.
     let module = unsafe {
         device.create_shader_module_trusted(desc, wgpu::ShaderRuntimeChecks::unchecked())

@@ -12,8 +12,8 @@ use tuvcast::gpu::pass::create_targets;
 use tuvcast::lab::count::{Ray32, RayCounter};
 use tuvcast::procedural::{icosphere, random_soup};
 use tuvcast::{
-    Accel, Camera, Error, Geometry, GpuContext, GpuScene, Method, RayBatch, RayCaster, RayDesc,
-    RayHit, RenderOptions, Targets, UploadOptions,
+    Accel, Camera, Error, Geometry, GpuContext, GpuScene, Method, RayBatch, RayCaster,
+    RayCasterOptions, RayDesc, RayHit, RenderOptions, Targets, UploadOptions,
 };
 
 fn ctx() -> GpuContext {
@@ -272,6 +272,48 @@ fn the_count_pass_refuses_bvh_scenes_even_split_ones() {
                 "the ray crosses the sphere twice"
             );
         }
+    }
+}
+
+/// The scene's BVH stays one built on its own geometry, the way it was asked for: `update`
+/// rebuilds it with the upload's build configuration (leaves of 1 here), not the default.
+#[test]
+fn update_rebuilds_the_bvh_with_the_uploads_build_config() {
+    let ctx = ctx();
+    let (d, q) = (&ctx.device, &ctx.queue);
+    let mut opts = UploadOptions::with_accel(Accel::Bvh);
+    opts.bvh_build.max_leaf = 1;
+    let g = icosphere(2);
+    let mut scene = GpuScene::upload_accel(d, q, &g, &opts, Method::default()).unwrap();
+    let leaves = |s: &GpuScene| s.bvh_info().unwrap().leaf_count;
+    assert_eq!(leaves(&scene), g.triangle_count(), "one triangle per leaf");
+    scene.update(d, q, &icosphere(3)).unwrap();
+    assert_eq!(leaves(&scene), icosphere(3).triangle_count());
+}
+
+/// A hand-built geometry whose `mirrored` is shorter than its triangle list: the BVH upload
+/// reordered the flags with `Bvh::reorder`, which indexed past the short list and panicked.
+/// Now an absent flag is false (as the plain upload always packed it), with the method that
+/// reads the flags (mt97-cull) and without.
+#[test]
+fn a_short_mirrored_list_uploads_as_unmirrored() {
+    let ctx = ctx();
+    let (d, q) = (&ctx.device, &ctx.queue);
+    let mut g = icosphere(2);
+    let full = g.clone();
+    g.mirrored.truncate(7);
+    let cam = camera(24, 16);
+    for method in [Method::default(), Method::Mt97Cull] {
+        let mut caster =
+            RayCaster::new(d, RayCasterOptions::default().with_method(method)).unwrap();
+        let opts = UploadOptions::with_accel(Accel::Bvh);
+        let short = GpuScene::upload_accel(d, q, &g, &opts, method).unwrap();
+        let whole = GpuScene::upload_accel(d, q, &full, &opts, method).unwrap();
+        assert_eq!(
+            cast(&ctx, &mut caster, &short, &cam),
+            cast(&ctx, &mut caster, &whole, &cam),
+            "{method:?}"
+        );
     }
 }
 

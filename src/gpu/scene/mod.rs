@@ -72,6 +72,9 @@ pub struct GpuScene {
     /// Bumped by every [`GpuScene::update`]; passes that cache bind groups keep a
     /// [`Stamp`] of it and refuse to encode with stale ones.
     generation: Generation,
+    /// How the BVH was built, to rebuild it alike on [`GpuScene::update`] (the default for a
+    /// BVH the caller built).
+    bvh_build: BuildConfig,
 }
 
 const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::COPY_DST);
@@ -118,6 +121,7 @@ impl GpuScene {
                 triangle_count: 0,
                 accel: SceneAccel::List,
                 generation: Generation::default(),
+                bvh_build: BuildConfig::default(),
             })
         })?;
         s.write(queue, &packed);
@@ -148,7 +152,9 @@ impl GpuScene {
         match opts.accel.resolve(geometry.triangle_count()) {
             Accel::Bvh => {
                 let bvh = Bvh::build(geometry, &opts.bvh_build)?;
-                Self::upload_bvh_for(device, queue, geometry, &bvh, method)
+                let mut s = Self::upload_bvh_for(device, queue, geometry, &bvh, method)?;
+                s.bvh_build = opts.bvh_build;
+                Ok(s)
             }
             _ => Self::upload_for(device, queue, geometry, method),
         }
@@ -199,6 +205,7 @@ impl GpuScene {
             triangle_count: geometry.triangle_count() as u32,
             accel: SceneAccel::Bvh(up.buffers),
             generation: Generation::default(),
+            bvh_build: BuildConfig::default(),
         })
     }
 
@@ -211,8 +218,9 @@ impl GpuScene {
     /// Replaces the geometry (changed transforms or meshes), reusing the buffers where the new
     /// data fits, and recomputes the method data of the method this scene was uploaded for.
     /// On an error the previous geometry stays in place.
-    /// A scene with a BVH is rebuilt and re-uploaded with the default
-    /// [`BuildConfig`].
+    /// A scene with a BVH is rebuilt from `geometry` and re-uploaded, with the [`BuildConfig`]
+    /// it was uploaded with ([`GpuScene::upload_accel`]; the default where the caller built
+    /// the BVH), so the scene's BVH is always one built on its own geometry.
     ///
     /// Bumps [`GpuScene::generation`]: a [`crate::RayCaster`] or [`crate::RayBatch`] prepared
     /// before then refuses to encode ([`Error::InvalidArgument`]) until prepared again, as its
@@ -224,7 +232,7 @@ impl GpuScene {
         geometry: &Geometry,
     ) -> Result<()> {
         if self.is_bvh() {
-            let opts = UploadOptions::with_accel(Accel::Bvh);
+            let opts = UploadOptions::with_accel(Accel::Bvh).with_bvh_build(self.bvh_build);
             let mut fresh = GpuScene::upload_accel(device, queue, geometry, &opts, self.method)?;
             // The same scene to its passes: keep the counter their stamps share.
             std::mem::swap(&mut fresh.generation, &mut self.generation);

@@ -65,32 +65,27 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     let max_pixels = a
         .max_image_pixels
         .unwrap_or(tuvcast::DEFAULT_MAX_IMAGE_PIXELS);
-    let pixels = camera.width as u64 * camera.height as u64;
+    let pixels = camera.width() as u64 * camera.height() as u64;
     if pixels > max_pixels {
         anyhow::bail!(
             "image {}x{} has {pixels} pixels, above the limit of {max_pixels} (--max-image-pixels)",
-            camera.width,
-            camera.height
+            camera.width(),
+            camera.height()
         );
     }
     let load_ms = ms(t0);
 
     let t1 = Instant::now();
     let geometry = scene.geometry();
-    let mut renderer = Renderer::new(RayCasterOptions {
-        method: a.method,
-        ..Default::default()
-    })?
-    .with_upload_options(tuvcast::UploadOptions::with_accel(a.accel));
+    let mut renderer = Renderer::new(RayCasterOptions::default().with_method(a.method))?
+        .with_upload_options(tuvcast::UploadOptions::with_accel(a.accel));
     renderer.set_max_image_pixels(max_pixels);
     let gpu = renderer.upload(&geometry)?;
     let upload_ms = ms(t1);
 
-    let opts = RenderOptions {
-        t_min: a.t_min,
-        t_max: a.t_max,
-        ..Default::default()
-    };
+    let opts = RenderOptions::default()
+        .with_t_min(a.t_min)
+        .with_t_max(a.t_max);
     let frame = renderer.render(&gpu, &camera, &opts)?;
     let stats = renderer.last_stats().clone();
 
@@ -113,9 +108,9 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         "scene_stats": {
             "triangles": scene.triangle_count(),
             "vertices": scene.vertex_count(),
-            "instances": scene.instances.len(),
-            "meshes": scene.meshes.len(),
-            "cameras": scene.cameras.len(),
+            "instances": scene.instances().len(),
+            "meshes": scene.meshes().len(),
+            "cameras": scene.cameras().len(),
             "bounds_min": if bounds.is_empty() { json!(null) } else { json!(bounds.min.to_array()) },
             "bounds_max": if bounds.is_empty() { json!(null) } else { json!(bounds.max.to_array()) },
             "gpu_bytes": gpu.gpu_bytes(),
@@ -172,7 +167,7 @@ fn rows(m: glam::DMat4) -> [[f64; 4]; 4] {
 }
 
 pub fn camera_json(c: &Camera) -> serde_json::Value {
-    let (kind, extra) = match c.projection {
+    let (kind, extra) = match c.projection() {
         Projection::Perspective { fx, fy, cx, cy } => (
             "perspective",
             json!({ "fx": fx, "fy": fy, "cx": cx, "cy": cy }),
@@ -186,7 +181,7 @@ pub fn camera_json(c: &Camera) -> serde_json::Value {
         "projection": kind,
         "params": extra,
         "K": c.k_matrix(),
-        "cam_to_world": rows(c.cam_to_world),
+        "cam_to_world": rows(c.cam_to_world()),
         "cam_to_world_opencv": rows(c.cam_to_world_opencv()),
     })
 }

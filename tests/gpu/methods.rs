@@ -54,10 +54,7 @@ fn every_method_on_list_and_bvh_matches_the_f64_reference_through_the_cast_pass(
             .map(|accel| {
                 let mut r = Renderer::with_context(
                     GpuContext::new().unwrap(),
-                    RayCasterOptions {
-                        method: m,
-                        ..Default::default()
-                    },
+                    RayCasterOptions::default().with_method(m),
                 )
                 .unwrap()
                 .with_upload_options(UploadOptions::with_accel(accel));
@@ -113,8 +110,8 @@ fn gpu_matches_the_cpu_mirror_per_pixel() {
         .unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
     let g = scene();
     let cam = camera();
-    let rays: Vec<Ray32> = (0..cam.height)
-        .flat_map(|row| (0..cam.width).map(move |col| (col, row)))
+    let rays: Vec<Ray32> = (0..cam.height())
+        .flat_map(|row| (0..cam.width()).map(move |col| (col, row)))
         .map(|(col, row)| {
             let r = cam.pixel_ray(col, row);
             Ray32 {
@@ -192,11 +189,8 @@ fn culling_honours_mirrored_instances() {
 
 #[test]
 fn scene_and_caster_methods_must_match() {
-    let mut r = Renderer::new(RayCasterOptions {
-        method: Method::BaldwinWeber,
-        ..Default::default()
-    })
-    .unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
+    let mut r = Renderer::new(RayCasterOptions::default().with_method(Method::BaldwinWeber))
+        .unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
     let g = scene();
     let plain = GpuScene::upload(r.device(), r.queue(), &g).unwrap();
     let e = r
@@ -218,15 +212,9 @@ fn f64_methods_need_shader_f64() {
     .unwrap();
     for m in [Method::Watertight, Method::MtF64] {
         assert!(!m.available(&device));
-        let e = tuvcast::RayCaster::new(
-            &device,
-            RayCasterOptions {
-                method: m,
-                ..Default::default()
-            },
-        )
-        .err()
-        .unwrap();
+        let e = tuvcast::RayCaster::new(&device, RayCasterOptions::default().with_method(m))
+            .err()
+            .unwrap();
         assert!(matches!(e, tuvcast::Error::MissingFeature(_)), "{e}");
         assert!(e.to_string().contains("SHADER_F64"), "{e}");
     }

@@ -164,10 +164,7 @@ fn every_method_on_list_and_bvh_matches_the_f64_reference() {
         if method == Method::Mt97Cull {
             continue;
         }
-        let opts = RayCasterOptions {
-            method,
-            ..Default::default()
-        };
+        let opts = RayCasterOptions::default().with_method(method);
         let mut list = renderer(opts, Accel::None);
         let mut bvh = renderer(opts, Accel::Bvh);
         for (name, g) in &scenes {
@@ -323,20 +320,15 @@ fn list_chunks_and_blocks_do_not_change_the_answer() {
     assert!(steps.iter().any(|s| !s.first_chunk && !s.last_chunk));
     assert_eq!(steps.iter().filter(|s| s.ray_first == 0).count(), 14);
     let mut whole = renderer(
-        RayCasterOptions {
-            max_tests_per_dispatch: u64::MAX / 2,
-            ..Default::default()
-        },
+        RayCasterOptions::default().with_max_tests_per_dispatch(u64::MAX / 2),
         Accel::None,
     );
     let s = whole.upload(&g).unwrap();
     let a = whole.cast_rays(&s, &rays).unwrap();
     let mut split = renderer(
-        RayCasterOptions {
-            max_chunk: 37,
-            max_tests_per_dispatch: 64 * 37,
-            ..Default::default()
-        },
+        RayCasterOptions::default()
+            .with_max_chunk(37)
+            .with_max_tests_per_dispatch(64 * 37),
         Accel::None,
     );
     split.set_tests_per_submit(200_000);
@@ -356,10 +348,7 @@ fn bvh_blocks_do_not_change_the_answer() {
     let s = list.upload(&g).unwrap();
     let a = list.cast_rays(&s, &rays).unwrap();
     let mut split = renderer(
-        RayCasterOptions {
-            max_tests_per_dispatch: 64 * 37,
-            ..Default::default()
-        },
+        RayCasterOptions::default().with_max_tests_per_dispatch(64 * 37),
         Accel::Bvh,
     );
     split.set_tests_per_submit(20_000);

@@ -112,8 +112,8 @@ fn time_view(
     let (device, queue) = (&ctx.device, &ctx.queue);
     let [d, b, i] = create_targets(
         device,
-        camera.width,
-        camera.height,
+        camera.width(),
+        camera.height(),
         wgpu::TextureUsages::empty(),
     );
     let targets = Targets {
@@ -271,13 +271,8 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
         bar.set_message(m.name());
         let mut speed = Vec::new();
         for (name, g, cam) in &scenes {
-            let mut caster = RayCaster::new(
-                &ctx.device,
-                RayCasterOptions {
-                    method: m,
-                    ..Default::default()
-                },
-            )?;
+            let mut caster =
+                RayCaster::new(&ctx.device, RayCasterOptions::default().with_method(m))?;
             // The default path: what `tuvcast render` does with this scene.
             let s =
                 GpuScene::upload_accel(&ctx.device, &ctx.queue, g, &UploadOptions::default(), m)?;
@@ -292,7 +287,7 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
             }
             let kernel_ms = (!k.is_empty()).then(|| median(k));
             let wall_ms = median(w);
-            let px = (cam.width * cam.height) as f64;
+            let px = (cam.width() * cam.height()) as f64;
             speed.push(SpeedRow {
                 scene: name.clone(),
                 triangles: g.triangle_count(),

@@ -3,12 +3,16 @@
 //! both, are in [`mod@pack`]; what to upload with is [`UploadOptions`].
 
 pub mod bvh;
+mod generation;
 pub mod pack;
 
 pub use bvh::{bvh_gpu_bytes, BvhInfo, NODE_BINDINGS, TRIANGLE_BINDINGS, VERTEX_BINDINGS};
+pub(crate) use generation::Stamp;
 pub use pack::{pack, Packed, TRIANGLE_BYTES, VERTEX_BYTES};
 
-use crate::accel::{Accel, BuildConfig, Bvh};
+use generation::Generation;
+
+use crate::accel::{Accel, BuildConfig, Bvh, CheckedBvh};
 use crate::error::{Error, Result};
 use crate::gpu::kit::bind::{entry, POSITIONS, TRIANGLES, TRI_DATA};
 use crate::gpu::kit::buffers::{binding_max, create, grown_size};
@@ -19,6 +23,7 @@ use crate::scene::Geometry;
 /// How a scene is uploaded: its acceleration, and how a BVH is built. Apart from the pass's
 /// [`RayCasterOptions`](crate::RayCasterOptions): a pass casts with whatever the scene holds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
 pub struct UploadOptions {
     /// The acceleration ([`Accel::Auto`]: by triangle count).
     pub accel: Accel,
@@ -26,8 +31,13 @@ pub struct UploadOptions {
     pub bvh_build: BuildConfig,
 }
 
+crate::builder::with_fields!(UploadOptions {
+    with_bvh_build: bvh_build: BuildConfig,
+});
+
 impl UploadOptions {
-    /// The default build with acceleration `accel`.
+    /// The default build with acceleration `accel` (a constructor: `#[non_exhaustive]`, so
+    /// outside the crate start here or from `default()`, and add `with_bvh_build`).
     pub fn with_accel(accel: Accel) -> UploadOptions {
         UploadOptions {
             accel,
@@ -59,6 +69,12 @@ pub struct GpuScene {
     pub(crate) vertex_count: u32,
     pub(crate) triangle_count: u32,
     pub(crate) accel: SceneAccel,
+    /// Bumped by every [`GpuScene::update`]; passes that cache bind groups keep a
+    /// [`Stamp`] of it and refuse to encode with stale ones.
+    generation: Generation,
+    /// How the BVH was built, to rebuild it alike on [`GpuScene::update`] (the default for a
+    /// BVH the caller built).
+    bvh_build: BuildConfig,
 }
 
 const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::COPY_DST);
@@ -104,6 +120,8 @@ impl GpuScene {
                 vertex_count: 0,
                 triangle_count: 0,
                 accel: SceneAccel::List,
+                generation: Generation::default(),
+                bvh_build: BuildConfig::default(),
             })
         })?;
         s.write(queue, &packed);
@@ -134,7 +152,9 @@ impl GpuScene {
         match opts.accel.resolve(geometry.triangle_count()) {
             Accel::Bvh => {
                 let bvh = Bvh::build(geometry, &opts.bvh_build)?;
-                Self::upload_bvh_for(device, queue, geometry, &bvh, method)
+                let mut s = Self::upload_bvh_for(device, queue, geometry, &bvh, method)?;
+                s.bvh_build = opts.bvh_build;
+                Ok(s)
             }
             _ => Self::upload_for(device, queue, geometry, method),
         }
@@ -150,9 +170,13 @@ impl GpuScene {
         Self::upload_bvh_for(device, queue, geometry, bvh, Method::default())
     }
 
-    /// Uploads `geometry` with a BVH already built over it (by [`Bvh::build`] on this
-    /// geometry), and `method`'s per-triangle data computed from the REORDERED triangles (the
-    /// shader's `intersect` gets the reordered index as `tri`).
+    /// Uploads `geometry` with a BVH built over it (by [`Bvh::build`] on this geometry, or
+    /// assembled with [`Bvh::from_parts`]), and `method`'s per-triangle data computed from the
+    /// REORDERED triangles (the shader's `intersect` gets the reordered index as `tri`).
+    ///
+    /// The shaders run unchecked, so the BVH is checked against `geometry` first
+    /// ([`CheckedBvh::new`]): a BVH of another geometry, or a malformed one, fails with
+    /// [`Error::InvalidBvh`] naming the first fault.
     pub fn upload_bvh_for(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -160,7 +184,18 @@ impl GpuScene {
         bvh: &Bvh,
         method: Method,
     ) -> Result<GpuScene> {
-        let up = bvh::upload(device, queue, geometry, bvh, method)?;
+        Self::upload_checked_bvh(device, queue, &CheckedBvh::new(bvh, geometry)?, method)
+    }
+
+    /// [`GpuScene::upload_bvh_for`] with a BVH already checked against its geometry.
+    pub fn upload_checked_bvh(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        checked: &CheckedBvh<'_>,
+        method: Method,
+    ) -> Result<GpuScene> {
+        let geometry = checked.geometry();
+        let up = bvh::upload(device, queue, checked, method)?;
         Ok(GpuScene {
             positions: up.positions,
             triangles: up.triangles,
@@ -169,6 +204,8 @@ impl GpuScene {
             vertex_count: geometry.positions.len() as u32,
             triangle_count: geometry.triangle_count() as u32,
             accel: SceneAccel::Bvh(up.buffers),
+            generation: Generation::default(),
+            bvh_build: BuildConfig::default(),
         })
     }
 
@@ -181,8 +218,13 @@ impl GpuScene {
     /// Replaces the geometry (changed transforms or meshes), reusing the buffers where the new
     /// data fits, and recomputes the method data of the method this scene was uploaded for.
     /// On an error the previous geometry stays in place.
-    /// A scene with a BVH is rebuilt and re-uploaded with the default
-    /// [`BuildConfig`].
+    /// A scene with a BVH is rebuilt from `geometry` and re-uploaded, with the [`BuildConfig`]
+    /// it was uploaded with ([`GpuScene::upload_accel`]; the default where the caller built
+    /// the BVH), so the scene's BVH is always one built on its own geometry.
+    ///
+    /// Bumps [`GpuScene::generation`]: a [`crate::RayCaster`] or [`crate::RayBatch`] prepared
+    /// before then refuses to encode ([`Error::InvalidArgument`]) until prepared again, as its
+    /// bind groups hold the old buffers.
     pub fn update(
         &mut self,
         device: &wgpu::Device,
@@ -190,8 +232,12 @@ impl GpuScene {
         geometry: &Geometry,
     ) -> Result<()> {
         if self.is_bvh() {
-            let opts = UploadOptions::with_accel(Accel::Bvh);
-            *self = GpuScene::upload_accel(device, queue, geometry, &opts, self.method)?;
+            let opts = UploadOptions::with_accel(Accel::Bvh).with_bvh_build(self.bvh_build);
+            let mut fresh = GpuScene::upload_accel(device, queue, geometry, &opts, self.method)?;
+            // The same scene to its passes: keep the counter their stamps share.
+            std::mem::swap(&mut fresh.generation, &mut self.generation);
+            *self = fresh;
+            self.generation.bump();
             return Ok(());
         }
         let packed = pack(geometry, &device.limits())?;
@@ -224,7 +270,18 @@ impl GpuScene {
         }
         self.write(queue, &packed);
         self.write_method_data(queue, &data);
+        self.generation.bump();
         Ok(())
+    }
+
+    /// How many times [`GpuScene::update`] has changed this scene (0 after upload).
+    pub fn generation(&self) -> u64 {
+        self.generation.get()
+    }
+
+    /// What a pass keeps with the bind groups it builds from this scene.
+    pub(crate) fn stamp(&self) -> Stamp {
+        self.generation.stamp()
     }
 
     fn check_size(device: &wgpu::Device, what: &str, n: u64, g: &Geometry) -> Result<()> {

@@ -27,23 +27,51 @@ fn mt_pow2_scale(m: f32) -> vec2<f32> {
     return vec2<f32>(bitcast<f32>((254u - eb) << 23u), bitcast<f32>(eb << 23u));
 }
 
-fn intersect_mt(orig: vec3<f32>, dir: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> Isect {
-    // Branch-free like MT97: every value is computed, one combined test decides.
+// mt's normalised frame: the edges and `orig - a` times the power of two `s` (exact), the
+// largest |component| of each scaled edge (for the lab's relative-epsilon candidate), and
+// (s, 1/s). Shared with the lab candidates (shaders/lab/), which change only the acceptance.
+struct MtFrame {
+    e1: vec3<f32>,
+    e2: vec3<f32>,
+    tv: vec3<f32>,
+    me1: f32,
+    me2: f32,
+    s: vec2<f32>,
+}
+
+fn mt_frame(orig: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> MtFrame {
     let e1u = b - a;
     let e2u = c - a;
     let ae1 = abs(e1u);
     let ae2 = abs(e2u);
-    let s = mt_pow2_scale(max(max(max(ae1.x, ae1.y), ae1.z), max(max(ae2.x, ae2.y), ae2.z)));
-    let e1 = e1u * s.x;
-    let e2 = e2u * s.x;
-    let tv = (orig - a) * s.x;
+    let m1 = max(max(ae1.x, ae1.y), ae1.z);
+    let m2 = max(max(ae2.x, ae2.y), ae2.z);
+    let s = mt_pow2_scale(max(m1, m2));
+    return MtFrame(e1u * s.x, e2u * s.x, (orig - a) * s.x, m1 * s.x, m2 * s.x, s);
+}
+
+// MT97's values from its edges, in MT97's order: (det, u, v, t) with t in the edges' frame.
+fn mt_values(dir: vec3<f32>, e1: vec3<f32>, e2: vec3<f32>, tv: vec3<f32>) -> vec4<f32> {
     let pv = cross(dir, e2);
     let det = dot(e1, pv);
     let inv_det = 1.0 / det;
     let u = dot(tv, pv) * inv_det;
     let qv = cross(tv, e1);
     let v = dot(dir, qv) * inv_det;
-    let t = dot(e2, qv) * inv_det * s.y;
-    let ok = det != 0.0 && u >= 0.0 && u <= 1.0 && v >= 0.0 && u + v <= 1.0;
-    return Isect(ok, t, u, v);
+    let t = dot(e2, qv) * inv_det;
+    return vec4<f32>(det, u, v, t);
+}
+
+// The inclusive barycentric bounds widened by `w` (0 for mt), as positive comparisons so that
+// a NaN u or v fails (see above). With w = 0 these are exactly the bounds `0 <= u <= 1`, ...
+fn mt_inside(u: f32, v: f32, w: f32) -> bool {
+    return u >= -w && u <= 1.0 + w && v >= -w && u + v <= 1.0 + w;
+}
+
+fn intersect_mt(orig: vec3<f32>, dir: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> Isect {
+    // Branch-free like MT97: every value is computed, one combined test decides.
+    let f = mt_frame(orig, a, b, c);
+    let r = mt_values(dir, f.e1, f.e2, f.tv);
+    let ok = r.x != 0.0 && mt_inside(r.y, r.z, 0.0);
+    return Isect(ok, r.w * f.s.y, r.y, r.z);
 }

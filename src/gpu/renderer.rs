@@ -67,7 +67,13 @@ impl Renderer {
 
     pub fn with_context(ctx: GpuContext, opts: RayCasterOptions) -> Result<Renderer> {
         let caster = RayCaster::new(&ctx.device, opts)?;
-        Ok(Renderer {
+        Ok(Self::with_caster(ctx, caster))
+    }
+
+    /// A renderer around `caster`, made on `ctx`'s device (e.g. by
+    /// [`RayCaster::with_intersector`], for the lab's candidates).
+    pub fn with_caster(ctx: GpuContext, caster: RayCaster) -> Renderer {
+        Renderer {
             ctx,
             caster,
             upload: UploadOptions::default(),
@@ -76,7 +82,7 @@ impl Renderer {
             max_image_pixels: DEFAULT_MAX_IMAGE_PIXELS,
             stats: RenderStats::default(),
             rays: None,
-        })
+        }
     }
 
     pub fn context(&self) -> &GpuContext {

@@ -16,8 +16,9 @@ use crate::gpu::kit::{
 };
 use crate::gpu::plan::{chunks, RAY_WORKGROUP};
 use crate::gpu::scene::GpuScene;
+use crate::lab::mirror::Tested;
 use crate::layout::RayDesc;
-use crate::shaders::{self, Method};
+use crate::shaders;
 
 /// A ray in f32, exactly as the shader receives it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -29,14 +30,15 @@ pub struct Ray32 {
 /// Triangles per dispatch (lavapipe's per-invocation loop limit is 65,535).
 const CHUNK: u32 = 32_768;
 
-/// The count pipeline for one method.
+/// The count pipeline for one method (or lab candidate).
 pub struct RayCounter {
-    method: Method,
+    method: Tested,
     pipeline: wgpu::ComputePipeline,
 }
 
 impl RayCounter {
-    pub fn new(device: &wgpu::Device, method: Method) -> Result<RayCounter> {
+    pub fn new(device: &wgpu::Device, method: impl Into<Tested>) -> Result<RayCounter> {
+        let method = method.into();
         method.check(device)?;
         let what = || format!("creating the {} count pipeline", method.name());
         let pipeline = scoped(device, wgpu::ErrorFilter::Validation, what, || {
@@ -52,7 +54,7 @@ impl RayCounter {
         Ok(RayCounter { method, pipeline })
     }
 
-    pub fn method(&self) -> Method {
+    pub fn method(&self) -> Tested {
         self.method
     }
 
@@ -66,7 +68,7 @@ impl RayCounter {
         t_min: f32,
         t_max: f32,
     ) -> Result<Vec<CountOut>> {
-        scene.check_serves(self.method, "counter")?;
+        scene.check_serves(self.method.data_method(), "counter")?;
         if scene.is_bvh() {
             return Err(crate::Error::InvalidArgument(
                 "the count pass tests every triangle: upload the scene without a BVH".into(),

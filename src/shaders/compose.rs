@@ -2,27 +2,8 @@
 //! traversal plug-in (see the module docs of [`crate::shaders`]), and the list of every module.
 
 use super::sources::*;
+use super::Intersector;
 use crate::methods::Method;
-
-/// The method's WGSL (one or more files), and the call that `intersect` forwards to.
-fn method_wgsl(method: Method) -> (&'static [&'static str], &'static str) {
-    match method {
-        Method::Mt => (&[MT], "intersect_mt(orig, dir, a, b, c)"),
-        Method::Mt97 => (&[MT97], "intersect_mt97(orig, dir, a, b, c)"),
-        Method::Mt97Cull => (&[MT97_CULL], "intersect_mt97_cull(orig, dir, tri, a, b, c)"),
-        Method::Watertight => (
-            &[WATERTIGHT_COMMON, WATERTIGHT],
-            "intersect_watertight(orig, dir, a, b, c)",
-        ),
-        Method::WatertightNoF64 => (
-            &[WATERTIGHT_COMMON, WATERTIGHT_NOF64],
-            "intersect_watertight_nof64(orig, dir, a, b, c)",
-        ),
-        Method::BaldwinWeber => (&[BALDWIN_WEBER], "intersect_baldwin_weber(orig, dir, tri)"),
-        Method::HavelHerout => (&[HAVEL_HEROUT], "intersect_havel_herout(orig, dir, tri)"),
-        Method::MtF64 => (&[MT_F64], "intersect_mt_f64(orig, dir, a, b, c)"),
-    }
-}
 
 /// The BVH pieces every BVH module shares: node layout and slab test, bindings 6..=12, the walk.
 const BVH_BASE: [&str; 3] = [BVH_NODES, BVH_BINDINGS, BVH_WALK];
@@ -46,48 +27,46 @@ impl Traversal {
     }
 }
 
-/// `common.wgsl`, the scene's bindings, `method`'s WGSL and the `intersect` glue, then `parts`.
-fn compose_parts(method: Method, parts: &[&str]) -> String {
-    let (files, call) = method_wgsl(method);
-    let src = files.join("\n");
+/// `common.wgsl`, the scene's bindings, the method's WGSL and the `intersect` glue, then
+/// `parts`. `method` is a product [`Method`] or a lab candidate (an [`Intersector`]).
+fn compose_parts(method: impl Into<Intersector>, parts: &[&str]) -> String {
+    let src = method.into().wgsl();
     let rest = parts.join("\n");
-    format!(
-        "{COMMON}\n{SCENE_BINDINGS}\n{src}\nfn intersect(orig: vec3<f32>, dir: vec3<f32>, tri: u32, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> Isect {{\n    return {call};\n}}\n{rest}"
-    )
+    format!("{COMMON}\n{SCENE_BINDINGS}\n{src}\n{rest}")
 }
 
 /// `method`'s WGSL and the `intersect` glue, followed by the entry point's source `entry`:
 /// the full text of a cast module. `common.wgsl` and `scene_bindings.wgsl` come first.
-pub fn compose(method: Method, entry: &str) -> String {
+pub fn compose(method: impl Into<Intersector>, entry: &str) -> String {
     compose_parts(method, &[entry])
 }
 
 /// [`compose`] with `traversal` plugged in ahead of `entry`, which calls its `trace()`.
-pub fn compose_traced(method: Method, traversal: Traversal, entry: &str) -> String {
+pub fn compose_traced(method: impl Into<Intersector>, traversal: Traversal, entry: &str) -> String {
     compose_parts(method, &[&traversal.wgsl()[..], &[entry]].concat())
 }
 
 /// The full WGSL of the brute-force cast module for `method` (4x2 rays per invocation, its
 /// own loop over the chunk: see `cast_brute.wgsl`).
-pub fn cast_module(method: Method) -> String {
+pub fn cast_module(method: impl Into<Intersector>) -> String {
     compose(method, CAST_BRUTE)
 }
 
 /// The full WGSL of the BVH cast module for `method`: `cast_bvh.wgsl` over
 /// [`Traversal::Bvh`]. `intersect`'s `tri` is the REORDERED index.
-pub fn bvh_module(method: Method) -> String {
+pub fn bvh_module(method: impl Into<Intersector>) -> String {
     compose_traced(method, Traversal::Bvh, CAST_BVH)
 }
 
 /// [`bvh_module`] with the subgroup-shared walk as entry point `cast_bvh_subgroup` (its own
 /// packet for `bvh_walk.wgsl`; needs `wgpu::Features::SUBGROUP`).
-pub fn bvh_subgroup_module(method: Method) -> String {
+pub fn bvh_subgroup_module(method: impl Into<Intersector>) -> String {
     compose_parts(method, &[&BVH_BASE[..], &[CAST_BVH_SUBGROUP]].concat())
 }
 
 /// [`bvh_module`] with the 2x2-quad walk as entry point `cast_bvh_quad` (its own packet for
 /// `bvh_walk.wgsl`).
-pub fn bvh_quad_module(method: Method) -> String {
+pub fn bvh_quad_module(method: impl Into<Intersector>) -> String {
     compose_parts(
         method,
         &[&BVH_BASE[..], &[BVH_WALK_LOCAL, CAST_BVH_QUAD]].concat(),
@@ -96,18 +75,18 @@ pub fn bvh_quad_module(method: Method) -> String {
 
 /// The full WGSL of the ray-batch module for `method`: `cast_rays.wgsl` over
 /// [`Traversal::List`], in chunks of triangles.
-pub fn rays_module(method: Method) -> String {
+pub fn rays_module(method: impl Into<Intersector>) -> String {
     compose_traced(method, Traversal::List, CAST_RAYS)
 }
 
 /// The ray-batch module over a BVH scene: `cast_rays.wgsl` over [`Traversal::Bvh`]
 /// (bindings 6..=12), the whole scene in one dispatch per ray block.
-pub fn rays_bvh_module(method: Method) -> String {
+pub fn rays_bvh_module(method: impl Into<Intersector>) -> String {
     compose_traced(method, Traversal::Bvh, CAST_RAYS)
 }
 
 /// The full WGSL of the all-hits count module for `method`: `compose(method, CAST_COUNT)`.
-pub fn count_module(method: Method) -> String {
+pub fn count_module(method: impl Into<Intersector>) -> String {
     compose(method, CAST_COUNT)
 }
 
@@ -116,12 +95,12 @@ pub fn resolve_module() -> String {
     format!("{COMMON}\n{RESOLVE}")
 }
 
-/// A per-method module builder, as listed by [`all_modules`].
-type ModuleFn = fn(Method) -> String;
+/// A per-method module builder, as listed by [`modules_of`].
+type ModuleFn = fn(Intersector) -> String;
 
-/// Every composed module with a label (`entry+method`, `entry` alone where no method is
-/// composed), for validation tests.
-pub fn all_modules() -> Vec<(String, String)> {
+/// Every per-method module of `method` with a label (`entry+name`), for validation tests.
+pub fn modules_of(method: impl Into<Intersector>) -> Vec<(String, String)> {
+    let x = method.into();
     let per_method: [(&str, ModuleFn); 7] = [
         ("cast_brute", cast_module),
         ("cast_count", count_module),
@@ -131,14 +110,17 @@ pub fn all_modules() -> Vec<(String, String)> {
         ("cast_rays", rays_module),
         ("cast_rays_bvh", rays_bvh_module),
     ];
-    let mut v: Vec<(String, String)> = per_method
+    per_method
         .iter()
-        .flat_map(|(entry, module)| {
-            Method::ALL
-                .iter()
-                .map(move |m| (format!("{entry}+{}", m.name()), module(*m)))
-        })
-        .collect();
+        .map(|(entry, module)| (format!("{entry}+{}", x.name()), module(x)))
+        .collect()
+}
+
+/// Every composed module of the product with a label (`entry+method`, `entry` alone where no
+/// method is composed), for validation tests. The lab's candidates add theirs
+/// (`lab::candidates::all_modules`).
+pub fn all_modules() -> Vec<(String, String)> {
+    let mut v: Vec<(String, String)> = Method::ALL.iter().flat_map(|m| modules_of(*m)).collect();
     v.push(("resolve".into(), resolve_module()));
     v.push(("ray_query".into(), RAY_QUERY.to_string()));
     v

@@ -71,11 +71,14 @@
 
 pub mod binding_map;
 mod compose;
+mod intersector;
 mod sources;
 
 pub use crate::methods::Method;
 pub use compose::{
     all_modules, bvh_module, bvh_quad_module, bvh_subgroup_module, cast_module, compose,
-    compose_traced, count_module, rays_bvh_module, rays_module, resolve_module, Traversal,
+    compose_traced, count_module, modules_of, rays_bvh_module, rays_module, resolve_module,
+    Traversal,
 };
+pub use intersector::Intersector;
 pub use sources::*;

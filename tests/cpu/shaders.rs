@@ -10,9 +10,16 @@ fn parse(label: &str, src: &str) -> naga::Module {
 
 #[test]
 fn every_shader_module_validates() {
-    let modules = tuvcast::shaders::all_modules();
+    let mut modules = tuvcast::shaders::all_modules();
     // Seven per-method modules for each method, then resolve and ray_query.
     assert_eq!(modules.len(), 7 * tuvcast::Method::ALL.len() + 2);
+    // The lab's candidates for the default (shaders/lab/), seven modules each.
+    let candidates = tuvcast::lab::candidates::all_modules();
+    assert_eq!(
+        candidates.len(),
+        7 * tuvcast::lab::candidates::Candidate::ALL.len()
+    );
+    modules.extend(candidates);
     let mut labels: Vec<&str> = modules.iter().map(|(l, _)| l.as_str()).collect();
     labels.sort_unstable();
     labels.dedup();

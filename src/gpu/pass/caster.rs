@@ -23,7 +23,7 @@ use crate::gpu::kit::{
 use crate::gpu::plan::{Kernel, Plan};
 use crate::gpu::scene::GpuScene;
 use crate::layout::{CastParams, Hit};
-use crate::shaders;
+use crate::shaders::{self, Intersector};
 
 struct Prepared {
     cast_bg: wgpu::BindGroup,
@@ -52,9 +52,27 @@ impl RayCaster {
     /// Builds the pipelines for `opts.method`: brute force, the configured BVH kernel and the
     /// resolve pass.
     pub fn new(device: &wgpu::Device, opts: RayCasterOptions) -> Result<RayCaster> {
+        Self::with_intersector(device, opts, opts.method.into())
+    }
+
+    /// [`RayCaster::new`] with `m` in `intersect()` instead of `opts.method`: how the lab runs
+    /// its candidates (`lab::candidates`) through the product's passes. `opts.method` must be
+    /// the method whose scene data `m` reads ([`Intersector::data_method`]).
+    pub fn with_intersector(
+        device: &wgpu::Device,
+        opts: RayCasterOptions,
+        m: Intersector,
+    ) -> Result<RayCaster> {
         opts.validate()?;
         opts.method.check(device)?;
-        let m = opts.method;
+        if m.data_method() != opts.method {
+            return Err(Error::InvalidArgument(format!(
+                "{} reads the scene data of {}, but the options name {}",
+                m.name(),
+                m.data_method().name(),
+                opts.method.name()
+            )));
+        }
         let what = || format!("creating the {} pipelines", m.name());
         let (brute, bvh, resolve) = scoped(device, wgpu::ErrorFilter::Validation, what, || {
             let brute = compute_pipeline(
@@ -71,7 +89,7 @@ impl RayCaster {
                 "resolve",
                 &resolve_layout_entries(PARAMS_BYTES, FORMATS),
             );
-            Ok((brute, bvh_pipeline(device, &opts), resolve))
+            Ok((brute, bvh_pipeline(device, &opts, m), resolve))
         })?;
         Ok(RayCaster {
             opts,
@@ -285,8 +303,11 @@ impl RayCaster {
 }
 
 /// The configured BVH kernel's pipeline, or `None` where the device lacks its feature.
-fn bvh_pipeline(device: &wgpu::Device, opts: &RayCasterOptions) -> Option<wgpu::ComputePipeline> {
-    let m = opts.method;
+fn bvh_pipeline(
+    device: &wgpu::Device,
+    opts: &RayCasterOptions,
+    m: Intersector,
+) -> Option<wgpu::ComputePipeline> {
     let (label, source, entry) = match opts.bvh_kernel {
         BvhKernel::Subgroup => {
             if !device.features().contains(wgpu::Features::SUBGROUP) {

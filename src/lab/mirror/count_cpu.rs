@@ -4,22 +4,23 @@
 
 use rayon::prelude::*;
 
-use super::{intersect, Arith, TriInput};
+use super::{Arith, Tested, TriInput};
 use crate::frame::MISS_ID;
 use crate::lab::count::{CountOut, Ray32};
-use crate::methods::Method;
 use crate::scene::Geometry;
 
-/// The CPU mirror of `shaders/cast_count.wgsl` for `method`, rounding as `A` says.
+/// The CPU mirror of `shaders/cast_count.wgsl` for `method` (a product method or a lab
+/// candidate), rounding as `A` says.
 pub fn count_cpu<A: Arith + Sync>(
-    method: Method,
+    method: impl Into<Tested>,
     geom: &Geometry,
     rays: &[Ray32],
     t_min: f32,
     t_max: f32,
 ) -> Vec<CountOut> {
-    let data = method.precompute(geom);
-    let k = method.vec4s_per_triangle();
+    let method = method.into();
+    let data = method.data_method().precompute(geom);
+    let k = method.data_method().vec4s_per_triangle();
     rays.par_iter()
         .map(|r| {
             let mut best = CountOut {
@@ -36,7 +37,7 @@ pub fn count_cpu<A: Arith + Sync>(
                     mirrored: geom.mirrored.get(i).copied().unwrap_or(false),
                     data: if k == 0 { &[] } else { &data[k * i..k * i + k] },
                 };
-                let Some(h) = intersect::<A>(method, r.orig, r.dir, &tri) else {
+                let Some(h) = method.mirror::<A>(r.orig, r.dir, &tri) else {
                     continue;
                 };
                 if !(h.t.is_finite() && h.u.is_finite() && h.v.is_finite()) {

@@ -1,20 +1,26 @@
 //! CPU mirrors of the WGSL intersection methods (`shaders/<name>.wgsl`), in f32 doing the same
-//! operations in the same order, one file per family: [`mt`], [`mod@watertight`], [`planes`].
+//! operations in the same order, one file per family: [`mt`], [`mod@watertight`], [`planes`],
+//! and the lab's candidates for the default ([`candidates`]); [`Tested`] dispatches to either.
 //!
 //! KEEP IN SYNC with the shaders: each function names its WGSL twin. The mirrors are generic
 //! over [`Arith`] ([`arith`]), so the accuracy suite can ask whether the device fuses
 //! multiply-adds. [`count_cpu()`] mirrors the whole count pass (`shaders/cast_count.wgsl`).
 
 pub mod arith;
+pub mod candidates;
 pub mod count_cpu;
 pub mod mt;
 pub mod planes;
+pub mod tested;
 pub mod watertight;
 
 pub use arith::{Arith, Fused, Plain};
 pub use count_cpu::count_cpu;
-pub use mt::{mt, mt32, mt97, mt97_cull, mt97_f32, mt_det_rel, mt_f32, mt_f64, pow2_scale};
+pub use mt::{
+    mt, mt32, mt97, mt97_cull, mt97_f32, mt_det_rel, mt_f32, mt_f64, mt_scaled, pow2_scale,
+};
 pub use planes::{baldwin_weber, havel_herout};
+pub use tested::Tested;
 pub use watertight::{edge_exact_sign, prod_err, watertight};
 
 use glam::Vec3;

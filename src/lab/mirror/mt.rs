@@ -18,15 +18,17 @@ pub fn mt32<A: Arith>(
     [a, b, c]: [Vec3; 3],
     parallel: impl Fn(f32, Vec3, Vec3) -> bool,
 ) -> Option<Isect> {
-    mt32_edges::<A>(dir, [b - a, c - a, orig - a], parallel)
+    mt32_edges::<A>(dir, [b - a, c - a, orig - a], parallel, 0.0)
 }
 
-/// [`mt32`] from the edges `e1 = b - a`, `e2 = c - a` and `tv = orig - a`.
+/// [`mt32`] from the edges `e1 = b - a`, `e2 = c - a` and `tv = orig - a`, with the bounds
+/// widened by `w` (0: the inclusive bounds; shaders/mt.wgsl `mt_inside`).
 #[inline]
 fn mt32_edges<A: Arith>(
     dir: Vec3,
     [e1, e2, tv]: [Vec3; 3],
     parallel: impl Fn(f32, Vec3, Vec3) -> bool,
+    w: f32,
 ) -> Option<Isect> {
     let pv = A::cross(dir, e2);
     let det = A::dot(e1, pv);
@@ -35,12 +37,12 @@ fn mt32_edges<A: Arith>(
     }
     let inv_det = 1.0 / det;
     let u = A::dot(tv, pv) * inv_det;
-    if !(0.0..=1.0).contains(&u) {
+    if !(-w..=1.0 + w).contains(&u) {
         return None;
     }
     let qv = A::cross(tv, e1);
     let v = A::dot(dir, qv) * inv_det;
-    if !(v >= 0.0 && u + v <= 1.0) {
+    if !(v >= -w && u + v <= 1.0 + w) {
         return None;
     }
     Some(Isect {
@@ -63,10 +65,23 @@ pub fn pow2_scale(m: f32) -> (f32, f32) {
 /// The edges and `orig - a` are scaled by [`pow2_scale`] of the largest edge component (exact),
 /// t scaled back by its inverse (exact): MT97's bits wherever MT97 stays in the normal range.
 pub fn mt<A: Arith>(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<Isect> {
+    mt_scaled::<A>(orig, dir, [a, b, c], |det, _, _| det == 0.0, 0.0)
+}
+
+/// KEEP IN SYNC with shaders/mt.wgsl `mt_frame` and `mt_values`: [`mt32`] in mt's normalised
+/// frame (`parallel` sees the scaled edges), bounds widened by `w`, t scaled back. [`mt`] and
+/// the lab candidates ([`super::candidates`]) differ only in `parallel` and `w`.
+pub fn mt_scaled<A: Arith>(
+    orig: Vec3,
+    dir: Vec3,
+    [a, b, c]: [Vec3; 3],
+    parallel: impl Fn(f32, Vec3, Vec3) -> bool,
+    w: f32,
+) -> Option<Isect> {
     let (e1, e2) = (b - a, c - a);
     let (s, inv_s) = pow2_scale(e1.abs().max_element().max(e2.abs().max_element()));
     let scaled = [e1 * s, e2 * s, (orig - a) * s];
-    let h = mt32_edges::<A>(dir, scaled, |det, _, _| det == 0.0)?;
+    let h = mt32_edges::<A>(dir, scaled, parallel, w)?;
     Some(Isect {
         t: h.t * inv_s,
         ..h

@@ -94,7 +94,7 @@ pub fn run_case(
     use crate::lab::mirror::{count_cpu, Fused, Plain};
     use accuracy::{measure, Agreement};
     let method = counter.method();
-    let scene = crate::GpuScene::upload_for(device, queue, &case.geometry, method)?;
+    let scene = crate::GpuScene::upload_for(device, queue, &case.geometry, method.data_method())?;
     let gpu = counter.run(device, queue, &scene, &case.rays, case.t_min, f32::INFINITY)?;
     let plain = count_cpu::<Plain>(
         method,
@@ -124,8 +124,8 @@ pub fn run_case(
         case: case.name.clone(),
         param: case.param,
         method: method.name(),
-        gpu: measure(&gpu, exact, method == crate::Method::Mt97Cull),
-        cpu: measure(&plain, exact, method == crate::Method::Mt97Cull),
+        gpu: measure(&gpu, exact, method.culls()),
+        cpu: measure(&plain, exact, method.culls()),
         gpu_vs_cpu_plain: Agreement::of(&gpu, &plain),
         gpu_vs_cpu_fused: Agreement::of(&gpu, &fused),
         self_hits,

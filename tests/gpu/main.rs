@@ -8,6 +8,7 @@ mod common;
 mod bvh_gpu;
 mod bvh_large;
 mod bvh_wgsl_gpu;
+mod candidates;
 mod embed;
 mod golden_render;
 mod gpu_faults;

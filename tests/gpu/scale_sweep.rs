@@ -9,11 +9,11 @@
 use crate::common::gpu::renderer;
 use tuvcast::{procedural, Accel, Camera, Frame, Geometry, Method, Renderer};
 
-const W: u32 = 96;
-const H: u32 = 72;
+pub(crate) const W: u32 = 96;
+pub(crate) const H: u32 = 72;
 
 /// The icosphere scaled by 2^k (exact: a power of two only moves exponents).
-fn scaled(g: &Geometry, k: i32) -> Geometry {
+pub(crate) fn scaled(g: &Geometry, k: i32) -> Geometry {
     let s = 2f32.powi(k);
     Geometry::new(
         g.positions.iter().map(|p| *p * s).collect(),
@@ -23,7 +23,7 @@ fn scaled(g: &Geometry, k: i32) -> Geometry {
 
 /// Renders the scene scaled by 2^k through its own automatic camera (`Camera::framing`, whose
 /// eye must scale exactly too).
-fn render(r: &mut Renderer, base: &Geometry, k: i32, want: Accel) -> Frame {
+pub(crate) fn render(r: &mut Renderer, base: &Geometry, k: i32, want: Accel) -> Frame {
     let g = scaled(base, k);
     let cam = Camera::framing(&g.bounds(), W, H).unwrap();
     let s = r.upload(&g).unwrap();
@@ -55,7 +55,7 @@ fn assert_scaled(label: &str, f0: &Frame, f: &Frame, k: i32) {
     }
 }
 
-fn exponents() -> impl Iterator<Item = i32> {
+pub(crate) fn exponents() -> impl Iterator<Item = i32> {
     (-40..=40).step_by(8).chain([-10, -1, 1, 10])
 }
 

@@ -1,8 +1,12 @@
 //! `tuvcast bench`: throughput and accuracy measurements, one subcommand per suite, each with
-//! its own flags: `kernel` (the default when no suite is named), `methods` and `accel`.
+//! its own flags: `kernel` (the default when no suite is named), `methods`, `candidates` and
+//! `accel`.
 //! `--suite NAME` still works as a hidden alias for the subcommand (see [`suite_alias`]).
 
 pub mod accel;
+pub mod candidates;
+pub mod candidates_chart;
+pub mod candidates_table;
 pub mod charts;
 pub mod kernel;
 pub mod methods;
@@ -39,6 +43,10 @@ pub enum Suite {
     /// Every intersection method on the stability suite and on real scenes, with tables and
     /// charts (use a small image, e.g. --width 128 --height 96).
     Methods(methods::MethodsArgs),
+    /// The default method's candidates (mt97, mt and the lab's A, B, C) through the BVH:
+    /// interleaved kernel timings, holes, real files, the scale sweep; writes
+    /// docs/methods_candidates.json, its chart and the table in docs/methods.md.
+    Candidates(candidates::CandidatesArgs),
     /// The BVH on scenes from 1k to 1M triangles, with the plain list for the crossover (see
     /// docs/accel.md).
     Accel(accel::AccelArgs),
@@ -64,6 +72,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         Some(Suite::Kernel(k)) => kernel::run(k),
         Some(Suite::Methods(m)) => methods::run(m),
         Some(Suite::Accel(x)) => accel::run(x),
+        Some(Suite::Candidates(c)) => candidates::run(c),
     }
 }
 

@@ -146,6 +146,11 @@ pub fn render_all(method: Method, scenes: &[RealScene]) -> Result<Vec<Frame>> {
         method,
         ..Default::default()
     })?;
+    render_with(&mut r, scenes)
+}
+
+/// Every scene rendered by `r` on the default path (`r`'s upload options), in order.
+pub fn render_with(r: &mut Renderer, scenes: &[RealScene]) -> Result<Vec<Frame>> {
     scenes
         .iter()
         .map(|s| {

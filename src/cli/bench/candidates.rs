@@ -1,0 +1,360 @@
+//! `tuvcast bench candidates`: the default method's candidates of issue 10 side by side in one
+//! run, on the default path (`Accel::Auto`, so a BVH): `mt97` (the paper), `mt` (the default)
+//! and the lab's candidates A, B, C ([`tuvcast::lab::candidates`]). Per entry: kernel speed
+//! (GPU timestamps, the entries interleaved round by round, medians and quartiles, and the
+//! paired ratio of `mt` to `mt97`), holes at shared edges and vertices (stability suite 1) and
+//! on grazing rays (suite 2), real files against `mt-f64` (the `--real-dir` machinery of
+//! [`super::real`]) and the scale sweep 2^-40 … 2^40 through the BVH. Writes
+//! `methods_candidates.json`, the chart `methods_candidates.{png,svg}` and the Markdown table
+//! ([`super::candidates_table`]) between its markers in `--doc`.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use tuvcast::lab::candidates::Candidate;
+use tuvcast::lab::count::RayCounter;
+use tuvcast::lab::mirror::Tested;
+use tuvcast::lab::stability;
+use tuvcast::{
+    procedural, Camera, Frame, Geometry, GpuContext, GpuScene, Method, RayCaster, RayCasterOptions,
+    Renderer, UploadOptions, MISS_ID,
+};
+
+use super::methods::time_view;
+use super::real::{self, RealAccuracy};
+use super::{candidates_chart, candidates_table, object_camera, ViewArgs, ENGINE};
+
+#[derive(Args, Clone, Debug)]
+pub struct CandidatesArgs {
+    /// The timed view; `--repeat` is the number of interleaved rounds (every entry once per
+    /// round).
+    #[command(flatten)]
+    pub view: ViewArgs,
+    /// Output folder for the JSON and the chart.
+    #[arg(long, default_value = "docs")]
+    pub out: PathBuf,
+    /// The Markdown file whose generated block (`methods_candidates`) gets the table.
+    #[arg(long, default_value = "docs/methods.md")]
+    pub doc: PathBuf,
+    /// The real scene of the speed column.
+    #[arg(long, default_value = ENGINE)]
+    pub scene: PathBuf,
+    /// Folders whose valid glTF files are the real scenes (rendered against mt-f64).
+    #[arg(long = "real-dir", default_value = "tests/conformance")]
+    pub real_dirs: Vec<PathBuf>,
+    /// Exponents k: each real file is also rendered scaled by 2^k.
+    #[arg(
+        long = "real-scale",
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        default_value = "0,-10"
+    )]
+    pub real_scales: Vec<i32>,
+    #[arg(long, default_value_t = 128)]
+    pub real_width: u32,
+    #[arg(long, default_value_t = 96)]
+    pub real_height: u32,
+    /// Triangles of the procedural mesh of the speed column.
+    #[arg(long, default_value_t = 100_000)]
+    pub procedural_triangles: usize,
+    /// A TTF font for the chart's text [default: DejaVuSans].
+    #[arg(long)]
+    pub font: Option<PathBuf>,
+}
+
+/// What is compared, in the table's order.
+fn entries() -> Vec<Tested> {
+    let mut v = vec![Tested::Method(Method::Mt97), Tested::Method(Method::Mt)];
+    v.extend(Candidate::ALL.iter().map(|&c| Tested::Candidate(c)));
+    v
+}
+
+/// The letter and the refusal of an entry, for the table.
+fn describe(t: Tested) -> (String, &'static str) {
+    match t {
+        Tested::Candidate(c) => (c.letter().to_string(), c.refuses()),
+        Tested::Method(Method::Mt97) => ("paper".into(), "|det| < 1e-6"),
+        Tested::Method(_) => ("chosen".into(), "det == 0"),
+    }
+}
+
+/// A sample's median and quartiles (upper ones for even counts, as [`super::median`]).
+#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, Default)]
+pub struct Spread {
+    pub median: f64,
+    pub p25: f64,
+    pub p75: f64,
+    pub samples: usize,
+}
+
+impl Spread {
+    fn of(mut v: Vec<f64>) -> Spread {
+        v.sort_by(f64::total_cmp);
+        let q = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
+        Spread {
+            median: q(0.5),
+            p25: q(0.25),
+            p75: q(0.75),
+            samples: v.len(),
+        }
+    }
+}
+
+#[derive(serde::Serialize, Clone, Debug)]
+pub struct SpeedCell {
+    pub scene: String,
+    pub triangles: usize,
+    pub accel: &'static str,
+    /// Kernel milliseconds per render (GPU timestamps; wall time where the device has none).
+    pub kernel_ms: Spread,
+    pub timestamps: bool,
+    pub mrays_per_s: f64,
+    /// Per round, this entry's kernel time over mt97's of the same round.
+    pub ratio_to_mt97: Spread,
+}
+
+#[derive(serde::Serialize, Clone, Debug)]
+pub struct Holes {
+    pub rays: usize,
+    pub ref_hit_rays: usize,
+    pub holes: usize,
+    pub double_hits: usize,
+    pub other_triangle: usize,
+}
+
+#[derive(serde::Serialize, Clone, Debug)]
+pub struct SweepStep {
+    pub k: i32,
+    /// Pixels whose id (or hit mask) differs from k = 0.
+    pub id_diff: usize,
+    /// Hit pixels whose t is not t_0·2^k bit for bit.
+    pub t_diff: usize,
+    pub uv_diff: usize,
+}
+
+#[derive(serde::Serialize, Clone, Debug)]
+pub struct Entry {
+    pub name: &'static str,
+    pub letter: String,
+    pub refuses: &'static str,
+    pub speed: Vec<SpeedCell>,
+    pub watertight: Holes,
+    pub grazing: Holes,
+    pub real: Vec<RealAccuracy>,
+    pub sweep: Vec<SweepStep>,
+}
+
+#[derive(serde::Serialize)]
+struct Report<'a> {
+    adapter: String,
+    command: String,
+    width: u32,
+    height: u32,
+    rounds: usize,
+    real_files: usize,
+    entries: &'a [Entry],
+}
+
+/// A caster (and so a renderer) whose `intersect()` is `t`'s.
+fn caster(device: &wgpu::Device, t: Tested) -> Result<RayCaster> {
+    let opts = RayCasterOptions {
+        method: t.data_method(),
+        ..Default::default()
+    };
+    Ok(RayCaster::with_intersector(device, opts, t.intersector())?)
+}
+
+fn renderer(t: Tested) -> Result<Renderer> {
+    let ctx = GpuContext::new()?;
+    let c = caster(&ctx.device, t)?;
+    Ok(Renderer::with_caster(ctx, c))
+}
+
+pub fn run(a: &CandidatesArgs) -> Result<()> {
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let ctx = GpuContext::new()?;
+    let adapter = ctx.adapter_name();
+    let list = entries();
+    let speed = speed(a, &ctx, &list)?;
+    let real_set = real::load(&a.real_dirs, &a.real_scales, a.real_width, a.real_height)?;
+    let reference = if Method::MtF64.available(&ctx.device) && !real_set.scenes.is_empty() {
+        Some(real::render_all(Method::MtF64, &real_set.scenes)?)
+    } else {
+        eprintln!("mt-f64 unavailable or no real files: no real-file columns");
+        None
+    };
+    let suites: Vec<_> = [stability::watertight(), stability::grazing()].concat();
+    let refs: Vec<_> = suites.iter().map(stability::reference).collect();
+    let mut out = Vec::new();
+    for (i, &t) in list.iter().enumerate() {
+        eprintln!("{}: suites, real files, sweep ...", t.name());
+        let counter = RayCounter::new(&ctx.device, t)?;
+        let mut pool = stability::Pool::default();
+        for (case, ex) in suites.iter().zip(&refs) {
+            let r = stability::run_case(&ctx.device, &ctx.queue, &counter, case, ex)?;
+            pool.add(case, ex, r);
+        }
+        let sum = pool.summary(false);
+        let holes = |s: &str| {
+            let m = sum.suite(s).expect("suite was run");
+            Holes {
+                rays: m.rays,
+                ref_hit_rays: m.ref_hit_rays,
+                holes: m.holes,
+                double_hits: m.double_hits,
+                other_triangle: m.other_triangle,
+            }
+        };
+        let real = match &reference {
+            Some(e) => {
+                let frames = real::render_with(&mut renderer(t)?, &real_set.scenes)?;
+                real::compare(&real_set.scenes, &a.real_scales, &frames, e)
+            }
+            None => Vec::new(),
+        };
+        let (letter, refuses) = describe(t);
+        out.push(Entry {
+            name: t.name(),
+            letter,
+            refuses,
+            speed: speed.iter().map(|s| s[i].clone()).collect(),
+            watertight: holes("watertight"),
+            grazing: holes("grazing"),
+            real,
+            sweep: sweep(t)?,
+        });
+    }
+    let report = Report {
+        adapter: adapter.clone(),
+        command: std::env::args().collect::<Vec<_>>().join(" "),
+        width: a.view.width,
+        height: a.view.height,
+        rounds: a.view.repeat.max(1),
+        real_files: real_set.scenes.len() / a.real_scales.len().max(1),
+        entries: &out,
+    };
+    let json = serde_json::to_value(&report)?;
+    let path = a.out.join("methods_candidates.json");
+    super::write_json(&path, &json)?;
+    candidates_table::write_doc(&a.doc, &candidates_table::candidates_markdown(&json))?;
+    candidates_chart::draw(&a.out, a.font.as_deref(), &json)?;
+    eprintln!(
+        "wrote {} and the table in {}",
+        path.display(),
+        a.doc.display()
+    );
+    Ok(())
+}
+
+/// Speed per scene, then per entry: every entry once per round, the order reversed every other
+/// round (so neither order nor drift favours one), after one warm-up each.
+fn speed(a: &CandidatesArgs, ctx: &GpuContext, list: &[Tested]) -> Result<Vec<Vec<SpeedCell>>> {
+    let mut scenes: Vec<(String, Geometry, Camera)> = Vec::new();
+    match tuvcast::load(&a.scene, &Default::default()) {
+        Ok(s) => {
+            let cam = Camera::framing(&s.bounds(), a.view.width, a.view.height)?;
+            let name = a.scene.file_stem().unwrap_or_default().to_string_lossy();
+            scenes.push((name.into_owned(), s.geometry(), cam));
+        }
+        Err(e) => eprintln!("{}: {e}; left out", a.scene.display()),
+    }
+    let g = procedural::uv_sphere_about(a.procedural_triangles);
+    let cam = object_camera(a.view.width, a.view.height)?;
+    scenes.push((format!("uv-sphere-{}", g.triangle_count()), g, cam));
+    let ts = ctx
+        .device
+        .features()
+        .contains(wgpu::Features::TIMESTAMP_QUERY);
+    let rounds = a.view.repeat.max(1);
+    let mut cells = Vec::new();
+    for (name, g, cam) in &scenes {
+        eprintln!(
+            "{name}: {rounds} interleaved rounds of {} entries",
+            list.len()
+        );
+        let mut casters: Vec<RayCaster> = list
+            .iter()
+            .map(|&t| caster(&ctx.device, t))
+            .collect::<Result<_>>()?;
+        // One upload serves all: none of them reads per-triangle data (checked by prepare).
+        let opts = UploadOptions::default();
+        let s = GpuScene::upload_accel(&ctx.device, &ctx.queue, g, &opts, Method::Mt)?;
+        for c in casters.iter_mut() {
+            time_view(ctx, c, &s, cam)?;
+        }
+        let mut ms = vec![Vec::new(); list.len()];
+        for r in 0..rounds {
+            let order: Vec<usize> = if r % 2 == 0 {
+                (0..list.len()).collect()
+            } else {
+                (0..list.len()).rev().collect()
+            };
+            for i in order {
+                let (k, w) = time_view(ctx, &mut casters[i], &s, cam)?;
+                ms[i].push(k.unwrap_or(w));
+            }
+        }
+        let px = (cam.width * cam.height) as f64;
+        cells.push(
+            ms.iter()
+                .map(|v| {
+                    let ratios = v.iter().zip(&ms[0]).map(|(x, y)| x / y).collect();
+                    let kernel_ms = Spread::of(v.clone());
+                    SpeedCell {
+                        scene: name.clone(),
+                        triangles: g.triangle_count(),
+                        accel: s.accel().name(),
+                        mrays_per_s: px / (kernel_ms.median * 1e-3) / 1e6,
+                        kernel_ms,
+                        timestamps: ts,
+                        ratio_to_mt97: Spread::of(ratios),
+                    }
+                })
+                .collect(),
+        );
+    }
+    Ok(cells)
+}
+
+/// The scale sweep of tests/gpu/scale_sweep.rs for `t` through `Accel::Auto` (a BVH): the
+/// icosphere and its framing camera scaled by 2^k, compared with k = 0.
+fn sweep(t: Tested) -> Result<Vec<SweepStep>> {
+    const W: u32 = 96;
+    const H: u32 = 72;
+    let base = procedural::icosphere(3);
+    let mut r = renderer(t)?;
+    let mut render = |k: i32| -> Result<Frame> {
+        let s = 2f32.powi(k);
+        let g = Geometry::new(
+            base.positions.iter().map(|p| *p * s).collect(),
+            base.triangles.clone(),
+        );
+        let cam = Camera::framing(&g.bounds(), W, H)?;
+        let up = r.upload(&g)?;
+        Ok(r.render(&up, &cam, &Default::default())?)
+    };
+    let f0 = render(0)?;
+    let ks = (-40..=40).step_by(8).chain([-10, -1, 1, 10]);
+    ks.map(|k| {
+        let f = render(k)?;
+        let s = 2f32.powi(k);
+        let mut step = SweepStep {
+            k,
+            id_diff: 0,
+            t_diff: 0,
+            uv_diff: 0,
+        };
+        for i in 0..f0.pixel_count() {
+            if f.ids[i] != f0.ids[i] {
+                step.id_diff += 1;
+            } else if f0.ids[i] != MISS_ID {
+                step.t_diff += usize::from(f.t[i].to_bits() != (f0.t[i] * s).to_bits());
+                let bits = |uv: [f32; 2]| uv.map(f32::to_bits);
+                step.uv_diff += usize::from(bits(f.uv[i]) != bits(f0.uv[i]));
+            }
+        }
+        Ok(step)
+    })
+    .collect()
+}

@@ -63,8 +63,10 @@ fn candidate_a_loses_t_bits_at_2_pow_minus_40_through_the_bvh_and_b_c_hold() {
     for &(k, (ids, t, uv)) in &a {
         eprintln!("mt-noscale 2^{k}: id/mask {ids}, t {t}, uv {uv}");
         if k == -40 {
+            // Only t: the mask, ids and u, v are still exact there.
             assert!(t > 0, "A must lose t bits at 2^-40");
-        } else if k >= -10 {
+            assert_eq!((ids, uv), (0, 0), "A at 2^-40");
+        } else {
             assert_eq!((ids, t, uv), (0, 0, 0), "A at 2^{k}");
         }
     }

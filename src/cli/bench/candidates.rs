@@ -227,7 +227,11 @@ pub fn run(a: &CandidatesArgs) -> Result<()> {
     }
     let report = Report {
         adapter: adapter.clone(),
-        command: std::env::args().collect::<Vec<_>>().join(" "),
+        // The command as a user types it (the binary's name, not its path).
+        command: std::iter::once("tuvcast".to_string())
+            .chain(std::env::args().skip(1))
+            .collect::<Vec<_>>()
+            .join(" "),
         width: a.view.width,
         height: a.view.height,
         rounds: a.view.repeat.max(1),

@@ -116,7 +116,11 @@ pub fn candidates_markdown(json: &Value) -> String {
                 e["letter"].as_str().unwrap_or(""),
                 e["name"].as_str().unwrap_or("?")
             ),
-            format!("`{}`", e["refuses"].as_str().unwrap_or("")),
+            // A `|` in a cell must be escaped, even inside a code span.
+            format!(
+                "`{}`",
+                e["refuses"].as_str().unwrap_or("").replace('|', "\\|")
+            ),
         ];
         for s in e["speed"].as_array().into_iter().flatten() {
             let (k, r) = (&s["kernel_ms"], &s["ratio_to_mt97"]);
@@ -136,6 +140,7 @@ pub fn candidates_markdown(json: &Value) -> String {
         row.push(sweep(&e["sweep"]));
         out += &format!("| {} |\n", row.join(" | "));
     }
+    out += &mt_vs_mt97(&entries);
     let rounds = json["rounds"].as_u64().unwrap_or(0);
     out += &format!(
         "\n({} interleaved rounds at {}×{}, {}; {} real files at each scale; speed from GPU timestamps.)\n",
@@ -146,6 +151,37 @@ pub fn candidates_markdown(json: &Value) -> String {
         json["real_files"]
     );
     out
+}
+
+/// The paired ratio of `mt`'s kernel time to `mt97`'s per scene, in words, from the table's
+/// data (the question "is mt slower than mt97?").
+fn mt_vs_mt97(entries: &[Value]) -> String {
+    let Some(mt) = entries.iter().find(|e| e["name"] == "mt") else {
+        return String::new();
+    };
+    let cells: Vec<String> = mt["speed"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .map(|s| {
+            let r = &s["ratio_to_mt97"];
+            format!(
+                "{}: {:.3} (p25 {:.3}, p75 {:.3}, {} pairs)",
+                s["scene"].as_str().unwrap_or("?"),
+                f(r, "median"),
+                f(r, "p25"),
+                f(r, "p75"),
+                u(r, "samples")
+            )
+        })
+        .collect();
+    if cells.is_empty() {
+        return String::new();
+    }
+    format!(
+        "\n`mt`'s kernel time over `mt97`'s, paired round by round: {}.\n",
+        cells.join("; ")
+    )
 }
 
 /// Replaces the block between [`BEGIN`] and [`END`] in `doc` with `table` (the markers and the

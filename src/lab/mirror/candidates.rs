@@ -18,7 +18,8 @@ pub fn mt_rel_eps<A: Arith>(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) ->
     let eps = 2f32.powi(-20);
     let refuse = |det: f32, e1: Vec3, e2: Vec3| {
         let (me1, me2) = (e1.abs().max_element(), e2.abs().max_element());
-        !(det.abs() > eps * me1 * me2)
+        // Refused unless greater (a NaN det is refused too, as the WGSL's `>` does).
+        det.abs().partial_cmp(&(eps * me1 * me2)) != Some(std::cmp::Ordering::Greater)
     };
     mt_scaled::<A>(orig, dir, [a, b, c], refuse, 0.0)
 }

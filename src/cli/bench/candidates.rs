@@ -79,25 +79,51 @@ fn describe(t: Tested) -> (String, &'static str) {
     }
 }
 
-/// A sample's median and quartiles (upper ones for even counts, as [`super::median`]).
-#[derive(serde::Serialize, serde::Deserialize, Clone, Copy, Debug, Default)]
+/// A sample's median, quartiles (nearest rank) and a distribution-free 95 % confidence
+/// interval of the median: the order statistics x_(j), x_(k) with j, k = n/2 ∓ 0.98·√n (the
+/// binomial's normal approximation), so that "is mt slower than mt97" has an answer that says
+/// whether this many rounds resolve it.
+#[derive(serde::Serialize, Clone, Copy, Debug, Default)]
 pub struct Spread {
     pub median: f64,
     pub p25: f64,
     pub p75: f64,
+    pub ci95_lo: f64,
+    pub ci95_hi: f64,
     pub samples: usize,
 }
 
 impl Spread {
     fn of(mut v: Vec<f64>) -> Spread {
         v.sort_by(f64::total_cmp);
-        let q = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
+        let n = v.len();
+        let q = |f: f64| v[((n - 1) as f64 * f).round() as usize];
+        let half = 0.98 * (n as f64).sqrt();
+        let j = ((n as f64 / 2.0 - half).floor().max(1.0) as usize).min(n) - 1;
+        let k = ((n as f64 / 2.0 + 1.0 + half).ceil() as usize).clamp(1, n) - 1;
         Spread {
             median: q(0.5),
             p25: q(0.25),
             p75: q(0.75),
-            samples: v.len(),
+            ci95_lo: v[j],
+            ci95_hi: v[k],
+            samples: n,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Spread;
+
+    #[test]
+    fn spread_brackets_the_median_with_its_interval() {
+        let s = Spread::of((1..=101).map(f64::from).collect());
+        assert_eq!((s.median, s.p25, s.p75), (51.0, 26.0, 76.0));
+        // n = 101: j = floor(50.5 - 9.85) = 40, k = ceil(51.5 + 9.85) = 62 (1-based).
+        assert_eq!((s.ci95_lo, s.ci95_hi), (40.0, 62.0));
+        let one = Spread::of(vec![3.0]);
+        assert_eq!((one.ci95_lo, one.median, one.ci95_hi), (3.0, 3.0, 3.0));
     }
 }
 

@@ -165,8 +165,17 @@ fn mt_vs_mt97(entries: &[Value]) -> String {
         .flatten()
         .map(|s| {
             let r = &s["ratio_to_mt97"];
+            let (lo, hi) = (f(r, "ci95_lo"), f(r, "ci95_hi"));
+            let verdict = if hi < 1.0 {
+                "mt faster"
+            } else if lo > 1.0 {
+                "mt slower"
+            } else {
+                "not resolved: the interval contains 1"
+            };
             format!(
-                "{}: {:.3} (p25 {:.3}, p75 {:.3}, {} pairs)",
+                "{}: median {:.3}, 95 % interval of the median [{lo:.3}, {hi:.3}] ({verdict}), \
+                 quartiles of the pairs [{:.3}, {:.3}], {} pairs",
                 s["scene"].as_str().unwrap_or("?"),
                 f(r, "median"),
                 f(r, "p25"),

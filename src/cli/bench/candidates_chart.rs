@@ -2,6 +2,7 @@
 //! methods charts of [`super::charts`]): per candidate, its kernel time relative to mt97
 //! (paired per round, median with the quartiles as a bar) against the holes on rays at shared
 //! edges and vertices plus grazing rays, labelled with the real-file and scale-sweep results.
+//! The bar is the 95 % interval of the median ratio (see `candidates::Spread`).
 
 use std::path::Path;
 
@@ -24,7 +25,7 @@ pub fn draw(out: &Path, font_path: Option<&Path>, json: &Value) -> Result<()> {
     on_white(SVGBackend::new(&svg, SIZE), |root| chart(root, json))
 }
 
-/// One point: (ratio median, p25, p75), holes (suite 1 + grazing), label.
+/// One point: (ratio median, interval low, high), holes (suite 1 + grazing), label.
 fn points(json: &Value) -> Vec<((f64, f64, f64), f64, String)> {
     let entries = json["entries"].as_array().cloned().unwrap_or_default();
     entries
@@ -53,7 +54,7 @@ fn points(json: &Value) -> Vec<((f64, f64, f64), f64, String)> {
                 if sweep_ok { "holds" } else { "fails" }
             );
             (
-                (g(r, "median"), g(r, "p25"), g(r, "p75")),
+                (g(r, "median"), g(r, "ci95_lo"), g(r, "ci95_hi")),
                 (holes("watertight") + holes("grazing")) as f64,
                 label,
             )
@@ -69,7 +70,8 @@ fn chart<DB: DrawingBackend>(root: &Area<DB>, json: &Value) -> Result<()> {
         .filter(|x| x.is_finite());
     let (lo, hi) = xs.fold((1.0f64, 1.0f64), |(a, b), x| (a.min(x), b.max(x)));
     let pad = (hi - lo).max(0.05) * 0.2;
-    let ymax = pts.iter().map(|p| p.1).fold(1.0, f64::max) * 1.2;
+    // Head room for the legend above the highest point.
+    let ymax = pts.iter().map(|p| p.1).fold(1.0, f64::max) * 1.6;
     let scene = json["entries"][0]["speed"][0]["scene"]
         .as_str()
         .unwrap_or("?");
@@ -90,7 +92,7 @@ fn chart<DB: DrawingBackend>(root: &Area<DB>, json: &Value) -> Result<()> {
     chart
         .configure_mesh()
         .x_desc(format!(
-            "kernel time / mt97's, paired per round, BVH, {scene} (median, bar: p25–p75)"
+            "kernel time / mt97's, paired per round, BVH, {scene} (median, bar: its 95 % interval)"
         ))
         .y_desc("holes: suite 1 (edges/vertices) + grazing")
         .draw()
@@ -106,8 +108,14 @@ fn chart<DB: DrawingBackend>(root: &Area<DB>, json: &Value) -> Result<()> {
         chart
             .draw_series([Circle::new((m, y), 6, c.filled())])
             .map_err(plot_err)?
-            .label(label)
+            .label(label.clone())
             .legend(move |(x, y)| Circle::new((x + 8, y), 5, c.filled()));
+        // The name under the point, staggered: points with equal holes share a row.
+        let name = label.split(':').next().unwrap_or("").to_string();
+        let dy = (0.04 + 0.035 * (i % 2) as f64) * ymax;
+        chart
+            .draw_series([Text::new(name, (m, y - dy), ("sans-serif", 14))])
+            .map_err(plot_err)?;
     }
     chart
         .configure_series_labels()

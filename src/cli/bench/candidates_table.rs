@@ -99,7 +99,7 @@ pub fn candidates_markdown(json: &Value) -> String {
     let mut head = vec!["candidate".to_string(), "refuses".into()];
     for s in &scenes {
         head.push(format!(
-            "kernel ms, median [p25, p75]; ratio to mt97 [p25, p75], {s}"
+            "{s}: kernel ms, median [p25, p75]; ×mt97's, paired median (95 % interval)"
         ));
     }
     head.extend([
@@ -125,13 +125,13 @@ pub fn candidates_markdown(json: &Value) -> String {
         for s in e["speed"].as_array().into_iter().flatten() {
             let (k, r) = (&s["kernel_ms"], &s["ratio_to_mt97"]);
             row.push(format!(
-                "{:.2} [{:.2}, {:.2}]; {:.3} [{:.3}, {:.3}]",
+                "{:.2} [{:.2}, {:.2}]; ×{:.3} ({:.3} … {:.3})",
                 f(k, "median"),
                 f(k, "p25"),
                 f(k, "p75"),
                 f(r, "median"),
-                f(r, "p25"),
-                f(r, "p75")
+                f(r, "ci95_lo"),
+                f(r, "ci95_hi")
             ));
         }
         row.push(holes(&e["watertight"]));

@@ -21,9 +21,9 @@ use tuvcast::{
     Renderer, UploadOptions, MISS_ID,
 };
 
-use super::methods::time_view;
+use super::methods::{speed_scenes, time_view, SuiteArgs};
 use super::real::{self, RealAccuracy};
-use super::{candidates_chart, candidates_table, object_camera, ViewArgs, ENGINE};
+use super::{candidates_chart, candidates_table, ViewArgs};
 
 #[derive(Args, Clone, Debug)]
 pub struct CandidatesArgs {
@@ -37,30 +37,8 @@ pub struct CandidatesArgs {
     /// The Markdown file whose generated block (`methods_candidates`) gets the table.
     #[arg(long, default_value = "docs/methods.md")]
     pub doc: PathBuf,
-    /// The real scene of the speed column.
-    #[arg(long, default_value = ENGINE)]
-    pub scene: PathBuf,
-    /// Folders whose valid glTF files are the real scenes (rendered against mt-f64).
-    #[arg(long = "real-dir", default_value = "tests/conformance")]
-    pub real_dirs: Vec<PathBuf>,
-    /// Exponents k: each real file is also rendered scaled by 2^k.
-    #[arg(
-        long = "real-scale",
-        value_delimiter = ',',
-        allow_negative_numbers = true,
-        default_value = "0,-10"
-    )]
-    pub real_scales: Vec<i32>,
-    #[arg(long, default_value_t = 128)]
-    pub real_width: u32,
-    #[arg(long, default_value_t = 96)]
-    pub real_height: u32,
-    /// Triangles of the procedural mesh of the speed column.
-    #[arg(long, default_value_t = 100_000)]
-    pub procedural_triangles: usize,
-    /// A TTF font for the chart's text [default: DejaVuSans].
-    #[arg(long)]
-    pub font: Option<PathBuf>,
+    #[command(flatten)]
+    pub suite: SuiteArgs,
 }
 
 /// What is compared, in the table's order.
@@ -203,7 +181,7 @@ pub fn run(a: &CandidatesArgs) -> Result<()> {
     let adapter = ctx.adapter_name();
     let list = entries();
     let speed = speed(a, &ctx, &list)?;
-    let real_set = real::load(&a.real_dirs, &a.real_scales, a.real_width, a.real_height)?;
+    let real_set = real::load_args(&a.suite.real)?;
     let reference = if Method::MtF64.available(&ctx.device) && !real_set.scenes.is_empty() {
         Some(real::render_all(Method::MtF64, &real_set.scenes)?)
     } else {
@@ -235,7 +213,7 @@ pub fn run(a: &CandidatesArgs) -> Result<()> {
         let real = match &reference {
             Some(e) => {
                 let frames = real::render_with(&mut renderer(t)?, &real_set.scenes)?;
-                real::compare(&real_set.scenes, &a.real_scales, &frames, e)
+                real::compare(&real_set.scenes, &a.suite.real.real_scales, &frames, e)
             }
             None => Vec::new(),
         };
@@ -261,14 +239,14 @@ pub fn run(a: &CandidatesArgs) -> Result<()> {
         width: a.view.width,
         height: a.view.height,
         rounds: a.view.repeat.max(1),
-        real_files: real_set.scenes.len() / a.real_scales.len().max(1),
+        real_files: real_set.scenes.len() / a.suite.real.real_scales.len().max(1),
         entries: &out,
     };
     let json = serde_json::to_value(&report)?;
     let path = a.out.join("methods_candidates.json");
     super::write_json(&path, &json)?;
     candidates_table::write_doc(&a.doc, &candidates_table::candidates_markdown(&json))?;
-    candidates_chart::draw(&a.out, a.font.as_deref(), &json)?;
+    candidates_chart::draw(&a.out, a.suite.font.as_deref(), &json)?;
     eprintln!(
         "wrote {} and the table in {}",
         path.display(),
@@ -280,18 +258,7 @@ pub fn run(a: &CandidatesArgs) -> Result<()> {
 /// Speed per scene, then per entry: every entry once per round, the order reversed every other
 /// round (so neither order nor drift favours one), after one warm-up each.
 fn speed(a: &CandidatesArgs, ctx: &GpuContext, list: &[Tested]) -> Result<Vec<Vec<SpeedCell>>> {
-    let mut scenes: Vec<(String, Geometry, Camera)> = Vec::new();
-    match tuvcast::load(&a.scene, &Default::default()) {
-        Ok(s) => {
-            let cam = Camera::framing(&s.bounds(), a.view.width, a.view.height)?;
-            let name = a.scene.file_stem().unwrap_or_default().to_string_lossy();
-            scenes.push((name.into_owned(), s.geometry(), cam));
-        }
-        Err(e) => eprintln!("{}: {e}; left out", a.scene.display()),
-    }
-    let g = procedural::uv_sphere_about(a.procedural_triangles);
-    let cam = object_camera(a.view.width, a.view.height)?;
-    scenes.push((format!("uv-sphere-{}", g.triangle_count()), g, cam));
+    let scenes = speed_scenes(&a.suite, a.view.width, a.view.height)?;
     let ts = ctx
         .device
         .features()

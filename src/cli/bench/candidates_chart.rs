@@ -10,7 +10,7 @@ use anyhow::Result;
 use plotters::prelude::*;
 use serde_json::Value;
 
-use super::charts::{font, on_white, plot_err, short, Area, COLORS, SIZE};
+use super::charts::{font, legend, on_white, plot_err, short, Area, COLORS, SIZE};
 
 /// Draws the chart into `out` from the bench's JSON, or says why not when no font is found.
 pub fn draw(out: &Path, font_path: Option<&Path>, json: &Value) -> Result<()> {
@@ -117,11 +117,5 @@ fn chart<DB: DrawingBackend>(root: &Area<DB>, json: &Value) -> Result<()> {
             .draw_series([Text::new(name, (m, y - dy), ("sans-serif", 14))])
             .map_err(plot_err)?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(plot_err)
+    legend(&mut chart)
 }

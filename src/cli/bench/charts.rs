@@ -86,7 +86,7 @@ pub(super) fn on_white<DB: DrawingBackend>(
 }
 
 /// The legend box both charts draw in their upper left corner.
-fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+pub(super) fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
 ) -> Result<()> {
     chart

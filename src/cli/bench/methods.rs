@@ -17,7 +17,7 @@ use tuvcast::lab::count::RayCounter;
 use tuvcast::lab::stability;
 use tuvcast::{procedural, Camera, Geometry, GpuContext, GpuScene, Method, UploadOptions};
 
-use super::real::{self, RealAccuracy};
+use super::real::{self, RealAccuracy, RealArgs};
 use super::{charts, median, object_camera, tables, ViewArgs, ENGINE};
 
 #[derive(Args, Clone, Debug)]
@@ -30,33 +30,48 @@ pub struct MethodsArgs {
     /// Output folder for the CSV, JSON and charts.
     #[arg(long, default_value = "docs")]
     pub out: PathBuf,
-    /// The real scene.
+    #[command(flatten)]
+    pub suite: SuiteArgs,
+}
+
+/// The scenes and chart font of the methods-style suites (`bench methods`, `bench
+/// candidates`): the timed real scene and procedural sphere, and the real files.
+#[derive(Args, Clone, Debug)]
+pub struct SuiteArgs {
+    /// The real scene of the speed columns.
     #[arg(long, default_value = ENGINE)]
     pub scene: PathBuf,
-    /// Folders whose valid glTF files are the real scenes of the accuracy column (rendered
-    /// against mt-f64; e.g. also /usr/share/assimp/models/glTF2).
-    #[arg(long = "real-dir", default_value = "tests/conformance")]
-    pub real_dirs: Vec<PathBuf>,
-    /// Exponents k: each real file is also rendered scaled by 2^k (0: as it is; -10: a model
-    /// about a unit across becomes about a millimetre).
-    #[arg(
-        long = "real-scale",
-        value_delimiter = ',',
-        allow_negative_numbers = true,
-        default_value = "0,-10"
-    )]
-    pub real_scales: Vec<i32>,
-    /// Image width and height of each real-scene render.
-    #[arg(long, default_value_t = 128)]
-    pub real_width: u32,
-    #[arg(long, default_value_t = 96)]
-    pub real_height: u32,
-    /// Triangles of the procedural mesh.
+    /// The real files of the accuracy columns.
+    #[command(flatten)]
+    pub real: RealArgs,
+    /// Triangles of the procedural mesh of the speed columns.
     #[arg(long, default_value_t = 100_000)]
     pub procedural_triangles: usize,
     /// A TTF font for the charts' text [default: DejaVuSans].
     #[arg(long)]
     pub font: Option<PathBuf>,
+}
+
+/// The timed scenes of the speed columns, each with its camera for a `width × height` view:
+/// `--scene` (left out, with a message, where it does not load) and the procedural sphere.
+pub fn speed_scenes(
+    a: &SuiteArgs,
+    width: u32,
+    height: u32,
+) -> Result<Vec<(String, Geometry, Camera)>> {
+    let mut scenes = Vec::new();
+    match tuvcast::load(&a.scene, &Default::default()) {
+        Ok(s) => {
+            let cam = Camera::framing(&s.bounds(), width, height)?;
+            let name = a.scene.file_stem().unwrap_or_default().to_string_lossy();
+            scenes.push((name.into_owned(), s.geometry(), cam));
+        }
+        Err(e) => eprintln!("{}: {e}; left out", a.scene.display()),
+    }
+    let g = procedural::uv_sphere_about(a.procedural_triangles);
+    let cam = object_camera(width, height)?;
+    scenes.push((format!("uv-sphere-{}", g.triangle_count()), g, cam));
+    Ok(scenes)
 }
 
 #[derive(serde::Serialize, Clone)]
@@ -217,29 +232,7 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
         .collect();
 
     // Real scenes.
-    let mut scenes: Vec<(String, Geometry, Camera)> = Vec::new();
-    let engine = &a.scene;
-    match tuvcast::load(engine, &Default::default()) {
-        Ok(s) => {
-            let cam = Camera::framing(&s.bounds(), a.view.width, a.view.height)?;
-            scenes.push((
-                engine
-                    .file_stem()
-                    .unwrap_or_default()
-                    .to_string_lossy()
-                    .into_owned(),
-                s.geometry(),
-                cam,
-            ));
-        }
-        Err(e) => eprintln!("{}: {e}; left out", engine.display()),
-    }
-    let g = procedural::uv_sphere_about(a.procedural_triangles);
-    scenes.push((
-        format!("uv-sphere-{}", g.triangle_count()),
-        g,
-        object_camera(a.view.width, a.view.height)?,
-    ));
+    let scenes = speed_scenes(&a.suite, a.view.width, a.view.height)?;
 
     let cases = stability::all();
     eprintln!(
@@ -247,7 +240,7 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
         cases.len()
     );
     let refs: Vec<_> = cases.iter().map(stability::reference).collect();
-    let real_set = real::load(&a.real_dirs, &a.real_scales, a.real_width, a.real_height)?;
+    let real_set = real::load_args(&a.suite.real)?;
     eprintln!(
         "real scenes: {} renders of files with geometry ({} invalid, {} refused, {} without triangles left out)",
         real_set.scenes.len(),
@@ -313,7 +306,7 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
         let real = match &real_ref {
             Some(e) => {
                 let frames = real::render_all(m, &real_set.scenes)?;
-                real::compare(&real_set.scenes, &a.real_scales, &frames, e)
+                real::compare(&real_set.scenes, &a.suite.real.real_scales, &frames, e)
             }
             None => Vec::new(),
         };
@@ -346,5 +339,5 @@ pub fn run(a: &MethodsArgs) -> Result<()> {
     bar.finish_and_clear();
     let fma = accuracy::probe_fma(&ctx.device, &ctx.queue)?;
     tables::write(a, &rows, &adapter, &fma)?;
-    charts::draw(&a.out, a.font.as_deref(), &rows, &adapter)
+    charts::draw(&a.out, a.suite.font.as_deref(), &rows, &adapter)
 }

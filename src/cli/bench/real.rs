@@ -19,6 +19,35 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 use tuvcast::{Camera, Frame, Geometry, Method, RayCasterOptions, Renderer, MISS_ID};
 
+/// The flags that choose the real files and how they are rendered (`bench methods` and
+/// `bench candidates`).
+#[derive(clap::Args, Clone, Debug)]
+pub struct RealArgs {
+    /// Folders whose valid glTF files are the real scenes of the accuracy column (rendered
+    /// against mt-f64; e.g. also /usr/share/assimp/models/glTF2).
+    #[arg(long = "real-dir", default_value = "tests/conformance")]
+    pub real_dirs: Vec<PathBuf>,
+    /// Exponents k: each real file is also rendered scaled by 2^k (0: as it is; -10: a model
+    /// about a unit across becomes about a millimetre).
+    #[arg(
+        long = "real-scale",
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        default_value = "0,-10"
+    )]
+    pub real_scales: Vec<i32>,
+    /// Image width and height of each real-scene render.
+    #[arg(long, default_value_t = 128)]
+    pub real_width: u32,
+    #[arg(long, default_value_t = 96)]
+    pub real_height: u32,
+}
+
+/// [`load`] with the flags' folders, scales and size.
+pub fn load_args(a: &RealArgs) -> Result<RealSet> {
+    load(&a.real_dirs, &a.real_scales, a.real_width, a.real_height)
+}
+
 /// One method against the reference, summed over the files.
 #[derive(serde::Serialize, Clone, Debug, Default)]
 pub struct RealAccuracy {

@@ -16,9 +16,8 @@ use crate::gpu::kit::{
 };
 use crate::gpu::plan::{chunks, RAY_WORKGROUP};
 use crate::gpu::scene::GpuScene;
-use crate::lab::mirror::Tested;
 use crate::layout::RayDesc;
-use crate::shaders;
+use crate::shaders::{self, Intersector};
 
 /// A ray in f32, exactly as the shader receives it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -32,14 +31,15 @@ const CHUNK: u32 = 32_768;
 
 /// The count pipeline for one method (or lab candidate).
 pub struct RayCounter {
-    method: Tested,
+    method: Intersector,
     pipeline: wgpu::ComputePipeline,
 }
 
 impl RayCounter {
-    pub fn new(device: &wgpu::Device, method: impl Into<Tested>) -> Result<RayCounter> {
+    /// A counter for a product method or a lab candidate (`lab::candidates`).
+    pub fn new(device: &wgpu::Device, method: impl Into<Intersector>) -> Result<RayCounter> {
         let method = method.into();
-        method.check(device)?;
+        method.data_method().check(device)?;
         let what = || format!("creating the {} count pipeline", method.name());
         let pipeline = scoped(device, wgpu::ErrorFilter::Validation, what, || {
             let params = std::mem::size_of::<CountParams>() as u64;
@@ -54,7 +54,7 @@ impl RayCounter {
         Ok(RayCounter { method, pipeline })
     }
 
-    pub fn method(&self) -> Tested {
+    pub fn method(&self) -> Intersector {
         self.method
     }
 

@@ -85,7 +85,7 @@ fn candidate_a_loses_t_bits_at_2_pow_minus_40_through_the_bvh_and_b_c_hold() {
 /// `x`'s GPU metrics (holes, other-triangle hits, ...) on every case of `cases`, pooled.
 fn suite_metrics(
     ctx: &GpuContext,
-    x: impl Into<tuvcast::lab::mirror::Tested>,
+    x: impl Into<Intersector>,
     cases: &[Case],
 ) -> tuvcast::lab::accuracy::Metrics {
     let counter = RayCounter::new(&ctx.device, x).unwrap();

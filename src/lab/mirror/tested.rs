@@ -1,7 +1,7 @@
 //! [`Tested`]: what a lab pass tests, a product [`Method`] or a lab [`Candidate`], with its
-//! CPU mirror. The count pass ([`crate::lab::count::RayCounter`]), its CPU twin
-//! ([`super::count_cpu()`]) and the stability suite take either, so the candidates are scored
-//! by the same code as the methods.
+//! CPU mirror. The count pass ([`crate::lab::count::RayCounter`], through the
+//! [`Intersector`]), its CPU twin ([`super::count_cpu()`]) and the stability suite take
+//! either, so the candidates are scored by the same code as the methods.
 
 use glam::Vec3;
 
@@ -25,6 +25,20 @@ impl From<Method> for Tested {
 impl From<Candidate> for Tested {
     fn from(c: Candidate) -> Tested {
         Tested::Candidate(c)
+    }
+}
+
+/// An intersector's product method or candidate, by its name (names are unique across both:
+/// tests/gpu/candidates.rs). Every `Intersector` is made from one of the two, so one matches.
+impl From<Intersector> for Tested {
+    fn from(x: Intersector) -> Tested {
+        match Method::from_name(x.name()) {
+            Some(m) => Tested::Method(m),
+            None => Tested::Candidate(
+                Candidate::from_name(x.name())
+                    .expect("every Intersector is a product method or a lab candidate"),
+            ),
+        }
     }
 }
 
@@ -54,15 +68,6 @@ impl Tested {
     /// Whether only front faces count (the culling method).
     pub fn culls(self) -> bool {
         self == Tested::Method(Method::Mt97Cull)
-    }
-
-    /// `Ok` where `device` can run it ([`Method::check`] of the data method: a candidate
-    /// needs what `mt` needs, nothing).
-    pub fn check(self, device: &wgpu::Device) -> crate::Result<()> {
-        match self {
-            Tested::Method(m) => m.check(device),
-            Tested::Candidate(_) => self.data_method().check(device),
-        }
     }
 
     /// The CPU mirror of its WGSL test, rounding as `A` says.

@@ -93,7 +93,7 @@ pub fn run_case(
 ) -> crate::Result<CaseResult> {
     use crate::lab::mirror::{count_cpu, Fused, Plain};
     use accuracy::{measure, Agreement};
-    let method = counter.method();
+    let method = crate::lab::mirror::Tested::from(counter.method());
     let scene = crate::GpuScene::upload_for(device, queue, &case.geometry, method.data_method())?;
     let gpu = counter.run(device, queue, &scene, &case.rays, case.t_min, f32::INFINITY)?;
     let plain = count_cpu::<Plain>(

@@ -22,6 +22,11 @@
 //! `tri_data` is [`Method::precompute`] uploaded by [`crate::GpuScene::upload_for`] (a dummy
 //! 16-byte buffer for methods that precompute nothing), indexed like the triangle buffer.
 //!
+//! What `intersect` forwards to is an [`Intersector`]: every product [`Method`] is one, and the
+//! lab adds its candidates for the default (`lab::candidates`, `shaders/lab/`) that are not
+//! product methods; the module builders take either (`impl Into<Intersector>`), and
+//! [`crate::RayCaster::with_intersector`] runs one through the product's passes.
+//!
 //! # The traversal interface
 //!
 //! A [`Traversal`] file decides which triangles a ray meets, and defines:

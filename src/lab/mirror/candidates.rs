@@ -1,5 +1,5 @@
 //! CPU mirrors of the lab candidates ([`crate::lab::candidates`], `shaders/lab/`): `mt`'s
-//! arithmetic ([`super::mt`]) with each candidate's acceptance.
+//! arithmetic ([`super::mt()`]) with each candidate's acceptance.
 
 use glam::Vec3;
 
@@ -12,7 +12,7 @@ pub fn mt_noscale<A: Arith>(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) ->
     mt32::<A>(orig, dir, [a, b, c], |det, _, _| det == 0.0)
 }
 
-/// KEEP IN SYNC with shaders/lab/mt_rel_eps.wgsl (candidate B): [`super::mt`] refusing
+/// KEEP IN SYNC with shaders/lab/mt_rel_eps.wgsl (candidate B): [`super::mt()`] refusing
 /// `|det| <= 2^-20·max|e1|·max|e2|`, the edges being mt's scaled ones.
 pub fn mt_rel_eps<A: Arith>(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<Isect> {
     let eps = 2f32.powi(-20);
@@ -24,7 +24,7 @@ pub fn mt_rel_eps<A: Arith>(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) ->
     mt_scaled::<A>(orig, dir, [a, b, c], refuse, 0.0)
 }
 
-/// KEEP IN SYNC with shaders/lab/mt_wide.wgsl (candidate C): [`super::mt`] with the bounds
+/// KEEP IN SYNC with shaders/lab/mt_wide.wgsl (candidate C): [`super::mt()`] with the bounds
 /// widened by 2^-20.
 pub fn mt_wide<A: Arith>(orig: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<Isect> {
     mt_scaled::<A>(orig, dir, [a, b, c], |det, _, _| det == 0.0, 2f32.powi(-20))

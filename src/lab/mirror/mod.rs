@@ -1,5 +1,5 @@
 //! CPU mirrors of the WGSL intersection methods (`shaders/<name>.wgsl`), in f32 doing the same
-//! operations in the same order, one file per family: [`mt`], [`mod@watertight`], [`planes`],
+//! operations in the same order, one file per family: [`mod@mt`], [`mod@watertight`], [`planes`],
 //! and the lab's candidates for the default ([`candidates`]); [`Tested`] dispatches to either.
 //!
 //! KEEP IN SYNC with the shaders: each function names its WGSL twin. The mirrors are generic

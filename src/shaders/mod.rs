@@ -22,6 +22,11 @@
 //! `tri_data` is [`Method::precompute`] uploaded by [`crate::GpuScene::upload_for`] (a dummy
 //! 16-byte buffer for methods that precompute nothing), indexed like the triangle buffer.
 //!
+//! What `intersect` forwards to is an [`Intersector`]: every product [`Method`] is one, and the
+//! lab adds its candidates for the default (`lab::candidates`, `shaders/lab/`) that are not
+//! product methods; the module builders take either (`impl Into<Intersector>`), and
+//! [`crate::RayCaster::with_intersector`] runs one through the product's passes.
+//!
 //! # The traversal interface
 //!
 //! A [`Traversal`] file decides which triangles a ray meets, and defines:
@@ -71,11 +76,14 @@
 
 pub mod binding_map;
 mod compose;
+mod intersector;
 mod sources;
 
 pub use crate::methods::Method;
 pub use compose::{
     all_modules, bvh_module, bvh_quad_module, bvh_subgroup_module, cast_module, compose,
-    compose_traced, count_module, rays_bvh_module, rays_module, resolve_module, Traversal,
+    compose_traced, count_module, modules_of, rays_bvh_module, rays_module, resolve_module,
+    Traversal,
 };
+pub use intersector::Intersector;
 pub use sources::*;

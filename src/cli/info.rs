@@ -20,11 +20,19 @@ pub struct InfoArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Print the intersection methods' table (needs, GPU bytes per triangle, precomputation,
+    /// promise; the one in docs/methods.md) and no scene.
+    #[arg(long)]
+    pub methods: bool,
     #[command(flatten)]
     pub limits: super::limit_args::LimitArgs,
 }
 
 pub fn run(a: &InfoArgs) -> Result<()> {
+    if a.methods {
+        print!("{}", super::bench::docs_reference::methods_markdown());
+        return Ok(());
+    }
     let (scene, name) =
         super::load_scene_with(a.scene.as_deref(), a.scene_index, a.limits.limits())?;
     let tris = scene.triangle_count() as u64;

@@ -88,6 +88,21 @@ impl Method {
         }
     }
 
+    /// What the method promises, in one line (the method table in docs/methods.md is
+    /// rendered from this and the functions beside it).
+    pub fn promise(self) -> &'static str {
+        match self {
+            Method::Mt => "Möller–Trumbore with no fixed epsilon: MT97's arithmetic with the edges normalised by an exact power of two, refusing only `det == 0`, inclusive bounds; scale-invariant; MT97's bits wherever MT97 hits",
+            Method::Mt97 => "MT 1997 as the paper writes it (the literal variant, kept for reference): double-sided, `|det| < 1e-6` refused",
+            Method::Mt97Cull => "the paper's culling branch: front faces only (CCW seen from the ray), deferred division; a mirrored instance (triangle flags bit 0) has the sign of det, u, v, t flipped (exact negations)",
+            Method::Watertight => "Woop–Benthin–Wald 2013 with the paper's f64 recomputation where an edge function is exactly 0; pbrt-v4's conservative t bound",
+            Method::WatertightNoF64 => "the same guarantee without f64 or FMA (exact-sign differences of products)",
+            Method::BaldwinWeber => "Baldwin–Weber 2016; one division",
+            Method::HavelHerout => "Havel–Herout 2010; one division",
+            Method::MtF64 => "MT in f64 in the shader (vertices and ray converted exactly), relative epsilon `|det| ≤ 1e-12·|e1|·|e2|`",
+        }
+    }
+
     /// The method's per-triangle data, [`Method::vec4s_per_triangle`] vec4s per triangle in
     /// triangle order (empty for methods that precompute nothing). Computed in f64, rounded
     /// once to f32.

@@ -28,7 +28,7 @@ pub fn draw(out: &Path, font_path: Option<&Path>, rows: &[Row], adapter: &str) -
     }
 }
 
-fn font(given: Option<&Path>) -> Option<&'static [u8]> {
+pub(super) fn font(given: Option<&Path>) -> Option<&'static [u8]> {
     let candidates = [
         given.map(Path::to_path_buf),
         Some("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf".into()),
@@ -40,7 +40,7 @@ fn font(given: Option<&Path>) -> Option<&'static [u8]> {
         .map(|v| &*Box::leak(v.into_boxed_slice()))
 }
 
-const COLORS: [RGBColor; 8] = [
+pub(super) const COLORS: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -58,9 +58,9 @@ trait Chart {
     fn draw<DB: DrawingBackend>(root: &Area<DB>, rows: &[Row], adapter: &str) -> Result<()>;
 }
 
-type Area<DB> = DrawingArea<DB, plotters::coord::Shift>;
+pub(super) type Area<DB> = DrawingArea<DB, plotters::coord::Shift>;
 
-const SIZE: (u32, u32) = (900, 600);
+pub(super) const SIZE: (u32, u32) = (900, 600);
 
 /// Writes chart `C` as `out/STEM.png` and `out/STEM.svg`.
 fn write_both<C: Chart>(out: &Path, rows: &[Row], adapter: &str) -> Result<()> {
@@ -75,7 +75,7 @@ fn write_both<C: Chart>(out: &Path, rows: &[Row], adapter: &str) -> Result<()> {
 }
 
 /// Runs `draw` on a white canvas of `backend` and writes the result.
-fn on_white<DB: DrawingBackend>(
+pub(super) fn on_white<DB: DrawingBackend>(
     backend: DB,
     draw: impl FnOnce(&Area<DB>) -> Result<()>,
 ) -> Result<()> {
@@ -86,7 +86,7 @@ fn on_white<DB: DrawingBackend>(
 }
 
 /// The legend box both charts draw in their upper left corner.
-fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+pub(super) fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
 ) -> Result<()> {
     chart
@@ -99,7 +99,7 @@ fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
 }
 
 /// plotters' errors carry the backend's type; the report only needs the message.
-fn plot_err(e: impl std::fmt::Display) -> anyhow::Error {
+pub(super) fn plot_err(e: impl std::fmt::Display) -> anyhow::Error {
     anyhow::anyhow!("{e}")
 }
 
@@ -268,7 +268,7 @@ impl Chart for DistanceChart {
     }
 }
 
-fn short(adapter: &str) -> String {
+pub(super) fn short(adapter: &str) -> String {
     adapter
         .split(" (")
         .next()

@@ -103,7 +103,7 @@ pub struct Row {
 }
 
 /// Kernel time of one view from GPU timestamps (None without TIMESTAMP_QUERY), and wall time.
-fn time_view(
+pub(super) fn time_view(
     ctx: &GpuContext,
     caster: &mut RayCaster,
     scene: &GpuScene,

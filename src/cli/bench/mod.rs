@@ -1,13 +1,21 @@
 //! `tuvcast bench`: throughput and accuracy measurements, one subcommand per suite, each with
-//! its own flags: `kernel` (the default when no suite is named), `methods` and `accel`.
+//! its own flags: `kernel` (the default when no suite is named), `methods`, `accel` and
+//! `crossover`; `tables` re-renders every generated table in README.md and docs/ from the
+//! committed JSON ([`docs_tables`]).
 //! `--suite NAME` still works as a hidden alias for the subcommand (see [`suite_alias`]).
 
 pub mod accel;
 pub mod charts;
+pub mod crossover;
+pub mod docs_methods;
+pub mod docs_perf;
+pub mod docs_reference;
+pub mod docs_tables;
 pub mod kernel;
 pub mod methods;
 pub mod rayquery;
 pub mod real;
+pub mod regions;
 pub mod tables;
 
 use std::ffi::OsString;
@@ -42,6 +50,12 @@ pub enum Suite {
     /// The BVH on scenes from 1k to 1M triangles, with the plain list for the crossover (see
     /// docs/accel.md).
     Accel(accel::AccelArgs),
+    /// The plain list against the BVH at every triangle count from --min to --max (GPU
+    /// timestamps), for `auto`'s threshold (docs/accel.md).
+    Crossover(crossover::CrossoverArgs),
+    /// Re-render every generated table in README.md and docs/ from the committed JSON
+    /// (--check: compare instead, and find tables typed outside a region).
+    Tables(docs_tables::TablesArgs),
 }
 
 /// The view every suite renders, and how often.
@@ -64,6 +78,8 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         Some(Suite::Kernel(k)) => kernel::run(k),
         Some(Suite::Methods(m)) => methods::run(m),
         Some(Suite::Accel(x)) => accel::run(x),
+        Some(Suite::Crossover(x)) => crossover::run(x),
+        Some(Suite::Tables(x)) => docs_tables::run(x),
     }
 }
 
@@ -108,10 +124,11 @@ pub fn suite_alias(args: impl IntoIterator<Item = OsString>) -> Vec<OsString> {
     args
 }
 
-/// Writes `v` as pretty JSON to `path`.
+/// Writes `v` as pretty JSON to `path`, then re-renders the generated regions in the docs
+/// that read it, where `path` is one of their committed sources ([`docs_tables::refresh`]).
 pub fn write_json(path: &Path, v: &serde_json::Value) -> Result<()> {
     std::fs::write(path, serde_json::to_string_pretty(v)?)?;
-    Ok(())
+    docs_tables::refresh(path)
 }
 
 #[cfg(test)]

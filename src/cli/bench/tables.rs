@@ -1,8 +1,8 @@
 //! The methods suite's tables: `methods.csv` (one line per method and scene),
 //! `methods_far.csv` (the `far` suite's error against distance), `methods_real.csv` (real
-//! files against mt-f64, one line per method and scale), `methods_results.md` (the chart's
-//! figures as a table for docs/methods.md), `methods.json` (everything)
-//! and the summary printed at the end.
+//! files against mt-f64, one line per method and scale), `methods.json` (everything, from
+//! which docs/methods.md's tables are rendered: [`super::docs_methods`]) and the summary
+//! printed at the end.
 
 use anyhow::Result;
 use tuvcast::lab::accuracy::FmaReport;
@@ -63,7 +63,6 @@ pub fn write(a: &MethodsArgs, rows: &[Row], adapter: &str, fma: &FmaReport) -> R
         }
     }
     std::fs::write(a.out.join("methods_real.csv"), real)?;
-    std::fs::write(a.out.join("methods_results.md"), markdown(rows))?;
     let v = serde_json::json!({
         "adapter": adapter,
         "image": [a.view.width, a.view.height],
@@ -122,73 +121,4 @@ pub fn write(a: &MethodsArgs, rows: &[Row], adapter: &str, fma: &FmaReport) -> R
         a.out.display()
     );
     Ok(())
-}
-
-/// Speed on the default path against accuracy, synthetic and real, one line per method: the
-/// table docs/methods.md quotes.
-fn markdown(rows: &[Row]) -> String {
-    let Some(first) = rows.first() else {
-        return String::new();
-    };
-    let mut head = String::from("| method | B/tri |");
-    let mut rule = String::from("|---|---|");
-    for s in &first.speed {
-        head += &format!(" Mrays/s {} ({}, {} tris) |", s.scene, s.accel, s.triangles);
-        rule += "---|";
-    }
-    head += " holes, suite 1 | t rel p99 |";
-    rule += "---|---|";
-    for x in &first.real {
-        head += &format!(
-            " real files at 2^{}: mask diff / lost / id diff (of {} hit px, {} files) |",
-            x.scale_exp, x.reference_hits, x.files
-        );
-        rule += "---|";
-    }
-    let mut out = format!("{head}\n{rule}\n");
-    for r in rows {
-        out += &format!("| `{}` | {} |", r.method, r.bytes_per_triangle);
-        for s in &r.speed {
-            out += &format!(" {:.3} |", s.mrays_per_s);
-        }
-        out += &format!(" {:.3}% | {:.1e} |", 100.0 * r.hole_rate, r.t_rel.p99);
-        for x in &r.real {
-            out += &format!(
-                " {} ({:.2}%) / {} / {} |",
-                x.mask_diff,
-                100.0 * x.mask_rate(),
-                x.lost,
-                x.id_diff
-            );
-        }
-        out += "\n";
-    }
-    out += "\n";
-    out += &per_suite_markdown(rows);
-    out
-}
-
-/// Holes / double hits / other-triangle hits (of the rays the reference hits) per suite.
-fn per_suite_markdown(rows: &[Row]) -> String {
-    let Some(first) = rows.first() else {
-        return String::new();
-    };
-    let mut out = String::from("| method |");
-    let mut rule = String::from("|---|");
-    for (suite, _) in &first.per_suite {
-        out += &format!(" {suite}: holes / doubles / other-tri |");
-        rule += "---|";
-    }
-    out += &format!("\n{rule}\n");
-    for r in rows {
-        out += &format!("| `{}` |", r.method);
-        for (_, m) in &r.per_suite {
-            out += &format!(
-                " {} / {} / {} (of {}) |",
-                m.holes, m.double_hits, m.other_triangle, m.ref_hit_rays
-            );
-        }
-        out += "\n";
-    }
-    out
 }

@@ -1,0 +1,218 @@
+//! Renderers of the measured speed tables from their benches' JSON: the README's brute-force
+//! kernel figures (`bench kernel --json`), docs/accel.md's BVH-against-Embree table
+//! (`bench accel --json` and `benches/embree/bench_embree.py --json`) and its ray-query table
+//! (`bench accel --ray-query --json`).
+
+use anyhow::{Context, Result};
+use serde_json::Value;
+
+use super::docs_reference::thousands;
+
+fn arr<'a>(v: &'a Value, k: &str) -> Result<&'a Vec<Value>> {
+    v[k].as_array().with_context(|| format!("no {k} array"))
+}
+
+fn f(v: &Value, k: &str) -> f64 {
+    v[k].as_f64().unwrap_or(f64::NAN)
+}
+
+fn s<'a>(v: &'a Value, k: &str) -> &'a str {
+    v[k].as_str().unwrap_or("?")
+}
+
+/// "llvmpipe, Mesa 25.0.7" out of wgpu's adapter string.
+fn adapter_label(a: &str) -> String {
+    let name = a.split(" (").next().unwrap_or(a);
+    match a.split("Mesa ").nth(1) {
+        Some(rest) => {
+            let v: String = rest
+                .chars()
+                .take_while(|c| c.is_ascii_digit() || *c == '.')
+                .collect();
+            format!("{name}, Mesa {v}")
+        }
+        None => name.to_string(),
+    }
+}
+
+/// One line per JSON (adapter), one column per scene: G tests/s and Mrays/s.
+pub fn kernel_speed(_: &str, v: &[Value]) -> Result<String> {
+    let first = v.first().context("no source")?;
+    let scenes: Vec<(String, u64)> = arr(first, "rows")?
+        .iter()
+        .map(|r| {
+            (
+                s(r, "scene").to_string(),
+                r["triangles"].as_u64().unwrap_or(0),
+            )
+        })
+        .collect();
+    let mut out = String::from("| adapter | method |");
+    let mut rule = String::from("|---|---|");
+    for (scene, n) in &scenes {
+        out += &format!(" {scene} ({} triangles) |", thousands(*n));
+        rule += "---|";
+    }
+    out += &format!("\n{rule}\n");
+    for j in v {
+        let rows = arr(j, "rows")?;
+        let method = rows.first().map_or("?", |r| s(r, "method"));
+        out += &format!("| {} | `{method}` |", adapter_label(s(j, "adapter")));
+        for (scene, _) in &scenes {
+            let r = rows
+                .iter()
+                .find(|r| s(r, "scene") == scene)
+                .with_context(|| format!("{scene} missing"))?;
+            out += &format!(
+                " {:.2} G tests/s, {:.2} Mrays/s |",
+                f(r, "g_tests_per_s"),
+                f(r, "mrays_per_s")
+            );
+        }
+        out += "\n";
+    }
+    let (w, h) = (first["width"].as_u64(), first["height"].as_u64());
+    if let (Some(w), Some(h)) = (w, h) {
+        out += &format!(
+            "\n{w}×{h} primary rays, `--accel none`, GPU time submit to idle, median of {}.\n",
+            first["repeat"]
+        );
+    }
+    Ok(out)
+}
+
+/// tuvcast's BVH kernels against Embree on the same exported scenes and rays.
+pub fn accel_embree(_: &str, v: &[Value]) -> Result<String> {
+    let (t, e) = (
+        v.first().context("tuvcast JSON")?,
+        v.get(1).context("Embree JSON")?,
+    );
+    let rows: Vec<&Value> = arr(t, "rows")?
+        .iter()
+        .filter(|r| r["accel"] == "bvh" && !s(r, "scene").starts_with("crossover"))
+        .collect();
+    let mut kernels: Vec<&str> = rows.iter().map(|r| s(r, "kernel")).collect();
+    kernels.sort();
+    kernels.dedup();
+    let mut head = String::from("| scene | triangles | build ms (tuvcast) |");
+    for k in &kernels {
+        head += &format!(" {k} Mrays/s (wall / per CPU-s) |");
+    }
+    head += " Embree build ms | Embree Mrays/s (wall / per CPU-s) | best tuvcast / Embree (wall / CPU) | nodes, tris per ray |";
+    let cols = head.matches('|').count() - 1;
+    let mut out = format!("{head}\n|{}\n", "---|".repeat(cols));
+    let mut scenes: Vec<&str> = Vec::new();
+    for r in &rows {
+        if !scenes.contains(&s(r, "scene")) {
+            scenes.push(s(r, "scene"));
+        }
+    }
+    let embree = arr(e, "rows")?;
+    for sc in scenes {
+        let mine: Vec<&&Value> = rows.iter().filter(|r| s(r, "scene") == sc).collect();
+        let any = mine[0];
+        let mut cells = vec![
+            sc.to_string(),
+            thousands(any["triangles"].as_u64().unwrap_or(0)),
+            format!("{:.1}", f(any, "build_ms")),
+        ];
+        for k in &kernels {
+            cells.push(
+                mine.iter()
+                    .find(|r| s(r, "kernel") == *k)
+                    .map_or("-".into(), |r| {
+                        format!(
+                            "{:.2} / {:.2}",
+                            f(r, "mrays_per_s"),
+                            f(r, "mrays_per_cpu_s")
+                        )
+                    }),
+            );
+        }
+        match embree.iter().find(|m| s(m, "scene") == sc) {
+            Some(m) => {
+                let best = |k| mine.iter().map(|r| f(r, k)).fold(0.0, f64::max);
+                cells.push(format!("{:.1}", f(m, "build_ms")));
+                cells.push(format!(
+                    "{:.2} / {:.2}",
+                    f(m, "mrays_per_s"),
+                    f(m, "mrays_per_cpu_s")
+                ));
+                cells.push(format!(
+                    "{:.2} / {:.2}",
+                    best("mrays_per_s") / f(m, "mrays_per_s"),
+                    best("mrays_per_cpu_s") / f(m, "mrays_per_cpu_s")
+                ));
+            }
+            None => cells.extend(["-".to_string(), "-".into(), "-".into()]),
+        }
+        cells.push(format!(
+            "{:.1}, {:.1}",
+            f(any, "nodes_per_ray"),
+            f(any, "triangles_per_ray")
+        ));
+        out += &format!("| {} |\n", cells.join(" | "));
+    }
+    out += &format!(
+        "\n{}×{} primary rays, median of {}, {}; per CPU-s from /proc/self/stat, whose 10 ms ticks \
+         make each tuvcast CPU median good to ±10 ms (one frame here takes 50–1,000 ms of CPU).\n",
+        t["width"],
+        t["height"],
+        t["repeat"],
+        adapter_label(s(t, "adapter"))
+    );
+    Ok(out)
+}
+
+/// wgpu's ray queries against tuvcast's BVH (quad kernel) on the same view.
+pub fn ray_query(_: &str, v: &[Value]) -> Result<String> {
+    let j = v.first().context("no source")?;
+    let rq = &j["ray_query"];
+    let rq_rows = arr(rq, "rows").context("no ray_query in the JSON (run with --ray-query)")?;
+    let mine = arr(j, "rows")?;
+    let mut out = String::from(
+        "| scene | triangles | ray-query Mrays/s | ray-query build ms | tuvcast BVH Mrays/s | mask agreement | t rel. error, common hits: median / max (count > 1e-3) |\n|---|---:|---:|---:|---:|---:|---|\n",
+    );
+    for r in rq_rows {
+        let sc = s(r, "scene");
+        let tv = mine
+            .iter()
+            .find(|m| s(m, "scene") == sc && m["accel"] == "bvh")
+            .map_or("–".into(), |m| format!("{:.2}", f(m, "mrays_per_s")));
+        let opt = |k: &str, p: usize| r[k].as_f64().map(|x| format!("{x:.p$}"));
+        let speed = opt("mrays_per_s", 2).unwrap_or_else(|| s(r, "note").to_string());
+        let build = opt("build_ms", 1).unwrap_or("–".into());
+        let mask = match (r["mask_agreement_pct"].as_f64(), r["rq_only_hits"].as_u64()) {
+            (Some(p), Some(only)) if only > 0 => {
+                format!("{p:.3} % ({only} px hit only by the ray query)")
+            }
+            (Some(p), _) => format!("{p:.3} %"),
+            _ => "–".into(),
+        };
+        let err = match (
+            r["t_rel_err_median"].as_f64(),
+            r["t_rel_err_max"].as_f64(),
+            r["t_outliers"].as_u64(),
+            r["common_hits"].as_u64(),
+        ) {
+            (Some(a), Some(b), Some(o), Some(c)) => {
+                format!("{a:.1e} / {b:.1e} ({o} of {})", thousands(c))
+            }
+            _ => "–".into(),
+        };
+        out += &format!(
+            "| {sc} | {} | {speed} | {build} | {tv} | {mask} | {err} |\n",
+            thousands(r["triangles"].as_u64().unwrap_or(0))
+        );
+    }
+    out += &format!(
+        "\n{}×{} primary rays, median of {}, ray-query budget {} s per scene; {} (ray query), {} (tuvcast).\n",
+        j["width"],
+        j["height"],
+        j["repeat"],
+        rq["timeout_s"],
+        adapter_label(s(rq, "adapter")),
+        adapter_label(s(j, "adapter"))
+    );
+    Ok(out)
+}

@@ -1,7 +1,9 @@
 //! The integration tests of the `tuvcast` binary end to end (`render`, `diff`, output files,
-//! exit codes, no half-written output), in one binary. They spawn the CLI as a child process,
-//! so they are apart from the in-process library tests in `tests/cpu` and `tests/gpu`.
+//! exit codes, no half-written output, the docs' generated tables), in one binary. They spawn
+//! the CLI as a child process, so they are apart from the in-process library tests in
+//! `tests/cpu` and `tests/gpu`.
 
 mod atomic_output;
 mod cli;
 mod cli_diff;
+mod docs_tables;

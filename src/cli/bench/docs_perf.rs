@@ -98,7 +98,7 @@ pub fn accel_embree(_: &str, v: &[Value]) -> Result<String> {
     for k in &kernels {
         head += &format!(" {k} Mrays/s (wall / per CPU-s) |");
     }
-    head += " Embree build ms | Embree Mrays/s (wall / per CPU-s) | best tuvcast / Embree (wall / CPU) | nodes, tris per ray |";
+    head += " Embree build ms | Embree Mrays/s (wall / per CPU-s) | best tuvcast / Embree (wall / CPU) | nodes, tris per ray | mask agreement / ids agree / t max rel. diff |";
     let cols = head.matches('|').count() - 1;
     let mut out = format!("{head}\n|{}\n", "---|".repeat(cols));
     let mut scenes: Vec<&str> = Vec::new();
@@ -108,6 +108,7 @@ pub fn accel_embree(_: &str, v: &[Value]) -> Result<String> {
         }
     }
     let embree = arr(e, "rows")?;
+    let mut ratios: Vec<f64> = Vec::new();
     for sc in scenes {
         let mine: Vec<&&Value> = rows.iter().filter(|r| s(r, "scene") == sc).collect();
         let any = mine[0];
@@ -138,10 +139,11 @@ pub fn accel_embree(_: &str, v: &[Value]) -> Result<String> {
                     f(m, "mrays_per_s"),
                     f(m, "mrays_per_cpu_s")
                 ));
+                let cpu = best("mrays_per_cpu_s") / f(m, "mrays_per_cpu_s");
+                ratios.push(cpu);
                 cells.push(format!(
-                    "{:.2} / {:.2}",
-                    best("mrays_per_s") / f(m, "mrays_per_s"),
-                    best("mrays_per_cpu_s") / f(m, "mrays_per_cpu_s")
+                    "{:.2} / {cpu:.2}",
+                    best("mrays_per_s") / f(m, "mrays_per_s")
                 ));
             }
             None => cells.extend(["-".to_string(), "-".into(), "-".into()]),
@@ -151,15 +153,46 @@ pub fn accel_embree(_: &str, v: &[Value]) -> Result<String> {
             f(any, "nodes_per_ray"),
             f(any, "triangles_per_ray")
         ));
+        cells.push(embree.iter().find(|m| s(m, "scene") == sc).map_or("-".into(), |m| {
+            format!(
+                "{:.2} % / {:.3} % / {:.1e}",
+                100.0 * f(m, "hit_mask_agree"),
+                100.0 * f(m, "id_agree_on_common_hits"),
+                f(m, "t_max_rel_diff")
+            )
+        }));
         out += &format!("| {} |\n", cells.join(" | "));
     }
+    let (lo, hi) = ratios
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
+    // Time at ~1M over time at ~10k triangles, on spheres.
+    let growth = |rows: &[Value], kernel: Option<&str>| -> Option<f64> {
+        let at = |n: f64| {
+            rows.iter()
+                .filter(|r| s(r, "scene").starts_with("sphere"))
+                .filter(|r| kernel.is_none_or(|k| s(r, "kernel") == k))
+                .find(|r| (f(r, "triangles") - n).abs() * 5.0 < n)
+                .map(|r| f(r, "median_wall_ms"))
+        };
+        Some(at(1e6)? / at(1e4)?)
+    };
+    let opt = |g: Option<f64>| g.map_or("–".into(), |g| format!("{g:.2}"));
+    let (cpu_lo, cpu_hi) = rows
+        .iter()
+        .map(|r| f(r, "median_cpu_ms"))
+        .fold((f64::INFINITY, 0.0f64), |(a, b), c| (a.min(c), b.max(c)));
     out += &format!(
-        "\n{}×{} primary rays, median of {}, {}; per CPU-s from /proc/self/stat, whose 10 ms ticks \
-         make each tuvcast CPU median good to ±10 ms (one frame here takes 50–1,000 ms of CPU).\n",
+        "\n{}×{} primary rays, median of {}, {}. Best tuvcast kernel / Embree per CPU-s: {lo:.2}–{hi:.2}. \
+         Growth, time at 1M over time at 10k triangles (spheres): {} (quad), {} (Embree). \
+         Per CPU-s from /proc/self/stat, whose 10 ms ticks make each tuvcast CPU median good to \
+         ±10 ms (a frame here takes {cpu_lo:.0}–{cpu_hi:.0} ms of CPU).\n",
         t["width"],
         t["height"],
         t["repeat"],
-        adapter_label(s(t, "adapter"))
+        adapter_label(s(t, "adapter")),
+        opt(t["growth_1m_over_10k"].as_f64()),
+        opt(growth(embree, None)),
     );
     Ok(out)
 }

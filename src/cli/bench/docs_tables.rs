@@ -81,6 +81,9 @@ const fn region(
 /// Every region, in no particular order.
 pub fn all() -> Vec<Region> {
     let prose = |name, doc| region(name, doc, PROSE, docs_reference::prose, PROSE_CMD);
+    // Prose tables that hold figures no committed raw output has: the text says where they
+    // were copied from.
+    let copied = |name, doc, from| region(name, doc, PROSE, docs_reference::prose, from);
     vec![
         prose("readme_camera_options", "README.md"),
         prose("readme_output_files", "README.md"),
@@ -151,11 +154,23 @@ pub fn all() -> Vec<Region> {
         prose("ci_exit_status", "docs/ci-diffing.md"),
         prose("ci_flags", "docs/ci-diffing.md"),
         prose("fuzz_targets", "docs/fuzzing.md"),
-        prose("fuzz_runs", "docs/fuzzing.md"),
+        copied(
+            "fuzz_runs",
+            "docs/fuzzing.md",
+            "figures copied from libFuzzer's output of the runs (`scripts/fuzz.sh 600`); no raw log is committed",
+        ),
         prose("fuzz_limits", "docs/fuzzing.md"),
         prose("gltf_extensions", "docs/gltf.md"),
-        prose("gltf_conformance", "docs/gltf.md"),
-        prose("gltf_conformance_before", "docs/gltf.md"),
+        copied(
+            "gltf_conformance",
+            "docs/gltf.md",
+            "counts copied from what `cargo test --test cpu conformance -- --nocapture` prints",
+        ),
+        copied(
+            "gltf_conformance_before",
+            "docs/gltf.md",
+            "counts copied from the same test's output on the loader of issue 9",
+        ),
         prose("rays_open3d", "docs/rays.md"),
         prose("rays_buffers", "docs/rays.md"),
     ]

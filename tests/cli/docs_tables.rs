@@ -41,9 +41,8 @@ fn copy_docs(to: &Path) {
         for e in std::fs::read_dir(from.join(dir)).unwrap() {
             let p = e.unwrap().path();
             let keep = p.is_file()
-                && p.extension()
-                    .is_some_and(|x| exts.iter().any(|e| x == *e))
-                && (dir != "" || p.file_name().is_some_and(|n| n == "README.md"));
+                && p.extension().is_some_and(|x| exts.iter().any(|e| x == *e))
+                && (!dir.is_empty() || p.file_name().is_some_and(|n| n == "README.md"));
             if keep {
                 std::fs::copy(&p, to.join(dir).join(p.file_name().unwrap())).unwrap();
             }
@@ -73,6 +72,9 @@ fn a_typed_table_or_an_edited_figure_fails_the_check() {
     let o = check(&root);
     let out = text(&o);
     assert!(!o.status.success(), "{out}");
-    assert!(out.contains("docs/rays.md:") && out.contains("outside a generated region"), "{out}");
+    assert!(
+        out.contains("docs/rays.md:") && out.contains("outside a generated region"),
+        "{out}"
+    );
     assert!(out.contains("region readme_kernel_speed differs"), "{out}");
 }

@@ -2,7 +2,8 @@
 //! every triangle count from `--min` to `--max`, so that `Accel::Auto`'s threshold
 //! (`AUTO_BVH_MIN_TRIANGLES`) is a measured number. Kernel time from GPU timestamps; both
 //! accelerations cast the same rays over the same triangles, interleaved (list, BVH, BVH,
-//! list, ...) so that load on the shared cores falls on both alike; medians per size. Writes
+//! list, ...) so that load on the shared cores falls on both alike; medians per size; two
+//! scene families ([`Family`]), the first of which sets the threshold. Writes
 //! `crossover.json` and the chart `crossover.{png,svg}` into `--out`; the table in
 //! docs/accel.md is rendered from that JSON ([`markdown`], `tuvcast bench tables`).
 
@@ -10,10 +11,13 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
+use glam::Vec3;
 use plotters::prelude::*;
 use serde_json::Value;
 use tuvcast::gpu::pass::RayCaster;
-use tuvcast::{procedural, Accel, GpuContext, GpuScene, Method, RayCasterOptions, UploadOptions};
+use tuvcast::{
+    procedural, Accel, Geometry, GpuContext, GpuScene, Method, RayCasterOptions, UploadOptions,
+};
 
 use super::charts::{self, plot_err, Area};
 use super::{median, methods::time_view, object_camera, write_json, ViewArgs};
@@ -31,16 +35,67 @@ pub struct CrossoverArgs {
     /// Output folder for crossover.json and the chart.
     #[arg(long, default_value = "bench-out")]
     pub out: PathBuf,
+    /// Scene families, each measured at every size (the first sets `auto`'s threshold).
+    #[arg(long, value_delimiter = ',', default_value = "sheet,soup")]
+    pub scenes: Vec<Family>,
     /// TTF font for the chart's text [default: DejaVuSans].
     #[arg(long)]
     pub font: Option<PathBuf>,
 }
 
-/// The scene of `n` triangles: `bench accel`'s random soup (triangles of size 30/√n in
-/// [−1, 1]³, so every size has about the same depth complexity), which has exactly `n`
-/// triangles at every `n`, where a UV sphere only comes in steps.
-fn soup(n: usize) -> tuvcast::Geometry {
-    procedural::random_soup(n, 0x5EED, 30.0 / (n.max(1) as f32).sqrt())
+/// The scene families: each has exactly `n` triangles at every `n` (a UV sphere only comes in
+/// steps: 8, 24, 48, ...).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Family {
+    /// A sheet facing the camera, a grid of cells of two triangles filled row by row (the last
+    /// cell maybe half): depth complexity 1, like the front of a small object.
+    Sheet,
+    /// `bench accel`'s random soup (triangles of size 30/√n in [−1, 1]³): at these sizes the
+    /// triangles are larger than the cube and overlap everywhere, the worst case for a BVH.
+    Soup,
+}
+
+impl Family {
+    fn name(self) -> &'static str {
+        match self {
+            Family::Sheet => "sheet",
+            Family::Soup => "soup",
+        }
+    }
+
+    fn geometry(self, n: usize) -> Geometry {
+        match self {
+            Family::Soup => procedural::random_soup(n, 0x5EED, 30.0 / (n.max(1) as f32).sqrt()),
+            Family::Sheet => sheet(n),
+        }
+    }
+}
+
+/// `n` triangles on a grid over [−1, 1]², slightly bowed in z so that no box is flat.
+fn sheet(n: usize) -> Geometry {
+    let cols = ((n as f64 / 2.0).sqrt().ceil() as usize).max(1);
+    let rows = n.div_ceil(2 * cols);
+    let p = |i: usize, j: usize| {
+        let (x, y) = (
+            2.0 * i as f32 / cols as f32 - 1.0,
+            2.0 * j as f32 / rows as f32 - 1.0,
+        );
+        Vec3::new(x, y, -0.2 * (x * x + y * y))
+    };
+    let (mut pos, mut tris) = (Vec::new(), Vec::new());
+    'cells: for j in 0..rows {
+        for i in 0..cols {
+            let k = pos.len() as u32;
+            pos.extend([p(i, j), p(i + 1, j), p(i + 1, j + 1), p(i, j + 1)]);
+            for t in [[k, k + 1, k + 2], [k, k + 2, k + 3]] {
+                if tris.len() == n {
+                    break 'cells;
+                }
+                tris.push(t);
+            }
+        }
+    }
+    Geometry::new(pos, tris)
 }
 
 pub fn run(a: &CrossoverArgs) -> Result<()> {
@@ -68,34 +123,37 @@ pub fn run(a: &CrossoverArgs) -> Result<()> {
         },
     )?;
     let camera = object_camera(a.view.width, a.view.height)?;
-    let sizes: Vec<usize> = (a.min..=a.max).collect();
-    let mut scenes = Vec::new();
-    for &n in &sizes {
-        let g = soup(n);
-        let up = |accel| {
-            GpuScene::upload_accel(
-                &ctx.device,
-                &ctx.queue,
-                &g,
-                &UploadOptions::with_accel(accel),
-                method,
-            )
-        };
-        scenes.push([up(Accel::None)?, up(Accel::Bvh)?]);
+    // Every (family, size), each uploaded as the plain list and as a BVH.
+    let mut cases = Vec::new();
+    for &fam in &a.scenes {
+        for n in a.min..=a.max {
+            let g = fam.geometry(n);
+            assert_eq!(g.triangle_count(), n, "{} of {n}", fam.name());
+            let up = |accel| {
+                GpuScene::upload_accel(
+                    &ctx.device,
+                    &ctx.queue,
+                    &g,
+                    &UploadOptions::with_accel(accel),
+                    method,
+                )
+            };
+            cases.push((fam, n, [up(Accel::None)?, up(Accel::Bvh)?]));
+        }
     }
     let kernel_ms = |caster: &mut RayCaster, s: &GpuScene| -> Result<f64> {
         let (k, _wall) = time_view(&ctx, caster, s, &camera)?;
         k.context("no timestamps were resolved")
     };
     // One warm-up of every pipeline and scene.
-    for pair in &scenes {
+    for (_, _, pair) in &cases {
         for s in pair {
             kernel_ms(&mut caster, s)?;
         }
     }
-    let mut samples = vec![[Vec::new(), Vec::new()]; sizes.len()];
+    let mut samples = vec![[Vec::new(), Vec::new()]; cases.len()];
     for rep in 0..a.view.repeat.max(1) {
-        for (i, pair) in scenes.iter().enumerate() {
+        for (i, (_, _, pair)) in cases.iter().enumerate() {
             // Alternate which goes first, so neither always runs on a warmer cache.
             let order = if (rep + i) % 2 == 0 { [0, 1] } else { [1, 0] };
             for k in order {
@@ -103,30 +161,41 @@ pub fn run(a: &CrossoverArgs) -> Result<()> {
             }
         }
     }
-    let rows: Vec<Value> = sizes
-        .iter()
-        .zip(&samples)
-        .map(|(&n, [none, bvh])| {
-            let (mn, mb) = (median(none.clone()), median(bvh.clone()));
-            println!(
-                "{n:>4} triangles: list {mn:>8.3} ms, BVH {mb:>8.3} ms (kernel, median of {}), BVH/list {:.3}",
-                none.len(),
-                mb / mn
-            );
-            serde_json::json!({
-                "triangles": n,
-                "none_kernel_ms": mn,
-                "bvh_kernel_ms": mb,
-                "bvh_over_none": mb / mn,
-                "none_samples_ms": none,
-                "bvh_samples_ms": bvh,
+    let mut families = Vec::new();
+    for &fam in &a.scenes {
+        let rows: Vec<Value> = cases
+            .iter()
+            .zip(&samples)
+            .filter(|((f, _, _), _)| *f == fam)
+            .map(|((_, n, _), [none, bvh])| {
+                let (mn, mb) = (median(none.clone()), median(bvh.clone()));
+                println!(
+                    "{} {n:>4} triangles: list {mn:>8.3} ms, BVH {mb:>8.3} ms (kernel, median of {}), BVH/list {:.3}",
+                    fam.name(),
+                    none.len(),
+                    mb / mn
+                );
+                serde_json::json!({
+                    "triangles": n,
+                    "none_kernel_ms": mn,
+                    "bvh_kernel_ms": mb,
+                    "bvh_over_none": mb / mn,
+                    "none_samples_ms": none,
+                    "bvh_samples_ms": bvh,
+                })
             })
-        })
-        .collect();
-    let crossover = crossover(&rows);
-    match crossover {
-        Some(n) => println!("crossover: the BVH is faster at every size from {n} triangles"),
-        None => println!("crossover: the BVH is not faster at the largest size"),
+            .collect();
+        let from = crossover(&rows);
+        match from {
+            Some(n) => println!(
+                "{}: the BVH is faster at every size from {n} triangles",
+                fam.name()
+            ),
+            None => println!("{}: the BVH is not faster at the largest size", fam.name()),
+        }
+        families.push(serde_json::json!({
+            "scene": fam.name(), "crossover": from, "rows": rows,
+        }));
     }
     let v = serde_json::json!({
         "command": std::env::args().collect::<Vec<_>>().join(" "),
@@ -135,13 +204,19 @@ pub fn run(a: &CrossoverArgs) -> Result<()> {
         "height": a.view.height,
         "repeat": a.view.repeat,
         "method": method.name(),
-        "scene": "procedural::random_soup(n, 0x5EED, 30/sqrt(n)), bench accel's soup",
+        "bvh_kernel": RayCasterOptions::default().bvh_kernel.name(),
         "timing": "kernel time from GPU timestamps (compute pass start to end), median",
-        "crossover": crossover,
-        "rows": rows,
+        "families": families,
     });
     let json = a.out.join("crossover.json");
     write_json(&json, &v)?;
+    let now = tuvcast::accel::AUTO_BVH_MIN_TRIANGLES;
+    if threshold(&v) != Some(now as u64) {
+        println!(
+            "AUTO_BVH_MIN_TRIANGLES (src/accel/policy.rs) is {now}; this run measured {}",
+            threshold(&v).map_or("no crossover".into(), |n| n.to_string())
+        );
+    }
     match charts::font(a.font.as_deref()) {
         Some(bytes) => {
             let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
@@ -167,35 +242,71 @@ fn crossover(rows: &[Value]) -> Option<usize> {
     from
 }
 
-/// The table of `crossover.json`: one line per size.
+fn families(v: &Value) -> Result<&Vec<Value>> {
+    v["families"].as_array().context("no families")
+}
+
+/// The table of `crossover.json`: one line per size, list and BVH per family.
 pub fn markdown(v: &Value) -> Result<String> {
-    let mut out = String::from(
-        "| triangles | list kernel ms | BVH kernel ms | BVH / list | faster |\n|---:|---:|---:|---:|---|\n",
-    );
-    for r in v["rows"].as_array().context("rows")? {
-        let (n, b) = (num(r, "none_kernel_ms")?, num(r, "bvh_kernel_ms")?);
-        out += &format!(
-            "| {} | {n:.3} | {b:.3} | {:.2} | {} |\n",
-            r["triangles"],
-            b / n,
-            if b < n { "BVH" } else { "list" }
-        );
+    let fams = families(v)?;
+    let mut head = String::from("| triangles |");
+    let mut rule = String::from("|---:|");
+    for f in fams {
+        let name = str_of(f, "scene");
+        head += &format!(" {name}: list ms | {name}: BVH ms | {name}: BVH / list |");
+        rule += "---:|---:|---:|";
     }
-    let from = match v["crossover"].as_u64() {
-        Some(n) => format!("the BVH is faster at every size from **{n}** triangles"),
-        None => "the BVH is not faster at the largest size".into(),
-    };
+    let mut out = format!("{head}\n{rule}\n");
+    let first = fams.first().context("no family")?;
+    for (k, r0) in first["rows"].as_array().context("rows")?.iter().enumerate() {
+        out += &format!("| {} |", r0["triangles"]);
+        for f in fams {
+            let r = &f["rows"][k];
+            let (n, b) = (num(r, "none_kernel_ms")?, num(r, "bvh_kernel_ms")?);
+            let ratio = if b < n {
+                format!("**{:.2}**", b / n)
+            } else {
+                format!("{:.2}", b / n)
+            };
+            out += &format!(" {n:.2} | {b:.2} | {ratio} |");
+        }
+        out += "\n";
+    }
+    let from: Vec<String> = fams
+        .iter()
+        .map(|f| match f["crossover"].as_u64() {
+            Some(n) => format!(
+                "{}: the BVH is faster at every size from **{n}** triangles",
+                str_of(f, "scene")
+            ),
+            None => format!(
+                "{}: the BVH is not faster at {}",
+                str_of(f, "scene"),
+                f["rows"].as_array().and_then(|r| r.last()).map_or(
+                    "the largest size".into(),
+                    |r| format!("{} triangles", r["triangles"])
+                )
+            ),
+        })
+        .collect();
     out += &format!(
-        "\n{}×{} primary rays, `{}`, {} of {} per size, list and BVH interleaved; {} ({}).\n",
+        "\n{}×{} primary rays, `{}`, BVH kernel `{}`, {} of {} per size and acceleration, list \
+         and BVH interleaved (bold: the BVH is faster); {} ({}).\n",
         v["width"],
         v["height"],
         str_of(v, "method"),
+        str_of(v, "bvh_kernel"),
         str_of(v, "timing"),
         v["repeat"],
-        from,
+        from.join("; "),
         str_of(v, "adapter"),
     );
     Ok(out)
+}
+
+/// The threshold the first family measured (what `auto` uses), if the BVH won there.
+pub fn threshold(v: &Value) -> Option<u64> {
+    families(v).ok()?.first()?["crossover"].as_u64()
 }
 
 fn num(r: &Value, k: &str) -> Result<f64> {
@@ -207,7 +318,7 @@ fn str_of<'a>(v: &'a Value, k: &str) -> &'a str {
     v[k].as_str().unwrap_or("?")
 }
 
-/// `crossover.{png,svg}`: both kernel times against the triangle count.
+/// `crossover.{png,svg}`: both kernel times against the triangle count, per family.
 fn draw(out: &Path, v: &Value) -> Result<()> {
     let png = out.join("crossover.png");
     charts::on_white(BitMapBackend::new(&png, charts::SIZE), |root| plot(root, v))?;
@@ -216,15 +327,29 @@ fn draw(out: &Path, v: &Value) -> Result<()> {
 }
 
 fn plot<DB: DrawingBackend>(root: &Area<DB>, v: &Value) -> Result<()> {
-    let rows = v["rows"].as_array().context("rows")?;
-    let series = |k: &str| -> Vec<(f64, f64)> {
-        rows.iter()
-            .filter_map(|r| Some((r["triangles"].as_f64()?, r[k].as_f64()?)))
-            .collect()
-    };
-    let (none, bvh) = (series("none_kernel_ms"), series("bvh_kernel_ms"));
-    let xmax = none.iter().map(|p| p.0).fold(1.0, f64::max) + 1.0;
-    let ymax = none.iter().chain(&bvh).map(|p| p.1).fold(0.0, f64::max) * 1.15;
+    let mut lines = Vec::new();
+    for f in families(v)? {
+        let rows = f["rows"].as_array().context("rows")?;
+        for (k, label) in [("none_kernel_ms", "plain list"), ("bvh_kernel_ms", "BVH")] {
+            let pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter_map(|r| Some((r["triangles"].as_f64()?, r[k].as_f64()?)))
+                .collect();
+            lines.push((format!("{}, {label}", str_of(f, "scene")), pts));
+        }
+    }
+    let xmax = lines
+        .iter()
+        .flat_map(|l| &l.1)
+        .map(|p| p.0)
+        .fold(1.0, f64::max)
+        + 1.0;
+    let ymax = lines
+        .iter()
+        .flat_map(|l| &l.1)
+        .map(|p| p.1)
+        .fold(0.0, f64::max)
+        * 1.15;
     let mut chart = ChartBuilder::on(root)
         .caption(
             format!(
@@ -240,21 +365,15 @@ fn plot<DB: DrawingBackend>(root: &Area<DB>, v: &Value) -> Result<()> {
         .map_err(plot_err)?;
     chart
         .configure_mesh()
-        .x_desc("triangles (random soup)")
+        .x_desc("triangles")
         .y_desc(format!(
             "ms per {}x{} frame, median (GPU timestamps)",
             v["width"], v["height"]
         ))
         .draw()
         .map_err(plot_err)?;
-    for (i, (label, pts)) in [
-        ("plain list (--accel none)", none),
-        ("BVH (--accel bvh)", bvh),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        let c = charts::COLORS[i];
+    for (i, (label, pts)) in lines.into_iter().enumerate() {
+        let c = charts::COLORS[i % charts::COLORS.len()];
         chart
             .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
             .map_err(plot_err)?
@@ -273,6 +392,30 @@ mod tests {
 
     fn row(n: usize, none: f64, bvh: f64) -> Value {
         serde_json::json!({"triangles": n, "none_kernel_ms": none, "bvh_kernel_ms": bvh})
+    }
+
+    /// `Accel::Auto`'s threshold is the committed measurement's, not a typed guess.
+    #[test]
+    fn auto_threshold_is_the_committed_crossover() {
+        let v: Value = serde_json::from_str(include_str!("../../../docs/crossover.json")).unwrap();
+        assert_eq!(
+            threshold(&v),
+            Some(tuvcast::accel::AUTO_BVH_MIN_TRIANGLES as u64),
+            "docs/crossover.json's first family measured another crossover"
+        );
+    }
+
+    #[test]
+    fn every_sheet_has_exactly_n_triangles() {
+        for n in 1..=70 {
+            let g = sheet(n);
+            assert_eq!(g.triangle_count(), n);
+            assert!(g
+                .triangles
+                .iter()
+                .flatten()
+                .all(|&i| (i as usize) < g.positions.len()));
+        }
     }
 
     #[test]

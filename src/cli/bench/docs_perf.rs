@@ -153,14 +153,19 @@ pub fn accel_embree(_: &str, v: &[Value]) -> Result<String> {
             f(any, "nodes_per_ray"),
             f(any, "triangles_per_ray")
         ));
-        cells.push(embree.iter().find(|m| s(m, "scene") == sc).map_or("-".into(), |m| {
-            format!(
-                "{:.2} % / {:.3} % / {:.1e}",
-                100.0 * f(m, "hit_mask_agree"),
-                100.0 * f(m, "id_agree_on_common_hits"),
-                f(m, "t_max_rel_diff")
-            )
-        }));
+        cells.push(
+            embree
+                .iter()
+                .find(|m| s(m, "scene") == sc)
+                .map_or("-".into(), |m| {
+                    format!(
+                        "{:.2} % / {:.3} % / {:.1e}",
+                        100.0 * f(m, "hit_mask_agree"),
+                        100.0 * f(m, "id_agree_on_common_hits"),
+                        f(m, "t_max_rel_diff")
+                    )
+                }),
+        );
         out += &format!("| {} |\n", cells.join(" | "));
     }
     let (lo, hi) = ratios
@@ -204,23 +209,31 @@ pub fn ray_query(_: &str, v: &[Value]) -> Result<String> {
     let rq_rows = arr(rq, "rows").context("no ray_query in the JSON (run with --ray-query)")?;
     let mine = arr(j, "rows")?;
     let mut out = String::from(
-        "| scene | triangles | ray-query Mrays/s | ray-query build ms | tuvcast BVH Mrays/s | mask agreement | t rel. error, common hits: median / max (count > 1e-3) |\n|---|---:|---:|---:|---:|---:|---|\n",
+        "| scene | triangles | ray-query Mrays/s | tuvcast BVH Mrays/s | ray query / tuvcast | ray-query build ms (device) | tuvcast build ms (CPU) | mask agreement | t rel. error, common hits: median / max (count > 1e-3) |\n|---|---:|---:|---:|---:|---:|---:|---:|---|\n",
     );
     for r in rq_rows {
         let sc = s(r, "scene");
         let tv = mine
             .iter()
-            .find(|m| s(m, "scene") == sc && m["accel"] == "bvh")
-            .map_or("–".into(), |m| format!("{:.2}", f(m, "mrays_per_s")));
+            .find(|m| s(m, "scene") == sc && m["accel"] == "bvh");
         let opt = |k: &str, p: usize| r[k].as_f64().map(|x| format!("{x:.p$}"));
         let speed = opt("mrays_per_s", 2).unwrap_or_else(|| s(r, "note").to_string());
-        let build = opt("build_ms", 1).unwrap_or("–".into());
-        let mask = match (r["mask_agreement_pct"].as_f64(), r["rq_only_hits"].as_u64()) {
-            (Some(p), Some(only)) if only > 0 => {
-                format!("{p:.3} % ({only} px hit only by the ray query)")
-            }
-            (Some(p), _) => format!("{p:.3} %"),
+        let tv_speed = tv.map_or("–".into(), |m| format!("{:.2}", f(m, "mrays_per_s")));
+        let ratio = match (r["mrays_per_s"].as_f64(), tv) {
+            (Some(q), Some(m)) => format!("{:.2}", q / f(m, "mrays_per_s")),
             _ => "–".into(),
+        };
+        let build = opt("build_ms", 1).unwrap_or("–".into());
+        let tv_build = tv.map_or("–".into(), |m| format!("{:.1}", f(m, "build_ms")));
+        let only = |k: &str| r[k].as_u64().unwrap_or(0);
+        let mask = match r["mask_agreement_pct"].as_f64() {
+            Some(p) if only("rq_only_hits") + only("tuvcast_only_hits") > 0 => format!(
+                "{p:.4} % ({} px hit only by the ray query, {} only by tuvcast)",
+                only("rq_only_hits"),
+                only("tuvcast_only_hits")
+            ),
+            Some(p) => format!("{p:.4} %"),
+            None => "–".into(),
         };
         let err = match (
             r["t_rel_err_median"].as_f64(),
@@ -234,7 +247,7 @@ pub fn ray_query(_: &str, v: &[Value]) -> Result<String> {
             _ => "–".into(),
         };
         out += &format!(
-            "| {sc} | {} | {speed} | {build} | {tv} | {mask} | {err} |\n",
+            "| {sc} | {} | {speed} | {tv_speed} | {ratio} | {build} | {tv_build} | {mask} | {err} |\n",
             thousands(r["triangles"].as_u64().unwrap_or(0))
         );
     }

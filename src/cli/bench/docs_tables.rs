@@ -11,7 +11,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde_json::Value;
 
-use super::{crossover, docs_methods, docs_perf, docs_reference, regions};
+use super::{docs_crossover, docs_methods, docs_perf, docs_reference, regions};
 
 /// A region's renderer: its name and the parsed JSON of its sources, in order.
 type Render = fn(&str, &[Value]) -> Result<String>;
@@ -134,7 +134,7 @@ pub fn all() -> Vec<Region> {
             "accel_crossover",
             "docs/accel.md",
             &["docs/crossover.json"],
-            |_, v| crossover::markdown(&v[0]),
+            |_, v| docs_crossover::markdown(&v[0]),
             "`tuvcast bench crossover --out docs`",
         ),
         region(

@@ -7,6 +7,7 @@
 pub mod accel;
 pub mod charts;
 pub mod crossover;
+pub mod docs_crossover;
 pub mod docs_methods;
 pub mod docs_perf;
 pub mod docs_reference;

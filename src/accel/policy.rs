@@ -1,8 +1,14 @@
 //! Which acceleration a scene uses, and the policy behind [`Accel::Auto`].
 
-/// The scene size below which [`Accel::Auto`] keeps the plain triangle list: the crossover
-/// measured with `tuvcast bench --suite accel` at 1024×768 on lavapipe (see docs/accel.md).
-pub const AUTO_BVH_MIN_TRIANGLES: usize = 16;
+/// The scene size below which [`Accel::Auto`] keeps the plain triangle list: the crossover in
+/// the committed `docs/crossover.json`, written by `tuvcast bench crossover --out docs` (every
+/// size from 4 to 64 triangles, 1024×768 primary rays, kernel time from GPU timestamps, plain
+/// list and BVH interleaved, medians of 9; lavapipe, Mesa 25.0.7, on 2 loaded cores). Its
+/// first family, a sheet facing the camera, has the BVH faster at every size from 4 (the
+/// smallest measured; at 4–7 triangles the two overlap within the noise); its second, an
+/// overlapping random soup, never has it faster up to 64. A test in
+/// src/cli/bench/docs_crossover.rs holds this equal to the file's figure.
+pub const AUTO_BVH_MIN_TRIANGLES: usize = 4;
 
 /// How a scene's triangles are searched.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]

@@ -224,8 +224,10 @@ fn sample_models_match_the_plain_list() {
 
 #[test]
 fn auto_picks_by_triangle_count_and_bvh_scenes_update() {
-    let small = procedural::uv_sphere_about(8);
-    assert_eq!(Accel::Auto.resolve(small.triangle_count()), Accel::None);
+    // The threshold is measured (docs/crossover.json), so the test takes it from the policy.
+    let n = tuvcast::accel::AUTO_BVH_MIN_TRIANGLES;
+    assert_eq!(Accel::Auto.resolve(n - 1), Accel::None);
+    assert_eq!(Accel::Auto.resolve(n), Accel::Bvh);
     assert_eq!(Accel::Auto.resolve(10_000_000), Accel::Bvh);
     let r = renderer(Method::Mt97, Accel::Auto);
     let big = procedural::uv_sphere_about(200_000);

@@ -11,6 +11,12 @@ fn rows(v: &[Value]) -> Result<&Vec<Value>> {
         .context("methods.json has no rows")
 }
 
+/// The rows and the first of them (whose columns set the table's header).
+fn rows_and_first(v: &[Value]) -> Result<(&Vec<Value>, &Value)> {
+    let rows = rows(v)?;
+    Ok((rows, rows.first().context("methods.json has no rows")?))
+}
+
 fn f(v: &Value, k: &str) -> f64 {
     v[k].as_f64().unwrap_or(f64::NAN)
 }
@@ -36,8 +42,7 @@ fn far_worst(r: &Value) -> Option<(f64, f64)> {
 
 /// Speed on the default path against accuracy, synthetic and real, one line per method.
 pub fn results(_: &str, v: &[Value]) -> Result<String> {
-    let rows = rows(v)?;
-    let first = rows.first().context("no rows")?;
+    let (rows, first) = rows_and_first(v)?;
     let mut head = String::from("| method | B/tri |");
     let mut rule = String::from("|---|---|");
     for s in first["speed"].as_array().context("speed")? {
@@ -97,18 +102,23 @@ pub fn results(_: &str, v: &[Value]) -> Result<String> {
 
 /// Holes / double hits / other-triangle hits (of the rays the reference hits) per suite.
 pub fn per_suite(_: &str, v: &[Value]) -> Result<String> {
-    let rows = rows(v)?;
-    let first = rows.first().context("no rows")?;
-    let mut out = String::from("| method |");
-    let mut rule = String::from("|---|");
-    for p in first["per_suite"].as_array().context("per_suite")? {
-        out += &format!(
-            " {}: holes / doubles / other-tri |",
-            p[0].as_str().unwrap_or("?")
-        );
-        rule += "---|";
-    }
-    out += &format!("\n{rule}\n");
+    let (rows, first) = rows_and_first(v)?;
+    let heads: Vec<String> = first["per_suite"]
+        .as_array()
+        .context("per_suite")?
+        .iter()
+        .map(|p| {
+            format!(
+                "{}: holes / doubles / other-tri",
+                p[0].as_str().unwrap_or("?")
+            )
+        })
+        .collect();
+    let mut out = format!(
+        "| method | {} |\n|---|{}\n",
+        heads.join(" | "),
+        "---|".repeat(heads.len())
+    );
     for r in rows {
         out += &format!("| `{}` |", r["method"].as_str().unwrap_or("?"));
         for p in r["per_suite"].as_array().context("per_suite")? {

@@ -178,10 +178,35 @@ fn work(bvh: &Bvh, g: &Geometry, o: &[Vec3], d: &[Vec3]) -> (f64, f64) {
     )
 }
 
-/// CPU time of this process so far (all threads, lavapipe's included), in ms, from
-/// /proc/self/stat (10 ms ticks). Throughput per CPU second is robust to other processes
-/// sharing the cores, which wall time is not.
+/// CPU time of this process so far (all threads, lavapipe's included), in ms. Throughput per
+/// CPU second is robust to other processes sharing the cores, which wall time is not. Read in
+/// nanoseconds from each live thread's `/proc/self/task/*/schedstat` (time on a CPU), since
+/// `/proc/self/stat`'s 10 ms ticks are too coarse for frames of 50–100 ms; the ticks are the
+/// fallback where schedstat is missing. Threads that exited between two readings drop out of
+/// the sum, which lavapipe's long-lived worker threads do not.
 pub fn process_cpu_ms() -> f64 {
+    schedstat_ms().unwrap_or_else(stat_ticks_ms)
+}
+
+/// Which clock [`process_cpu_ms`] reads here, for the JSON.
+fn cpu_clock() -> &'static str {
+    if schedstat_ms().is_some() {
+        "schedstat_ns"
+    } else {
+        "stat_ticks_10ms"
+    }
+}
+
+fn schedstat_ms() -> Option<f64> {
+    let mut ns = 0u64;
+    for e in std::fs::read_dir("/proc/self/task").ok()? {
+        let text = std::fs::read_to_string(e.ok()?.path().join("schedstat")).ok()?;
+        ns += text.split_whitespace().next()?.parse::<u64>().ok()?;
+    }
+    Some(ns as f64 * 1e-6)
+}
+
+fn stat_ticks_ms() -> f64 {
     let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
     // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
     let rest = stat.rsplit(')').next().unwrap_or("");
@@ -435,6 +460,7 @@ pub fn run(x: &AccelArgs) -> Result<()> {
     let v = serde_json::json!({
         "adapter": adapter, "width": w, "height": h, "repeat": repeat, "build_threads": threads,
         "max_leaf": x.max_leaf, "bins": x.bins, "growth_1m_over_10k": growth, "rows": rows,
+        "cpu_clock": cpu_clock(),
         "ray_query": rq.as_ref().map(|q| serde_json::json!({
             "adapter": q.adapter_name(), "timeout_s": x.rq_timeout_s, "rows": rq_rows,
         })),

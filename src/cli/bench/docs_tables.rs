@@ -164,7 +164,7 @@ pub fn all() -> Vec<Region> {
         copied(
             "gltf_conformance",
             "docs/gltf.md",
-            "counts copied from what `cargo test --test cpu conformance -- --nocapture` prints",
+            "counts copied from what `cargo test --test cpu conformance -- --nocapture` prints; that output is in `docs/gltf_conformance.log`",
         ),
         copied(
             "gltf_conformance_before",

@@ -6,7 +6,8 @@
 //! on grazing rays (suite 2), real files against `mt-f64` (the `--real-dir` machinery of
 //! [`super::real`]) and the scale sweep 2^-40 … 2^40 through the BVH. Writes
 //! `methods_candidates.json`, the chart `methods_candidates.{png,svg}` and the Markdown table
-//! ([`super::candidates_table`]) between its markers in `--doc`.
+//! ([`super::candidates_table`]), which `write_json` puts in its generated region of
+//! docs/methods.md ([`super::docs_tables`]).
 
 use std::path::PathBuf;
 
@@ -23,7 +24,7 @@ use tuvcast::{
 
 use super::methods::{speed_scenes, time_view, SuiteArgs};
 use super::real::{self, RealAccuracy};
-use super::{candidates_chart, candidates_table, ViewArgs};
+use super::{candidates_chart, ViewArgs};
 
 #[derive(Args, Clone, Debug)]
 pub struct CandidatesArgs {
@@ -34,9 +35,6 @@ pub struct CandidatesArgs {
     /// Output folder for the JSON and the chart.
     #[arg(long, default_value = "docs")]
     pub out: PathBuf,
-    /// The Markdown file whose generated block (`methods_candidates`) gets the table.
-    #[arg(long, default_value = "docs/methods.md")]
-    pub doc: PathBuf,
     #[command(flatten)]
     pub suite: SuiteArgs,
 }
@@ -242,13 +240,8 @@ pub fn run(a: &CandidatesArgs) -> Result<()> {
     let json = serde_json::to_value(&report)?;
     let path = a.out.join("methods_candidates.json");
     super::write_json(&path, &json)?;
-    candidates_table::write_doc(&a.doc, &candidates_table::candidates_markdown(&json))?;
     candidates_chart::draw(&a.out, a.suite.font.as_deref(), &json)?;
-    eprintln!(
-        "wrote {} and the table in {}",
-        path.display(),
-        a.doc.display()
-    );
+    eprintln!("wrote {}", path.display());
     Ok(())
 }
 

@@ -1,15 +1,8 @@
 //! The Markdown table of `tuvcast bench candidates`, rendered from its JSON
 //! (`docs/methods_candidates.json`) by [`candidates_markdown`], a plain function of the parsed
-//! JSON, and written between the `methods_candidates` markers of docs/methods.md.
+//! JSON, registered as region `methods_candidates` of docs/methods.md in [`super::docs_tables`].
 
-use std::path::Path;
-
-use anyhow::{bail, Context, Result};
 use serde_json::Value;
-
-/// The block's markers; the line under the end marker names the command.
-pub const BEGIN: &str = "<!-- begin generated: methods_candidates -->";
-pub const END: &str = "<!-- end generated: methods_candidates -->";
 
 fn f(v: &Value, key: &str) -> f64 {
     v[key].as_f64().unwrap_or(f64::NAN)
@@ -191,24 +184,6 @@ fn mt_vs_mt97(entries: &[Value]) -> String {
         "\n`mt`'s kernel time over `mt97`'s, paired round by round: {}.\n",
         cells.join("; ")
     )
-}
-
-/// Replaces the block between [`BEGIN`] and [`END`] in `doc` with `table` (the markers and the
-/// line under the end marker are kept).
-pub fn write_doc(doc: &Path, table: &str) -> Result<()> {
-    let text =
-        std::fs::read_to_string(doc).with_context(|| format!("reading {}", doc.display()))?;
-    let (Some(b), Some(e)) = (text.find(BEGIN), text.find(END)) else {
-        bail!("{}: no {BEGIN} … {END} block", doc.display());
-    };
-    if e < b {
-        bail!(
-            "{}: the end marker comes before the begin marker",
-            doc.display()
-        );
-    }
-    let new = format!("{}{BEGIN}\n{table}{}", &text[..b], &text[e..]);
-    std::fs::write(doc, new).with_context(|| format!("writing {}", doc.display()))
 }
 
 #[cfg(test)]

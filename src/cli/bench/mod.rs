@@ -1,6 +1,7 @@
 //! `tuvcast bench`: throughput and accuracy measurements, one subcommand per suite, each with
-//! its own flags: `kernel` (the default when no suite is named), `methods`, `candidates` and
-//! `accel`.
+//! its own flags: `kernel` (the default when no suite is named), `methods`, `candidates`,
+//! `accel` and `crossover`; `tables` re-renders every generated table in README.md and docs/
+//! from the committed JSON ([`docs_tables`]).
 //! `--suite NAME` still works as a hidden alias for the subcommand (see [`suite_alias`]).
 
 pub mod accel;
@@ -8,10 +9,17 @@ pub mod candidates;
 pub mod candidates_chart;
 pub mod candidates_table;
 pub mod charts;
+pub mod crossover;
+pub mod docs_crossover;
+pub mod docs_methods;
+pub mod docs_perf;
+pub mod docs_reference;
+pub mod docs_tables;
 pub mod kernel;
 pub mod methods;
 pub mod rayquery;
 pub mod real;
+pub mod regions;
 pub mod tables;
 
 use std::ffi::OsString;
@@ -50,6 +58,12 @@ pub enum Suite {
     /// The BVH on scenes from 1k to 1M triangles, with the plain list for the crossover (see
     /// docs/accel.md).
     Accel(accel::AccelArgs),
+    /// The plain list against the BVH at every triangle count from --min to --max (GPU
+    /// timestamps), for `auto`'s threshold (docs/accel.md).
+    Crossover(crossover::CrossoverArgs),
+    /// Re-render every generated table in README.md and docs/ from the committed JSON
+    /// (--check: compare instead, and find tables typed outside a region).
+    Tables(docs_tables::TablesArgs),
 }
 
 /// The view every suite renders, and how often.
@@ -73,6 +87,8 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         Some(Suite::Methods(m)) => methods::run(m),
         Some(Suite::Accel(x)) => accel::run(x),
         Some(Suite::Candidates(c)) => candidates::run(c),
+        Some(Suite::Crossover(x)) => crossover::run(x),
+        Some(Suite::Tables(x)) => docs_tables::run(x),
     }
 }
 
@@ -117,10 +133,11 @@ pub fn suite_alias(args: impl IntoIterator<Item = OsString>) -> Vec<OsString> {
     args
 }
 
-/// Writes `v` as pretty JSON to `path`.
+/// Writes `v` as pretty JSON to `path`, then re-renders the generated regions in the docs
+/// that read it, where `path` is one of their committed sources ([`docs_tables::refresh`]).
 pub fn write_json(path: &Path, v: &serde_json::Value) -> Result<()> {
     std::fs::write(path, serde_json::to_string_pretty(v)?)?;
-    Ok(())
+    docs_tables::refresh(path)
 }
 
 #[cfg(test)]

@@ -158,8 +158,10 @@ fn survey() -> Vec<Case> {
     cases
 }
 
-/// The counts the closing note quotes.
-#[derive(Default)]
+/// The counts docs/gltf.md shows: the test checks them against the committed
+/// `docs/gltf_conformance.json` (from which `tuvcast bench tables` renders the table), and
+/// `TUVCAST_BLESS=1` writes them there instead.
+#[derive(Default, serde::Serialize, serde::Deserialize, PartialEq, Debug)]
 struct Table {
     valid: usize,
     valid_loaded: usize,
@@ -226,10 +228,31 @@ impl fmt::Display for Table {
     }
 }
 
+/// The committed counts, or with `TUVCAST_BLESS=1` the new ones written there.
+fn check_committed(t: &Table) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/gltf_conformance.json");
+    if common::golden::bless_requested() {
+        let text = serde_json::to_string_pretty(t).unwrap() + "\n";
+        std::fs::write(&path, text).unwrap();
+        eprintln!("blessed {}: now run `tuvcast bench tables`", path.display());
+        return;
+    }
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let committed: Table = serde_json::from_str(&text).unwrap();
+    assert_eq!(
+        &committed,
+        t,
+        "{} is out of date: re-run with TUVCAST_BLESS=1, then `tuvcast bench tables`",
+        path.display()
+    );
+}
+
 #[test]
 fn conformance_suites() {
     let cases = survey();
-    println!("{}", Table::of(&cases));
+    let table = Table::of(&cases);
+    println!("{table}");
+    check_committed(&table);
     let mut failures = Vec::new();
     for c in &cases {
         let must_refuse = MUST_REFUSE.iter().find(|(n, _)| *n == c.name);

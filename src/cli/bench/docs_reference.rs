@@ -155,6 +155,107 @@ pub fn thousands(n: u64) -> String {
 
 /// A prose table from `docs/tables.json`: `{NAME: {"columns": [...], "align": [...],
 /// "rows": [[...]]}}` (`align`: one delimiter cell per column, `---` where left out).
+/// The conformance table from `docs/gltf_conformance.json`, which `tests/cpu/conformance.rs`
+/// checks against what it counts (and writes with `TUVCAST_BLESS=1`).
+pub fn conformance(_: &str, v: &[Value]) -> Result<String> {
+    let j = v.first().context("no source")?;
+    let n = |k: &str| -> Result<String> {
+        Ok(thousands(j[k].as_u64().with_context(|| format!("no {k}"))?))
+    };
+    let rows = vec![
+        vec![
+            "valid (validator + Positive)".into(),
+            n("valid")?,
+            n("valid_loaded")?,
+            n("valid_mismatch")?,
+            n("valid_refused")?,
+        ],
+        vec![
+            "invalid (validator + Positive)".into(),
+            n("invalid")?,
+            n("invalid_loaded")?,
+            n("invalid_mismatch")?,
+            n("invalid_refused")?,
+        ],
+        vec![
+            "Negative/".into(),
+            n("negative")?,
+            thousands(
+                j["negative"].as_u64().context("no negative")?
+                    - j["negative_refused"]
+                        .as_u64()
+                        .context("no negative_refused")?,
+            ),
+            String::new(),
+            n("negative_refused")?,
+        ],
+    ];
+    let mut t = table(
+        &["files", "count", "loaded", "count mismatches", "refused"],
+        &["---", "---:", "---:", "---:", "---:"],
+        &rows,
+    );
+    t += &format!("\npanics: {}\n", n("panics")?);
+    Ok(t)
+}
+
+/// A count in binary units where it is a whole number of them (2 GiB, 64 Mi, as the CLI's
+/// K/M/G suffixes read), else in digits (50,000,000).
+fn binary(n: u64, bytes: bool) -> String {
+    let unit = if bytes { "iB" } else { "i" };
+    for (shift, p) in [(40, "T"), (30, "G"), (20, "M"), (10, "K")] {
+        if n >= 1 << shift && n % (1 << shift) == 0 && n >> shift < 1024 {
+            return format!("{} {p}{unit}", n >> shift);
+        }
+    }
+    thousands(n) + if bytes { " bytes" } else { "" }
+}
+
+/// The loader's resource bounds: the defaults from `Limits::default()` and
+/// `DEFAULT_MAX_IMAGE_PIXELS`, the other columns from `docs/tables.json`'s `fuzz_limits`
+/// (which has no default column, so it cannot go stale).
+pub fn limits(name: &str, v: &[Value]) -> Result<String> {
+    let l = tuvcast::Limits::default();
+    let default = |limit: &str| -> Result<String> {
+        Ok(match limit {
+            "`max_file_bytes`" => binary(l.max_file_bytes, true),
+            "`max_buffer_bytes`" => binary(l.max_buffer_bytes, true),
+            "`max_json_tokens`" => binary(l.max_json_tokens, false),
+            "`max_triangles`" => binary(l.max_triangles, false),
+            "`max_vertices`" => binary(l.max_vertices, false),
+            "`max_nodes`" => binary(l.max_nodes, false),
+            "`max_depth`" => l.max_depth.to_string(),
+            "image pixels" => format!(
+                "{} (`DEFAULT_MAX_IMAGE_PIXELS`)",
+                binary(tuvcast::DEFAULT_MAX_IMAGE_PIXELS, false)
+            ),
+            other => anyhow::bail!("{name}: no default known for {other}"),
+        })
+    };
+    let t = &v.first().context("no source")?[name];
+    let mut rows = Vec::new();
+    for r in t["rows"].as_array().context("rows")? {
+        let cells: Vec<String> = r
+            .as_array()
+            .context("a row")?
+            .iter()
+            .map(|c| c.as_str().unwrap_or_default().to_string())
+            .collect();
+        anyhow::ensure!(cells.len() == 3, "{name}: a row of {} cells", cells.len());
+        rows.push(vec![
+            cells[0].clone(),
+            default(&cells[0])?,
+            cells[1].clone(),
+            cells[2].clone(),
+        ]);
+    }
+    Ok(table(
+        &["limit", "default", "CLI", "checked"],
+        &[" --- "; 4],
+        &rows,
+    ))
+}
+
 pub fn prose(name: &str, v: &[Value]) -> Result<String> {
     let t = &v.first().context("no source")?[name];
     let strs = |x: &Value| -> Result<Vec<String>> {

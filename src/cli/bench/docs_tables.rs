@@ -81,9 +81,6 @@ const fn region(
 /// Every region, in no particular order.
 pub fn all() -> Vec<Region> {
     let prose = |name, doc| region(name, doc, PROSE, docs_reference::prose, PROSE_CMD);
-    // Prose tables that hold figures no committed raw output has: the text says where they
-    // were copied from.
-    let copied = |name, doc, from| region(name, doc, PROSE, docs_reference::prose, from);
     vec![
         prose("readme_camera_options", "README.md"),
         prose("readme_output_files", "README.md"),
@@ -161,22 +158,20 @@ pub fn all() -> Vec<Region> {
         prose("ci_exit_status", "docs/ci-diffing.md"),
         prose("ci_flags", "docs/ci-diffing.md"),
         prose("fuzz_targets", "docs/fuzzing.md"),
-        copied(
-            "fuzz_runs",
+        region(
+            "fuzz_limits",
             "docs/fuzzing.md",
-            "figures copied from libFuzzer's output of the runs (`scripts/fuzz.sh 600`); no raw log is committed",
+            PROSE,
+            docs_reference::limits,
+            "the defaults from `Limits::default()`; the other columns reference text in that file",
         ),
-        prose("fuzz_limits", "docs/fuzzing.md"),
         prose("gltf_extensions", "docs/gltf.md"),
-        copied(
+        region(
             "gltf_conformance",
             "docs/gltf.md",
-            "counts copied from what `cargo test --test cpu conformance -- --nocapture` prints; that output is in `docs/gltf_conformance.log`",
-        ),
-        copied(
-            "gltf_conformance_before",
-            "docs/gltf.md",
-            "counts copied from the same test's output on the loader of issue 9",
+            &["docs/gltf_conformance.json"],
+            docs_reference::conformance,
+            "`TUVCAST_BLESS=1 cargo test --test cpu conformance`, which without `TUVCAST_BLESS` checks that file against its counts",
         ),
         prose("rays_open3d", "docs/rays.md"),
         prose("rays_buffers", "docs/rays.md"),

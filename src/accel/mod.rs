@@ -10,6 +10,7 @@
 pub mod build;
 pub mod bvh;
 pub mod config;
+pub mod escape;
 pub mod policy;
 pub mod ray_box;
 
@@ -19,6 +20,7 @@ use crate::scene::Geometry;
 
 pub use bvh::{Bvh, BvhNode, TraversalStats, MAX_STACK};
 pub use config::{BuildConfig, BuildStats};
+pub use escape::{escapes, ESCAPE_DONE};
 pub use policy::{Accel, AUTO_BVH_MIN_TRIANGLES};
 pub use ray_box::RayBox;
 

@@ -1,8 +1,8 @@
-// The BVH's bindings 6..12 (the binding map: src/shaders/mod.rs) and its split-array loads,
-// composed into every BVH module after scene_bindings.wgsl and src/accel/bvh.wgsl (the node
-// struct). With a BVH, `triangles` (binding 2) holds the REORDERED triangles and `tri_data`
-// the method's data computed from them: `intersect`'s `tri` is the reordered index, and
-// `tri_ids` maps it back to the original id.
+// The BVH's bindings 6..14 (the binding map: src/shaders/mod.rs) and its split-array loads,
+// composed into every BVH module after scene_bindings.wgsl, src/accel/bvh.wgsl (the node
+// struct) and resume_state.wgsl. With a BVH, `triangles` (binding 2) holds the REORDERED
+// triangles and `tri_data` the method's data computed from them: `intersect`'s `tri` is the
+// reordered index, and `tri_ids` maps it back to the original id.
 //
 // Large scenes: one storage binding may be too small (lavapipe: 128 MiB), so nodes, reordered
 // triangles and positions are each split over several bindings by index range: element i of a
@@ -28,6 +28,27 @@ struct BvhParams {
 @group(0) @binding(10) var<storage, read> nodes2: array<BvhNode>;
 @group(0) @binding(11) var<storage, read> triangles1: array<vec4<u32>>;
 @group(0) @binding(12) var<storage, read> positions1: array<vec4<f32>>;
+// Per node, where the stackless continuation goes when the node's subtree is skipped or done
+// (src/accel/escape.rs). 4 bytes per node: always one binding (the nodes need three of 32).
+@group(0) @binding(13) var<storage, read> escapes: array<u32>;
+// The view's or batch's resume state (resume_state.wgsl), the pass's own buffer.
+@group(0) @binding(14) var<storage, read_write> resume: Resume;
+
+// Records where ray i's walk goes on (`next`: a node, or BVH_DONE) and, if anywhere, flags the
+// continuation as needed. A first pass that ran out of budget gives the root: the continuation
+// restarts the ray stackless, pruning with the nearest hit carried in the output, so it never
+// accepts a worse hit, and tests each triangle at most once within its own walk.
+fn resume_set(i: u32, next: u32) {
+    resume.next[i] = next;
+    if (next != BVH_DONE) {
+        atomicStore(&resume.head.pending, 1u);
+    }
+}
+
+// `resume_set` after a first pass: BVH_DONE if its walk finished, else the root.
+fn first_pass_done(i: u32, finished: bool) {
+    resume_set(i, select(0u, BVH_DONE, finished));
+}
 
 fn load_node(i: u32) -> BvhNode {
     if (i < bvh.node_split) {

@@ -30,6 +30,21 @@
 // Bounds (the modules are created without naga's checks): every node is entered at most once
 // per walk, so the loop runs at most `node_count` times; the stack never holds more than the
 // tree's depth, which the host checks is <= BVH_MAX_STACK; leaves hold few triangles.
+//
+// The budget (Mesa 22.3's llvmpipe ends every loop of an invocation once the invocation's
+// loops have taken 65,535 back-edges in all; an invocation there is a SIMD group of W <= 8
+// lanes, and a loop iterates while any of its lanes is in it). The walk counts its steps:
+// one per node entered, one per triangle tested, one per stack entry popped, i.e. one per
+// iteration of each of its three loops. It stops, unfinished, at the first node it would enter
+// with `budget` steps taken, so an invocation takes at most budget + 1 + MAX_LEAF (64) +
+// BVH_MAX_STACK steps. A group's back-edges are at most the outer loop's (the most any lane
+// takes) plus, for each outer iteration, the leaf and pop loops' (the most any lane takes in
+// that iteration, at most the sum over lanes): in all at most W times the most steps any lane
+// takes. The host gives budget = its budget / 9 - 97 (src/gpu/plan.rs `walk_budget`), so a
+// group stays under 8/9 of the host's budget, itself at most 65,000. An unfinished walk keeps
+// its nearest hit so far (a real hit: an upper bound), and the host's continuation finishes it
+// (bvh_resume.wgsl). A subgroup-wide walk counts the same steps in every lane, so it stops in
+// uniform control flow.
 
 // A node as seen by a packet: can it hold an accepted hit, and from which distance on.
 struct NodeEntry {
@@ -70,29 +85,41 @@ fn bvh_keep(h: Isect, k: u32, t_min: f32, t_max: f32, cur: Traced, live: bool) -
     return cur;
 }
 
-// A leaf's triangles first..end against one lane.
-fn lane_leaf(l: Lane, first: u32, end: u32, live: bool) -> Traced {
-    var best = l.best;
-    for (var k = first; k < end; k = k + 1u) {
-        let tri = load_tri(k);
-        let h = intersect(l.o, l.d, k, load_pos(tri.x), load_pos(tri.y), load_pos(tri.z));
-        best = bvh_keep(h, k, l.t_min, l.t_max, best, live);
-    }
-    return best;
+// Reordered triangle k against one lane: the lane's nearest hit after it.
+fn lane_test(l: Lane, k: u32, live: bool) -> Traced {
+    let tri = load_tri(k);
+    let h = intersect(l.o, l.d, k, load_pos(tri.x), load_pos(tri.y), load_pos(tri.z));
+    return bvh_keep(h, k, l.t_min, l.t_max, l.best, live);
 }
 
-fn bvh_walk(p: ptr<function, Packet>) {
+// A leaf's triangles first..end against one lane.
+fn lane_leaf(l: Lane, first: u32, end: u32, live: bool) -> Traced {
+    var cur = l;
+    for (var k = first; k < end; k = k + 1u) {
+        cur.best = lane_test(cur, k, live);
+    }
+    return cur.best;
+}
+
+// The walk of the packet, at most `budget` steps (the bound above); whether it finished.
+fn bvh_walk(p: ptr<function, Packet>, budget: u32) -> bool {
     if (!packet_takes(packet_enters(p, load_node(0u)))) {
-        return;
+        return true;
     }
     // Pending far children (the packet keeps what else it needs per entry).
     var stack_node: array<u32, BVH_MAX_STACK>;
     var sp = 0u;
     var node = 0u;
+    var steps = 0u;
     for (var it = 0u; it < bvh.node_count; it = it + 1u) {
+        if (steps >= budget) {
+            return false;
+        }
         let n = load_node(node);
+        steps = steps + 1u;
         if (n.count != BVH_INNER) {
             packet_leaf(p, n.index, n.index + n.count);
+            steps = steps + n.count;
         } else {
             let ia = node + 1u;
             let ib = n.index;
@@ -126,6 +153,7 @@ fn bvh_walk(p: ptr<function, Packet>) {
         var found = false;
         while (sp > 0u) {
             sp = sp - 1u;
+            steps = steps + 1u;
             if (packet_resumes(p, stack_node[sp], sp)) {
                 node = stack_node[sp];
                 found = true;
@@ -133,7 +161,9 @@ fn bvh_walk(p: ptr<function, Packet>) {
             }
         }
         if (!found) {
-            break;
+            return true;
         }
     }
+    // Only a tree with more node entries than nodes gets here; `build` makes none.
+    return true;
 }

@@ -66,12 +66,15 @@ fn cast_bvh_quad(@builtin(global_invocation_id) gid: vec3<u32>) {
         p.lanes[j] = lane(ray_origin(params, px), ray_dir(params, px), params.t_min, params.t_max, start);
         p.live[j] = g.x < params.tile_size.x && g.y < params.tile_size.y;
     }
-    bvh_walk(&p);
+    // One budget for the quad: an unfinished walk leaves all four rays to the continuation.
+    let finished = bvh_walk(&p, resume.head.walk_budget);
     let w = params.image_size.x;
     for (var j = 0u; j < QUAD; j = j + 1u) {
         let px = params.tile_origin + q + vec2<u32>(j & 1u, j >> 1u);
         if (p.live[j]) {
-            hits[px.y * w + px.x] = p.lanes[j].best.hit;
+            let i = px.y * w + px.x;
+            hits[i] = p.lanes[j].best.hit;
+            first_pass_done(i, finished);
         }
     }
 }

@@ -25,12 +25,25 @@ fn packet_leaf(p: ptr<function, Packet>, first: u32, end: u32) {
     (*p).lane.best = lane_leaf((*p).lane, first, end, true);
 }
 
-// The nearest hit of one ray with t_min < t < t_max, ties to the smaller original id, starting
-// from `start`. The BVH covers the whole scene, so `span` is not read: the host plans one
-// chunk (the walk bounds its own loop iterations). `slot` is the reordered index.
-fn trace(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32, start: Hit, span: vec2<u32>) -> Traced {
+// One ray's walk within a step budget: its nearest hit so far and whether the walk finished
+// (bvh_walk.wgsl, the budget). The BVH's entry points call this with their budget.
+struct Walked {
+    traced: Traced,
+    finished: bool,
+}
+
+fn trace_budgeted(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32, start: Hit, budget: u32) -> Walked {
     var p: Packet;
     p.lane = lane(o, d, t_min, t_max, start);
-    bvh_walk(&p);
-    return p.lane.best;
+    let finished = bvh_walk(&p, budget);
+    return Walked(p.lane.best, finished);
+}
+
+// The traversal contract's `trace()` (src/shaders/mod.rs): the nearest hit of one ray with
+// t_min < t < t_max, ties to the smaller original id, starting from `start`; `slot` is the
+// reordered index. The BVH covers the whole scene, so `span` is not read. Unbudgeted (only the
+// node count bounds it), so no entry point calls it: they call `trace_budgeted`, whose
+// unfinished rays the host's continuation completes.
+fn trace(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32, start: Hit, span: vec2<u32>) -> Traced {
+    return trace_budgeted(o, d, t_min, t_max, start, 0xffffffffu).traced;
 }

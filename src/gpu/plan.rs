@@ -4,9 +4,104 @@
 //! Why split at all: chunks keep every invocation under 65,535 loop iterations (Debian 12's
 //! Mesa 22.3 lavapipe silently ends an invocation beyond that), and tiles / blocks bound each
 //! dispatch's work so that a submission's run time can be bounded ([`Plan::split`]). A BVH
-//! view has no triangle chunks: its traversal bounds its own loop by the node count.
+//! view has no triangle chunks: its walks bound themselves by a step budget, and what they
+//! leave unfinished is finished by continuation dispatches (below).
+//!
+//! # The budget (BVH walks on Mesa 22.3)
+//!
+//! Mesa 22.3's llvmpipe keeps ONE loop counter per shader invocation, where an invocation is a
+//! SIMD group of [`SIMD_LANES`] or fewer lanes: every back-edge of every loop in the inlined
+//! shader takes one from 65,535, and at 0 every loop exits. A loop iterates while any lane of
+//! the group is in it. A ray whose BVH walk needs more iterations (a scene where no box can be
+//! pruned: every triangle spans the whole depth range) would silently get a wrong answer. So
+//! with `budget` = [`RayCasterOptions::bvh_budget`](crate::RayCasterOptions::bvh_budget)
+//! (at most [`MAX_BVH_BUDGET`] = 65,000):
+//!
+//! 1. **First pass.** Every BVH kernel's walk (`shaders/bvh_walk.wgsl`) counts its steps: a
+//!    node entered, a triangle tested, a stack entry popped (one per iteration of each of its
+//!    three loops), and stops at the first node it would enter with [`walk_budget`] steps
+//!    taken: it takes at most that plus [`WALK_OVERSHOOT`] steps (one node, a full leaf, a
+//!    full stack of pops). A group's back-edges are the outer loop's (the most any lane takes)
+//!    plus, per outer iteration, the leaf and pop loops' (the most any lane takes there, at
+//!    most the sum over lanes): at most [`SIMD_LANES`] times the most steps a lane takes, i.e.
+//!    at most 16 × budget / 17 < 65,535. A ray (for the quad kernel: a quad, for the subgroup
+//!    kernel: a subgroup, whose steps are uniform) that runs out keeps its nearest hit so far,
+//!    a real hit and so an upper bound, in the output buffer (the `start` carry of the
+//!    `trace()` contract), and is marked unfinished in the resume state (`resume_state.wgsl`).
+//! 2. **Continuation.** [`resume_dispatches`] dispatches of a one-ray-per-invocation kernel
+//!    (`shaders/bvh_resume.wgsl`) walk the unfinished rays again from the root, STACKLESS in
+//!    the fixed depth-first order of the node layout, leaving a subtree through its escape
+//!    index (`crate::accel::escape`), pruning with the carried hit under the same rule. The
+//!    walk is one loop of one step per iteration, so a group's back-edges are the most steps a
+//!    lane takes, at most budget + 1. Its state is one u32 per ray (the next node, or done),
+//!    so it resumes exactly; it enters a leaf only when all its triangles fit in the budget
+//!    left, so every dispatch that does not finish a ray takes more than budget − 1 −
+//!    [`MAX_LEAF_LIMIT`] of its at most nodes + triangles steps. The answer is the one-pass
+//!    walk's, bit for bit: the nearest hit under `bvh_keep` (ties to the smaller original id)
+//!    does not depend on the order.
+//! 3. **No cost when not needed.** Each continuation dispatch is indirect; an `arm` dispatch
+//!    of one invocation before it (`shaders/resume_arm.wgsl`) writes its arguments: the full
+//!    grid if the dispatch before left a ray unfinished, else zero workgroups, and clears the
+//!    flag. One dispatch cannot both write its successor's arguments and be an indirect
+//!    dispatch from the same buffer (wgpu tracks usage per buffer), nor clear the flag it sets,
+//!    hence the separate arm. Everything is recorded into the caller's encoder; nothing is
+//!    read back. On a scene where every walk fits, the continuation costs 2 ×
+//!    [`resume_dispatches`] + 1 near-empty dispatches per view.
 
 use std::ops::Range;
+
+use crate::accel::config::MAX_LEAF_LIMIT;
+use crate::accel::MAX_STACK;
+use crate::error::{Error, Result};
+
+/// The most SIMD lanes one llvmpipe invocation holds: its compute vectors are the native
+/// vector width over 32 bits, 8 lanes with AVX2 and 16 with AVX-512.
+pub const SIMD_LANES: u32 = 16;
+/// Steps a first-pass walk may take after its budget check: one node, a full leaf of the
+/// largest allowed size, a full stack of pops.
+pub const WALK_OVERSHOOT: u32 = 1 + MAX_LEAF_LIMIT as u32 + MAX_STACK as u32;
+/// The default [`RayCasterOptions::bvh_budget`](crate::RayCasterOptions::bvh_budget): close
+/// to Mesa 22.3's 65,535, with a margin for the entry points' own loops.
+pub const DEFAULT_BVH_BUDGET: u32 = 60_000;
+/// The largest allowed budget: under 65,535 with a margin for the entry points' own loops.
+pub const MAX_BVH_BUDGET: u32 = 65_000;
+/// The smallest allowed budget: a continuation dispatch must get through the largest leaf.
+pub const MIN_BVH_BUDGET: u32 = 4 * (MAX_LEAF_LIMIT as u32 + 1);
+
+/// Checks a [`RayCasterOptions::bvh_budget`](crate::RayCasterOptions::bvh_budget).
+pub fn check_bvh_budget(budget: u32) -> Result<()> {
+    if !(MIN_BVH_BUDGET..=MAX_BVH_BUDGET).contains(&budget) {
+        return Err(Error::InvalidArgument(format!(
+            "bvh_budget must be in {MIN_BVH_BUDGET}..={MAX_BVH_BUDGET}, got {budget}"
+        )));
+    }
+    Ok(())
+}
+
+/// The first pass's step budget per invocation for `budget` (see the module docs): a group
+/// of [`SIMD_LANES`] takes at most `SIMD_LANES × (walk_budget + WALK_OVERSHOOT)` ≤ 16 ×
+/// budget / 17 back-edges. 0 is allowed: every ray then goes to the continuation.
+pub fn walk_budget(budget: u32) -> u32 {
+    (budget / (SIMD_LANES + 1)).saturating_sub(WALK_OVERSHOOT)
+}
+
+/// Continuation dispatches that finish every ray of a BVH of `nodes` nodes and `triangles`
+/// triangles at `budget` steps per ray per dispatch: each one that does not finish a ray takes
+/// more than `budget − 1 − MAX_LEAF_LIMIT` of the walk's at most `nodes + triangles` steps.
+pub fn resume_dispatches(nodes: u64, triangles: u64, budget: u32) -> u32 {
+    let per = (budget as u64)
+        .saturating_sub(1 + MAX_LEAF_LIMIT as u64)
+        .max(1);
+    ((nodes + triangles) / per + 1).min(u32::MAX as u64) as u32
+}
+
+/// Workgroups of a continuation over `n` rays of [`RAY_WORKGROUP`], as (x, y): x at most
+/// `max_per_dimension`.
+pub fn resume_ray_groups(n: u32, max_per_dimension: u32) -> [u32; 2] {
+    let g = n.div_ceil(RAY_WORKGROUP).max(1);
+    let x = g.min(max_per_dimension.max(1));
+    [x, g.div_ceil(x)]
+}
 
 /// What a BVH ray is counted as (for splitting submissions only).
 pub const BVH_TESTS_PER_RAY: u64 = 64;
@@ -17,6 +112,8 @@ pub const BRUTE_GROUP_PIXELS: [u32; 2] = [32, 16];
 pub const RESOLVE_GROUP_PIXELS: [u32; 2] = [8, 8];
 /// Invocations (rays) per ray-batch or count workgroup.
 pub const RAY_WORKGROUP: u32 = 64;
+/// Pixels (x, y) one BVH continuation workgroup covers: 8x8 invocations of one pixel.
+pub const RESUME_GROUP_PIXELS: [u32; 2] = [8, 8];
 
 /// A range of triangles `first .. first + count`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -75,8 +172,12 @@ fn groups(size: [u32; 2], per_group: [u32; 2]) -> [u32; 2] {
 pub enum Kernel {
     /// The brute-force triangle loop over one chunk.
     Brute,
-    /// The configured BVH traversal kernel.
+    /// The configured BVH traversal kernel (the budgeted first pass).
     Bvh,
+    /// Arms the next continuation's indirect arguments (one invocation).
+    Arm,
+    /// The BVH continuation, indirect, one ray per invocation over the whole image.
+    Resume,
     /// The resolve pass (carried hits → targets).
     Resolve,
 }
@@ -141,19 +242,31 @@ impl Plan {
         plan
     }
 
-    /// BVH: per tile of at most `max_pixels` (a multiple of 16 on a side), one traversal
-    /// dispatch of `group_pixels` per workgroup over all triangles, then a resolve.
-    pub fn bvh(w: u32, h: u32, triangles: u32, max_pixels: u32, group_pixels: [u32; 2]) -> Plan {
+    /// BVH: per tile of at most `max_pixels` (a multiple of 16 on a side), one first-pass
+    /// dispatch of `group_pixels` per workgroup over all triangles; then `resumes` times an
+    /// arm and a continuation over the whole image (its own last slot), and a last arm that
+    /// clears the flag; then a resolve per tile. Arm and continuation dispatches count no
+    /// tests: they do work only for rays the first passes left unfinished.
+    pub fn bvh(
+        w: u32,
+        h: u32,
+        triangles: u32,
+        max_pixels: u32,
+        group_pixels: [u32; 2],
+        resumes: u32,
+    ) -> Plan {
         let side = (max_pixels as f64).sqrt() as u32 / 16 * 16;
+        let all = Chunk {
+            first: 0,
+            count: triangles,
+        };
         let mut plan = Plan::default();
-        for tile in tiles(w, h, side) {
+        let tiles = tiles(w, h, side);
+        for &tile in &tiles {
             let slot = plan.slots.len() as u32;
             plan.slots.push(ViewSlot {
                 tile,
-                chunk: Chunk {
-                    first: 0,
-                    count: triangles,
-                },
+                chunk: all,
                 first_chunk: true,
             });
             plan.dispatches.push(Dispatch {
@@ -162,6 +275,34 @@ impl Plan {
                 groups: groups(tile.size, group_pixels),
                 tests: tile.size[0] as u64 * tile.size[1] as u64 * BVH_TESTS_PER_RAY,
             });
+        }
+        let image = plan.slots.len() as u32;
+        let whole = Tile {
+            origin: [0, 0],
+            size: [w, h],
+        };
+        plan.slots.push(ViewSlot {
+            tile: whole,
+            chunk: all,
+            first_chunk: false,
+        });
+        let arm = Dispatch {
+            kernel: Kernel::Arm,
+            slot: image,
+            groups: [1, 1],
+            tests: 0,
+        };
+        let resume = Dispatch {
+            kernel: Kernel::Resume,
+            slot: image,
+            groups: groups(whole.size, RESUME_GROUP_PIXELS),
+            tests: 0,
+        };
+        for _ in 0..resumes {
+            plan.dispatches.extend([arm, resume]);
+        }
+        plan.dispatches.push(arm);
+        for (slot, &tile) in (0..).zip(&tiles) {
             plan.push_resolve(tile, slot);
         }
         plan
@@ -379,19 +520,21 @@ mod tests {
     }
 
     #[test]
-    fn bvh_plan_is_one_traversal_and_one_resolve_per_tile() {
-        for (w, h, max_px, g) in [
-            (1, 1, 256, [8, 8]),
-            (1000, 3, 1 << 18, [16, 16]),
-            (513, 257, 4096, [8, 8]),
+    fn bvh_plan_is_first_passes_then_the_continuation_chain_then_resolves() {
+        for (w, h, max_px, g, resumes) in [
+            (1, 1, 256, [8, 8], 1),
+            (1000, 3, 1 << 18, [16, 16], 3),
+            (513, 257, 4096, [8, 8], 0),
         ] {
-            let p = Plan::bvh(w, h, 77, max_px, g);
-            assert_eq!(p.dispatches.len(), 2 * p.slots.len());
+            let p = Plan::bvh(w, h, 77, max_px, g, resumes);
+            let tiles = p.slots.len() - 1;
+            let image = tiles as u32;
+            assert_eq!(p.slots[tiles].tile.size, [w, h]);
+            assert_eq!(p.dispatches.len(), 2 * tiles + 2 * resumes as usize + 1);
             let mut ts = Vec::new();
-            for (k, pair) in p.dispatches.chunks(2).enumerate() {
-                let s = p.slots[k];
-                assert_eq!((pair[0].kernel, pair[0].slot), (Kernel::Bvh, k as u32));
-                assert_eq!((pair[1].kernel, pair[1].slot), (Kernel::Resolve, k as u32));
+            for k in 0..tiles {
+                let (d, s) = (p.dispatches[k], p.slots[k]);
+                assert_eq!((d.kernel, d.slot), (Kernel::Bvh, k as u32));
                 assert_eq!(
                     s.chunk,
                     Chunk {
@@ -401,13 +544,57 @@ mod tests {
                 );
                 assert!(s.tile.size[0] as u64 * s.tile.size[1] as u64 <= max_px as u64);
                 assert_eq!(
-                    pair[0].groups,
+                    d.groups,
                     [s.tile.size[0].div_ceil(g[0]), s.tile.size[1].div_ceil(g[1])]
                 );
+                let r = p.dispatches[tiles + 2 * resumes as usize + 1 + k];
+                assert_eq!((r.kernel, r.slot), (Kernel::Resolve, k as u32));
                 ts.push(s.tile);
             }
             covers_once(w, h, &ts);
+            let chain: Vec<Kernel> = p.dispatches[tiles..tiles + 2 * resumes as usize + 1]
+                .iter()
+                .map(|d| {
+                    assert_eq!((d.slot, d.tests), (image, 0));
+                    d.kernel
+                })
+                .collect();
+            let mut want = vec![Kernel::Arm];
+            for _ in 0..resumes {
+                want.splice(0..0, [Kernel::Arm, Kernel::Resume]);
+            }
+            assert_eq!(chain, want);
         }
+    }
+
+    #[test]
+    fn budgets_keep_a_group_under_mesa_22_3s_loop_limit() {
+        for budget in [MIN_BVH_BUDGET, 1000, DEFAULT_BVH_BUDGET, MAX_BVH_BUDGET] {
+            check_bvh_budget(budget).unwrap();
+            // The first pass: SIMD_LANES lanes, each at most walk_budget + overshoot steps.
+            let first = SIMD_LANES as u64 * (walk_budget(budget) + WALK_OVERSHOOT) as u64;
+            assert!(first < 65_535, "{budget}: first pass {first}");
+            // The continuation: one loop, at most budget + 1 iterations.
+            assert!(budget as u64 + 1 < 65_535);
+        }
+        assert!(walk_budget(DEFAULT_BVH_BUDGET) > 3000);
+        for bad in [0, MIN_BVH_BUDGET - 1, MAX_BVH_BUDGET + 1] {
+            assert!(check_bvh_budget(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn resume_dispatches_cover_the_whole_walk() {
+        // Each unfinished dispatch takes more than budget - 1 - MAX_LEAF_LIMIT steps of at
+        // most nodes + triangles; the count is enough for the slowest possible progress.
+        for (nodes, tris, budget) in [(1, 0, 260), (35_000, 70_000, 60_000), (7, 12, 260)] {
+            let n = resume_dispatches(nodes, tris, budget) as u64;
+            let slowest = budget as u64 - MAX_LEAF_LIMIT as u64;
+            assert!(n * slowest > nodes + tris, "{nodes} {tris} {budget}: {n}");
+        }
+        assert_eq!(resume_dispatches(35_000, 70_000, 60_000), 2);
+        assert_eq!(resume_ray_groups(1, 65_535), [1, 1]);
+        assert_eq!(resume_ray_groups(64 * 65_536, 65_535), [65_535, 2]);
     }
 
     #[test]

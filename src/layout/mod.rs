@@ -10,12 +10,14 @@ mod cast;
 #[cfg(feature = "lab")]
 mod count;
 mod rays;
+mod resume;
 
 pub use bvh::{BvhNode, BvhParams};
 pub use cast::{CastParams, Hit};
 #[cfg(feature = "lab")]
 pub use count::{CountOut, CountParams};
 pub use rays::{RayDesc, RayHit, RayParams, HIT_BYTES, RAY_BYTES, RAY_INVALID};
+pub use resume::{ResumeHead, RESUME_HEAD_BYTES};
 
 /// (WGSL field name, host byte offset) of each field of `$t`, in declaration order. `wgsl as
 /// host` names a host field that the WGSL calls differently. Padding fields (a leading `_`)
@@ -37,7 +39,7 @@ pub enum Module {
     Resolve,
     /// `shaders::bvh_module(m)` (bvh.wgsl, bvh_bindings.wgsl).
     Bvh,
-    /// `shaders::rays_module(m)` (cast_rays.wgsl).
+    /// `shaders::rays_module(m)` (rays_common.wgsl).
     Rays,
     /// `shaders::compose(m, shaders::CAST_COUNT)` (cast_count.wgsl).
     Count,
@@ -79,6 +81,7 @@ pub fn mirrors() -> Vec<Mirror> {
         Mirror::of::<RayHit>("RayHit", Module::Rays, rays::ray_hit_fields()),
         Mirror::of::<BvhParams>("BvhParams", Module::Bvh, bvh::bvh_params_fields()),
         Mirror::of::<BvhNode>("BvhNode", Module::Bvh, bvh::bvh_node_fields()),
+        Mirror::of::<ResumeHead>("ResumeHead", Module::Bvh, resume::resume_head_fields()),
     ];
     #[cfg(feature = "lab")]
     v.extend([

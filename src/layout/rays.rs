@@ -1,4 +1,4 @@
-//! The ray-batch pass's structs (shaders/cast_rays.wgsl): [`RayDesc`] in, [`RayHit`] out, and
+//! The ray-batch pass's structs (shaders/rays_common.wgsl): [`RayDesc`] in, [`RayHit`] out, and
 //! one dispatch's [`RayParams`]. Checked against the WGSL by tests/shaders.rs. Semantics and
 //! units: [`crate::gpu::rays`].
 

@@ -16,12 +16,16 @@ pub const TRI_DATA: u32 = 4;
 pub const RAYS: u32 = 5;
 /// The first of the BVH's bindings 6..=12 (`bvh_bindings.wgsl`, in the order of [`CAST`]).
 pub const BVH_FIRST: u32 = 6;
-/// The last of the BVH's bindings.
+/// The last of the BVH scene's split-array bindings.
 pub const BVH_LAST: u32 = 12;
+/// The escape indices of the BVH's nodes (`escapes`), for the stackless continuation.
+pub const ESCAPES: u32 = 13;
+/// The pass's resume state (`resume`, `read_write`): a BVH pass's own buffer.
+pub const RESUME: u32 = 14;
 
 /// Every binding of a cast module: the name its global has in every module, or `None` where
 /// each entry point names its own (parameters and output).
-pub const CAST: [(u32, Option<&str>); 13] = [
+pub const CAST: [(u32, Option<&str>); 15] = [
     (PARAMS, None),
     (POSITIONS, Some("positions")),
     (TRIANGLES, Some("triangles")),
@@ -35,7 +39,12 @@ pub const CAST: [(u32, Option<&str>); 13] = [
     (10, Some("nodes2")),
     (11, Some("triangles1")),
     (12, Some("positions1")),
+    (ESCAPES, Some("escapes")),
+    (RESUME, Some("resume")),
 ];
+
+/// The arm pass's bindings: the resume state, then the continuation's indirect arguments.
+pub const RESUME_ARM: [(u32, &str); 2] = [(0, "resume"), (1, "resume_args")];
 
 /// The resolve pass's bindings: parameters, the carried hits, then the three textures.
 pub const RESOLVE: [(u32, &str); 5] = [
@@ -88,13 +97,13 @@ mod tests {
                 assert_eq!(name, want, "{label}: binding {binding}");
             }
             match *binding {
-                PARAMS | BVH_FIRST => {
-                    assert_eq!(*space, AddressSpace::Uniform, "{label}: {name}")
-                }
-                OUTPUT => assert!(
+                OUTPUT | RESUME => assert!(
                     matches!(space, AddressSpace::Storage { access } if access.contains(StorageAccess::STORE)),
                     "{label}: {name} must be read_write storage"
                 ),
+                PARAMS | BVH_FIRST => {
+                    assert_eq!(*space, AddressSpace::Uniform, "{label}: {name}")
+                }
                 _ => assert!(
                     is_read_only_storage(*space),
                     "{label}: {name} must be read-only"
@@ -109,7 +118,7 @@ mod tests {
         let wants_rays = matches!(entry, "cast_rays" | "cast_rays_bvh" | "cast_count");
         assert_eq!(has(RAYS), wants_rays, "{label}: binding {RAYS}");
         let wants_bvh = entry.contains("bvh");
-        for b in BVH_FIRST..=12 {
+        for b in BVH_FIRST..=RESUME {
             assert_eq!(has(b), wants_bvh, "{label}: binding {b}");
         }
     }
@@ -120,10 +129,16 @@ mod tests {
         for (label, src) in &modules {
             let got = bindings(label, src);
             match label.as_str() {
-                "resolve" => {
+                // The two passes with their own small maps.
+                "resolve" | "resume_arm" => {
+                    let want: &[(u32, &str)] = if label == "resolve" {
+                        &RESOLVE
+                    } else {
+                        &RESUME_ARM
+                    };
                     let names: Vec<(u32, &str)> =
                         got.iter().map(|(b, n, _)| (*b, n.as_str())).collect();
-                    assert_eq!(names, RESOLVE, "resolve");
+                    assert_eq!(names, want, "{label}");
                 }
                 // Self-contained, for the ray-query bench; its own three bindings.
                 "ray_query" => assert_eq!(got.len(), 3, "ray_query"),

@@ -24,15 +24,16 @@ fn method_wgsl(method: Method) -> (&'static [&'static str], &'static str) {
     }
 }
 
-/// The BVH pieces every BVH module shares: node layout and slab test, bindings 6..=12, the walk.
-const BVH_BASE: [&str; 3] = [BVH_NODES, BVH_BINDINGS, BVH_WALK];
+/// The BVH pieces every BVH module shares: node layout and slab test, the resume state,
+/// bindings 6..=14, the walk.
+const BVH_BASE: [&str; 4] = [BVH_NODES, RESUME_STATE, BVH_BINDINGS, BVH_WALK];
 
 /// A traversal: what defines `trace()` (and `load_tri`, `load_pos`) in a module.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Traversal {
     /// Brute force over a chunk of the plain triangle list (`trace_list.wgsl`).
     List,
-    /// The BVH, one ray per walk (`trace_bvh.wgsl` over `bvh_walk.wgsl`, bindings 6..=12).
+    /// The BVH, one ray per walk (`trace_bvh.wgsl` over `bvh_walk.wgsl`, bindings 6..=14).
     Bvh,
 }
 
@@ -79,6 +80,23 @@ pub fn bvh_module(method: Method) -> String {
     compose_traced(method, Traversal::Bvh, CAST_BVH)
 }
 
+/// The continuation of the BVH cast modules (entry point `resume_bvh`): the stackless walk
+/// of `bvh_resume.wgsl`, one ray per invocation, for rays a first pass left unfinished
+/// (src/gpu/plan.rs, the budget).
+pub fn bvh_resume_module(method: Method) -> String {
+    compose_traced(
+        method,
+        Traversal::Bvh,
+        &format!("{BVH_RESUME}\n{CAST_BVH_RESUME}"),
+    )
+}
+
+/// The arm pass between continuation dispatches (entry point `arm_resume`): the resume
+/// state's header and the indirect arguments, nothing else.
+pub fn resume_arm_module() -> String {
+    format!("{RESUME_STATE}\n{RESUME_ARM}")
+}
+
 /// [`bvh_module`] with the subgroup-shared walk as entry point `cast_bvh_subgroup` (its own
 /// packet for `bvh_walk.wgsl`; needs `wgpu::Features::SUBGROUP`).
 pub fn bvh_subgroup_module(method: Method) -> String {
@@ -97,13 +115,19 @@ pub fn bvh_quad_module(method: Method) -> String {
 /// The full WGSL of the ray-batch module for `method`: `cast_rays.wgsl` over
 /// [`Traversal::List`], in chunks of triangles.
 pub fn rays_module(method: Method) -> String {
-    compose_traced(method, Traversal::List, CAST_RAYS)
+    compose_traced(
+        method,
+        Traversal::List,
+        &format!("{RAYS_COMMON}\n{CAST_RAYS}"),
+    )
 }
 
-/// The ray-batch module over a BVH scene: `cast_rays.wgsl` over [`Traversal::Bvh`]
-/// (bindings 6..=12), the whole scene in one dispatch per ray block.
+/// The ray-batch module over a BVH scene: `cast_rays_bvh.wgsl` over [`Traversal::Bvh`]
+/// (bindings 6..=14), a budgeted first pass per ray block (`cast_rays_bvh`) and the
+/// continuation over the batch (`resume_rays`).
 pub fn rays_bvh_module(method: Method) -> String {
-    compose_traced(method, Traversal::Bvh, CAST_RAYS)
+    let entry = format!("{BVH_RESUME}\n{RAYS_COMMON}\n{CAST_RAYS_BVH}");
+    compose_traced(method, Traversal::Bvh, &entry)
 }
 
 /// The full WGSL of the all-hits count module for `method`: `compose(method, CAST_COUNT)`.
@@ -122,10 +146,11 @@ type ModuleFn = fn(Method) -> String;
 /// Every composed module with a label (`entry+method`, `entry` alone where no method is
 /// composed), for validation tests.
 pub fn all_modules() -> Vec<(String, String)> {
-    let per_method: [(&str, ModuleFn); 7] = [
+    let per_method: [(&str, ModuleFn); 8] = [
         ("cast_brute", cast_module),
         ("cast_count", count_module),
         ("cast_bvh", bvh_module),
+        ("cast_bvh_resume", bvh_resume_module),
         ("cast_bvh_subgroup", bvh_subgroup_module),
         ("cast_bvh_quad", bvh_quad_module),
         ("cast_rays", rays_module),
@@ -140,6 +165,7 @@ pub fn all_modules() -> Vec<(String, String)> {
         })
         .collect();
     v.push(("resolve".into(), resolve_module()));
+    v.push(("resume_arm".into(), resume_arm_module()));
     v.push(("ray_query".into(), RAY_QUERY.to_string()));
     v
 }
@@ -176,7 +202,7 @@ mod tests {
     #[test]
     fn traversals_implement_one_trace_contract() {
         let parse = |t: Traversal| {
-            let src = compose_traced(Method::Mt97, t, CAST_RAYS);
+            let src = compose_traced(Method::Mt97, t, &format!("{RAYS_COMMON}\n{CAST_RAYS}"));
             naga::front::wgsl::parse_str(&src)
                 .unwrap_or_else(|e| panic!("{t:?}: {}", e.emit_to_string(&src)))
         };

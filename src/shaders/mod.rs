@@ -45,7 +45,9 @@
 //! * `trace_bvh.wgsl` ([`Traversal::Bvh`]): the BVH of `src/accel` over the whole scene (the
 //!   host plans one chunk and `span` is not read), with the BVH's bindings
 //!   (`bvh_bindings.wgsl`) and the stack-and-pop walk (`bvh_walk.wgsl`); `slot` is the
-//!   REORDERED index, and `intersect`'s `tri` too.
+//!   REORDERED index, and `intersect`'s `tri` too. Its entry points call `trace_budgeted`,
+//!   which stops a walk after a step budget and says whether it finished; the continuation
+//!   (`bvh_resume.wgsl`) completes the rest (src/gpu/plan.rs, the budget).
 //!
 //! `bvh_walk.wgsl` is itself generic over a *ray packet* (see its header): `trace_bvh.wgsl`
 //! walks one ray; the primary-ray kernels `cast_bvh_subgroup.wgsl` (a subgroup's rays) and
@@ -66,8 +68,11 @@
 //! | 4       | `tri_data`                                                | scene_bindings.wgsl |
 //! | 5       | `rays`, the input rays (`cast_rays`, `cast_count`)        | the entry point     |
 //! | 6..=12  | `bvh`, `tri_ids`, `nodes`..`nodes2`, `triangles1`, `positions1` | bvh_bindings.wgsl |
+//! | 13      | `escapes`, the stackless continuation's escape indices    | bvh_bindings.wgsl   |
+//! | 14      | `resume` (`read_write`), the pass's resume state           | bvh_bindings.wgsl   |
 //!
-//! `resolve` has its own: 0 parameters, 1 hits, 2/3/4 the depth, barycentric and id textures.
+//! `resolve` has its own: 0 parameters, 1 hits, 2/3/4 the depth, barycentric and id textures;
+//! `resume_arm` too: 0 the resume state, 1 the continuation's indirect arguments.
 
 pub mod binding_map;
 mod compose;
@@ -75,7 +80,8 @@ mod sources;
 
 pub use crate::methods::Method;
 pub use compose::{
-    all_modules, bvh_module, bvh_quad_module, bvh_subgroup_module, cast_module, compose,
-    compose_traced, count_module, rays_bvh_module, rays_module, resolve_module, Traversal,
+    all_modules, bvh_module, bvh_quad_module, bvh_resume_module, bvh_subgroup_module, cast_module,
+    compose, compose_traced, count_module, rays_bvh_module, rays_module, resolve_module,
+    resume_arm_module, Traversal,
 };
 pub use sources::*;

@@ -15,8 +15,22 @@ pub const CAST_BVH: &str = include_str!("../../shaders/cast_bvh.wgsl");
 pub const CAST_BVH_SUBGROUP: &str = include_str!("../../shaders/cast_bvh_subgroup.wgsl");
 /// BVH cast entry point with a 2x2 quad of rays per invocation (`cast_bvh_quad`).
 pub const CAST_BVH_QUAD: &str = include_str!("../../shaders/cast_bvh_quad.wgsl");
-/// Ray-batch entry point (`cast_rays`): arbitrary rays from a storage buffer, `trace()` each.
+/// Ray-batch entry point over the triangle list (`cast_rays`): arbitrary rays from a storage
+/// buffer, `trace()` each, in triangle chunks. Composed after [`RAYS_COMMON`].
 pub const CAST_RAYS: &str = include_str!("../../shaders/cast_rays.wgsl");
+/// Ray-batch entry points over the BVH: the budgeted first pass (`cast_rays_bvh`) and its
+/// continuation (`resume_rays`). Composed after [`RAYS_COMMON`] and [`BVH_RESUME`].
+pub const CAST_RAYS_BVH: &str = include_str!("../../shaders/cast_rays_bvh.wgsl");
+/// The ray batches' structs, bindings and per-ray set-up and output, shared by both entries.
+pub const RAYS_COMMON: &str = include_str!("../../shaders/rays_common.wgsl");
+/// BVH continuation entry point over the image (`resume_bvh`): one ray per invocation.
+pub const CAST_BVH_RESUME: &str = include_str!("../../shaders/cast_bvh_resume.wgsl");
+/// The stackless, resumable walk of one ray along escape indices (`resume_walk`).
+pub const BVH_RESUME: &str = include_str!("../../shaders/bvh_resume.wgsl");
+/// The resume state's structs (`ResumeHead`, `Resume`) and `BVH_DONE`.
+pub const RESUME_STATE: &str = include_str!("../../shaders/resume_state.wgsl");
+/// Entry point (`arm_resume`): the next continuation's indirect arguments from the pending flag.
+pub const RESUME_ARM: &str = include_str!("../../shaders/resume_arm.wgsl");
 /// All-hits count entry point over explicit rays (`cast_count`), for the accuracy suite.
 pub const CAST_COUNT: &str = include_str!("../../shaders/cast_count.wgsl");
 /// Resolve entry point (`resolve`): carried hits → the caller's storage textures.
@@ -29,9 +43,9 @@ pub const RAY_QUERY: &str = include_str!("../../shaders/ray_query.wgsl");
 pub const TRACE_LIST: &str = include_str!("../../shaders/trace_list.wgsl");
 /// Traversal: the BVH, one ray per walk (`trace` over [`BVH_WALK`]).
 pub const TRACE_BVH: &str = include_str!("../../shaders/trace_bvh.wgsl");
-/// The BVH's bindings 6..=12 and its split-array loads (`load_node`, `load_tri`, `load_pos`).
+/// The BVH's bindings 6..=14 and its split-array loads (`load_node`, `load_tri`, `load_pos`).
 pub const BVH_BINDINGS: &str = include_str!("../../shaders/bvh_bindings.wgsl");
-/// The BVH's stack-and-pop walk, generic over a ray packet (`bvh_walk`).
+/// The BVH's budgeted stack-and-pop walk, generic over a ray packet (`bvh_walk`).
 pub const BVH_WALK: &str = include_str!("../../shaders/bvh_walk.wgsl");
 /// The walk's child choice for a packet held by one invocation (`packet_takes`,
 /// `packet_prefers`), for [`TRACE_BVH`] and [`CAST_BVH_QUAD`].

@@ -11,8 +11,8 @@ fn parse(label: &str, src: &str) -> naga::Module {
 #[test]
 fn every_shader_module_validates() {
     let modules = tuvcast::shaders::all_modules();
-    // Seven per-method modules for each method, then resolve and ray_query.
-    assert_eq!(modules.len(), 7 * tuvcast::Method::ALL.len() + 2);
+    // Eight per-method modules for each method, then resolve, resume_arm and ray_query.
+    assert_eq!(modules.len(), 8 * tuvcast::Method::ALL.len() + 3);
     let mut labels: Vec<&str> = modules.iter().map(|(l, _)| l.as_str()).collect();
     labels.sort_unstable();
     labels.dedup();
@@ -22,19 +22,21 @@ fn every_shader_module_validates() {
         Validator::new(ValidationFlags::all(), Capabilities::all())
             .validate(&module)
             .unwrap_or_else(|e| panic!("{label}: {}", e.emit_to_string(src)));
-        // The entry point the host asks for, by the name it uses.
-        let entry = match label.split('+').next().unwrap() {
-            "cast_brute" => "cast_primary",
-            "cast_rays_bvh" => "cast_rays",
-            "ray_query" => "cast_ray_query",
-            other => other,
+        // The entry points the host asks for, by the names it uses.
+        let entry: &[&str] = match label.split('+').next().unwrap() {
+            "cast_brute" => &["cast_primary"],
+            "cast_bvh_resume" => &["resume_bvh"],
+            "cast_rays_bvh" => &["cast_rays_bvh", "resume_rays"],
+            "resume_arm" => &["arm_resume"],
+            "ray_query" => &["cast_ray_query"],
+            other => &[other],
         };
         let names: Vec<&str> = module
             .entry_points
             .iter()
             .map(|e| e.name.as_str())
             .collect();
-        assert_eq!(names, [entry], "{label}: entry points");
+        assert_eq!(names, entry, "{label}: entry points");
     }
 }
 

@@ -9,6 +9,8 @@
 //! | 4       | `tri_data`, the method's per-triangle `vec4<f32>`s         | read       |
 //! | 5       | the input rays (ray batches, the count pass)               | read       |
 //! | 6..=12  | the BVH: 6 `BvhParams`, 7 `tri_ids`, 8–10 nodes, 11 triangles1, 12 positions1 | uniform / read |
+//! | 13      | the BVH's escape indices                                   | read       |
+//! | 14      | the pass's resume state (src/gpu/plan.rs, the budget)      | read_write |
 //!
 //! The resolve pass has its own small map: 0 params, 1 hits (read), 2/3/4 the depth, bary and
 //! ids storage textures.
@@ -18,7 +20,7 @@ use crate::layout::BvhParams;
 // The numbers come from the shaders' side, where a test checks every composed module against
 // them: the host binds what the WGSL declares, by construction.
 pub use crate::shaders::binding_map::{
-    BVH_FIRST, BVH_LAST, OUTPUT, PARAMS, POSITIONS, RAYS, TRIANGLES, TRI_DATA,
+    BVH_FIRST, BVH_LAST, ESCAPES, OUTPUT, PARAMS, POSITIONS, RAYS, RESUME, TRIANGLES, TRI_DATA,
 };
 
 /// What a pass binds beyond the scene (bindings 1, 2, 4 and, for a BVH, 6..=12).
@@ -72,8 +74,9 @@ pub fn texture_entry(binding: u32, format: wgpu::TextureFormat) -> wgpu::BindGro
     }
 }
 
-/// Layout entries 6..=12: the `BvhParams` uniform, then read-only storage (id map, three node
-/// bindings, the second triangle and position bindings).
+/// Layout entries 6..=14: the `BvhParams` uniform, then read-only storage (id map, three node
+/// bindings, the second triangle and position bindings, the escape indices), then the resume
+/// state (read_write).
 pub fn bvh_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
     let mut v = vec![wgpu::BindGroupLayoutEntry {
         binding: BVH_FIRST,
@@ -86,11 +89,13 @@ pub fn bvh_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
         count: None,
     }];
     v.extend((BVH_FIRST + 1..=BVH_LAST).map(|b| storage_entry(b, true)));
+    v.push(storage_entry(ESCAPES, true));
+    v.push(storage_entry(RESUME, false));
     v
 }
 
 /// The layout of a pass over a scene: params (`params_size` bytes) at 0, the scene at 1, 2
-/// and 4, the output at 3, the rays at 5 where `output` has them, the BVH at 6..=12 where
+/// and 4, the output at 3, the rays at 5 where `output` has them, the BVH at 6..=14 where
 /// `bvh`.
 pub fn pass_layout_entries(
     params_size: u64,

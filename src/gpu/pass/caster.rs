@@ -6,11 +6,14 @@
 //!
 //! Work is split into dispatches of one pixel tile × one triangle chunk ([`Plan`]). The
 //! nearest hit is carried between chunks in an internal storage buffer, and a final resolve
-//! dispatch per tile writes the targets.
+//! dispatch per tile writes the targets. A BVH view's walks are budgeted, and the rays they
+//! leave unfinished are finished by indirect continuation dispatches ([`crate::gpu::plan`],
+//! the budget) before the resolves.
 
 use std::ops::Range;
 
 use super::options::{BvhKernel, RayCasterOptions, RenderOptions};
+use super::resume::{resume_entry, Resume, ResumeBinding};
 use super::targets::{Targets, FORMATS};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
@@ -20,15 +23,17 @@ use crate::gpu::kit::{
     compute_pipeline, pass_layout_entries, resolve_layout_entries, scoped, Output, ParamSlots,
     Scratch,
 };
-use crate::gpu::plan::{Kernel, Plan};
+use crate::gpu::plan::{resume_dispatches, walk_budget, Kernel, Plan, RESUME_GROUP_PIXELS};
 use crate::gpu::scene::GpuScene;
-use crate::layout::{CastParams, Hit};
+use crate::layout::{CastParams, Hit, ResumeHead};
 use crate::shaders;
 
 struct Prepared {
     cast_bg: wgpu::BindGroup,
     resolve_bg: wgpu::BindGroup,
-    bvh: bool,
+    /// A BVH view's continuation: its bind group (the cast's, with the continuation
+    /// pipeline's layout) and the resume state.
+    resume: Option<(wgpu::BindGroup, ResumeBinding)>,
     plan: Plan,
 }
 
@@ -40,46 +45,60 @@ pub struct RayCaster {
     /// ([`BvhKernel::Subgroup`] without `SUBGROUP`): plain scenes still render, and
     /// [`RayCaster::prepare`] refuses a BVH scene with [`Error::DeviceLimit`].
     bvh: Option<wgpu::ComputePipeline>,
+    /// The BVH continuation (`resume_bvh`), the same for every kernel.
+    bvh_resume: wgpu::ComputePipeline,
     resolve: wgpu::ComputePipeline,
     params: ParamSlots,
     hits: Scratch,
+    resume: Resume,
     prepared: Option<Prepared>,
 }
 
 const PARAMS_BYTES: u64 = std::mem::size_of::<CastParams>() as u64;
 
 impl RayCaster {
-    /// Builds the pipelines for `opts.method`: brute force, the configured BVH kernel and the
-    /// resolve pass.
+    /// Builds the pipelines for `opts.method`: brute force, the configured BVH kernel, its
+    /// continuation and the resolve pass.
     pub fn new(device: &wgpu::Device, opts: RayCasterOptions) -> Result<RayCaster> {
         opts.validate()?;
         opts.method.check(device)?;
         let m = opts.method;
         let what = || format!("creating the {} pipelines", m.name());
-        let (brute, bvh, resolve) = scoped(device, wgpu::ErrorFilter::Validation, what, || {
-            let brute = compute_pipeline(
-                device,
-                "tuvcast cast",
-                &shaders::cast_module(m),
-                "cast_primary",
-                &pass_layout_entries(PARAMS_BYTES, Output::Hits, false),
-            );
-            let resolve = compute_pipeline(
-                device,
-                "tuvcast resolve",
-                &shaders::resolve_module(),
-                "resolve",
-                &resolve_layout_entries(PARAMS_BYTES, FORMATS),
-            );
-            Ok((brute, bvh_pipeline(device, &opts), resolve))
-        })?;
+        let (brute, bvh, bvh_resume, resolve, resume) =
+            scoped(device, wgpu::ErrorFilter::Validation, what, || {
+                let brute = compute_pipeline(
+                    device,
+                    "tuvcast cast",
+                    &shaders::cast_module(m),
+                    "cast_primary",
+                    &pass_layout_entries(PARAMS_BYTES, Output::Hits, false),
+                );
+                let resolve = compute_pipeline(
+                    device,
+                    "tuvcast resolve",
+                    &shaders::resolve_module(),
+                    "resolve",
+                    &resolve_layout_entries(PARAMS_BYTES, FORMATS),
+                );
+                let bvh_resume = compute_pipeline(
+                    device,
+                    "tuvcast cast bvh resume",
+                    &shaders::bvh_resume_module(m),
+                    "resume_bvh",
+                    &pass_layout_entries(PARAMS_BYTES, Output::Hits, true),
+                );
+                let bvh = bvh_pipeline(device, &opts);
+                Ok((brute, bvh, bvh_resume, resolve, Resume::new(device)))
+            })?;
         Ok(RayCaster {
             opts,
             brute,
             bvh,
+            bvh_resume,
             resolve,
             params: ParamSlots::new("tuvcast params"),
             hits: Scratch::new("tuvcast hits", wgpu::BufferUsages::STORAGE),
+            resume,
             prepared: None,
         })
     }
@@ -110,9 +129,11 @@ impl RayCaster {
         let (w, h) = self.validate(device, scene, camera, targets, opts)?;
         let n = scene.triangle_count;
         let o = &self.opts;
-        let plan = if scene.is_bvh() {
+        let bvh_nodes = scene.bvh_info().map(|b| b.node_count as u64);
+        let plan = if let Some(nodes) = bvh_nodes {
             let g = o.bvh_kernel.group_pixels();
-            Plan::bvh(w, h, n, o.max_bvh_pixels_per_dispatch, g)
+            let resumes = resume_dispatches(nodes, n as u64, o.bvh_budget);
+            Plan::bvh(w, h, n, o.max_bvh_pixels_per_dispatch, g, resumes)
         } else {
             Plan::brute(w, h, n, o.max_chunk, o.max_tests_per_dispatch)
         };
@@ -120,25 +141,40 @@ impl RayCaster {
 
         let hits_size = hits_bytes(w, h);
         let what = || "out of memory allocating per-view buffers".to_string();
-        let (params, hits) = scoped(device, wgpu::ErrorFilter::OutOfMemory, what, || {
+        let head = ResumeHead {
+            groups: [
+                w.div_ceil(RESUME_GROUP_PIXELS[0]),
+                h.div_ceil(RESUME_GROUP_PIXELS[1]),
+                1,
+            ],
+            walk_budget: walk_budget(o.bvh_budget),
+            resume_budget: o.bvh_budget,
+            ..Default::default()
+        };
+        let rays = w as u64 * h as u64;
+        let (params, hits, resume) = scoped(device, wgpu::ErrorFilter::OutOfMemory, what, || {
             Ok((
                 self.params.write(device, queue, &slots),
                 self.hits.ensure(device, hits_size),
+                bvh_nodes.map(|_| self.resume.prepare(device, queue, rays, head)),
             ))
         })?;
 
-        let (cast_bg, resolve_bg) = self.bind(device, scene, targets, &params, &hits);
+        let (cast_bg, resolve_bg, resume) =
+            self.bind(device, scene, targets, &params, &hits, resume);
         self.prepared = Some(Prepared {
             cast_bg,
             resolve_bg,
-            bvh: scene.is_bvh(),
+            resume,
             plan,
         });
         Ok(&self.prepared.as_ref().unwrap().plan)
     }
 
-    /// The bind groups of a view: the cast's (params, the scene, the carried hits) and the
-    /// resolve's (params, hits, the targets).
+    /// The bind groups of a view: the cast's (params, the scene, the carried hits, and for a
+    /// BVH the resume state), the continuation's (the same) and the resolve's (params, hits,
+    /// the targets).
+    #[allow(clippy::type_complexity)]
     fn bind(
         &self,
         device: &wgpu::Device,
@@ -146,22 +182,33 @@ impl RayCaster {
         targets: &Targets,
         params: &wgpu::Buffer,
         hits: &wgpu::Buffer,
-    ) -> (wgpu::BindGroup, wgpu::BindGroup) {
+        resume: Option<ResumeBinding>,
+    ) -> (
+        wgpu::BindGroup,
+        wgpu::BindGroup,
+        Option<(wgpu::BindGroup, ResumeBinding)>,
+    ) {
         let params_binding = slot_binding::<CastParams>(params);
         let mut entries = vec![
             entry(0, params_binding.clone()),
             entry(OUTPUT, hits.as_entire_binding()),
         ];
         entries.extend(scene.bind_entries());
+        let state = resume.as_ref().map(|r| r.state.clone());
+        entries.extend(state.as_ref().map(resume_entry));
         let (label, pipeline) = match &self.bvh {
             Some(p) if scene.is_bvh() => ("tuvcast cast bvh", p),
             _ => ("tuvcast cast", &self.brute),
         };
-        let cast_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some(label),
-            layout: &pipeline.get_bind_group_layout(0),
-            entries: &entries,
-        });
+        let group = |label: &str, pipeline: &wgpu::ComputePipeline| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(label),
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &entries,
+            })
+        };
+        let cast_bg = group(label, pipeline);
+        let resume = resume.map(|r| (group("tuvcast cast bvh resume", &self.bvh_resume), r));
         let views = [targets.depth, targets.bary, targets.ids]
             .map(|t| t.create_view(&wgpu::TextureViewDescriptor::default()));
         let mut entries = vec![entry(0, params_binding), entry(1, hits.as_entire_binding())];
@@ -175,7 +222,7 @@ impl RayCaster {
             layout: &self.resolve.get_bind_group_layout(0),
             entries: &entries,
         });
-        (cast_bg, resolve_bg)
+        (cast_bg, resolve_bg, resume)
     }
 
     /// The checks of [`RayCaster::prepare`]; returns the targets' size.
@@ -224,7 +271,7 @@ impl RayCaster {
     /// They are grown when a view needs more and reused otherwise, never shrunk: repeated
     /// `prepare` calls at one size, or a smaller size after a larger one, keep this constant.
     pub fn scratch_bytes(&self) -> u64 {
-        self.params.bytes() + self.hits.bytes()
+        self.params.bytes() + self.hits.bytes() + self.resume.bytes()
     }
 
     /// The plan of the last [`RayCaster::prepare`].
@@ -260,25 +307,42 @@ impl RayCaster {
             label: Some("tuvcast"),
             timestamp_writes: timestamps,
         });
+        let no_bvh = || Error::InvalidArgument("BVH plan without a BVH pipeline".into());
         let mut bound = None;
         for d in &dispatches[range] {
+            let pipeline = match d.kernel {
+                // Its own pipeline and bind group, set by `arm`.
+                Kernel::Arm => {
+                    let (_, r) = p.resume.as_ref().ok_or_else(no_bvh)?;
+                    self.resume.arm(&mut pass, r);
+                    bound = Some(Kernel::Arm);
+                    continue;
+                }
+                Kernel::Brute => &self.brute,
+                Kernel::Bvh => self
+                    .bvh
+                    .as_ref()
+                    .filter(|_| p.resume.is_some())
+                    .ok_or_else(no_bvh)?,
+                Kernel::Resume => &self.bvh_resume,
+                Kernel::Resolve => &self.resolve,
+            };
             if bound != Some(d.kernel) {
-                let pipeline = match d.kernel {
-                    Kernel::Brute => &self.brute,
-                    Kernel::Bvh => self.bvh.as_ref().filter(|_| p.bvh).ok_or_else(|| {
-                        Error::InvalidArgument("BVH plan without a BVH pipeline".into())
-                    })?,
-                    Kernel::Resolve => &self.resolve,
-                };
                 pass.set_pipeline(pipeline);
                 bound = Some(d.kernel);
             }
-            let bg = match d.kernel {
-                Kernel::Resolve => &p.resolve_bg,
+            let bg = match (d.kernel, &p.resume) {
+                (Kernel::Resolve, _) => &p.resolve_bg,
+                (Kernel::Resume, Some((bg, _))) => bg,
+                (Kernel::Resume, None) => return Err(no_bvh()),
                 _ => &p.cast_bg,
             };
             pass.set_bind_group(0, bg, &[offset(d.slot)]);
-            pass.dispatch_workgroups(d.groups[0], d.groups[1], 1);
+            if d.kernel == Kernel::Resume {
+                self.resume.resume(&mut pass);
+            } else {
+                pass.dispatch_workgroups(d.groups[0], d.groups[1], 1);
+            }
         }
         Ok(())
     }

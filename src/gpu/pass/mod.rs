@@ -5,6 +5,7 @@
 
 pub mod caster;
 pub mod options;
+pub(crate) mod resume;
 pub mod targets;
 
 pub use crate::gpu::plan::{Plan, BVH_TESTS_PER_RAY};

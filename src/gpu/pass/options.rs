@@ -19,6 +19,12 @@ pub struct RayCasterOptions {
     /// casts with whatever the scene holds: a BVH scene ([`crate::GpuScene::upload_accel`])
     /// through this kernel, a plain one through the brute-force chunks.
     pub bvh_kernel: BvhKernel,
+    /// Loop iterations one BVH invocation may take per dispatch, in
+    /// [`MIN_BVH_BUDGET`](crate::gpu::plan::MIN_BVH_BUDGET)..=[`MAX_BVH_BUDGET`](crate::gpu::plan::MAX_BVH_BUDGET)
+    /// (below Mesa 22.3's 65,535). Rays whose walk needs more finish in continuation
+    /// dispatches, with the same answers ([`crate::gpu::plan`], the budget); lower it only to
+    /// test that.
+    pub bvh_budget: u32,
 }
 
 /// The BVH traversal kernels. All give bit-identical answers; they differ in speed. On Mesa 25
@@ -67,6 +73,7 @@ impl RayCasterOptions {
                 self.max_chunk
             )));
         }
+        crate::gpu::plan::check_bvh_budget(self.bvh_budget)?;
         if self.max_bvh_pixels_per_dispatch < 256 {
             return Err(Error::InvalidArgument(format!(
                 "max_bvh_pixels_per_dispatch must be at least 256, got {}",
@@ -85,6 +92,7 @@ impl Default for RayCasterOptions {
             max_tests_per_dispatch: 1 << 28,
             max_bvh_pixels_per_dispatch: 1 << 18,
             bvh_kernel: BvhKernel::Quad,
+            bvh_budget: crate::gpu::plan::DEFAULT_BVH_BUDGET,
         }
     }
 }

@@ -5,17 +5,29 @@ use crate::error::{Error, Result};
 use crate::gpu::kit::bind::{entry, prefix, OUTPUT, RAYS};
 use crate::gpu::kit::params::{offset, slot_binding};
 use crate::gpu::kit::{compute_pipeline, pass_layout_entries, scoped, Output, ParamSlots};
+use crate::gpu::pass::resume::{resume_entry, Resume, ResumeBinding};
 use crate::gpu::pass::RayCasterOptions;
-use crate::gpu::plan::ray_steps;
+use crate::gpu::plan::{ray_steps, resume_dispatches, resume_ray_groups, walk_budget};
 use crate::gpu::scene::GpuScene;
-use crate::layout::RayParams;
+use crate::layout::{RayParams, ResumeHead};
 use crate::shaders;
+
+/// One dispatch of a prepared batch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Step {
+    /// The list or the BVH first pass: (param slot, workgroups).
+    Cast(u32, u32),
+    /// Arms the next continuation ([`Resume::arm`]).
+    Arm,
+    /// The BVH continuation over the whole batch, indirect, with this param slot.
+    Resume(u32),
+}
 
 struct PreparedBatch {
     bind_group: Option<wgpu::BindGroup>,
-    /// (param slot, workgroups) per dispatch.
-    steps: Vec<(u32, u32)>,
-    bvh: bool,
+    steps: Vec<Step>,
+    /// A BVH batch's continuation: its bind group and the resume state.
+    resume: Option<(wgpu::BindGroup, ResumeBinding)>,
 }
 
 /// The ray-batch pipelines (plain list and BVH) plus their parameter buffer (grown as needed,
@@ -28,27 +40,37 @@ pub struct RayBatch {
     opts: RayCasterOptions,
     pipeline: wgpu::ComputePipeline,
     bvh_pipeline: wgpu::ComputePipeline,
+    /// The BVH continuation (`resume_rays`, [`crate::gpu::plan`], the budget).
+    bvh_resume: wgpu::ComputePipeline,
     params: ParamSlots,
+    resume: Resume,
     prepared: Option<PreparedBatch>,
 }
 
 impl RayBatch {
-    /// Builds the `cast_rays` pipelines for `opts.method`: the plain list and the BVH.
+    /// Builds the ray-batch pipelines for `opts.method`: the plain list, the BVH first pass and
+    /// its continuation.
     pub fn new(device: &wgpu::Device, opts: RayCasterOptions) -> Result<RayBatch> {
         opts.validate()?;
         let m = opts.method;
         let what = || format!("creating the {} ray-batch pipelines", m.name());
-        let (pipeline, bvh_pipeline) = scoped(device, wgpu::ErrorFilter::Validation, what, || {
-            Ok((
-                rays_pipeline(device, &shaders::rays_module(m), false),
-                rays_pipeline(device, &shaders::rays_bvh_module(m), true),
-            ))
-        })?;
+        let (pipeline, bvh_pipeline, bvh_resume, resume) =
+            scoped(device, wgpu::ErrorFilter::Validation, what, || {
+                let bvh = shaders::rays_bvh_module(m);
+                Ok((
+                    rays_pipeline(device, &shaders::rays_module(m), "cast_rays", false),
+                    rays_pipeline(device, &bvh, "cast_rays_bvh", true),
+                    rays_pipeline(device, &bvh, "resume_rays", true),
+                    Resume::new(device),
+                ))
+            })?;
         Ok(RayBatch {
             opts,
             pipeline,
             bvh_pipeline,
+            bvh_resume,
             params: ParamSlots::new("tuvcast ray params"),
+            resume,
             prepared: None,
         })
     }
@@ -59,7 +81,7 @@ impl RayBatch {
 
     /// Bytes of internal buffers this batch holds (its parameter buffer), for leak checks.
     pub fn scratch_bytes(&self) -> u64 {
-        self.params.bytes()
+        self.params.bytes() + self.resume.bytes()
     }
 
     /// Number of dispatches the last [`RayBatch::prepare`] planned.
@@ -89,7 +111,7 @@ impl RayBatch {
             self.prepared = Some(PreparedBatch {
                 bind_group: None,
                 steps: Vec::new(),
-                bvh: false,
+                resume: None,
             });
             return Ok(());
         }
@@ -104,7 +126,7 @@ impl RayBatch {
             o.max_tests_per_dispatch,
             max_groups,
         );
-        let slots: Vec<RayParams> = plan
+        let mut slots: Vec<RayParams> = plan
             .iter()
             .map(|s| RayParams {
                 ray_first: s.ray_first,
@@ -116,7 +138,40 @@ impl RayBatch {
                 _pad: [0; 2],
             })
             .collect();
-        let steps = (0..).zip(&plan).map(|(i, s)| (i, s.groups)).collect();
+        let mut steps: Vec<Step> = (0..)
+            .zip(&plan)
+            .map(|(i, s)| Step::Cast(i, s.groups))
+            .collect();
+        let resume = match scene.bvh_info() {
+            Some(info) => {
+                // The continuation over the whole batch (its own slot), after every block.
+                let slot = slots.len() as u32;
+                slots.push(RayParams {
+                    ray_count: count,
+                    tri_count: scene.triangle_count,
+                    last_chunk: 1,
+                    ..Default::default()
+                });
+                let n = resume_dispatches(
+                    info.node_count as u64,
+                    scene.triangle_count as u64,
+                    o.bvh_budget,
+                );
+                for _ in 0..n {
+                    steps.extend([Step::Arm, Step::Resume(slot)]);
+                }
+                steps.push(Step::Arm);
+                let [gx, gy] = resume_ray_groups(count, max_groups);
+                let head = ResumeHead {
+                    groups: [gx, gy, 1],
+                    walk_budget: walk_budget(o.bvh_budget),
+                    resume_budget: o.bvh_budget,
+                    ..Default::default()
+                };
+                Some(self.resume.prepare(device, queue, count as u64, head))
+            }
+            None => None,
+        };
         let params = self.params.write(device, queue, &slots);
         let pipeline = if bvh {
             &self.bvh_pipeline
@@ -129,15 +184,21 @@ impl RayBatch {
             entry(RAYS, prefix(rays, count as u64 * RAY_BYTES)),
         ];
         entries.extend(scene.bind_entries());
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("tuvcast rays"),
-            layout: &pipeline.get_bind_group_layout(0),
-            entries: &entries,
-        });
+        let state = resume.as_ref().map(|r| r.state.clone());
+        entries.extend(state.as_ref().map(resume_entry));
+        let group = |pipeline: &wgpu::ComputePipeline| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("tuvcast rays"),
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &entries,
+            })
+        };
+        let bind_group = group(pipeline);
+        let resume = resume.map(|r| (group(&self.bvh_resume), r));
         self.prepared = Some(PreparedBatch {
             bind_group: Some(bind_group),
             steps,
-            bvh,
+            resume,
         });
         Ok(())
     }
@@ -154,14 +215,38 @@ impl RayBatch {
             label: Some("tuvcast rays"),
             timestamp_writes: None,
         });
-        pass.set_pipeline(if p.bvh {
+        let cast = if p.resume.is_some() {
             &self.bvh_pipeline
         } else {
             &self.pipeline
-        });
-        for &(slot, groups) in &p.steps {
-            pass.set_bind_group(0, bind_group, &[offset(slot)]);
-            pass.dispatch_workgroups(groups, 1, 1);
+        };
+        let mut cast_bound = false;
+        for &step in &p.steps {
+            match (step, &p.resume) {
+                (Step::Cast(slot, groups), _) => {
+                    if !cast_bound {
+                        pass.set_pipeline(cast);
+                        cast_bound = true;
+                    }
+                    pass.set_bind_group(0, bind_group, &[offset(slot)]);
+                    pass.dispatch_workgroups(groups, 1, 1);
+                }
+                (Step::Arm, Some((_, r))) => {
+                    self.resume.arm(&mut pass, r);
+                    cast_bound = false;
+                }
+                (Step::Resume(slot), Some((bg, _))) => {
+                    pass.set_pipeline(&self.bvh_resume);
+                    pass.set_bind_group(0, bg, &[offset(slot)]);
+                    self.resume.resume(&mut pass);
+                    cast_bound = false;
+                }
+                (_, None) => {
+                    return Err(Error::InvalidArgument(
+                        "a continuation step in a batch without a BVH".into(),
+                    ))
+                }
+            }
         }
         Ok(())
     }
@@ -199,8 +284,13 @@ fn check_buffer(
     Ok(())
 }
 
-fn rays_pipeline(device: &wgpu::Device, source: &str, bvh: bool) -> wgpu::ComputePipeline {
+fn rays_pipeline(
+    device: &wgpu::Device,
+    source: &str,
+    entry_point: &str,
+    bvh: bool,
+) -> wgpu::ComputePipeline {
     let params = std::mem::size_of::<RayParams>() as u64;
     let entries = pass_layout_entries(params, Output::HitsAndRays, bvh);
-    compute_pipeline(device, "tuvcast rays", source, "cast_rays", &entries)
+    compute_pipeline(device, "tuvcast rays", source, entry_point, &entries)
 }

@@ -22,7 +22,7 @@
 
 use std::mem::size_of;
 
-use crate::accel::{BuildStats, Bvh, MAX_STACK};
+use crate::accel::{escapes, BuildStats, Bvh, MAX_STACK};
 use crate::error::{Error, Result};
 use crate::gpu::kit::bind::{entry, BVH_FIRST};
 use crate::gpu::kit::buffers::binding_max;
@@ -68,11 +68,13 @@ pub(crate) struct BvhBuffers {
     pub nodes: Vec<wgpu::Buffer>,
     pub triangles1: wgpu::Buffer,
     pub positions1: wgpu::Buffer,
+    /// One escape index per node (`crate::accel::escape`), for the stackless continuation.
+    pub escapes: wgpu::Buffer,
     pub info: BvhInfo,
 }
 
 impl BvhBuffers {
-    /// Bind-group entries 6..=12 (`bvh_bindings.wgsl`).
+    /// Bind-group entries 6..=13 (`bvh_bindings.wgsl`; 14, the resume state, is the pass's).
     pub fn bind_entries(&self) -> Vec<wgpu::BindGroupEntry<'_>> {
         let bufs = [
             &self.params,
@@ -82,6 +84,7 @@ impl BvhBuffers {
             &self.nodes[2],
             &self.triangles1,
             &self.positions1,
+            &self.escapes,
         ];
         bufs.into_iter()
             .zip(BVH_FIRST..)
@@ -90,14 +93,18 @@ impl BvhBuffers {
     }
 }
 
-/// GPU bytes of a BVH scene, all in: positions, reordered triangles, nodes and the id map
-/// (add the method's own, [`Method::extra_bytes_per_triangle`]).
+/// GPU bytes of a BVH scene, all in: positions, reordered triangles, nodes, their escape
+/// indices and the id map (add the method's own, [`Method::extra_bytes_per_triangle`]).
 pub fn bvh_gpu_bytes(vertices: usize, bvh: &Bvh) -> u64 {
     vertices as u64 * VERTEX_BYTES
         + bvh.triangle_count() as u64 * TRIANGLE_BYTES
         + std::mem::size_of_val(bvh.nodes()) as u64
+        + ESCAPE_BYTES * bvh.nodes().len() as u64
         + 4 * bvh.original_ids().len() as u64
 }
+
+/// Bytes per node of the escape indices.
+pub const ESCAPE_BYTES: u64 = 4;
 
 /// Largest bytes one storage binding may hold on `device`, rounded down to 256.
 fn binding_limit(device: &wgpu::Device) -> u64 {
@@ -233,6 +240,12 @@ pub(super) fn upload(
             "tuvcast bvh ids",
             bytemuck::cast_slice(bvh.original_ids()),
         );
+        let escapes = upload_bytes(
+            device,
+            queue,
+            "tuvcast bvh escapes",
+            bytemuck::cast_slice(&escapes(bvh.nodes())),
+        );
         let method_data = upload_bytes(
             device,
             queue,
@@ -264,6 +277,7 @@ pub(super) fn upload(
                 nodes,
                 triangles1,
                 positions1,
+                escapes,
                 info: BvhInfo::new(bvh.stats()),
             },
         })

@@ -289,10 +289,10 @@ impl GpuScene {
         self.vertex_count
     }
     /// Bytes the scene's data occupies on the GPU (not counting buffer slack), all in: the
-    /// method's per-triangle data, and with a BVH its nodes and id map.
+    /// method's per-triangle data, and with a BVH its nodes, their escape indices and id map.
     pub fn gpu_bytes(&self) -> u64 {
         let bvh = self.bvh_info().map_or(0, |b| {
-            b.node_count as u64 * 32 + self.triangle_count as u64 * 4
+            b.node_count as u64 * (32 + bvh::ESCAPE_BYTES) + self.triangle_count as u64 * 4
         });
         self.vertex_count as u64 * VERTEX_BYTES
             + self.triangle_count as u64

@@ -12,6 +12,6 @@ fi
 # GPU tests fail (not skip) when no adapter is found; select lavapipe unless told otherwise.
 export WGPU_ADAPTER_NAME="${WGPU_ADAPTER_NAME:-llvmpipe}"
 cargo test --locked "$@"
-# The GPU-vs-reference tests again on Debian 12's stock Mesa 22.3 lavapipe, whose 65,535-loop-
-# iteration limit per invocation the chunked dispatches must survive.
-scripts/with-stock-mesa.sh cargo test --locked --test gpu gpu_reference:: "$@"
+# The whole GPU suite again on Debian 12's stock Mesa 22.3 lavapipe, whose 65,535-loop-
+# iteration limit per invocation the chunked dispatches and the BVH's budget must survive.
+scripts/with-stock-mesa.sh cargo test --locked --test gpu "$@"

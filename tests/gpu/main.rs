@@ -5,6 +5,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod bvh_budget;
 mod bvh_gpu;
 mod bvh_large;
 mod bvh_wgsl_gpu;

@@ -46,9 +46,10 @@ impl Resume {
         }
     }
 
-    /// Bytes held, for leak checks.
+    /// Bytes of the per-view state held, for leak checks (the 16-byte arguments buffer is
+    /// made once in `new`, like the pipelines).
     pub fn bytes(&self) -> u64 {
-        self.state.bytes() + self.args.size()
+        self.state.bytes()
     }
 
     /// Bytes of the state of `rays` rays.

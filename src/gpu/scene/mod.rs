@@ -42,7 +42,7 @@ pub(crate) enum SceneAccel {
     List,
     /// A BVH: `GpuScene::positions` / `triangles` are then the first bindings of the positions
     /// and of the reordered triangles, and the rest is here.
-    Bvh(bvh::BvhBuffers),
+    Bvh(Box<bvh::BvhBuffers>),
 }
 
 /// Storage buffers holding a scene's world-space vertices and triangles.
@@ -168,7 +168,7 @@ impl GpuScene {
             method,
             vertex_count: geometry.positions.len() as u32,
             triangle_count: geometry.triangle_count() as u32,
-            accel: SceneAccel::Bvh(up.buffers),
+            accel: SceneAccel::Bvh(Box::new(up.buffers)),
         })
     }
 

@@ -2,9 +2,10 @@
 //! [`context::GpuContext`] (used by the CLI, the [`renderer::Renderer`] and tests) creates them.
 //!
 //! The passes ([`pass`]: images, [`rays`]: ray batches) are built from one toolkit ([`kit`])
-//! and plan their dispatches with one pure planner ([`plan`]); [`scene`] holds the uploaded
-//! geometry and its acceleration.
+//! and plan their dispatches with one pure planner ([`plan`], with the BVH's step
+//! [`budget`]); [`scene`] holds the uploaded geometry and its acceleration.
 
+pub mod budget;
 pub mod context;
 pub mod kit;
 pub mod pass;

@@ -9,99 +9,16 @@
 //!
 //! # The budget (BVH walks on Mesa 22.3)
 //!
-//! Mesa 22.3's llvmpipe keeps ONE loop counter per shader invocation, where an invocation is a
-//! SIMD group of [`SIMD_LANES`] or fewer lanes: every back-edge of every loop in the inlined
-//! shader takes one from 65,535, and at 0 every loop exits. A loop iterates while any lane of
-//! the group is in it. A ray whose BVH walk needs more iterations (a scene where no box can be
-//! pruned: every triangle spans the whole depth range) would silently get a wrong answer. So
-//! with `budget` = [`RayCasterOptions::bvh_budget`](crate::RayCasterOptions::bvh_budget)
-//! (at most [`MAX_BVH_BUDGET`] = 65,000):
-//!
-//! 1. **First pass.** Every BVH kernel's walk (`shaders/bvh_walk.wgsl`) counts its steps: a
-//!    node entered, a triangle tested, a stack entry popped (one per iteration of each of its
-//!    three loops), and stops at the first node it would enter with [`walk_budget`] steps
-//!    taken: it takes at most that plus [`WALK_OVERSHOOT`] steps (one node, a full leaf, a
-//!    full stack of pops). A group's back-edges are the outer loop's (the most any lane takes)
-//!    plus, per outer iteration, the leaf and pop loops' (the most any lane takes there, at
-//!    most the sum over lanes): at most [`SIMD_LANES`] times the most steps a lane takes, i.e.
-//!    at most 16 × budget / 17 < 65,535. A ray (for the quad kernel: a quad, for the subgroup
-//!    kernel: a subgroup, whose steps are uniform) that runs out keeps its nearest hit so far,
-//!    a real hit and so an upper bound, in the output buffer (the `start` carry of the
-//!    `trace()` contract), and is marked unfinished in the resume state (`resume_state.wgsl`).
-//! 2. **Continuation.** [`resume_dispatches`] dispatches of a one-ray-per-invocation kernel
-//!    (`shaders/bvh_resume.wgsl`) walk the unfinished rays again from the root, STACKLESS in
-//!    the fixed depth-first order of the node layout, leaving a subtree through its escape
-//!    index (`crate::accel::escape`), pruning with the carried hit under the same rule. The
-//!    walk is one loop of one step per iteration, so a group's back-edges are the most steps a
-//!    lane takes, at most budget + 1. Its state is one u32 per ray (the next node, or done),
-//!    so it resumes exactly; it enters a leaf only when all its triangles fit in the budget
-//!    left, so every dispatch that does not finish a ray takes more than budget − 1 −
-//!    [`MAX_LEAF_LIMIT`] of its at most nodes + triangles steps. The answer is the one-pass
-//!    walk's, bit for bit: the nearest hit under `bvh_keep` (ties to the smaller original id)
-//!    does not depend on the order.
-//! 3. **No cost when not needed.** Each continuation dispatch is indirect; an `arm` dispatch
-//!    of one invocation before it (`shaders/resume_arm.wgsl`) writes its arguments: the full
-//!    grid if the dispatch before left a ray unfinished, else zero workgroups, and clears the
-//!    flag. One dispatch cannot both write its successor's arguments and be an indirect
-//!    dispatch from the same buffer (wgpu tracks usage per buffer), nor clear the flag it sets,
-//!    hence the separate arm. Everything is recorded into the caller's encoder; nothing is
-//!    read back. On a scene where every walk fits, the continuation costs 2 ×
-//!    [`resume_dispatches`] + 1 near-empty dispatches per view.
+//! Mesa 22.3's llvmpipe ends every loop of an invocation (a SIMD group of up to 16 lanes)
+//! after 65,535 back-edges in all. So a BVH view is planned as budgeted first passes (each
+//! walk stops after [`walk_budget`] steps, a group staying under 16/17 of the budget), then
+//! [`resume_dispatches`] pairs of an arm dispatch and an indirect, stackless continuation over
+//! the whole image (at most budget + 1 iterations per group each, zero workgroups when no ray
+//! is left unfinished), then the resolves. The bound argument in full: [`crate::gpu::budget`].
 
 use std::ops::Range;
 
-use crate::accel::config::MAX_LEAF_LIMIT;
-use crate::accel::MAX_STACK;
-use crate::error::{Error, Result};
-
-/// The most SIMD lanes one llvmpipe invocation holds: its compute vectors are the native
-/// vector width over 32 bits, 8 lanes with AVX2 and 16 with AVX-512.
-pub const SIMD_LANES: u32 = 16;
-/// Steps a first-pass walk may take after its budget check: one node, a full leaf of the
-/// largest allowed size, a full stack of pops.
-pub const WALK_OVERSHOOT: u32 = 1 + MAX_LEAF_LIMIT as u32 + MAX_STACK as u32;
-/// The default [`RayCasterOptions::bvh_budget`](crate::RayCasterOptions::bvh_budget): close
-/// to Mesa 22.3's 65,535, with a margin for the entry points' own loops.
-pub const DEFAULT_BVH_BUDGET: u32 = 60_000;
-/// The largest allowed budget: under 65,535 with a margin for the entry points' own loops.
-pub const MAX_BVH_BUDGET: u32 = 65_000;
-/// The smallest allowed budget: a continuation dispatch must get through the largest leaf.
-pub const MIN_BVH_BUDGET: u32 = 4 * (MAX_LEAF_LIMIT as u32 + 1);
-
-/// Checks a [`RayCasterOptions::bvh_budget`](crate::RayCasterOptions::bvh_budget).
-pub fn check_bvh_budget(budget: u32) -> Result<()> {
-    if !(MIN_BVH_BUDGET..=MAX_BVH_BUDGET).contains(&budget) {
-        return Err(Error::InvalidArgument(format!(
-            "bvh_budget must be in {MIN_BVH_BUDGET}..={MAX_BVH_BUDGET}, got {budget}"
-        )));
-    }
-    Ok(())
-}
-
-/// The first pass's step budget per invocation for `budget` (see the module docs): a group
-/// of [`SIMD_LANES`] takes at most `SIMD_LANES × (walk_budget + WALK_OVERSHOOT)` ≤ 16 ×
-/// budget / 17 back-edges. 0 is allowed: every ray then goes to the continuation.
-pub fn walk_budget(budget: u32) -> u32 {
-    (budget / (SIMD_LANES + 1)).saturating_sub(WALK_OVERSHOOT)
-}
-
-/// Continuation dispatches that finish every ray of a BVH of `nodes` nodes and `triangles`
-/// triangles at `budget` steps per ray per dispatch: each one that does not finish a ray takes
-/// more than `budget − 1 − MAX_LEAF_LIMIT` of the walk's at most `nodes + triangles` steps.
-pub fn resume_dispatches(nodes: u64, triangles: u64, budget: u32) -> u32 {
-    let per = (budget as u64)
-        .saturating_sub(1 + MAX_LEAF_LIMIT as u64)
-        .max(1);
-    ((nodes + triangles) / per + 1).min(u32::MAX as u64) as u32
-}
-
-/// Workgroups of a continuation over `n` rays of [`RAY_WORKGROUP`], as (x, y): x at most
-/// `max_per_dimension`.
-pub fn resume_ray_groups(n: u32, max_per_dimension: u32) -> [u32; 2] {
-    let g = n.div_ceil(RAY_WORKGROUP).max(1);
-    let x = g.min(max_per_dimension.max(1));
-    [x, g.div_ceil(x)]
-}
+pub use crate::gpu::budget::*;
 
 /// What a BVH ray is counted as (for splitting submissions only).
 pub const BVH_TESTS_PER_RAY: u64 = 64;
@@ -565,36 +482,6 @@ mod tests {
             }
             assert_eq!(chain, want);
         }
-    }
-
-    #[test]
-    fn budgets_keep_a_group_under_mesa_22_3s_loop_limit() {
-        for budget in [MIN_BVH_BUDGET, 1000, DEFAULT_BVH_BUDGET, MAX_BVH_BUDGET] {
-            check_bvh_budget(budget).unwrap();
-            // The first pass: SIMD_LANES lanes, each at most walk_budget + overshoot steps.
-            let first = SIMD_LANES as u64 * (walk_budget(budget) + WALK_OVERSHOOT) as u64;
-            assert!(first < 65_535, "{budget}: first pass {first}");
-            // The continuation: one loop, at most budget + 1 iterations.
-            assert!(budget as u64 + 1 < 65_535);
-        }
-        assert!(walk_budget(DEFAULT_BVH_BUDGET) > 3000);
-        for bad in [0, MIN_BVH_BUDGET - 1, MAX_BVH_BUDGET + 1] {
-            assert!(check_bvh_budget(bad).is_err(), "{bad}");
-        }
-    }
-
-    #[test]
-    fn resume_dispatches_cover_the_whole_walk() {
-        // Each unfinished dispatch takes more than budget - 1 - MAX_LEAF_LIMIT steps of at
-        // most nodes + triangles; the count is enough for the slowest possible progress.
-        for (nodes, tris, budget) in [(1, 0, 260), (35_000, 70_000, 60_000), (7, 12, 260)] {
-            let n = resume_dispatches(nodes, tris, budget) as u64;
-            let slowest = budget as u64 - MAX_LEAF_LIMIT as u64;
-            assert!(n * slowest > nodes + tris, "{nodes} {tris} {budget}: {n}");
-        }
-        assert_eq!(resume_dispatches(35_000, 70_000, 60_000), 2);
-        assert_eq!(resume_ray_groups(1, 65_535), [1, 1]);
-        assert_eq!(resume_ray_groups(64 * 65_536, 65_535), [65_535, 2]);
     }
 
     #[test]

@@ -32,7 +32,7 @@
 // tree's depth, which the host checks is <= BVH_MAX_STACK; leaves hold few triangles.
 //
 // The budget (Mesa 22.3's llvmpipe ends every loop of an invocation once the invocation's
-// loops have taken 65,535 back-edges in all; an invocation there is a SIMD group of W <= 8
+// loops have taken 65,535 back-edges in all; an invocation there is a SIMD group of W <= 16
 // lanes, and a loop iterates while any of its lanes is in it). The walk counts its steps:
 // one per node entered, one per triangle tested, one per stack entry popped, i.e. one per
 // iteration of each of its three loops. It stops, unfinished, at the first node it would enter
@@ -40,8 +40,8 @@
 // BVH_MAX_STACK steps. A group's back-edges are at most the outer loop's (the most any lane
 // takes) plus, for each outer iteration, the leaf and pop loops' (the most any lane takes in
 // that iteration, at most the sum over lanes): in all at most W times the most steps any lane
-// takes. The host gives budget = its budget / 9 - 97 (src/gpu/plan.rs `walk_budget`), so a
-// group stays under 8/9 of the host's budget, itself at most 65,000. An unfinished walk keeps
+// takes. The host gives budget = its budget / 17 - 97 (src/gpu/budget.rs `walk_budget`), so a
+// group stays under 16/17 of the host's budget, itself at most 65,000. An unfinished walk keeps
 // its nearest hit so far (a real hit: an upper bound), and the host's continuation finishes it
 // (bvh_resume.wgsl). A subgroup-wide walk counts the same steps in every lane, so it stops in
 // uniform control flow.

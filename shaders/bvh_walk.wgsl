@@ -40,8 +40,9 @@
 // BVH_MAX_STACK steps. A group's back-edges are at most the outer loop's (the most any lane
 // takes) plus, for each outer iteration, the leaf and pop loops' (the most any lane takes in
 // that iteration, at most the sum over lanes): in all at most W times the most steps any lane
-// takes. The host gives budget = its budget / 17 - 97 (src/gpu/budget.rs `walk_budget`), so a
-// group stays under 16/17 of the host's budget, itself at most 65,000. An unfinished walk keeps
+// takes. The host gives budget = its budget / (W + 1) - 97 (src/gpu/budget.rs `walk_budget`, W
+// the adapter's subgroup size, 16 where unknown), so a group stays under W / (W + 1) of the
+// host's budget, itself at most 65,000. An unfinished walk keeps
 // its nearest hit so far (a real hit: an upper bound), and the host's continuation finishes it
 // (bvh_resume.wgsl). A subgroup-wide walk counts the same steps in every lane, so it stops in
 // uniform control flow.

@@ -16,7 +16,8 @@
 //!    full stack of pops). A group's back-edges are the outer loop's (the most any lane takes)
 //!    plus, per outer iteration, the leaf and pop loops' (the most any lane takes there, at
 //!    most the sum over lanes): at most [`SIMD_LANES`] times the most steps a lane takes, i.e.
-//!    at most 16 × budget / 17 < 65,535. A ray (for the quad kernel: a quad, for the subgroup
+//!    at most lanes × budget / (lanes + 1) < 65,535, with lanes the adapter's reported
+//!    subgroup size where it is at most 16 ([`simd_lanes`]; lavapipe reports its SIMD width). A ray (for the quad kernel: a quad, for the subgroup
 //!    kernel: a subgroup, whose steps are uniform) that runs out keeps its nearest hit so far,
 //!    a real hit and so an upper bound, in the output buffer (the `start` carry of the
 //!    `trace()` contract), and is marked unfinished in the resume state (`resume_state.wgsl`).
@@ -69,11 +70,24 @@ pub fn check_bvh_budget(budget: u32) -> Result<()> {
     Ok(())
 }
 
-/// The first pass's step budget per invocation for `budget` (see the module docs): a group
-/// of [`SIMD_LANES`] takes at most `SIMD_LANES × (walk_budget + WALK_OVERSHOOT)` ≤ 16 ×
-/// budget / 17 back-edges. 0 is allowed: every ray then goes to the continuation.
-pub fn walk_budget(budget: u32) -> u32 {
-    (budget / (SIMD_LANES + 1)).saturating_sub(WALK_OVERSHOOT)
+/// The first pass's step budget per invocation for `budget` on an adapter whose SIMD groups
+/// have `lanes` lanes (see the module docs; [`SIMD_LANES`] where unknown or wider): a group takes
+/// at most `lanes × (walk_budget + WALK_OVERSHOOT)` ≤ lanes × budget / (lanes + 1)
+/// back-edges. 0 is allowed: every ray then goes to the continuation.
+pub fn walk_budget(budget: u32, lanes: u32) -> u32 {
+    let lanes = simd_lanes(lanes);
+    (budget / (lanes + 1)).saturating_sub(WALK_OVERSHOOT)
+}
+
+/// The lanes the bound assumes for an adapter that reports `subgroup_max_size`: llvmpipe's
+/// subgroup is its SIMD group (lavapipe reports the native vector width over 32 bits); any
+/// other value, 0 (unknown) or wider than llvmpipe's widest, gets [`SIMD_LANES`].
+pub fn simd_lanes(subgroup_max_size: u32) -> u32 {
+    if (1..=SIMD_LANES).contains(&subgroup_max_size) {
+        subgroup_max_size
+    } else {
+        SIMD_LANES
+    }
 }
 
 /// Continuation dispatches that finish every ray of a BVH of `nodes` nodes and `triangles`
@@ -102,13 +116,18 @@ mod tests {
     fn budgets_keep_a_group_under_mesa_22_3s_loop_limit() {
         for budget in [MIN_BVH_BUDGET, 1000, DEFAULT_BVH_BUDGET, MAX_BVH_BUDGET] {
             check_bvh_budget(budget).unwrap();
-            // The first pass: SIMD_LANES lanes, each at most walk_budget + overshoot steps.
-            let first = SIMD_LANES as u64 * (walk_budget(budget) + WALK_OVERSHOOT) as u64;
-            assert!(first < 65_535, "{budget}: first pass {first}");
+            // The first pass: `lanes` lanes, each at most walk_budget + overshoot steps.
+            for reported in [0, 4, 8, 16, 32, 64] {
+                let lanes = simd_lanes(reported) as u64;
+                let walk = walk_budget(budget, reported) as u64;
+                let first = lanes * (walk + WALK_OVERSHOOT as u64);
+                assert!(first < 65_535, "{budget}, {reported}: first pass {first}");
+            }
             // The continuation: one loop, at most budget + 1 iterations.
             assert!(budget as u64 + 1 < 65_535);
         }
-        assert!(walk_budget(DEFAULT_BVH_BUDGET) > 3000);
+        assert!(walk_budget(DEFAULT_BVH_BUDGET, 16) > 3000);
+        assert!(walk_budget(DEFAULT_BVH_BUDGET, 8) > 6000);
         for bad in [0, MIN_BVH_BUDGET - 1, MAX_BVH_BUDGET + 1] {
             assert!(check_bvh_budget(bad).is_err(), "{bad}");
         }

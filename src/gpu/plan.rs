@@ -11,7 +11,8 @@
 //!
 //! Mesa 22.3's llvmpipe ends every loop of an invocation (a SIMD group of up to 16 lanes)
 //! after 65,535 back-edges in all. So a BVH view is planned as budgeted first passes (each
-//! walk stops after [`walk_budget`] steps, a group staying under 16/17 of the budget), then
+//! walk stops after [`walk_budget`] steps, a group of n lanes staying under n/(n+1) of the
+//! budget), then
 //! [`resume_dispatches`] pairs of an arm dispatch and an indirect, stackless continuation over
 //! the whole image (at most budget + 1 iterations per group each, zero workgroups when no ray
 //! is left unfinished), then the resolves. The bound argument in full: [`crate::gpu::budget`].

@@ -210,7 +210,9 @@ fn deep_stack_ray_batch_bvh_matches_the_chunked_list() {
 /// every kernel, and a ray batch still equal the default budget's one-pass answers bit for bit.
 #[test]
 fn tiny_budget_forces_continuations_and_keeps_the_one_pass_answer() {
-    assert_eq!(walk_budget(MIN_BVH_BUDGET), 0);
+    for lanes in [0, 1, 8, 16] {
+        assert_eq!(walk_budget(MIN_BVH_BUDGET, lanes), 0);
+    }
     let geom = procedural::uv_sphere_about(3_000);
     let budget = tuvcast::gpu::plan::DEFAULT_BVH_BUDGET;
     let r = renderer(Accel::Bvh, BvhKernel::Quad, budget);

@@ -147,7 +147,7 @@ impl RayCaster {
                 h.div_ceil(RESUME_GROUP_PIXELS[1]),
                 1,
             ],
-            walk_budget: walk_budget(o.bvh_budget),
+            walk_budget: walk_budget(o.bvh_budget, device.adapter_info().subgroup_max_size),
             resume_budget: o.bvh_budget,
             ..Default::default()
         };

@@ -164,7 +164,7 @@ impl RayBatch {
                 let [gx, gy] = resume_ray_groups(count, max_groups);
                 let head = ResumeHead {
                     groups: [gx, gy, 1],
-                    walk_budget: walk_budget(o.bvh_budget),
+                    walk_budget: walk_budget(o.bvh_budget, device.adapter_info().subgroup_max_size),
                     resume_budget: o.bvh_budget,
                     ..Default::default()
                 };

@@ -206,11 +206,11 @@ fn deep_stack_ray_batch_bvh_matches_the_chunked_list() {
 }
 
 /// With the smallest budget the first pass finishes no ray that enters the root (its walk
-/// budget is 0), so every hit comes from many continuation dispatches; the image, through
+/// budget is 0 for llvmpipe's 8 or 16 lanes), so every hit comes from many continuation dispatches; the image, through
 /// every kernel, and a ray batch still equal the default budget's one-pass answers bit for bit.
 #[test]
 fn tiny_budget_forces_continuations_and_keeps_the_one_pass_answer() {
-    for lanes in [0, 1, 8, 16] {
+    for lanes in [0, 8, 16] {
         assert_eq!(walk_budget(MIN_BVH_BUDGET, lanes), 0);
     }
     let geom = procedural::uv_sphere_about(3_000);

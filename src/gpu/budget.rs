@@ -44,7 +44,6 @@
 use crate::accel::config::MAX_LEAF_LIMIT;
 use crate::accel::MAX_STACK;
 use crate::error::{Error, Result};
-use crate::gpu::plan::RAY_WORKGROUP;
 
 /// The most SIMD lanes one llvmpipe invocation holds: its compute vectors are the native
 /// vector width over 32 bits, 8 lanes with AVX2 and 16 with AVX-512.
@@ -100,14 +99,6 @@ pub fn resume_dispatches(nodes: u64, triangles: u64, budget: u32) -> u32 {
     ((nodes + triangles) / per + 1).min(u32::MAX as u64) as u32
 }
 
-/// Workgroups of a continuation over `n` rays of [`RAY_WORKGROUP`], as (x, y): x at most
-/// `max_per_dimension`.
-pub fn resume_ray_groups(n: u32, max_per_dimension: u32) -> [u32; 2] {
-    let g = n.div_ceil(RAY_WORKGROUP).max(1);
-    let x = g.min(max_per_dimension.max(1));
-    [x, g.div_ceil(x)]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -143,7 +134,5 @@ mod tests {
             assert!(n * slowest > nodes + tris, "{nodes} {tris} {budget}: {n}");
         }
         assert_eq!(resume_dispatches(35_000, 70_000, 60_000), 2);
-        assert_eq!(resume_ray_groups(1, 65_535), [1, 1]);
-        assert_eq!(resume_ray_groups(64 * 65_536, 65_535), [65_535, 2]);
     }
 }

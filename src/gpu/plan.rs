@@ -33,6 +33,14 @@ pub const RAY_WORKGROUP: u32 = 64;
 /// Pixels (x, y) one BVH continuation workgroup covers: 8x8 invocations of one pixel.
 pub const RESUME_GROUP_PIXELS: [u32; 2] = [8, 8];
 
+/// Workgroups of a continuation over `n` rays of [`RAY_WORKGROUP`], as (x, y): x at most
+/// `max_per_dimension`.
+pub fn resume_ray_groups(n: u32, max_per_dimension: u32) -> [u32; 2] {
+    let g = n.div_ceil(RAY_WORKGROUP).max(1);
+    let x = g.min(max_per_dimension.max(1));
+    [x, g.div_ceil(x)]
+}
+
 /// A range of triangles `first .. first + count`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Chunk {
@@ -483,6 +491,12 @@ mod tests {
             }
             assert_eq!(chain, want);
         }
+    }
+
+    #[test]
+    fn resume_grids_cover_every_ray_within_the_dimension_limit() {
+        assert_eq!(resume_ray_groups(1, 65_535), [1, 1]);
+        assert_eq!(resume_ray_groups(64 * 65_536, 65_535), [65_535, 2]);
     }
 
     #[test]

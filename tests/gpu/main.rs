@@ -1,6 +1,6 @@
 //! Every integration test that drives the library on a GPU adapter (lavapipe in CI), in one
 //! binary (one link of wgpu instead of one per file). Each test fails, never skips, where no
-//! adapter exists. `scripts/test.sh` re-runs `gpu_reference::` on Debian's stock Mesa 22.3.
+//! adapter exists. `scripts/test.sh` re-runs the whole binary on Debian's stock Mesa 22.3.
 
 #[path = "../common/mod.rs"]
 mod common;

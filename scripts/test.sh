@@ -17,10 +17,10 @@ export TUVCAST_PYTHON
 # GPU tests fail (not skip) when no adapter is found; select lavapipe unless told otherwise.
 export WGPU_ADAPTER_NAME="${WGPU_ADAPTER_NAME:-llvmpipe}"
 cargo test --locked "$@"
-# The GPU tests again on Debian 12's stock Mesa 22.3 lavapipe, whose 65,535-loop-iteration limit
-# per invocation the chunked dispatches must survive.
+# The whole GPU suite again on Debian 12's stock Mesa 22.3 lavapipe, whose 65,535-loop-
+# iteration limit per invocation the chunked dispatches and the BVH's budget must survive.
 if why=$(scripts/with-stock-mesa.sh --available 2>&1); then
-  scripts/with-stock-mesa.sh cargo test --locked --test gpu gpu_reference:: "$@"
+  scripts/with-stock-mesa.sh cargo test --locked --test gpu "$@"
   echo "test.sh: the GPU tests passed on Mesa 22.3 too"
 else
   echo "test.sh: SKIPPED the Mesa 22.3 run: $why"

@@ -4,9 +4,22 @@
 //! Why split at all: chunks keep every invocation under 65,535 loop iterations (Debian 12's
 //! Mesa 22.3 lavapipe silently ends an invocation beyond that), and tiles / blocks bound each
 //! dispatch's work so that a submission's run time can be bounded ([`Plan::split`]). A BVH
-//! view has no triangle chunks: its traversal bounds its own loop by the node count.
+//! view has no triangle chunks: its walks bound themselves by a step budget, and what they
+//! leave unfinished is finished by continuation dispatches (below).
+//!
+//! # The budget (BVH walks on Mesa 22.3)
+//!
+//! Mesa 22.3's llvmpipe ends every loop of an invocation (a SIMD group of up to 16 lanes)
+//! after 65,535 back-edges in all. So a BVH view is planned as budgeted first passes (each
+//! walk stops after [`walk_budget`] steps, a group of n lanes staying under n/(n+1) of the
+//! budget), then
+//! [`resume_dispatches`] pairs of an arm dispatch and an indirect, stackless continuation over
+//! the whole image (at most budget + 1 iterations per group each, zero workgroups when no ray
+//! is left unfinished), then the resolves. The bound argument in full: [`crate::gpu::budget`].
 
 use std::ops::Range;
+
+pub use crate::gpu::budget::*;
 
 /// What a BVH ray is counted as (for splitting submissions only).
 pub const BVH_TESTS_PER_RAY: u64 = 64;
@@ -17,6 +30,16 @@ pub const BRUTE_GROUP_PIXELS: [u32; 2] = [32, 16];
 pub const RESOLVE_GROUP_PIXELS: [u32; 2] = [8, 8];
 /// Invocations (rays) per ray-batch or count workgroup.
 pub const RAY_WORKGROUP: u32 = 64;
+/// Pixels (x, y) one BVH continuation workgroup covers: 8x8 invocations of one pixel.
+pub const RESUME_GROUP_PIXELS: [u32; 2] = [8, 8];
+
+/// Workgroups of a continuation over `n` rays of [`RAY_WORKGROUP`], as (x, y): x at most
+/// `max_per_dimension`.
+pub fn resume_ray_groups(n: u32, max_per_dimension: u32) -> [u32; 2] {
+    let g = n.div_ceil(RAY_WORKGROUP).max(1);
+    let x = g.min(max_per_dimension.max(1));
+    [x, g.div_ceil(x)]
+}
 
 /// A range of triangles `first .. first + count`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -75,8 +98,12 @@ fn groups(size: [u32; 2], per_group: [u32; 2]) -> [u32; 2] {
 pub enum Kernel {
     /// The brute-force triangle loop over one chunk.
     Brute,
-    /// The configured BVH traversal kernel.
+    /// The configured BVH traversal kernel (the budgeted first pass).
     Bvh,
+    /// Arms the next continuation's indirect arguments (one invocation).
+    Arm,
+    /// The BVH continuation, indirect, one ray per invocation over the whole image.
+    Resume,
     /// The resolve pass (carried hits → targets).
     Resolve,
 }
@@ -141,19 +168,31 @@ impl Plan {
         plan
     }
 
-    /// BVH: per tile of at most `max_pixels` (a multiple of 16 on a side), one traversal
-    /// dispatch of `group_pixels` per workgroup over all triangles, then a resolve.
-    pub fn bvh(w: u32, h: u32, triangles: u32, max_pixels: u32, group_pixels: [u32; 2]) -> Plan {
+    /// BVH: per tile of at most `max_pixels` (a multiple of 16 on a side), one first-pass
+    /// dispatch of `group_pixels` per workgroup over all triangles; then `resumes` times an
+    /// arm and a continuation over the whole image (its own last slot), and a last arm that
+    /// clears the flag; then a resolve per tile. Arm and continuation dispatches count no
+    /// tests: they do work only for rays the first passes left unfinished.
+    pub fn bvh(
+        w: u32,
+        h: u32,
+        triangles: u32,
+        max_pixels: u32,
+        group_pixels: [u32; 2],
+        resumes: u32,
+    ) -> Plan {
         let side = (max_pixels as f64).sqrt() as u32 / 16 * 16;
+        let all = Chunk {
+            first: 0,
+            count: triangles,
+        };
         let mut plan = Plan::default();
-        for tile in tiles(w, h, side) {
+        let tiles = tiles(w, h, side);
+        for &tile in &tiles {
             let slot = plan.slots.len() as u32;
             plan.slots.push(ViewSlot {
                 tile,
-                chunk: Chunk {
-                    first: 0,
-                    count: triangles,
-                },
+                chunk: all,
                 first_chunk: true,
             });
             plan.dispatches.push(Dispatch {
@@ -162,6 +201,34 @@ impl Plan {
                 groups: groups(tile.size, group_pixels),
                 tests: tile.size[0] as u64 * tile.size[1] as u64 * BVH_TESTS_PER_RAY,
             });
+        }
+        let image = plan.slots.len() as u32;
+        let whole = Tile {
+            origin: [0, 0],
+            size: [w, h],
+        };
+        plan.slots.push(ViewSlot {
+            tile: whole,
+            chunk: all,
+            first_chunk: false,
+        });
+        let arm = Dispatch {
+            kernel: Kernel::Arm,
+            slot: image,
+            groups: [1, 1],
+            tests: 0,
+        };
+        let resume = Dispatch {
+            kernel: Kernel::Resume,
+            slot: image,
+            groups: groups(whole.size, RESUME_GROUP_PIXELS),
+            tests: 0,
+        };
+        for _ in 0..resumes {
+            plan.dispatches.extend([arm, resume]);
+        }
+        plan.dispatches.push(arm);
+        for (slot, &tile) in (0..).zip(&tiles) {
             plan.push_resolve(tile, slot);
         }
         plan
@@ -379,19 +446,21 @@ mod tests {
     }
 
     #[test]
-    fn bvh_plan_is_one_traversal_and_one_resolve_per_tile() {
-        for (w, h, max_px, g) in [
-            (1, 1, 256, [8, 8]),
-            (1000, 3, 1 << 18, [16, 16]),
-            (513, 257, 4096, [8, 8]),
+    fn bvh_plan_is_first_passes_then_the_continuation_chain_then_resolves() {
+        for (w, h, max_px, g, resumes) in [
+            (1, 1, 256, [8, 8], 1),
+            (1000, 3, 1 << 18, [16, 16], 3),
+            (513, 257, 4096, [8, 8], 0),
         ] {
-            let p = Plan::bvh(w, h, 77, max_px, g);
-            assert_eq!(p.dispatches.len(), 2 * p.slots.len());
+            let p = Plan::bvh(w, h, 77, max_px, g, resumes);
+            let tiles = p.slots.len() - 1;
+            let image = tiles as u32;
+            assert_eq!(p.slots[tiles].tile.size, [w, h]);
+            assert_eq!(p.dispatches.len(), 2 * tiles + 2 * resumes as usize + 1);
             let mut ts = Vec::new();
-            for (k, pair) in p.dispatches.chunks(2).enumerate() {
-                let s = p.slots[k];
-                assert_eq!((pair[0].kernel, pair[0].slot), (Kernel::Bvh, k as u32));
-                assert_eq!((pair[1].kernel, pair[1].slot), (Kernel::Resolve, k as u32));
+            for k in 0..tiles {
+                let (d, s) = (p.dispatches[k], p.slots[k]);
+                assert_eq!((d.kernel, d.slot), (Kernel::Bvh, k as u32));
                 assert_eq!(
                     s.chunk,
                     Chunk {
@@ -401,13 +470,33 @@ mod tests {
                 );
                 assert!(s.tile.size[0] as u64 * s.tile.size[1] as u64 <= max_px as u64);
                 assert_eq!(
-                    pair[0].groups,
+                    d.groups,
                     [s.tile.size[0].div_ceil(g[0]), s.tile.size[1].div_ceil(g[1])]
                 );
+                let r = p.dispatches[tiles + 2 * resumes as usize + 1 + k];
+                assert_eq!((r.kernel, r.slot), (Kernel::Resolve, k as u32));
                 ts.push(s.tile);
             }
             covers_once(w, h, &ts);
+            let chain: Vec<Kernel> = p.dispatches[tiles..tiles + 2 * resumes as usize + 1]
+                .iter()
+                .map(|d| {
+                    assert_eq!((d.slot, d.tests), (image, 0));
+                    d.kernel
+                })
+                .collect();
+            let mut want = vec![Kernel::Arm];
+            for _ in 0..resumes {
+                want.splice(0..0, [Kernel::Arm, Kernel::Resume]);
+            }
+            assert_eq!(chain, want);
         }
+    }
+
+    #[test]
+    fn resume_grids_cover_every_ray_within_the_dimension_limit() {
+        assert_eq!(resume_ray_groups(1, 65_535), [1, 1]);
+        assert_eq!(resume_ray_groups(64 * 65_536, 65_535), [65_535, 2]);
     }
 
     #[test]

@@ -52,7 +52,7 @@ pub(crate) enum SceneAccel {
     List,
     /// A BVH: `GpuScene::positions` / `triangles` are then the first bindings of the positions
     /// and of the reordered triangles, and the rest is here.
-    Bvh(bvh::BvhBuffers),
+    Bvh(Box<bvh::BvhBuffers>),
 }
 
 /// Storage buffers holding a scene's world-space vertices and triangles.
@@ -203,7 +203,7 @@ impl GpuScene {
             method,
             vertex_count: geometry.positions.len() as u32,
             triangle_count: geometry.triangle_count() as u32,
-            accel: SceneAccel::Bvh(up.buffers),
+            accel: SceneAccel::Bvh(Box::new(up.buffers)),
             generation: Generation::default(),
             bvh_build: BuildConfig::default(),
         })
@@ -346,10 +346,10 @@ impl GpuScene {
         self.vertex_count
     }
     /// Bytes the scene's data occupies on the GPU (not counting buffer slack), all in: the
-    /// method's per-triangle data, and with a BVH its nodes and id map.
+    /// method's per-triangle data, and with a BVH its nodes, their escape indices and id map.
     pub fn gpu_bytes(&self) -> u64 {
         let bvh = self.bvh_info().map_or(0, |b| {
-            b.node_count as u64 * 32 + self.triangle_count as u64 * 4
+            b.node_count as u64 * (32 + bvh::ESCAPE_BYTES) + self.triangle_count as u64 * 4
         });
         self.vertex_count as u64 * VERTEX_BYTES
             + self.triangle_count as u64

@@ -26,6 +26,8 @@ if [ "$benches" = 1 ]; then
     "$bin" bench crossover --min 4 --max 64 --repeat 9 --out docs
     "$bin" bench methods --width 128 --height 96 --repeat 5 \
         --real-dir tests/conformance --real-dir /usr/share/assimp/models/glTF2 --out docs
+    "$bin" bench candidates --width 128 --height 96 --repeat 301 \
+        --real-dir tests/conformance --real-dir /usr/share/assimp/models/glTF2 --out docs
     "$bin" bench kernel --method mt97 --repeat 5 --json docs/bench_kernel_mesa25.json
     scripts/with-stock-mesa.sh "$bin" bench kernel --method mt97 --repeat 5 \
         --json docs/bench_kernel_mesa22.json

@@ -5,7 +5,6 @@
 use crate::common;
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use common::hostile::{bytes, data_uri, f32_bytes, triangle, triangle_bin, triangle_external};
 use serde_json::{json, Value};
@@ -25,12 +24,27 @@ fn load_doc(doc: &Value, limits: Limits) -> tuvcast::Result<Scene> {
     tuvcast::load_slice(&bytes(doc), None, Path::new("hostile.gltf"), &opts)
 }
 
+/// What a refusal may hold at its peak, per byte of the document's text: its parse (the loader
+/// measured up to ~250 bytes per JSON token, a token being 2+ bytes; `src/gltf/limits.rs`),
+/// with room to spare, plus a fixed 16 MiB for the rest. Nothing sized by the counts the
+/// documents declare (up to billions of elements) fits in that.
+const REFUSAL_PEAK_PER_TEXT_BYTE: usize = 128;
+const REFUSAL_PEAK_FIXED: usize = 16 << 20;
+
 /// Loads and expects `LimitExceeded` whose `what` contains `what`; also checks that the refusal
-/// was immediate (nothing large was allocated or decoded first).
+/// came first: at its peak the load held no more than the document's parse needs
+/// ([`REFUSAL_PEAK_PER_TEXT_BYTE`]), so nothing that the declared counts size was allocated or
+/// decoded before the check.
 fn expect_limit(doc: &Value, limits: Limits, what: &str) -> (u64, u64) {
-    let t = Instant::now();
-    let r = load_doc(doc, limits);
-    let secs = t.elapsed().as_secs_f64();
+    expect_limit_holding(doc, limits, what, 0)
+}
+
+/// [`expect_limit`] for a limit that is reached by doing bounded work first (node visits: the
+/// walk keeps a record per visit until `max_nodes` is passed), which may hold `extra` bytes.
+fn expect_limit_holding(doc: &Value, limits: Limits, what: &str, extra: usize) -> (u64, u64) {
+    let text = bytes(doc).len();
+    let allowed = REFUSAL_PEAK_PER_TEXT_BYTE * text + REFUSAL_PEAK_FIXED + extra;
+    let (r, peak) = crate::alloc_peak::peak_during(|| load_doc(doc, limits));
     match r {
         Err(Error::LimitExceeded {
             what: w,
@@ -40,8 +54,9 @@ fn expect_limit(doc: &Value, limits: Limits, what: &str) -> (u64, u64) {
         }) => {
             assert!(w.contains(what), "limit {w:?} does not mention {what:?}");
             assert!(
-                secs < 1.0,
-                "refusing took {secs:.2} s: something was decoded first"
+                peak <= allowed,
+                "refusing {what} held {peak} bytes at its peak ({text} bytes of JSON, \
+                 {allowed} allowed): something was allocated first"
             );
             let msg = Error::LimitExceeded {
                 path: "hostile.gltf".into(),
@@ -168,7 +183,11 @@ fn a_billion_node_visits_through_shared_children_are_refused() {
     // a billion instances (with one).
     for leaf_mesh in [false, true] {
         let d = doubling_dag(30, leaf_mesh);
-        let (value, limit) = expect_limit(&d, Limits::default(), "node visits");
+        // The walk holds a record (under 128 bytes) per visit up to the limit, and no more:
+        // without the bound it would hold one per path, 2^31 of them.
+        let limits = Limits::default();
+        let extra = 128 * limits.max_nodes as usize;
+        let (value, limit) = expect_limit_holding(&d, limits, "node visits", extra);
         assert_eq!(value, limit + 1);
     }
 }

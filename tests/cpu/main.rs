@@ -11,6 +11,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod alloc_peak;
 mod assimp_models;
 mod bad_numeric;
 mod bvh;

@@ -16,9 +16,8 @@
 // The example's binary and the test each use part of this file.
 #![allow(dead_code)]
 
-use tuvcast::gpu::kit::read_rows;
+use tuvcast::gpu::kit::{copy_rows, read_rows};
 use tuvcast::gpu::pass::create_targets;
-use tuvcast::gpu::renderer::padded_row_bytes;
 use tuvcast::{
     Camera, Error, GpuScene, RayCaster, RayCasterOptions, RenderOptions, Result, Scene, Targets,
 };
@@ -390,31 +389,8 @@ pub fn run_embed(
         pass.set_bind_group(0, &bg, &[]);
         pass.draw(0..3, 0..1);
     }
-    let reads = [(&out_tex, 4u32), (&raster_tex, 4), (&tdepth, 4)].map(|(tex, bpp)| {
-        let buf = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("app readback"),
-            size: padded_row_bytes(w, bpp) as u64 * h as u64,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        enc.copy_texture_to_buffer(
-            tex.as_image_copy(),
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buf,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded_row_bytes(w, bpp)),
-                    rows_per_image: Some(h),
-                },
-            },
-            wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-        );
-        (buf, bpp)
-    });
+    let reads = [(&out_tex, 4u32), (&raster_tex, 4), (&tdepth, 4)]
+        .map(|(tex, bpp)| (copy_rows(device, &mut enc, tex, bpp), bpp));
     queue.submit([enc.finish()]);
     if let Some(e) = pollster::block_on(scope.pop()) {
         return Err(Error::Gpu(format!("embed example: {e}")));

@@ -8,16 +8,7 @@ use std::path::Path;
 use tuvcast::{Limits, LoadOptions};
 
 fuzz_target!(|data: &[u8]| {
-    let opts = LoadOptions::default().with_scene(None).with_limits(
-        Limits::default()
-            .with_max_file_bytes(1 << 20)
-            .with_max_buffer_bytes(16 << 20)
-            .with_max_triangles(1 << 20)
-            .with_max_vertices(3 << 20)
-            .with_max_nodes(1 << 14)
-            .with_max_depth(256)
-            .with_max_json_tokens(1 << 20),
-    );
+    let opts = LoadOptions::default().with_scene(None).with_limits(Limits::untrusted());
     let Ok(scene) = tuvcast::load_slice(data, None, Path::new("fuzz.gltf"), &opts) else {
         return;
     };

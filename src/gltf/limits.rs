@@ -42,6 +42,24 @@ impl Default for Limits {
     }
 }
 
+impl Limits {
+    /// Tight limits for files from untrusted sources, what the fuzz targets load with
+    /// (docs/fuzzing.md): 1 MiB files, 16 MiB of buffers, 1 Mi triangles, 3 Mi vertices,
+    /// 16 Ki nodes, depth 256, 1 Mi JSON tokens, so that a file the loader rightly accepts
+    /// needs a few hundred MB at most. The checks are the same code as with the defaults.
+    pub const fn untrusted() -> Limits {
+        Limits {
+            max_file_bytes: 1 << 20,
+            max_buffer_bytes: 16 << 20,
+            max_triangles: 1 << 20,
+            max_vertices: 3 << 20,
+            max_nodes: 1 << 14,
+            max_depth: 256,
+            max_json_tokens: 1 << 20,
+        }
+    }
+}
+
 crate::builder::with_fields!(Limits {
     with_max_file_bytes: max_file_bytes: u64,
     with_max_buffer_bytes: max_buffer_bytes: u64,

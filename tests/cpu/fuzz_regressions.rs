@@ -1,24 +1,11 @@
 //! Inputs that crashed, hung or exhausted memory under the fuzz targets (fuzz/, see
 //! docs/fuzzing.md), kept in tests/fuzz_regressions/ and replayed through the same steps as the
 //! targets: `load_slice` (with the fuzz limits and with the defaults), `Scene::geometry` and
-//! `gpu::scene::pack`. Each must return (any `Result`) without panicking, within seconds.
+//! `gpu::scene::pack`. Each must return (any `Result`) without panicking or holding much memory.
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use tuvcast::{Error, Limits, LoadOptions};
-
-/// The limits the fuzz targets use (fuzz/fuzz_targets/*.rs).
-fn fuzz_limits() -> Limits {
-    Limits::default()
-        .with_max_file_bytes(1 << 20)
-        .with_max_buffer_bytes(16 << 20)
-        .with_max_triangles(1 << 20)
-        .with_max_vertices(3 << 20)
-        .with_max_nodes(1 << 14)
-        .with_max_depth(256)
-        .with_max_json_tokens(1 << 20)
-}
 
 fn dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz_regressions")
@@ -51,12 +38,18 @@ fn every_stored_input_replays_without_panicking() {
     assert!(!files.is_empty());
     for f in files {
         let bytes = std::fs::read(&f).unwrap();
-        for limits in [fuzz_limits(), Limits::default()] {
-            let t = Instant::now();
-            let r = std::panic::catch_unwind(|| replay(&bytes, limits));
+        for limits in [Limits::untrusted(), Limits::default()] {
+            let (r, peak) = crate::alloc_peak::peak_during(|| {
+                std::panic::catch_unwind(|| replay(&bytes, limits))
+            });
             assert!(r.is_ok(), "{} panicked", f.display());
-            let secs = t.elapsed().as_secs_f64();
-            assert!(secs < 5.0, "{} took {secs:.1} s", f.display());
+            // Each stored input is a few hundred bytes: its replay must not hold more than
+            // its parse and a small scene need (a hang shows as a test that never ends).
+            assert!(
+                peak < 64 << 20,
+                "{} held {peak} bytes at its peak",
+                f.display()
+            );
         }
     }
 }

@@ -137,16 +137,7 @@ fn each_candidate_matches_its_cpu_mirror_bit_for_bit() {
     let g = procedural::icosphere(2);
     let c2w = tuvcast::look_at(DVec3::new(0.4, 0.5, 2.4), DVec3::ZERO, DVec3::Y).unwrap();
     let cam = Camera::perspective_vfov(48, 36, 50.0, c2w).unwrap();
-    let rays: Vec<Ray32> = (0..cam.height())
-        .flat_map(|row| (0..cam.width()).map(move |col| (col, row)))
-        .map(|(col, row)| {
-            let r = cam.pixel_ray(col, row);
-            Ray32 {
-                orig: r.origin.as_vec3(),
-                dir: r.dir.as_vec3(),
-            }
-        })
-        .collect();
+    let rays: Vec<Ray32> = crate::common::gpu::pixel_rays32(&cam);
     let s = GpuScene::upload_for(&ctx.device, &ctx.queue, &g, Method::Mt).unwrap();
     for &c in Candidate::ALL {
         let counter = RayCounter::new(&ctx.device, c).unwrap();

@@ -110,16 +110,7 @@ fn gpu_matches_the_cpu_mirror_per_pixel() {
         .unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"));
     let g = scene();
     let cam = camera();
-    let rays: Vec<Ray32> = (0..cam.height())
-        .flat_map(|row| (0..cam.width()).map(move |col| (col, row)))
-        .map(|(col, row)| {
-            let r = cam.pixel_ray(col, row);
-            Ray32 {
-                orig: r.origin.as_vec3(),
-                dir: r.dir.as_vec3(),
-            }
-        })
-        .collect();
+    let rays: Vec<Ray32> = crate::common::gpu::pixel_rays32(&cam);
     for &m in Method::ALL {
         if !m.available(&ctx.device) {
             continue;

@@ -7,7 +7,7 @@
 
 use glam::DVec3;
 use tuvcast::accel::{BuildConfig, Bvh, BvhError, CheckedBvh};
-use tuvcast::gpu::kit::{padded_row_bytes, read_pod, read_rows};
+use tuvcast::gpu::kit::{copy_rows, read_pod, read_rows};
 use tuvcast::gpu::pass::create_targets;
 use tuvcast::lab::count::{Ray32, RayCounter};
 use tuvcast::procedural::{icosphere, random_soup};
@@ -106,29 +106,11 @@ fn cast(ctx: &GpuContext, caster: &mut RayCaster, scene: &GpuScene, cam: &Camera
     caster
         .prepare(d, q, scene, cam, &targets, &RenderOptions::default())
         .unwrap();
-    let row = padded_row_bytes(w, 4);
     let mut out = Vec::new();
     for tex in [&depth, &ids] {
-        let buf = d.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("test readback"),
-            size: row as u64 * h as u64,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
         let mut enc = d.create_command_encoder(&Default::default());
         caster.encode(&mut enc).unwrap();
-        enc.copy_texture_to_buffer(
-            tex.as_image_copy(),
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buf,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(row),
-                    rows_per_image: None,
-                },
-            },
-            tex.size(),
-        );
+        let buf = copy_rows(d, &mut enc, tex, 4);
         q.submit([enc.finish()]);
         out.extend(bytemuck::cast_slice::<u8, u32>(&read_rows(d, &buf, w, h, 4).unwrap()).to_vec());
     }

@@ -1,5 +1,5 @@
 //! Reading GPU buffers back: one map-and-read ([`read_buffer`]), with typed ([`read_pod`]) and
-//! row-padded texture-copy ([`read_rows`]) forms on top.
+//! row-padded texture-copy ([`copy_rows`] records it, [`read_rows`] reads it) forms on top.
 
 use crate::error::{Error, Result};
 
@@ -53,6 +53,41 @@ pub fn read_pod<T: bytemuck::Pod>(
 pub fn padded_row_bytes(width: u32, bytes_per_pixel: u32) -> u32 {
     let row = width * bytes_per_pixel;
     row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
+}
+
+/// A `MAP_READ | COPY_DST` buffer that holds a `width × height` texture copy of
+/// `bytes_per_pixel` per texel, with its rows padded ([`padded_row_bytes`]), and the copy of
+/// `tex` into it recorded in `enc`: what [`read_rows`] reads back once `enc` is submitted.
+pub fn copy_rows(
+    device: &wgpu::Device,
+    enc: &mut wgpu::CommandEncoder,
+    tex: &wgpu::Texture,
+    bytes_per_pixel: u32,
+) -> wgpu::Buffer {
+    let (w, h) = (tex.width(), tex.height());
+    let buf = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("tuvcast readback"),
+        size: padded_row_bytes(w, bytes_per_pixel) as u64 * h as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    enc.copy_texture_to_buffer(
+        tex.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buf,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded_row_bytes(w, bytes_per_pixel)),
+                rows_per_image: Some(h),
+            },
+        },
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+    );
+    buf
 }
 
 /// A texture copy's rows read back with the row padding stripped: tightly packed rows,

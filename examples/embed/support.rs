@@ -136,7 +136,8 @@ pub fn scene_camera(scene: &Scene, width: u32, height: u32) -> Result<Camera> {
     }
 }
 
-fn texture(
+/// A 2D texture of one mip and one sample (the example's targets; the embed tests' too).
+pub fn texture(
     device: &wgpu::Device,
     label: &str,
     w: u32,

@@ -5,7 +5,7 @@ use glam::DVec3;
 #[path = "../../examples/embed/support.rs"]
 mod support;
 
-use support::{run_embed, scene_camera};
+use support::{run_embed, scene_camera, texture};
 use tuvcast::gpu::pass::{create_targets, BARY_FORMAT, DEPTH_FORMAT, IDS_FORMAT};
 use tuvcast::lab::reference::ReferenceFrame;
 use tuvcast::{
@@ -86,29 +86,6 @@ fn example_frame_composites_tuvcast_over_the_raster() {
     assert!(out.composite[4 * near_i.unwrap()] > out.composite[4 * far_i.unwrap()]);
 }
 
-fn texture(
-    device: &wgpu::Device,
-    w: u32,
-    h: u32,
-    format: wgpu::TextureFormat,
-    usage: wgpu::TextureUsages,
-) -> wgpu::Texture {
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("test target"),
-        size: wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage,
-        view_formats: &[],
-    })
-}
-
 fn cam(w: u32, h: u32) -> Camera {
     let c2w = tuvcast::look_at(DVec3::new(1.0, 1.2, 2.5), DVec3::ZERO, DVec3::Y).unwrap();
     Camera::perspective_vfov(w, h, 45.0, c2w).unwrap()
@@ -132,11 +109,25 @@ fn bad_targets_are_errors_not_panics() {
     let wants = [DEPTH_FORMAT, BARY_FORMAT, IDS_FORMAT];
     for slot in 0..3 {
         // A wrong format (each of them a valid storage format, so only tuvcast can object).
-        let bad = texture(d, 16, 8, wrong_format[slot], U::STORAGE_BINDING);
+        let bad = texture(
+            d,
+            "test target",
+            16,
+            8,
+            wrong_format[slot],
+            U::STORAGE_BINDING,
+        );
         // The right format without STORAGE_BINDING.
-        let no_storage = texture(d, 16, 8, wants[slot], U::TEXTURE_BINDING | U::COPY_SRC);
+        let no_storage = texture(
+            d,
+            "test target",
+            16,
+            8,
+            wants[slot],
+            U::TEXTURE_BINDING | U::COPY_SRC,
+        );
         // The right format at another size.
-        let other_size = texture(d, 17, 8, wants[slot], U::STORAGE_BINDING);
+        let other_size = texture(d, "test target", 17, 8, wants[slot], U::STORAGE_BINDING);
         for (what, tex) in [
             ("format", &bad),
             ("STORAGE_BINDING", &no_storage),

@@ -27,9 +27,17 @@ pub struct Mesh {
     pub triangles: Vec<[u32; 3]>,
 }
 
-/// One placement of a [`Mesh`] by a node of the scene.
+/// One placement of a [`Mesh`] (one triangle primitive) by a node of the scene.
+///
+/// A node that draws a glTF mesh of several triangle primitives places each of them: one
+/// `Instance` per primitive, consecutive in [`Scene::instances`], sharing `id`, `node`,
+/// `instance` and `world`. That group is what the outputs call an *instance*.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Instance {
+    /// The instance id, what `instance_ids.npy` reports: the index of this placement's
+    /// (node, EXT_mesh_gpu_instancing instance) pair, scene nodes depth-first, then each
+    /// node's instances in order, counting only pairs that draw triangles.
+    pub id: u32,
     /// Index of the glTF node.
     pub node: usize,
     /// The node's EXT_mesh_gpu_instancing instance (an index into its attribute accessors);
@@ -104,6 +112,8 @@ pub struct TriangleSource {
     pub primitive: usize,
     /// Index of the triangle within the primitive, after strips and fans are unrolled.
     pub triangle: u32,
+    /// The instance id ([`Instance::id`]).
+    pub instance_id: u32,
 }
 
 /// What a glTF scene draws: local geometry, its placements, and the cameras.
@@ -117,6 +127,13 @@ pub struct Scene {
     meshes: Vec<Mesh>,
     instances: Vec<Instance>,
     cameras: Vec<SceneCamera>,
+    /// Per glTF node, its name (empty where the scene was built without names).
+    node_names: Vec<Option<String>>,
+    /// Per entry of `instances`, the first triangle id it draws, and the total at the end:
+    /// `triangle_source` searches it.
+    first_triangle: Vec<u64>,
+    /// The file the scene was loaded from, for error messages.
+    source: Option<std::path::PathBuf>,
 }
 
 /// The flattened, world-space triangle list that acceleration and the GPU consume.
@@ -182,6 +199,25 @@ impl Scene {
                 meshes.len()
             )));
         }
+        for (k, w) in instances.windows(2).enumerate() {
+            let (a, b) = (&w[0], &w[1]);
+            let same = (a.node, a.instance, a.world) == (b.node, b.instance, b.world);
+            if !(b.id == a.id && same || b.id == a.id.wrapping_add(1)) {
+                return Err(Error::InvalidArgument(format!(
+                    "instance {} has id {}, after id {}: ids start at 0 and rise by one, and \
+                     entries that share an id share node, EXT instance and transform",
+                    k + 1,
+                    b.id,
+                    a.id
+                )));
+            }
+        }
+        if let Some(i) = instances.first().filter(|i| i.id != 0) {
+            return Err(Error::InvalidArgument(format!(
+                "the first instance has id {}, not 0",
+                i.id
+            )));
+        }
         for (k, m) in meshes.iter().enumerate() {
             let n = m.positions.len();
             if let Some(t) = m
@@ -194,11 +230,60 @@ impl Scene {
                 )));
             }
         }
+        let mut first_triangle = Vec::with_capacity(instances.len() + 1);
+        let mut total = 0u64;
+        for i in &instances {
+            first_triangle.push(total);
+            total += meshes[i.mesh].triangles.len() as u64;
+        }
+        first_triangle.push(total);
         Ok(Scene {
             meshes,
             instances,
             cameras,
+            node_names: Vec::new(),
+            first_triangle,
+            source: None,
         })
+    }
+    /// The scene with the glTF nodes' names (indexed by node), for the outputs' instance map.
+    pub fn with_node_names(mut self, names: Vec<Option<String>>) -> Scene {
+        self.node_names = names;
+        self
+    }
+    /// The scene with the file it came from (the loader sets it), named in errors.
+    pub fn with_source(mut self, path: impl Into<std::path::PathBuf>) -> Scene {
+        self.source = Some(path.into());
+        self
+    }
+    /// The file the scene was loaded from, where known.
+    pub fn source(&self) -> Option<&std::path::Path> {
+        self.source.as_deref()
+    }
+    /// Node `node`'s name, where the file gives one.
+    pub fn node_name(&self, node: usize) -> Option<&str> {
+        self.node_names.get(node).and_then(|n| n.as_deref())
+    }
+    /// Instances (placements of a glTF mesh by a node or an EXT_mesh_gpu_instancing instance
+    /// that draw triangles): one more than the last [`Instance::id`].
+    pub fn instance_count(&self) -> usize {
+        self.instances.last().map_or(0, |i| i.id as usize + 1)
+    }
+    /// Each instance id's entries of [`Scene::instances`]: consecutive ranges, in id order.
+    pub fn instance_ranges(&self) -> Vec<std::ops::Range<usize>> {
+        let mut out: Vec<std::ops::Range<usize>> = Vec::with_capacity(self.instance_count());
+        for (k, i) in self.instances.iter().enumerate() {
+            match out.get_mut(i.id as usize) {
+                Some(r) => r.end = k + 1,
+                None => out.push(k..k + 1),
+            }
+        }
+        out
+    }
+    /// The first triangle id that entry `k` of [`Scene::instances`] draws (`k` may be the
+    /// length: the total).
+    pub fn first_triangle(&self, k: usize) -> u64 {
+        self.first_triangle[k]
     }
     /// The parts [`Scene::new`] took, to edit and build again.
     pub fn into_parts(self) -> (Vec<Mesh>, Vec<Instance>, Vec<SceneCamera>) {
@@ -241,6 +326,36 @@ impl Scene {
         b
     }
 
+    /// [`Scene::geometry`] where it holds at most `max_triangles` triangles and `max_vertices`
+    /// vertices (the [`Limits`](crate::Limits) figures): else [`Error::LimitExceeded`], before
+    /// anything is allocated, naming the scene's file ([`Scene::source`]), the counts and the
+    /// two-level alternative.
+    pub fn geometry_within(&self, max_triangles: u64, max_vertices: u64) -> Result<Geometry> {
+        let path = self
+            .source
+            .as_deref()
+            .unwrap_or(std::path::Path::new("scene"));
+        let (t, v) = (self.triangle_count() as u64, self.vertex_count() as u64);
+        let n = self.instance_count();
+        for (what, value, limit) in [
+            ("triangles", t, max_triangles),
+            ("vertices", v, max_vertices),
+        ] {
+            if value > limit {
+                return Err(Error::LimitExceeded {
+                    path: path.to_path_buf(),
+                    what: format!(
+                        "the flattened form's {what} (counting each of {n} instances; two-level \
+                         acceleration, --accel two-level, holds each mesh once)"
+                    ),
+                    value,
+                    limit,
+                });
+            }
+        }
+        Ok(self.geometry())
+    }
+
     /// Flattens the instances into one world-space triangle list.
     pub fn geometry(&self) -> Geometry {
         let mut g = Geometry {
@@ -265,22 +380,25 @@ impl Scene {
 
     /// Maps a triangle id of [`Scene::geometry`] back to the glTF node, its instance (where it
     /// uses EXT_mesh_gpu_instancing), mesh, primitive and the primitive's own triangle index. `None` for `u32::MAX` (a miss) or an id out of range.
+    /// A binary search over the instances' first triangle ids: O(log instances).
     pub fn triangle_source(&self, id: u32) -> Option<TriangleSource> {
-        let mut first = 0u64;
-        for (inst, mesh) in self.placed() {
-            let n = mesh.triangles.len() as u64;
-            if (id as u64) < first + n {
-                return Some(TriangleSource {
-                    node: inst.node,
-                    instance: inst.instance,
-                    mesh: mesh.gltf_mesh,
-                    primitive: mesh.primitive,
-                    triangle: (id as u64 - first) as u32,
-                });
-            }
-            first += n;
+        let id = id as u64;
+        if id >= *self.first_triangle.last()? {
+            return None;
         }
-        None
+        // The last entry whose first triangle is <= id (entries drawing no triangle share a
+        // first id with the next one, so take the last of equals).
+        let k = self.first_triangle.partition_point(|&f| f <= id) - 1;
+        let inst = &self.instances[k];
+        let mesh = &self.meshes[inst.mesh];
+        Some(TriangleSource {
+            node: inst.node,
+            instance: inst.instance,
+            mesh: mesh.gltf_mesh,
+            primitive: mesh.primitive,
+            triangle: (id - self.first_triangle[k]) as u32,
+            instance_id: inst.id,
+        })
     }
 
     /// Finds a camera by index (as text: "0", "1", ...) or by name.
@@ -306,6 +424,7 @@ mod tests {
             ..Mesh::default()
         };
         let at = |node, mesh| Instance {
+            id: node as u32,
             node,
             instance: None,
             mesh,

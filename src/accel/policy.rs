@@ -10,30 +10,63 @@
 /// src/cli/bench/docs_crossover.rs holds this equal to the file's figure.
 pub const AUTO_BVH_MIN_TRIANGLES: usize = 4;
 
+/// The ratio of drawn to held triangles from which [`Accel::Auto`] takes two levels. PLACEHOLDER
+/// until `tuvcast bench instancing` measures it.
+pub const AUTO_TWO_LEVEL_MIN_REPEAT: f64 = 2.0;
+
 /// How a scene's triangles are searched.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum Accel {
-    /// Every ray tests every triangle (the brute-force reference).
+    /// Every ray tests every triangle of the flattened scene (the brute-force reference).
     None,
-    /// A binned-SAH BVH built on the host, traversed in WGSL.
+    /// One binned-SAH BVH over the flattened scene (every drawn triangle in world space),
+    /// built on the host, traversed in WGSL. Also named `flat`.
     Bvh,
-    /// [`Accel::None`] below [`AUTO_BVH_MIN_TRIANGLES`] triangles, else [`Accel::Bvh`].
+    /// Two levels: one BVH per mesh in object space, each held once, and a top-level BVH over
+    /// the instances (src/accel/two_level). Traversed in WGSL, the ray moved into each
+    /// instance's object space.
+    TwoLevel,
+    /// For a scene: [`Accel::TwoLevel`] where instances repeat meshes enough to pay
+    /// ([`AUTO_TWO_LEVEL_MIN_REPEAT`]) or the flattened form would not fit, else by triangle
+    /// count: [`Accel::None`] below [`AUTO_BVH_MIN_TRIANGLES`], else [`Accel::Bvh`].
     #[default]
     Auto,
 }
 
 impl Accel {
-    pub const ALL: &'static [Accel] = &[Accel::None, Accel::Bvh, Accel::Auto];
+    pub const ALL: &'static [Accel] = &[Accel::None, Accel::Bvh, Accel::TwoLevel, Accel::Auto];
 
     pub fn name(self) -> &'static str {
         match self {
             Accel::None => "none",
             Accel::Bvh => "bvh",
+            Accel::TwoLevel => "two-level",
             Accel::Auto => "auto",
         }
     }
+    /// The accel of a name: [`Accel::name`]'s, or `flat` for [`Accel::Bvh`].
     pub fn from_name(s: &str) -> Option<Accel> {
+        if s == "flat" {
+            return Some(Accel::Bvh);
+        }
         Accel::ALL.iter().copied().find(|a| a.name() == s)
+    }
+    /// What `Auto` means for `scene` when its flattened form may hold `max_flat` triangles:
+    /// [`Accel::TwoLevel`] where the scene draws at least [`AUTO_TWO_LEVEL_MIN_REPEAT`] times
+    /// the triangles it holds, or more than `max_flat`; else [`Accel::resolve`] of the drawn
+    /// count. Other accels are kept.
+    pub fn resolve_scene(self, scene: &crate::Scene, max_flat: u64) -> Accel {
+        let drawn = scene.triangle_count();
+        let held: usize = scene.meshes().iter().map(|m| m.triangles.len()).sum();
+        match self {
+            Accel::Auto
+                if drawn as u64 > max_flat
+                    || (held > 0 && drawn as f64 >= AUTO_TWO_LEVEL_MIN_REPEAT * held as f64) =>
+            {
+                Accel::TwoLevel
+            }
+            a => a.resolve(drawn),
+        }
     }
     /// `None` or `Bvh`: what `Auto` means for a scene of `triangles`.
     pub fn resolve(self, triangles: usize) -> Accel {

@@ -79,7 +79,7 @@ pub fn run(a: &RaysArgs) -> Result<()> {
     let rays = read_rays(&a.rays, a.t_min, a.t_max)?;
     let (scene, _) = super::load_scene(Some(&a.scene), a.scene_index)?;
     let mut renderer = Renderer::new(RayCasterOptions::default().with_method(a.method))?;
-    let gpu = renderer.upload(&scene.geometry())?;
+    let gpu = renderer.upload_scene(&scene)?;
     let res = renderer.cast_rays(&gpu, &rays)?;
 
     let n = res.hits.len();

@@ -26,8 +26,10 @@ pub struct RenderArgs {
     /// Ray/triangle intersection method.
     #[arg(long, default_value = "mt", value_parser = parse_method)]
     pub method: Method,
-    /// Acceleration: none (every ray tests every triangle), bvh (binned-SAH BVH built on the
-    /// host), or auto (the plain list below the measured crossover triangle count, else bvh).
+    /// Acceleration: none (every ray tests every triangle), bvh or flat (one binned-SAH BVH
+    /// over the flattened scene, built on the host), two-level (one BVH per mesh, held once,
+    /// and one over the instances), or auto (two-level where instances repeat meshes, else
+    /// the plain list below the measured crossover triangle count, else bvh).
     #[arg(long, default_value = "auto", value_parser = parse_accel)]
     pub accel: Accel,
     /// Hits need t > T_MIN.
@@ -76,11 +78,10 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     let load_ms = ms(t0);
 
     let t1 = Instant::now();
-    let geometry = scene.geometry();
     let mut renderer = Renderer::new(RayCasterOptions::default().with_method(a.method))?
         .with_upload_options(tuvcast::UploadOptions::with_accel(a.accel));
     renderer.set_max_image_pixels(max_pixels);
-    let gpu = renderer.upload(&geometry)?;
+    let gpu = renderer.upload_scene(&scene)?;
     let upload_ms = ms(t1);
 
     let opts = RenderOptions::default()

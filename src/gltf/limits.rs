@@ -9,12 +9,18 @@ pub struct Limits {
     pub max_file_bytes: u64,
     /// Total bytes of the buffers that are read (external, embedded or GLB chunk).
     pub max_buffer_bytes: u64,
-    /// Triangles drawn, counting instances. Checked for each primitive from its accessor
-    /// counts before the primitive is decoded.
+    /// Triangles held: each mesh once, however often it is drawn. Checked for each
+    /// primitive from its accessor counts before the primitive is decoded. The flattened form
+    /// (`--accel flat`, [`Scene::geometry_within`](crate::Scene::geometry_within)) holds
+    /// every drawn triangle and is refused past the same figure.
     pub max_triangles: u64,
-    /// Elements of any one accessor, and vertices of the whole scene counting instances (what
-    /// [`Scene::geometry`](crate::Scene::geometry) allocates). Checked before decoding.
+    /// Elements of any one accessor, and vertices held (each mesh once). Checked before
+    /// decoding. The flattened form is held to it counting instances.
     pub max_vertices: u64,
+    /// Triangles drawn, counting instances: what the per-pixel ids count in. Instances cost
+    /// no geometry memory (two-level acceleration holds each mesh once), so this only keeps
+    /// triangle ids within u32 ids' reach.
+    pub max_drawn_triangles: u64,
     /// Nodes in the file, node visits while walking the scene (a node reachable along
     /// several paths, which the spec forbids but a hostile file may do, counts each time), and
     /// EXT_mesh_gpu_instancing instances, which count as visits.
@@ -35,6 +41,8 @@ impl Default for Limits {
             max_buffer_bytes: 4 << 30,
             max_triangles: 50_000_000,
             max_vertices: 150_000_000,
+            // Triangle ids are u32, with u32::MAX for a miss.
+            max_drawn_triangles: u32::MAX as u64 - 1,
             max_nodes: 1_000_000,
             max_depth: 4096,
             max_json_tokens: 32_000_000,
@@ -45,7 +53,7 @@ impl Default for Limits {
 impl Limits {
     /// Tight limits for files from untrusted sources, what the fuzz targets load with
     /// (docs/fuzzing.md): 1 MiB files, 16 MiB of buffers, 1 Mi triangles, 3 Mi vertices,
-    /// 16 Ki nodes, depth 256, 1 Mi JSON tokens, so that a file the loader rightly accepts
+    /// 64 Mi drawn triangles, 16 Ki nodes, depth 256, 1 Mi JSON tokens, so that a file the loader rightly accepts
     /// needs a few hundred MB at most. The checks are the same code as with the defaults.
     pub const fn untrusted() -> Limits {
         Limits {
@@ -53,6 +61,7 @@ impl Limits {
             max_buffer_bytes: 16 << 20,
             max_triangles: 1 << 20,
             max_vertices: 3 << 20,
+            max_drawn_triangles: 1 << 26,
             max_nodes: 1 << 14,
             max_depth: 256,
             max_json_tokens: 1 << 20,
@@ -65,6 +74,7 @@ crate::builder::with_fields!(Limits {
     with_max_buffer_bytes: max_buffer_bytes: u64,
     with_max_triangles: max_triangles: u64,
     with_max_vertices: max_vertices: u64,
+    with_max_drawn_triangles: max_drawn_triangles: u64,
     with_max_nodes: max_nodes: u64,
     with_max_depth: max_depth: u64,
     with_max_json_tokens: max_json_tokens: u64,

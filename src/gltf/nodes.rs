@@ -25,9 +25,14 @@ struct Walk {
     /// Index into `out.meshes` of each (glTF mesh, primitive) decoded so far, so that a mesh
     /// several nodes draw is decoded once.
     mesh_ids: HashMap<(usize, usize), usize>,
-    /// Triangles and vertices placed so far, counting instances.
+    /// Triangles and vertices decoded so far, each mesh once.
     triangles: u64,
     vertices: u64,
+    /// Triangles drawn so far, counting instances.
+    drawn: u64,
+    /// Set before each placement: its first primitive starts a new instance id (a node
+    /// reached twice in a row along two paths is two instances).
+    new_placement: bool,
 }
 
 impl Loader<'_> {
@@ -126,7 +131,10 @@ impl Loader<'_> {
             cameras,
         } = walk.out;
         // The walk checked each index as it decoded it; this fails only on a loader bug.
-        Scene::new(meshes, instances, cameras).map_err(|e| self.bad(e.to_string()))
+        let names = root.nodes.iter().map(|n| n.name.clone()).collect();
+        Scene::new(meshes, instances, cameras)
+            .map(|s| s.with_node_names(names).with_source(self.name))
+            .map_err(|e| self.bad(e.to_string()))
     }
 
     /// One instance per triangle primitive of mesh `mi`, drawn by node `ni` (as its
@@ -144,11 +152,14 @@ impl Loader<'_> {
             .meshes
             .get(mi)
             .ok_or_else(|| self.bad(format!("node {ni}: mesh {mi} does not exist")))?;
+        walk.new_placement = true;
         for pi in 0..mesh.primitives.len() {
             let id = match walk.mesh_ids.get(&(mi, pi)) {
                 Some(&id) => id,
                 None => match self.primitive(mi, pi, walk.triangles, walk.vertices)? {
                     Some(geom) => {
+                        walk.triangles += geom.triangles.len() as u64;
+                        walk.vertices += geom.positions.len() as u64;
                         walk.out.meshes.push(geom);
                         let id = walk.out.meshes.len() - 1;
                         walk.mesh_ids.insert((mi, pi), id);
@@ -159,16 +170,25 @@ impl Loader<'_> {
                 },
             };
             let placed = &walk.out.meshes[id];
-            walk.triangles += placed.triangles.len() as u64;
-            walk.vertices += placed.positions.len() as u64;
+            // Each mesh is held once however often it is drawn (`primitive` checked the held
+            // counts); the drawn count bounds what the outputs' ids and the flattened form
+            // count in (Scene::geometry_within checks the flattened form's own limit).
+            walk.drawn += placed.triangles.len() as u64;
             self.within(
-                "vertex count (counting instances)",
-                walk.vertices,
-                self.limits.max_vertices,
+                "drawn triangle count (counting instances)",
+                walk.drawn,
+                self.limits.max_drawn_triangles,
             )?;
-            self.within("triangle count", walk.triangles, self.limits.max_triangles)?;
             self.check_world_range(placed, ni, world, pos_accessor(mesh, pi))?;
+            // One id per (node, instance) pair that draws a triangle primitive.
+            let iid = match walk.out.instances.last() {
+                Some(last) if !walk.new_placement => last.id,
+                Some(last) => last.id + 1,
+                None => 0,
+            };
+            walk.new_placement = false;
             walk.out.instances.push(Instance {
+                id: iid,
                 node: ni,
                 instance: k,
                 mesh: id,

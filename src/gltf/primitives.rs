@@ -57,7 +57,7 @@ impl Loader<'_> {
             _ => n_corners.saturating_sub(2),
         };
         self.within(
-            &format!("vertex count (counting instances) with {here}"),
+            &format!("vertex count with {here}"),
             vertices.saturating_add(n_pos),
             self.limits.max_vertices,
         )?;

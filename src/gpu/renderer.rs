@@ -143,6 +143,23 @@ impl Renderer {
         Ok(scene)
     }
 
+    /// Uploads a loaded [`Scene`](crate::Scene) with this renderer's [`UploadOptions`]: the
+    /// accel resolved for the scene ([`Accel::resolve_scene`](crate::Accel::resolve_scene)),
+    /// flattened ([`Scene::geometry_within`](crate::Scene::geometry_within), held to
+    /// `opts.max_flat_triangles`) or in two levels, each mesh once.
+    pub fn upload_scene(&self, scene: &crate::Scene) -> Result<GpuScene> {
+        self.ctx.faults.check()?;
+        let gpu = GpuScene::upload_scene(
+            &self.ctx.device,
+            &self.ctx.queue,
+            scene,
+            &self.upload,
+            self.caster.options().method,
+        )?;
+        self.ctx.faults.check()?;
+        Ok(gpu)
+    }
+
     /// Renders one view and reads it back. The [`Frame`] holds both depths: `t` from the GPU,
     /// and `z` computed on the host in f64 from `t` and the camera's exact ray directions. So
     /// the depth target must hold ray `t`, and `opts.depth` must be [`DepthKind::RayT`] (the

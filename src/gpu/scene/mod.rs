@@ -22,17 +22,38 @@ use crate::scene::Geometry;
 
 /// How a scene is uploaded: its acceleration, and how a BVH is built. Apart from the pass's
 /// [`RayCasterOptions`](crate::RayCasterOptions): a pass casts with whatever the scene holds.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct UploadOptions {
-    /// The acceleration ([`Accel::Auto`]: by triangle count).
+    /// The acceleration ([`Accel::Auto`]: by triangle count, and for a [`Scene`](crate::Scene)
+    /// by how often its meshes repeat).
     pub accel: Accel,
-    /// How a BVH is built.
+    /// How a BVH is built (the flat one, and each mesh's in two levels).
     pub bvh_build: BuildConfig,
+    /// The most triangles the flattened form of a [`Scene`](crate::Scene) may hold
+    /// ([`GpuScene::upload_scene`]); [`Accel::Auto`] goes two-level past it. The default is
+    /// the loader's `Limits::max_triangles`.
+    pub max_flat_triangles: u64,
+    /// The most vertices the flattened form may hold (the loader's `Limits::max_vertices`).
+    pub max_flat_vertices: u64,
+}
+
+impl Default for UploadOptions {
+    fn default() -> Self {
+        let l = crate::Limits::default();
+        UploadOptions {
+            accel: Accel::default(),
+            bvh_build: BuildConfig::default(),
+            max_flat_triangles: l.max_triangles,
+            max_flat_vertices: l.max_vertices,
+        }
+    }
 }
 
 crate::builder::with_fields!(UploadOptions {
     with_bvh_build: bvh_build: BuildConfig,
+    with_max_flat_triangles: max_flat_triangles: u64,
+    with_max_flat_vertices: max_flat_vertices: u64,
 });
 
 impl UploadOptions {
@@ -136,6 +157,27 @@ impl GpuScene {
         scene: &crate::Scene,
     ) -> Result<GpuScene> {
         Self::upload(device, queue, &scene.geometry())
+    }
+
+    /// Uploads a loaded [`Scene`](crate::Scene) for `opts.accel`, resolved for the scene
+    /// ([`Accel::resolve_scene`]): flattened ([`Scene::geometry_within`](crate::Scene::geometry_within)
+    /// with `opts.max_flat_*`, then [`GpuScene::upload_accel`]) or in two levels, each mesh
+    /// held once (src/accel/two_level).
+    pub fn upload_scene(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &crate::Scene,
+        opts: &UploadOptions,
+        method: Method,
+    ) -> Result<GpuScene> {
+        match opts.accel.resolve_scene(scene, opts.max_flat_triangles) {
+            Accel::TwoLevel => Err(Error::InvalidArgument("two-level: in progress".into())),
+            a => {
+                let g = scene.geometry_within(opts.max_flat_triangles, opts.max_flat_vertices)?;
+                let flat = UploadOptions { accel: a, ..*opts };
+                Self::upload_accel(device, queue, &g, &flat, method)
+            }
+        }
     }
 
     /// Uploads `geometry` for `opts.accel` (resolved by triangle count when [`Accel::Auto`]).

@@ -16,9 +16,11 @@ struct BvhParams {
     node_split: u32,
     tri_split: u32,
     vert_split: u32,
+    // Two levels (tlas_walk.wgsl): nodes 0..tlas_nodes are the top level's, over
+    // `instance_count` instances; 0 over one BVH.
+    tlas_nodes: u32,
+    instance_count: u32,
     _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
 }
 
 @group(0) @binding(6) var<uniform> bvh: BvhParams;

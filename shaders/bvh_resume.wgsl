@@ -16,9 +16,10 @@
 // than budget - 1 - MAX_LEAF steps of it: the host records enough dispatches for the whole tree
 // (src/gpu/plan.rs `resume_dispatches`).
 
-// Walks lane `l` from node `start` for at most `budget` steps; the node to resume at, or
+// Walks lane `l` (of ray `ray`, whose state the two-level walk keeps more of; one level needs
+// only `start`) from node `start` for at most `budget` steps; the node to resume at, or
 // BVH_DONE once the walk is over.
-fn resume_walk(l: ptr<function, Lane>, start: u32, budget: u32) -> u32 {
+fn resume_walk(l: ptr<function, Lane>, ray: u32, start: u32, budget: u32) -> u32 {
     var node = start;
     var steps = 0u;
     // The leaf's triangles still to test: k .. end.

@@ -1,6 +1,6 @@
 // The BVH's stack-and-pop traversal, written once for every BVH kernel (src/shaders/mod.rs,
 // the traversal interface). Composed after common.wgsl, src/accel/bvh.wgsl (node struct, slab
-// test), scene_bindings.wgsl, bvh_bindings.wgsl and the method with its `intersect` glue; the
+// test), scene_bindings.wgsl, bvh_bindings.wgsl, bvh_lane.wgsl and the method with its `intersect` glue; the
 // kernel's file, composed after this one, supplies the ray packet that the walk serves:
 //
 //   struct Packet                  (or `alias Packet = ...`) the rays and their nearest hits
@@ -46,61 +46,6 @@
 // its nearest hit so far (a real hit: an upper bound), and the host's continuation finishes it
 // (bvh_resume.wgsl). A subgroup-wide walk counts the same steps in every lane, so it stops in
 // uniform control flow.
-
-// A node as seen by a packet: can it hold an accepted hit, and from which distance on.
-struct NodeEntry {
-    hit: bool,
-    t: f32,
-}
-
-// One ray's traversal state: the ray, its slab-test form, its range and its nearest hit.
-struct Lane {
-    o: vec3<f32>,
-    d: vec3<f32>,
-    r: BvhRay,
-    t_min: f32,
-    t_max: f32,
-    best: Traced,
-}
-
-fn lane(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32, start: Hit) -> Lane {
-    return Lane(o, d, bvh_ray(o, d, bvh.scene_scale), t_min, t_max, Traced(start, 0u));
-}
-
-// Node n for one lane. Inclusive of best.t: a tie at the best distance with a smaller id must
-// be seen. `live`: false for a lane outside the image, which must not steer a shared walk.
-fn lane_entry(l: Lane, n: BvhNode, live: bool) -> NodeEntry {
-    let iv = bvh_interval(l.r, n);
-    return NodeEntry(live && bvh_overlaps(iv, l.t_min, l.best.hit.t), iv.x);
-}
-
-// The BVH's acceptance rule for the test `h` of reordered triangle k: the hit with the
-// original id where it beats `cur`, else `cur`.
-fn bvh_keep(h: Isect, k: u32, t_min: f32, t_max: f32, cur: Traced, live: bool) -> Traced {
-    if (live && in_range(h, t_min, t_max)) {
-        let id = tri_ids[k];
-        if (closer(h.t, id, cur.hit)) {
-            return Traced(Hit(h.t, h.u, h.v, id), k);
-        }
-    }
-    return cur;
-}
-
-// Reordered triangle k against one lane: the lane's nearest hit after it.
-fn lane_test(l: Lane, k: u32, live: bool) -> Traced {
-    let tri = load_tri(k);
-    let h = intersect(l.o, l.d, k, load_pos(tri.x), load_pos(tri.y), load_pos(tri.z));
-    return bvh_keep(h, k, l.t_min, l.t_max, l.best, live);
-}
-
-// A leaf's triangles first..end against one lane.
-fn lane_leaf(l: Lane, first: u32, end: u32, live: bool) -> Traced {
-    var cur = l;
-    for (var k = first; k < end; k = k + 1u) {
-        cur.best = lane_test(cur, k, live);
-    }
-    return cur.best;
-}
 
 // The walk of the packet, at most `budget` steps (the bound above); whether it finished.
 fn bvh_walk(p: ptr<function, Packet>, budget: u32) -> bool {

@@ -47,7 +47,7 @@ fn packet_leaf(p: ptr<function, Packet>, first: u32, end: u32) {
         for (var j = 0u; j < QUAD; j = j + 1u) {
             let l = (*p).lanes[j];
             let h = intersect(l.o, l.d, k, a, b, c);
-            (*p).lanes[j].best = bvh_keep(h, k, l.t_min, l.t_max, l.best, (*p).live[j]);
+            (*p).lanes[j].best = lane_keep(l, h, k, (*p).live[j]);
         }
     }
 }

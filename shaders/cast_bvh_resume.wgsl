@@ -19,7 +19,7 @@ fn resume_bvh(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let px = gid.xy;
     var l = lane(ray_origin(params, px), ray_dir(params, px), params.t_min, params.t_max, hits[i]);
-    let next = resume_walk(&l, node, resume.head.resume_budget);
+    let next = resume_walk(&l, i, node, resume.head.resume_budget);
     hits[i] = l.best.hit;
     resume_set(i, next);
 }

@@ -18,7 +18,7 @@ fn cast_rays(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         return;
     }
-    var best = Traced(Hit(s.t_max, 0.0, 0.0, MISS_ID), 0u);
+    var best = Traced(Hit(s.t_max, 0.0, 0.0, MISS_ID), 0u, 0u);
     if (rparams.first_chunk == 0u) {
         let c = ray_carried(r);
         if (c.hit.id != MISS_ID) {

@@ -44,7 +44,7 @@ fn resume_rays(@builtin(global_invocation_id) gid: vec3<u32>) {
     let s = ray_setup(rays[r]);
     var l = lane(s.o, s.dir, s.t_min, s.t_max, Hit(0.0, 0.0, 0.0, 0u));
     l.best = ray_carried(r);
-    let next = resume_walk(&l, node, resume.head.resume_budget);
+    let next = resume_walk(&l, r, node, resume.head.resume_budget);
     resume_set(r, next);
     if (next == BVH_DONE) {
         ray_finish(r, l.best, s);

@@ -79,9 +79,11 @@ fn in_range(h: Isect, t_min: f32, t_max: f32) -> bool {
 }
 
 // What `trace()` returns (src/shaders/mod.rs, the traversal interface): the nearest hit, with
-// the ORIGINAL triangle id, and the index of its triangle in the traversal's own triangle
-// buffer (`load_tri`), for the caller's normal.
+// the ORIGINAL triangle id, the index of its triangle in the traversal's own triangle buffer
+// (`load_tri`), and in two levels the slot of its instance, for the caller's normal
+// (`world_normal`).
 struct Traced {
     hit: Hit,
     slot: u32,
+    inst: u32,
 }

@@ -5,8 +5,9 @@
 // structs field by field (32-byte rays and hits, 64-byte parameters).
 //
 // Between dispatches (triangle chunks, or a BVH walk's continuation) a ray's nearest hit is
-// carried in the output buffer itself (t along the unit direction, u, v, id, and in `flags` the
-// traversal's slot of the hit); the dispatch that finishes the ray writes the final values.
+// carried in the output buffer itself (t along the unit direction, u, v, id, in `flags` the
+// traversal's slot of the hit and in n.x the bits of its instance slot); the dispatch that
+// finishes the ray writes the final values.
 
 struct RayParams {
     ray_first: u32,
@@ -91,13 +92,14 @@ fn ray_miss(flags: u32) -> RayHit {
 
 // Ray r's nearest hit so far, kept for the next dispatch (the carry form above).
 fn ray_carry(r: u32, traced: Traced) {
-    out_hits[r] = RayHit(traced.hit.t, traced.hit.u, traced.hit.v, traced.hit.id, vec3<f32>(0.0), traced.slot);
+    let inst = vec3<f32>(bitcast<f32>(traced.inst), 0.0, 0.0);
+    out_hits[r] = RayHit(traced.hit.t, traced.hit.u, traced.hit.v, traced.hit.id, inst, traced.slot);
 }
 
 // The carried hit of ray r, with its slot.
 fn ray_carried(r: u32) -> Traced {
     let c = out_hits[r];
-    return Traced(Hit(c.t, c.u, c.v, c.id), c.flags);
+    return Traced(Hit(c.t, c.u, c.v, c.id), c.flags, bitcast<u32>(c.n.x));
 }
 
 // Ray r's final hit: t in units of the given direction, the geometric normal, or a miss.
@@ -111,6 +113,6 @@ fn ray_finish(r: u32, traced: Traced, s: RaySetup) {
     let a = load_pos(tri.x);
     let b = load_pos(tri.y);
     let c = load_pos(tri.z);
-    let n = normalize(cross(b - a, c - a));
+    let n = normalize(world_normal(traced, cross(b - a, c - a)));
     out_hits[r] = RayHit((best.t / s.l) / s.m, best.u, best.v, best.id, n, 0u);
 }

@@ -19,13 +19,16 @@ struct ResumeHead {
     // continuation dispatch (bvh_resume.wgsl).
     walk_budget: u32,
     resume_budget: u32,
+    // Rays of the view or batch: in two levels, `next[rays + i]` holds ray i's top-level leaf
+    // while its continuation is inside an instance (tlas_resume.wgsl).
+    rays: u32,
     _pad0: u32,
-    _pad1: u32,
 }
 
 struct Resume {
     head: ResumeHead,
     // Per ray (pixel y * width + x, or ray index): the node its continuation starts at, or
-    // BVH_DONE. Written by the first pass for every ray it covers.
+    // BVH_DONE. Written by the first pass for every ray it covers. In two levels, a second
+    // `rays` words follow (see `rays`).
     next: array<u32>,
 }

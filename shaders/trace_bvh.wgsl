@@ -25,13 +25,9 @@ fn packet_leaf(p: ptr<function, Packet>, first: u32, end: u32) {
     (*p).lane.best = lane_leaf((*p).lane, first, end, true);
 }
 
-// One ray's walk within a step budget: its nearest hit so far and whether the walk finished
-// (bvh_walk.wgsl, the budget). The BVH's entry points call this with their budget.
-struct Walked {
-    traced: Traced,
-    finished: bool,
-}
-
+// One ray's walk within a step budget (bvh_walk.wgsl, the budget): its nearest hit so far and
+// whether the walk finished (`Walked`, bvh_lane.wgsl). The BVH's entry points call this with
+// their budget.
 fn trace_budgeted(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32, start: Hit, budget: u32) -> Walked {
     var p: Packet;
     p.lane = lane(o, d, t_min, t_max, start);
@@ -46,4 +42,9 @@ fn trace_budgeted(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32, start: Hit
 // unfinished rays the host's continuation completes.
 fn trace(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32, start: Hit, span: vec2<u32>) -> Traced {
     return trace_budgeted(o, d, t_min, t_max, start, 0xffffffffu).traced;
+}
+
+// The world-space form of normal `n` of the triangle in `t.slot`: one BVH is in world space.
+fn world_normal(t: Traced, n: vec3<f32>) -> vec3<f32> {
+    return n;
 }

@@ -23,5 +23,10 @@ fn trace(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32, start: Hit, span: v
             best = Hit(h.t, h.u, h.v, i);
         }
     }
-    return Traced(best, best.id);
+    return Traced(best, best.id, 0u);
+}
+
+// The world-space form of normal `n` of the triangle in `t.slot`: the list is in world space.
+fn world_normal(t: Traced, n: vec3<f32>) -> vec3<f32> {
+    return n;
 }

@@ -508,6 +508,68 @@ fn sah_cost(nodes: &[BvhNode], cfg: &BuildConfig) -> f64 {
     }
 }
 
+/// A tree over boxes: nodes (leaves index `order`), `order[k]` = the box at leaf position k,
+/// the largest coordinate magnitude, and the statistics (no build time).
+pub(crate) struct BuiltBoxes {
+    pub nodes: Vec<BvhNode>,
+    pub order: Vec<u32>,
+    pub scale: f32,
+    pub stats: BuildStats,
+}
+
+/// The binned-SAH build over `n` boxes given by `bounds(i)` = (min, max): what [`build`] does
+/// for triangles, and the two-level top does for instances (`max_leaf` 1: one per leaf).
+pub(crate) fn build_boxes(
+    n: usize,
+    bounds: impl Fn(usize) -> (Vec3, Vec3) + Sync,
+    cfg: &BuildConfig,
+) -> BuiltBoxes {
+    let par = cfg.parallel;
+    let prim = |id: usize| {
+        let (min, max) = bounds(id);
+        let bounds = Aabb { min, max };
+        PrimRef {
+            bounds,
+            centroid: (bounds.min + bounds.max) * 0.5,
+            id: id as u32,
+        }
+    };
+    let mut prims: Vec<PrimRef> = if par {
+        (0..n).into_par_iter().map(prim).collect()
+    } else {
+        (0..n).map(prim).collect()
+    };
+    let ctx = Ctx { cfg: *cfg };
+    let mut nodes = Vec::new();
+    let mut counts = Counts::default();
+    let mut scale = 0.0f32;
+    if n == 0 {
+        // A leaf with nothing: the traversal handles it like any other.
+        nodes.push(BvhNode::leaf(Vec3::ZERO, Vec3::ZERO, 0, 0));
+    } else {
+        let (root, _) = bounds_of(&prims, par);
+        scale = root.min.abs().max(root.max.abs()).max_element();
+        let (part, c) = ctx.build_part(&mut prims, 0, 0, root);
+        counts = c;
+        part.emit(&mut nodes);
+    }
+    let stats = BuildStats {
+        build_time: Default::default(),
+        node_count: nodes.len(),
+        leaf_count: nodes.iter().filter(|n| n.is_leaf()).count(),
+        depth: counts.depth,
+        depth_fallbacks: counts.depth_fallbacks,
+        index_median_splits: counts.index_median_splits,
+        sah_cost: sah_cost(&nodes, cfg),
+    };
+    BuiltBoxes {
+        nodes,
+        order: prims.iter().map(|p| p.id).collect(),
+        scale,
+        stats,
+    }
+}
+
 pub(super) fn build(geom: &Geometry, cfg: &BuildConfig) -> Result<Bvh> {
     cfg.validate()?;
     let n = geom.triangles.len();
@@ -529,55 +591,17 @@ pub(super) fn build(geom: &Geometry, cfg: &BuildConfig) -> Result<Bvh> {
         )));
     }
     let start = Instant::now();
-    let par = cfg.parallel;
-    let prim = |id: usize| {
+    let boxes = |id: usize| {
         let [a, b, c] = geom.triangle(id);
-        let bounds = Aabb {
-            min: a.min(b).min(c),
-            max: a.max(b).max(c),
-        };
-        PrimRef {
-            bounds,
-            centroid: (bounds.min + bounds.max) * 0.5,
-            id: id as u32,
-        }
+        (a.min(b).min(c), a.max(b).max(c))
     };
-    let mut prims: Vec<PrimRef> = if par {
-        (0..n).into_par_iter().map(prim).collect()
-    } else {
-        (0..n).map(prim).collect()
-    };
-
-    let ctx = Ctx { cfg: *cfg };
-    let mut nodes = Vec::new();
-    let mut counts = Counts::default();
-    let mut scene_scale = 0.0f32;
-    if n == 0 {
-        // A leaf with no triangles: the traversal handles it like any other.
-        nodes.push(BvhNode::leaf(Vec3::ZERO, Vec3::ZERO, 0, 0));
-    } else {
-        let (root, _) = bounds_of(&prims, par);
-        scene_scale = root.min.abs().max(root.max.abs()).max_element();
-        let (part, c) = ctx.build_part(&mut prims, 0, 0, root);
-        counts = c;
-        part.emit(&mut nodes);
-    }
-    let triangles = prims
-        .iter()
-        .map(|p| geom.triangles[p.id as usize])
+    let built = build_boxes(n, boxes, cfg);
+    let triangles = (built.order.iter())
+        .map(|&id| geom.triangles[id as usize])
         .collect();
-    let original_ids = prims.iter().map(|p| p.id).collect();
-    let build_time = start.elapsed();
-
-    let stats = BuildStats {
-        build_time,
-        node_count: nodes.len(),
-        leaf_count: nodes.iter().filter(|n| n.is_leaf()).count(),
-        depth: counts.depth,
-        depth_fallbacks: counts.depth_fallbacks,
-        index_median_splits: counts.index_median_splits,
-        sah_cost: sah_cost(&nodes, cfg),
-    };
+    let mut stats = built.stats;
+    stats.build_time = start.elapsed();
+    let (nodes, original_ids, scene_scale) = (built.nodes, built.order, built.scale);
     debug_assert!(stats.depth as usize <= MAX_STACK);
     Ok(Bvh {
         nodes,

@@ -13,6 +13,7 @@ pub mod config;
 pub mod escape;
 pub mod policy;
 pub mod ray_box;
+pub mod two_level;
 pub mod validate;
 
 use glam::Vec3;
@@ -24,6 +25,7 @@ pub use config::{BuildConfig, BuildStats};
 pub use escape::{escapes, ESCAPE_DONE};
 pub use policy::{Accel, AUTO_BVH_MIN_TRIANGLES};
 pub use ray_box::RayBox;
+pub use two_level::{TlInstance, TlMesh, TwoLevel};
 pub use validate::{BvhError, CheckedBvh};
 
 /// WGSL declarations mirroring this module: the node struct, the constants and the ray/box

@@ -17,7 +17,11 @@ pub struct BvhParams {
     pub node_split: u32,
     pub tri_split: u32,
     pub vert_split: u32,
-    pub _pad: [u32; 3],
+    /// Two levels: nodes `0..tlas_nodes` are the top level's (0 over one BVH).
+    pub tlas_nodes: u32,
+    /// Two levels: the instances the top level holds.
+    pub instance_count: u32,
+    pub _pad: u32,
 }
 
 /// One BVH node, exactly as stored in the GPU buffer (layout and meaning: [`crate::accel::bvh`]).
@@ -72,7 +76,7 @@ impl BvhNode {
 }
 
 pub(super) fn bvh_params_fields() -> Vec<(&'static str, usize)> {
-    super::fields!(BvhParams: scene_scale, node_count, node_split, tri_split, vert_split)
+    super::fields!(BvhParams: scene_scale, node_count, node_split, tri_split, vert_split, tlas_nodes, instance_count)
 }
 
 pub(super) fn bvh_node_fields() -> Vec<(&'static str, usize)> {

@@ -9,6 +9,7 @@ mod bvh;
 mod cast;
 #[cfg(feature = "lab")]
 mod count;
+mod instance;
 mod rays;
 mod resume;
 
@@ -16,6 +17,7 @@ pub use bvh::{BvhNode, BvhParams};
 pub use cast::{CastParams, Hit};
 #[cfg(feature = "lab")]
 pub use count::{CountOut, CountParams};
+pub use instance::{GpuInstance, INSTANCE_MIRRORED};
 pub use rays::{RayDesc, RayHit, RayParams, HIT_BYTES, RAY_BYTES, RAY_INVALID};
 pub use resume::{ResumeHead, RESUME_HEAD_BYTES};
 
@@ -41,6 +43,8 @@ pub enum Module {
     Bvh,
     /// `shaders::rays_module(m)` (rays_common.wgsl).
     Rays,
+    /// `shaders::tlas_module(m)` (tlas_bindings.wgsl).
+    TwoLevel,
     /// `shaders::compose(m, shaders::CAST_COUNT)` (cast_count.wgsl).
     Count,
 }
@@ -82,6 +86,11 @@ pub fn mirrors() -> Vec<Mirror> {
         Mirror::of::<BvhParams>("BvhParams", Module::Bvh, bvh::bvh_params_fields()),
         Mirror::of::<BvhNode>("BvhNode", Module::Bvh, bvh::bvh_node_fields()),
         Mirror::of::<ResumeHead>("ResumeHead", Module::Bvh, resume::resume_head_fields()),
+        Mirror::of::<GpuInstance>(
+            "TlInstance",
+            Module::TwoLevel,
+            instance::gpu_instance_fields(),
+        ),
     ];
     #[cfg(feature = "lab")]
     v.extend([

@@ -16,7 +16,10 @@ pub struct ResumeHead {
     pub walk_budget: u32,
     /// Steps per ray of a continuation dispatch.
     pub resume_budget: u32,
-    pub _pad: [u32; 2],
+    /// Rays of the view or batch; in two levels a second `rays` words follow the per-ray
+    /// nodes (each ray's top-level leaf while it is inside an instance).
+    pub rays: u32,
+    pub _pad: u32,
 }
 
 /// Bytes of the header in front of the per-ray states.
@@ -34,5 +37,6 @@ pub(super) fn resume_head_fields() -> Vec<(&'static str, usize)> {
             "resume_budget",
             std::mem::offset_of!(ResumeHead, resume_budget),
         ),
+        ("rays", std::mem::offset_of!(ResumeHead, rays)),
     ]
 }

@@ -22,10 +22,13 @@ pub const BVH_LAST: u32 = 12;
 pub const ESCAPES: u32 = 13;
 /// The pass's resume state (`resume`, `read_write`): a BVH pass's own buffer.
 pub const RESUME: u32 = 14;
+/// A two-level scene's instances (`instances`, `tlas_bindings.wgsl`); a one-level BVH scene
+/// binds a dummy that no module reads, so both share one layout.
+pub const INSTANCES: u32 = 15;
 
 /// Every binding of a cast module: the name its global has in every module, or `None` where
 /// each entry point names its own (parameters and output).
-pub const CAST: [(u32, Option<&str>); 15] = [
+pub const CAST: [(u32, Option<&str>); 16] = [
     (PARAMS, None),
     (POSITIONS, Some("positions")),
     (TRIANGLES, Some("triangles")),
@@ -41,6 +44,7 @@ pub const CAST: [(u32, Option<&str>); 15] = [
     (12, Some("positions1")),
     (ESCAPES, Some("escapes")),
     (RESUME, Some("resume")),
+    (INSTANCES, Some("instances")),
 ];
 
 /// The arm pass's bindings: the resume state, then the continuation's indirect arguments.

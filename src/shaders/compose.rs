@@ -6,8 +6,10 @@ use super::Intersector;
 use crate::methods::Method;
 
 /// The BVH pieces every BVH module shares: node layout and slab test, the resume state,
-/// bindings 6..=14, the walk.
-const BVH_BASE: [&str; 4] = [BVH_NODES, RESUME_STATE, BVH_BINDINGS, BVH_WALK];
+/// bindings 6..=14, a lane's tests.
+const BVH_COMMON: [&str; 4] = [BVH_NODES, RESUME_STATE, BVH_BINDINGS, BVH_LANE];
+/// [`BVH_COMMON`] and the one-level stack walk.
+const BVH_BASE: [&str; 5] = [BVH_NODES, RESUME_STATE, BVH_BINDINGS, BVH_LANE, BVH_WALK];
 
 /// A traversal: what defines `trace()` (and `load_tri`, `load_pos`) in a module.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -16,6 +18,8 @@ pub enum Traversal {
     List,
     /// The BVH, one ray per walk (`trace_bvh.wgsl` over `bvh_walk.wgsl`, bindings 6..=14).
     Bvh,
+    /// Two levels, one ray per walk (`tlas_walk.wgsl`, bindings 6..=15).
+    TwoLevel,
 }
 
 impl Traversal {
@@ -24,6 +28,7 @@ impl Traversal {
         match self {
             Traversal::List => vec![TRACE_LIST],
             Traversal::Bvh => [&BVH_BASE[..], &[BVH_WALK_LOCAL, TRACE_BVH]].concat(),
+            Traversal::TwoLevel => [&BVH_COMMON[..], &[TLAS_BINDINGS, TLAS_WALK]].concat(),
         }
     }
 }
@@ -68,6 +73,27 @@ pub fn bvh_resume_module(method: impl Into<Intersector>) -> String {
         Traversal::Bvh,
         &format!("{BVH_RESUME}\n{CAST_BVH_RESUME}"),
     )
+}
+
+/// The two-level cast module for `method` (entry point `cast_bvh`): `cast_bvh.wgsl` over
+/// [`Traversal::TwoLevel`], one ray per invocation.
+pub fn tlas_module(method: impl Into<Intersector>) -> String {
+    compose_traced(method, Traversal::TwoLevel, CAST_BVH)
+}
+
+/// The two-level continuation (entry point `resume_bvh`): `tlas_resume.wgsl`.
+pub fn tlas_resume_module(method: impl Into<Intersector>) -> String {
+    compose_traced(
+        method,
+        Traversal::TwoLevel,
+        &format!("{TLAS_RESUME}\n{CAST_BVH_RESUME}"),
+    )
+}
+
+/// The ray-batch module over a two-level scene (entry points `cast_rays_bvh`, `resume_rays`).
+pub fn rays_tlas_module(method: impl Into<Intersector>) -> String {
+    let entry = format!("{TLAS_RESUME}\n{RAYS_COMMON}\n{CAST_RAYS_BVH}");
+    compose_traced(method, Traversal::TwoLevel, &entry)
 }
 
 /// The arm pass between continuation dispatches (entry point `arm_resume`): the resume
@@ -125,7 +151,7 @@ type ModuleFn = fn(Intersector) -> String;
 /// Every per-method module of `method` with a label (`entry+name`), for validation tests.
 pub fn modules_of(method: impl Into<Intersector>) -> Vec<(String, String)> {
     let x = method.into();
-    let per_method: [(&str, ModuleFn); 8] = [
+    let per_method: [(&str, ModuleFn); 11] = [
         ("cast_brute", cast_module),
         ("cast_count", count_module),
         ("cast_bvh", bvh_module),
@@ -134,6 +160,9 @@ pub fn modules_of(method: impl Into<Intersector>) -> Vec<(String, String)> {
         ("cast_bvh_quad", bvh_quad_module),
         ("cast_rays", rays_module),
         ("cast_rays_bvh", rays_bvh_module),
+        ("cast_tlas", tlas_module),
+        ("cast_tlas_resume", tlas_resume_module),
+        ("cast_rays_tlas", rays_tlas_module),
     ];
     per_method
         .iter()
@@ -190,8 +219,10 @@ mod tests {
         };
         let list = parse(Traversal::List);
         let bvh = parse(Traversal::Bvh);
-        for name in ["trace", "load_tri", "load_pos"] {
+        let two = parse(Traversal::TwoLevel);
+        for name in ["trace", "load_tri", "load_pos", "world_normal"] {
             assert_eq!(signature(&list, name), signature(&bvh, name), "{name}");
+            assert_eq!(signature(&list, name), signature(&two, name), "{name}");
         }
         let (args, result) = signature(&list, "trace");
         assert_eq!(result, "Traced");

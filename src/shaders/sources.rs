@@ -41,6 +41,15 @@ pub const RAY_QUERY: &str = include_str!("../../shaders/ray_query.wgsl");
 
 /// Traversal: the plain triangle list (`trace`, `load_tri`, `load_pos`).
 pub const TRACE_LIST: &str = include_str!("../../shaders/trace_list.wgsl");
+/// One ray's state in a BVH walk and its tests (`Lane`, `lane_entry`, `lane_keep`,
+/// `lane_test`, `lane_leaf`), shared by one- and two-level walks.
+pub const BVH_LANE: &str = include_str!("../../shaders/bvh_lane.wgsl");
+/// Two levels: the instances (binding 15) and a lane's move into and out of one.
+pub const TLAS_BINDINGS: &str = include_str!("../../shaders/tlas_bindings.wgsl");
+/// Traversal: two levels, one ray per walk (`trace`, `trace_budgeted`).
+pub const TLAS_WALK: &str = include_str!("../../shaders/tlas_walk.wgsl");
+/// The stackless, resumable two-level walk (`resume_walk`).
+pub const TLAS_RESUME: &str = include_str!("../../shaders/tlas_resume.wgsl");
 /// Traversal: the BVH, one ray per walk (`trace` over [`BVH_WALK`]).
 pub const TRACE_BVH: &str = include_str!("../../shaders/trace_bvh.wgsl");
 /// The BVH's bindings 6..=14 and its split-array loads (`load_node`, `load_tri`, `load_pos`).

@@ -20,7 +20,8 @@ use crate::layout::BvhParams;
 // The numbers come from the shaders' side, where a test checks every composed module against
 // them: the host binds what the WGSL declares, by construction.
 pub use crate::shaders::binding_map::{
-    BVH_FIRST, BVH_LAST, ESCAPES, OUTPUT, PARAMS, POSITIONS, RAYS, RESUME, TRIANGLES, TRI_DATA,
+    BVH_FIRST, BVH_LAST, ESCAPES, INSTANCES, OUTPUT, PARAMS, POSITIONS, RAYS, RESUME, TRIANGLES,
+    TRI_DATA,
 };
 
 /// What a pass binds beyond the scene (bindings 1, 2, 4 and, for a BVH, 6..=12).
@@ -91,6 +92,7 @@ pub fn bvh_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
     v.extend((BVH_FIRST + 1..=BVH_LAST).map(|b| storage_entry(b, true)));
     v.push(storage_entry(ESCAPES, true));
     v.push(storage_entry(RESUME, false));
+    v.push(storage_entry(INSTANCES, true));
     v
 }
 

@@ -37,6 +37,16 @@ struct Prepared {
     plan: Plan,
     /// The scene's generation the bind groups were built at.
     scene: Stamp,
+    /// Whether the scene is two-level: the BVH dispatches run [`TwoLevelPipelines`].
+    two_level: bool,
+}
+
+/// The two-level first pass and continuation (`shaders::tlas_module`,
+/// `shaders::tlas_resume_module`), made by the first `prepare` with a two-level scene: not in
+/// `new`, because each pipeline costs a shader compile and most casters never see one.
+pub(crate) struct TwoLevelPipelines {
+    pub first: wgpu::ComputePipeline,
+    pub resume: wgpu::ComputePipeline,
 }
 
 /// Tuvcast's compute pipelines plus per-view scratch buffers (grown as needed, reused).
@@ -50,6 +60,10 @@ pub struct RayCaster {
     /// The BVH continuation (`resume_bvh`), the same for every kernel.
     bvh_resume: wgpu::ComputePipeline,
     resolve: wgpu::ComputePipeline,
+    /// Made on first use (see [`TwoLevelPipelines`]).
+    two_level: Option<TwoLevelPipelines>,
+    /// The intersector the pipelines run (for the two-level ones made later).
+    intersector: Intersector,
     params: ParamSlots,
     hits: Scratch,
     resume: Resume,
@@ -116,6 +130,8 @@ impl RayCaster {
             bvh,
             bvh_resume,
             resolve,
+            two_level: None,
+            intersector: m,
             params: ParamSlots::new("tuvcast params"),
             hits: Scratch::new("tuvcast hits", wgpu::BufferUsages::STORAGE),
             resume,
@@ -147,12 +163,21 @@ impl RayCaster {
         opts: &RenderOptions,
     ) -> Result<&Plan> {
         let (w, h) = self.validate(device, scene, camera, targets, opts)?;
+        let two_level = scene.is_two_level();
+        if two_level && self.two_level.is_none() {
+            self.two_level = Some(two_level_pipelines(device, self.intersector)?);
+        }
         let n = scene.triangle_count;
         let o = &self.opts;
         let bvh_nodes = scene.bvh_info().map(|b| b.node_count as u64);
-        let plan = if let Some(nodes) = bvh_nodes {
-            let g = o.bvh_kernel.group_pixels();
-            let resumes = resume_dispatches(nodes, n as u64, o.bvh_budget);
+        let plan = if bvh_nodes.is_some() {
+            // The two-level first pass is the one-ray kernel: one pixel per invocation.
+            let g = if two_level {
+                BvhKernel::Plain.group_pixels()
+            } else {
+                o.bvh_kernel.group_pixels()
+            };
+            let resumes = resume_dispatches(scene.walk_steps(), 0, o.bvh_budget);
             Plan::bvh(w, h, n, o.max_bvh_pixels_per_dispatch, g, resumes)
         } else {
             Plan::brute(w, h, n, o.max_chunk, o.max_tests_per_dispatch)
@@ -169,14 +194,14 @@ impl RayCaster {
             ],
             walk_budget: walk_budget(o.bvh_budget, device.adapter_info().subgroup_max_size),
             resume_budget: o.bvh_budget,
+            rays: w * h,
             ..Default::default()
         };
-        let rays = w as u64 * h as u64;
         let (params, hits, resume) = scoped(device, wgpu::ErrorFilter::OutOfMemory, what, || {
             Ok((
                 self.params.write(device, queue, &slots),
                 self.hits.ensure(device, hits_size),
-                bvh_nodes.map(|_| self.resume.prepare(device, queue, rays, head)),
+                bvh_nodes.map(|_| self.resume.prepare(device, queue, head, two_level)),
             ))
         })?;
 
@@ -188,6 +213,7 @@ impl RayCaster {
             resume,
             plan,
             scene: scene.stamp(),
+            two_level,
         });
         Ok(&self.prepared.as_ref().unwrap().plan)
     }
@@ -217,9 +243,10 @@ impl RayCaster {
         entries.extend(scene.bind_entries());
         let state = resume.as_ref().map(|r| r.state.clone());
         entries.extend(state.as_ref().map(resume_entry));
-        let (label, pipeline) = match &self.bvh {
-            Some(p) if scene.is_bvh() => ("tuvcast cast bvh", p),
-            _ => ("tuvcast cast", &self.brute),
+        let (label, pipeline, resume_pipeline) = match (&self.two_level, &self.bvh) {
+            (Some(t), _) if scene.is_two_level() => ("tuvcast cast tlas", &t.first, &t.resume),
+            (_, Some(p)) if scene.is_bvh() => ("tuvcast cast bvh", p, &self.bvh_resume),
+            _ => ("tuvcast cast", &self.brute, &self.bvh_resume),
         };
         let group = |label: &str, pipeline: &wgpu::ComputePipeline| {
             device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -229,7 +256,7 @@ impl RayCaster {
             })
         };
         let cast_bg = group(label, pipeline);
-        let resume = resume.map(|r| (group("tuvcast cast bvh resume", &self.bvh_resume), r));
+        let resume = resume.map(|r| (group("tuvcast cast bvh resume", resume_pipeline), r));
         let views = [targets.depth, targets.bary, targets.ids]
             .map(|t| t.create_view(&wgpu::TextureViewDescriptor::default()));
         let mut entries = vec![entry(0, params_binding), entry(1, hits.as_entire_binding())];
@@ -280,7 +307,7 @@ impl RayCaster {
                 "image {w}x{h} needs a {need}-byte hit buffer, above the device's max_storage_buffer_binding_size of {max}"
             )));
         }
-        if scene.is_bvh() && self.bvh.is_none() {
+        if scene.is_bvh() && !scene.is_two_level() && self.bvh.is_none() {
             return Err(Error::DeviceLimit(
                 "BvhKernel::Subgroup needs wgpu::Features::SUBGROUP, which this device lacks"
                     .into(),
@@ -342,6 +369,14 @@ impl RayCaster {
                     continue;
                 }
                 Kernel::Brute => &self.brute,
+                Kernel::Bvh | Kernel::Resume if p.two_level => {
+                    let t = self.two_level.as_ref().ok_or_else(no_bvh)?;
+                    if d.kernel == Kernel::Bvh {
+                        &t.first
+                    } else {
+                        &t.resume
+                    }
+                }
                 Kernel::Bvh => self
                     .bvh
                     .as_ref()
@@ -397,6 +432,30 @@ fn bvh_pipeline(
     };
     let entries = pass_layout_entries(PARAMS_BYTES, Output::Hits, true);
     Some(compute_pipeline(device, label, &source, entry, &entries))
+}
+
+/// The two-level pipelines of `m` (see [`TwoLevelPipelines`]).
+fn two_level_pipelines(device: &wgpu::Device, m: Intersector) -> Result<TwoLevelPipelines> {
+    let what = || format!("creating the {} two-level pipelines", m.name());
+    scoped(device, wgpu::ErrorFilter::Validation, what, || {
+        let entries = pass_layout_entries(PARAMS_BYTES, Output::Hits, true);
+        Ok(TwoLevelPipelines {
+            first: compute_pipeline(
+                device,
+                "tuvcast cast tlas",
+                &shaders::tlas_module(m),
+                "cast_bvh",
+                &entries,
+            ),
+            resume: compute_pipeline(
+                device,
+                "tuvcast cast tlas resume",
+                &shaders::tlas_resume_module(m),
+                "resume_bvh",
+                &entries,
+            ),
+        })
+    })
 }
 
 /// Bytes of the carried-hits buffer of a `w × h` view (at least 16: no zero-sized bindings).

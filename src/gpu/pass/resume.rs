@@ -52,21 +52,22 @@ impl Resume {
         self.state.bytes()
     }
 
-    /// Bytes of the state of `rays` rays.
-    pub fn state_bytes(rays: u64) -> u64 {
-        RESUME_HEAD_BYTES + 4 * rays.max(1)
+    /// Bytes of the state of `rays` rays: one word each, two for a two-level scene (the
+    /// top-level leaf a ray is inside, shaders/tlas_resume.wgsl).
+    pub fn state_bytes(rays: u64, two_level: bool) -> u64 {
+        RESUME_HEAD_BYTES + 4 * rays.max(1) * if two_level { 2 } else { 1 }
     }
 
-    /// A state buffer for `rays` rays, its header written with `queue` (nothing pending), and
-    /// the arm pass's bind group.
+    /// A state buffer for `head.rays` rays (two words each where `two_level`), its header
+    /// written with `queue` (nothing pending), and the arm pass's bind group.
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        rays: u64,
         head: ResumeHead,
+        two_level: bool,
     ) -> ResumeBinding {
-        let state = self.state.ensure(device, Self::state_bytes(rays));
+        let state = (self.state).ensure(device, Self::state_bytes(head.rays as u64, two_level));
         queue.write_buffer(&state, 0, bytemuck::bytes_of(&head));
         let arm_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tuvcast resume arm"),

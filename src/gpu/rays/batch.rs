@@ -30,6 +30,24 @@ struct PreparedBatch {
     resume: Option<(wgpu::BindGroup, ResumeBinding)>,
     /// The scene's generation the bind group was built at.
     scene: Stamp,
+    /// Whether the scene is two-level (the BVH steps run the two-level pipelines).
+    two_level: bool,
+}
+
+/// A BVH batch's first pass and continuation.
+struct BvhPair {
+    first: wgpu::ComputePipeline,
+    resume: wgpu::ComputePipeline,
+}
+
+impl BvhPair {
+    /// `module`'s `cast_rays_bvh` and `resume_rays`.
+    fn new(device: &wgpu::Device, module: &str) -> BvhPair {
+        BvhPair {
+            first: rays_pipeline(device, module, "cast_rays_bvh", true),
+            resume: rays_pipeline(device, module, "resume_rays", true),
+        }
+    }
 }
 
 /// The ray-batch pipelines (plain list and BVH) plus their parameter buffer (grown as needed,
@@ -41,9 +59,12 @@ struct PreparedBatch {
 pub struct RayBatch {
     opts: RayCasterOptions,
     pipeline: wgpu::ComputePipeline,
-    bvh_pipeline: wgpu::ComputePipeline,
-    /// The BVH continuation (`resume_rays`, [`crate::gpu::plan`], the budget).
-    bvh_resume: wgpu::ComputePipeline,
+    /// The BVH first pass and its continuation (`resume_rays`, [`crate::gpu::plan`], the
+    /// budget).
+    bvh: BvhPair,
+    /// The same over two levels, made by the first `prepare` with a two-level scene (a
+    /// shader compile each, which most batches never need).
+    two_level: Option<BvhPair>,
     params: ParamSlots,
     resume: Resume,
     prepared: Option<PreparedBatch>,
@@ -56,21 +77,18 @@ impl RayBatch {
         opts.validate()?;
         let m = opts.method;
         let what = || format!("creating the {} ray-batch pipelines", m.name());
-        let (pipeline, bvh_pipeline, bvh_resume, resume) =
-            scoped(device, wgpu::ErrorFilter::Validation, what, || {
-                let bvh = shaders::rays_bvh_module(m);
-                Ok((
-                    rays_pipeline(device, &shaders::rays_module(m), "cast_rays", false),
-                    rays_pipeline(device, &bvh, "cast_rays_bvh", true),
-                    rays_pipeline(device, &bvh, "resume_rays", true),
-                    Resume::new(device),
-                ))
-            })?;
+        let (pipeline, bvh, resume) = scoped(device, wgpu::ErrorFilter::Validation, what, || {
+            Ok((
+                rays_pipeline(device, &shaders::rays_module(m), "cast_rays", false),
+                BvhPair::new(device, &shaders::rays_bvh_module(m)),
+                Resume::new(device),
+            ))
+        })?;
         Ok(RayBatch {
             opts,
             pipeline,
-            bvh_pipeline,
-            bvh_resume,
+            bvh,
+            two_level: None,
             params: ParamSlots::new("tuvcast ray params"),
             resume,
             prepared: None,
@@ -115,8 +133,17 @@ impl RayBatch {
                 steps: Vec::new(),
                 resume: None,
                 scene: scene.stamp(),
+                two_level: false,
             });
             return Ok(());
+        }
+        let two_level = scene.is_two_level();
+        if two_level && self.two_level.is_none() {
+            let m = self.opts.method;
+            let what = || format!("creating the {} two-level ray-batch pipelines", m.name());
+            self.two_level = Some(scoped(device, wgpu::ErrorFilter::Validation, what, || {
+                Ok(BvhPair::new(device, &shaders::rays_tlas_module(m)))
+            })?);
         }
         let bvh = scene.is_bvh();
         let o = &self.opts;
@@ -146,7 +173,7 @@ impl RayBatch {
             .map(|(i, s)| Step::Cast(i, s.groups))
             .collect();
         let resume = match scene.bvh_info() {
-            Some(info) => {
+            Some(_) => {
                 // The continuation over the whole batch (its own slot), after every block.
                 let slot = slots.len() as u32;
                 slots.push(RayParams {
@@ -155,11 +182,7 @@ impl RayBatch {
                     last_chunk: 1,
                     ..Default::default()
                 });
-                let n = resume_dispatches(
-                    info.node_count as u64,
-                    scene.triangle_count as u64,
-                    o.bvh_budget,
-                );
+                let n = resume_dispatches(scene.walk_steps(), 0, o.bvh_budget);
                 for _ in 0..n {
                     steps.extend([Step::Arm, Step::Resume(slot)]);
                 }
@@ -169,18 +192,16 @@ impl RayBatch {
                     groups: [gx, gy, 1],
                     walk_budget: walk_budget(o.bvh_budget, device.adapter_info().subgroup_max_size),
                     resume_budget: o.bvh_budget,
+                    rays: count,
                     ..Default::default()
                 };
-                Some(self.resume.prepare(device, queue, count as u64, head))
+                Some(self.resume.prepare(device, queue, head, two_level))
             }
             None => None,
         };
         let params = self.params.write(device, queue, &slots);
-        let pipeline = if bvh {
-            &self.bvh_pipeline
-        } else {
-            &self.pipeline
-        };
+        let pair = self.pair(two_level);
+        let pipeline = if bvh { &pair.first } else { &self.pipeline };
         let mut entries = vec![
             entry(0, slot_binding::<RayParams>(&params)),
             entry(OUTPUT, prefix(hits, count as u64 * HIT_BYTES)),
@@ -197,14 +218,23 @@ impl RayBatch {
             })
         };
         let bind_group = group(pipeline);
-        let resume = resume.map(|r| (group(&self.bvh_resume), r));
+        let resume = resume.map(|r| (group(&pair.resume), r));
         self.prepared = Some(PreparedBatch {
             bind_group: Some(bind_group),
             steps,
             resume,
             scene: scene.stamp(),
+            two_level,
         });
         Ok(())
+    }
+
+    /// The BVH pipelines for a one- or two-level scene (the two-level ones once made).
+    fn pair(&self, two_level: bool) -> &BvhPair {
+        match &self.two_level {
+            Some(t) if two_level => t,
+            _ => &self.bvh,
+        }
     }
 
     /// Records the prepared batch's dispatches into `encoder`, in one compute pass.
@@ -220,8 +250,9 @@ impl RayBatch {
             label: Some("tuvcast rays"),
             timestamp_writes: None,
         });
+        let pair = self.pair(p.two_level);
         let cast = if p.resume.is_some() {
-            &self.bvh_pipeline
+            &pair.first
         } else {
             &self.pipeline
         };
@@ -241,7 +272,7 @@ impl RayBatch {
                     cast_bound = false;
                 }
                 (Step::Resume(slot), Some((bg, _))) => {
-                    pass.set_pipeline(&self.bvh_resume);
+                    pass.set_pipeline(&pair.resume);
                     pass.set_bind_group(0, bg, &[offset(slot)]);
                     self.resume.resume(&mut pass);
                     cast_bound = false;

@@ -24,10 +24,10 @@ use std::mem::size_of;
 
 use crate::accel::{escapes, BuildStats, Bvh, CheckedBvh};
 use crate::error::{Error, Result};
-use crate::gpu::kit::bind::{entry, BVH_FIRST};
+use crate::gpu::kit::bind::{entry, BVH_FIRST, INSTANCES};
 use crate::gpu::kit::buffers::binding_max;
 use crate::gpu::kit::{create, scoped, upload_bytes};
-use crate::layout::BvhParams;
+use crate::layout::{BvhNode, BvhParams, GpuInstance};
 use crate::methods::Method;
 use crate::scene::Geometry;
 
@@ -49,7 +49,7 @@ pub struct BvhInfo {
 }
 
 impl BvhInfo {
-    fn new(s: &BuildStats) -> Self {
+    pub(super) fn new(s: &BuildStats) -> Self {
         BvhInfo {
             node_count: s.node_count,
             depth: s.depth,
@@ -70,11 +70,16 @@ pub(crate) struct BvhBuffers {
     pub positions1: wgpu::Buffer,
     /// One escape index per node (`crate::accel::escape`), for the stackless continuation.
     pub escapes: wgpu::Buffer,
+    /// Two levels: the instances by slot (binding 15); one level: a dummy no module reads.
+    pub instances: wgpu::Buffer,
+    /// What `params` holds (two levels rewrite its scale with the instances).
+    pub params_value: BvhParams,
     pub info: BvhInfo,
 }
 
 impl BvhBuffers {
-    /// Bind-group entries 6..=13 (`bvh_bindings.wgsl`; 14, the resume state, is the pass's).
+    /// Bind-group entries 6..=13 and 15 (`bvh_bindings.wgsl`, `tlas_bindings.wgsl`; 14, the
+    /// resume state, is the pass's).
     pub fn bind_entries(&self) -> Vec<wgpu::BindGroupEntry<'_>> {
         let bufs = [
             &self.params,
@@ -86,10 +91,11 @@ impl BvhBuffers {
             &self.positions1,
             &self.escapes,
         ];
-        bufs.into_iter()
-            .zip(BVH_FIRST..)
+        let mut v: Vec<_> = (bufs.into_iter().zip(BVH_FIRST..))
             .map(|(b, binding)| entry(binding, b.as_entire_binding()))
-            .collect()
+            .collect();
+        v.push(entry(INSTANCES, self.instances.as_entire_binding()));
+        v
     }
 }
 
@@ -105,6 +111,8 @@ pub fn bvh_gpu_bytes(vertices: usize, bvh: &Bvh) -> u64 {
 
 /// Bytes per node of the escape indices.
 pub const ESCAPE_BYTES: u64 = 4;
+/// Bytes per instance of a two-level scene ([`GpuInstance`]).
+pub const INSTANCE_BYTES: u64 = size_of::<GpuInstance>() as u64;
 
 /// Largest bytes one storage binding may hold on `device`, rounded down to 256.
 fn binding_limit(device: &wgpu::Device) -> u64 {
@@ -136,6 +144,23 @@ pub(super) struct Uploaded {
     pub buffers: BvhBuffers,
 }
 
+/// What a BVH-walking pass reads, for one BVH or two levels (src/gpu/scene/two_level.rs),
+/// packed for upload: positions, reordered triangles with their flags, nodes, their ids and
+/// escapes, the method's data of the reordered triangles, and the instances (empty for one
+/// level: a dummy is bound).
+pub(super) struct WalkArrays {
+    pub positions: Vec<[f32; 4]>,
+    pub triangles: Vec<[u32; 4]>,
+    pub nodes: Vec<BvhNode>,
+    pub ids: Vec<u32>,
+    pub escapes: Vec<u32>,
+    pub method_data: Vec<[f32; 4]>,
+    pub instances: Vec<GpuInstance>,
+    pub scene_scale: f32,
+    pub tlas_nodes: u32,
+    pub info: BvhInfo,
+}
+
 /// Uploads a BVH checked against its geometry ([`CheckedBvh`]: every index, leaf range and
 /// child in range, the depth recomputed), and `method`'s per-triangle data computed from the
 /// REORDERED triangles (the shader's `intersect` gets the reordered index as `tri`), split
@@ -149,30 +174,6 @@ pub(super) fn upload(
     let (bvh, geometry) = (checked.bvh(), checked.geometry());
     // Finite positions (the indices are the checked BVH's).
     validate(geometry)?;
-    let nv = geometry.positions.len() as u64;
-    let nt = geometry.triangle_count() as u64;
-    let nn = bvh.nodes().len() as u64;
-    if nv > u32::MAX as u64 || nt >= u32::MAX as u64 || nn >= u32::MAX as u64 {
-        return Err(Error::DeviceLimit(format!(
-            "{nv} vertices / {nt} triangles / {nn} nodes: indices are 32-bit"
-        )));
-    }
-    let limit = binding_limit(device);
-    let (node_split, node_bindings) = split("nodes", nn, 32, NODE_BINDINGS, limit)?;
-    let (tri_split, _) = split("triangles", nt, TRIANGLE_BYTES, TRIANGLE_BINDINGS, limit)?;
-    let (vert_split, _) = split("vertices", nv, VERTEX_BYTES, VERTEX_BINDINGS, limit)?;
-    let (_, _) = split("id map", nt, 4, 1, limit)?;
-    // Methods that index per-triangle data (or the flags, `triangles[tri].w`) read one
-    // binding: only scenes whose triangles fit one binding can use them.
-    let indexes_triangles = method.vec4s_per_triangle() > 0 || method == Method::Mt97Cull;
-    if indexes_triangles && nt > tri_split {
-        return Err(Error::DeviceLimit(format!(
-            "the {} method reads per-triangle data from one storage binding, which holds {tri_split} \
-             triangles on this device; this scene has {nt} (use mt, mt97, watertight or mt-f64, whose \
-             data is split over bindings)",
-            method.name()
-        )));
-    }
     let mirrored: Vec<bool> = (bvh.original_ids().iter())
         .map(|&id| geometry.is_mirrored(id as usize))
         .collect();
@@ -186,32 +187,86 @@ pub(super) fn upload(
     } else {
         Vec::new()
     };
-    let (_, _) = split("method data", method_data.len() as u64, 16, 1, limit)?;
-
-    let what = || {
-        format!(
-            "out of memory allocating {} bytes of BVH scene buffers",
-            bvh_gpu_bytes(geometry.positions.len(), bvh)
-        )
+    let arrays = WalkArrays {
+        positions: pack_positions(geometry),
+        triangles: pack_triangles(bvh.triangles(), &mirrored),
+        nodes: bvh.nodes().to_vec(),
+        ids: bvh.original_ids().to_vec(),
+        escapes: escapes(bvh.nodes()),
+        method_data,
+        instances: Vec::new(),
+        scene_scale: bvh.scene_scale(),
+        tlas_nodes: 0,
+        info: BvhInfo::new(bvh.stats()),
     };
+    upload_arrays(device, queue, &arrays, method)
+}
+
+/// Uploads `a` for `method`, each array split over bindings where one is too small; fails
+/// with [`Error::DeviceLimit`] naming the sizes where even the bindings together are.
+pub(super) fn upload_arrays(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    a: &WalkArrays,
+    method: Method,
+) -> Result<Uploaded> {
+    let nv = a.positions.len() as u64;
+    let nt = a.triangles.len() as u64;
+    let nn = a.nodes.len() as u64;
+    if nv > u32::MAX as u64 || nt >= u32::MAX as u64 || nn >= u32::MAX as u64 {
+        return Err(Error::DeviceLimit(format!(
+            "{nv} vertices / {nt} triangles / {nn} nodes: indices are 32-bit"
+        )));
+    }
+    let limit = binding_limit(device);
+    let (node_split, node_bindings) = split("nodes", nn, 32, NODE_BINDINGS, limit)?;
+    let (tri_split, _) = split("triangles", nt, TRIANGLE_BYTES, TRIANGLE_BINDINGS, limit)?;
+    let (vert_split, _) = split("vertices", nv, VERTEX_BYTES, VERTEX_BINDINGS, limit)?;
+    let (_, _) = split("id map", nt, 4, 1, limit)?;
+    let ni = a.instances.len() as u64;
+    let (_, _) = split("instances", ni, INSTANCE_BYTES, 1, limit)?;
+    // The top level is rewritten in place (`set_instance_transforms`): it must lie in the
+    // first node binding.
+    if a.tlas_nodes as u64 > node_split {
+        return Err(Error::DeviceLimit(format!(
+            "the top level's {} nodes do not fit one storage binding ({node_split} nodes)",
+            a.tlas_nodes
+        )));
+    }
+    // Methods that index per-triangle data (or the flags, `triangles[tri].w`) read one
+    // binding: only scenes whose triangles fit one binding can use them.
+    let indexes_triangles = method.vec4s_per_triangle() > 0 || method == Method::Mt97Cull;
+    if indexes_triangles && nt > tri_split {
+        return Err(Error::DeviceLimit(format!(
+            "the {} method reads per-triangle data from one storage binding, which holds {tri_split} \
+             triangles on this device; this scene has {nt} (use mt, mt97, watertight or mt-f64, whose \
+             data is split over bindings)",
+            method.name()
+        )));
+    }
+    let (_, _) = split("method data", a.method_data.len() as u64, 16, 1, limit)?;
+
+    let total = nv * VERTEX_BYTES
+        + nt * (TRIANGLE_BYTES + 4)
+        + nn * (32 + ESCAPE_BYTES)
+        + ni * INSTANCE_BYTES;
+    let what = || format!("out of memory allocating {total} bytes of BVH scene buffers");
     scoped(device, wgpu::ErrorFilter::OutOfMemory, what, || {
-        let pos = pack_positions(geometry);
-        let tris = pack_triangles(bvh.triangles(), &mirrored);
         let [positions, positions1] = two_parts(
             device,
             queue,
             "tuvcast positions",
-            bytemuck::cast_slice(&pos),
+            bytemuck::cast_slice(&a.positions),
             vert_split * VERTEX_BYTES,
         );
         let [triangles, triangles1] = two_parts(
             device,
             queue,
             "tuvcast bvh triangles",
-            bytemuck::cast_slice(&tris),
+            bytemuck::cast_slice(&a.triangles),
             tri_split * TRIANGLE_BYTES,
         );
-        let node_bytes: &[u8] = bytemuck::cast_slice(bvh.nodes());
+        let node_bytes: &[u8] = bytemuck::cast_slice(&a.nodes);
         let per = (node_split * 32) as usize;
         let mut nodes: Vec<wgpu::Buffer> = (0..node_bindings as usize)
             .map(|i| {
@@ -226,31 +281,27 @@ pub(super) fn upload(
         while nodes.len() < NODE_BINDINGS as usize {
             nodes.push(nodes[0].clone());
         }
-        let ids = upload_bytes(
-            device,
-            queue,
-            "tuvcast bvh ids",
-            bytemuck::cast_slice(bvh.original_ids()),
-        );
-        let escapes = upload_bytes(
-            device,
-            queue,
-            "tuvcast bvh escapes",
-            bytemuck::cast_slice(&escapes(bvh.nodes())),
-        );
-        let method_data = upload_bytes(
-            device,
-            queue,
-            "tuvcast method data",
-            bytemuck::cast_slice(&method_data),
-        );
+        let upload = |label, bytes: &[u8]| upload_bytes(device, queue, label, bytes);
+        let ids = upload("tuvcast bvh ids", bytemuck::cast_slice(&a.ids));
+        let escapes = upload("tuvcast bvh escapes", bytemuck::cast_slice(&a.escapes));
+        let method_data = upload("tuvcast method data", bytemuck::cast_slice(&a.method_data));
+        // One level binds a dummy: a binding holds at least one element of what it declares.
+        let dummy = [GpuInstance::default()];
+        let inst: &[GpuInstance] = if a.instances.is_empty() {
+            &dummy
+        } else {
+            &a.instances
+        };
+        let instances = upload("tuvcast instances", bytemuck::cast_slice(inst));
         let params = BvhParams {
-            scene_scale: bvh.scene_scale(),
+            scene_scale: a.scene_scale,
             node_count: nn as u32,
             node_split: node_split as u32,
             tri_split: tri_split as u32,
             vert_split: vert_split as u32,
-            _pad: [0; 3],
+            tlas_nodes: a.tlas_nodes,
+            instance_count: ni as u32,
+            _pad: 0,
         };
         let params_buf = create(
             device,
@@ -265,12 +316,14 @@ pub(super) fn upload(
             method_data,
             buffers: BvhBuffers {
                 params: params_buf,
+                params_value: params,
                 ids,
                 nodes,
                 triangles1,
                 positions1,
                 escapes,
-                info: BvhInfo::new(bvh.stats()),
+                instances,
+                info: a.info,
             },
         })
     })

@@ -5,14 +5,16 @@
 pub mod bvh;
 mod generation;
 pub mod pack;
+pub mod two_level;
 
 pub use bvh::{bvh_gpu_bytes, BvhInfo, NODE_BINDINGS, TRIANGLE_BINDINGS, VERTEX_BINDINGS};
 pub(crate) use generation::Stamp;
 pub use pack::{pack, Packed, TRIANGLE_BYTES, VERTEX_BYTES};
+pub use two_level::TwoLevelBytes;
 
 use generation::Generation;
 
-use crate::accel::{Accel, BuildConfig, Bvh, CheckedBvh};
+use crate::accel::{Accel, BuildConfig, Bvh, CheckedBvh, TwoLevel};
 use crate::error::{Error, Result};
 use crate::gpu::kit::bind::{entry, POSITIONS, TRIANGLES, TRI_DATA};
 use crate::gpu::kit::buffers::{binding_max, create, grown_size};
@@ -96,6 +98,9 @@ pub struct GpuScene {
     /// How the BVH was built, to rebuild it alike on [`GpuScene::update`] (the default for a
     /// BVH the caller built).
     bvh_build: BuildConfig,
+    /// Two levels: the host's structure, kept to rebuild the top level in place
+    /// ([`GpuScene::set_instance_transforms`]).
+    two_level: Option<Box<TwoLevel>>,
 }
 
 const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::COPY_DST);
@@ -143,6 +148,7 @@ impl GpuScene {
                 accel: SceneAccel::List,
                 generation: Generation::default(),
                 bvh_build: BuildConfig::default(),
+                two_level: None,
             })
         })?;
         s.write(queue, &packed);
@@ -171,7 +177,12 @@ impl GpuScene {
         method: Method,
     ) -> Result<GpuScene> {
         match opts.accel.resolve_scene(scene, opts.max_flat_triangles) {
-            Accel::TwoLevel => Err(Error::InvalidArgument("two-level: in progress".into())),
+            Accel::TwoLevel => {
+                let two = TwoLevel::build(scene, &opts.bvh_build)?;
+                let mut s = Self::upload_two_level(device, queue, two, method)?;
+                s.bvh_build = opts.bvh_build;
+                Ok(s)
+            }
             a => {
                 let g = scene.geometry_within(opts.max_flat_triangles, opts.max_flat_vertices)?;
                 let flat = UploadOptions { accel: a, ..*opts };
@@ -248,6 +259,7 @@ impl GpuScene {
             accel: SceneAccel::Bvh(Box::new(up.buffers)),
             generation: Generation::default(),
             bvh_build: BuildConfig::default(),
+            two_level: None,
         })
     }
 
@@ -399,11 +411,28 @@ impl GpuScene {
             + bvh
     }
 
-    /// The scene's acceleration: [`Accel::Bvh`] or [`Accel::None`].
+    /// The scene's acceleration: [`Accel::TwoLevel`], [`Accel::Bvh`] or [`Accel::None`].
     pub fn accel(&self) -> Accel {
         match self.accel {
+            SceneAccel::Bvh(_) if self.two_level.is_some() => Accel::TwoLevel,
             SceneAccel::Bvh(_) => Accel::Bvh,
             SceneAccel::List => Accel::None,
+        }
+    }
+
+    /// Whether the scene is two-level (its passes run the two-level kernels).
+    pub fn is_two_level(&self) -> bool {
+        self.two_level.is_some()
+    }
+
+    /// The most steps one ray's stackless walk of this scene can take, which bounds the
+    /// continuation's dispatches (src/gpu/budget.rs): nodes and triangles for one BVH,
+    /// [`TwoLevel::walk_bound`] for two levels.
+    pub(crate) fn walk_steps(&self) -> u64 {
+        match (&self.two_level, self.bvh_info()) {
+            (Some(two), _) => two.walk_bound(),
+            (None, Some(b)) => b.node_count as u64 + self.triangle_count as u64,
+            (None, None) => 0,
         }
     }
 

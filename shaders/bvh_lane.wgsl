@@ -1,0 +1,72 @@
+// One ray's state in a BVH walk and the tests it makes (src/shaders/mod.rs, the traversal
+// interface): a node's entry for a ray, the acceptance rule, a triangle and a leaf against a
+// ray. Shared by the one-level walks (bvh_walk.wgsl, bvh_resume.wgsl and the packets) and the
+// two-level ones (tlas_walk.wgsl, tlas_resume.wgsl). Composed after bvh_bindings.wgsl.
+
+// A node as seen by a packet: can it hold an accepted hit, and from which distance on.
+struct NodeEntry {
+    hit: bool,
+    t: f32,
+}
+
+// One ray's traversal state: the ray, its slab-test form, its range and its nearest hit. In
+// two levels (tlas_walk.wgsl) o, d and r are in the space of the instance being walked, `inst`
+// is its slot and `id_base` its first triangle id; over one BVH both are 0.
+struct Lane {
+    o: vec3<f32>,
+    d: vec3<f32>,
+    r: BvhRay,
+    t_min: f32,
+    t_max: f32,
+    best: Traced,
+    id_base: u32,
+    inst: u32,
+}
+
+fn lane(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32, start: Hit) -> Lane {
+    return Lane(o, d, bvh_ray(o, d, bvh.scene_scale), t_min, t_max, Traced(start, 0u, 0u), 0u, 0u);
+}
+
+// Node n for one lane. Inclusive of best.t: a tie at the best distance with a smaller id must
+// be seen. `live`: false for a lane outside the image, which must not steer a shared walk.
+fn lane_entry(l: Lane, n: BvhNode, live: bool) -> NodeEntry {
+    let iv = bvh_interval(l.r, n);
+    return NodeEntry(live && bvh_overlaps(iv, l.t_min, l.best.hit.t), iv.x);
+}
+
+// The BVH's acceptance rule for the test `h` of reordered triangle k against lane `l`: the hit
+// with the original id (`id_base` + the id map's: in two levels the flattened scene's id too)
+// where it beats the lane's nearest, else that one. The hit remembers the lane's instance.
+fn lane_keep(l: Lane, h: Isect, k: u32, live: bool) -> Traced {
+    if (live && in_range(h, l.t_min, l.t_max)) {
+        let id = l.id_base + tri_ids[k];
+        if (closer(h.t, id, l.best.hit)) {
+            return Traced(Hit(h.t, h.u, h.v, id), k, l.inst);
+        }
+    }
+    return l.best;
+}
+
+// Reordered triangle k against one lane: the lane's nearest hit after it.
+fn lane_test(l: Lane, k: u32, live: bool) -> Traced {
+    let tri = load_tri(k);
+    let h = intersect(l.o, l.d, k, load_pos(tri.x), load_pos(tri.y), load_pos(tri.z));
+    return lane_keep(l, h, k, live);
+}
+
+// A leaf's triangles first..end against one lane.
+fn lane_leaf(l: Lane, first: u32, end: u32, live: bool) -> Traced {
+    var cur = l;
+    for (var k = first; k < end; k = k + 1u) {
+        cur.best = lane_test(cur, k, live);
+    }
+    return cur.best;
+}
+
+
+// What a budgeted walk of one ray gives (`trace_budgeted`, trace_bvh.wgsl and tlas_walk.wgsl):
+// its nearest hit so far and whether the walk finished.
+struct Walked {
+    traced: Traced,
+    finished: bool,
+}

@@ -1,0 +1,72 @@
+// Two levels (src/accel/two_level): the instances (binding 15) and how a lane moves into and
+// out of one. Composed after bvh_lane.wgsl. The BVH bindings hold the combined node array:
+// nodes 0..bvh.tlas_nodes are the top level's, whose leaves hold one instance each (`index`:
+// its slot here, `count`: 1); every mesh's BVH follows, its triangles in the shared reordered
+// buffer, positions in object space, and `tri_ids` the id within the mesh.
+//
+// KEEP IN SYNC with src/layout/instance.rs (checked by tests/cpu/shaders.rs): `TlInstance`.
+
+struct TlInstance {
+    // Object-from-world rows: object.x = dot(row0, (world, 1)), and so on.
+    row0: vec4<f32>,
+    row1: vec4<f32>,
+    row2: vec4<f32>,
+    root: u32,
+    first_id: u32,
+    flags: u32,
+    scale: f32,
+}
+
+@group(0) @binding(15) var<storage, read> instances: array<TlInstance>;
+
+// A world-space ray, kept while a lane walks inside an instance.
+struct WorldRay {
+    o: vec3<f32>,
+    d: vec3<f32>,
+    r: BvhRay,
+}
+
+fn world_ray(l: Lane) -> WorldRay {
+    return WorldRay(l.o, l.d, l.r);
+}
+
+// Lane `l` (in world space, `w`) enters the instance in `slot`: its ray in object space (the
+// same parameter t: o' + t d' maps to o + t d, so hits compare in world t), the mesh's slab
+// widening and the instance's first id. A mirrored instance needs nothing more: in object
+// space the triangles keep their own winding and the ray is mirrored with the world, so a
+// culling method sees the front face it would see over the flattened scene (where the
+// triangle's flag flips the world-space test instead).
+fn enter_instance(l: ptr<function, Lane>, w: WorldRay, slot: u32) {
+    let g = instances[slot];
+    let o = vec4<f32>(w.o, 1.0);
+    let d = vec4<f32>(w.d, 0.0);
+    let oo = vec3<f32>(dot(g.row0, o), dot(g.row1, o), dot(g.row2, o));
+    let od = vec3<f32>(dot(g.row0, d), dot(g.row1, d), dot(g.row2, d));
+    (*l).o = oo;
+    (*l).d = od;
+    (*l).r = bvh_ray(oo, od, g.scale);
+    (*l).id_base = g.first_id;
+    (*l).inst = slot;
+}
+
+// Lane `l` back in world space.
+fn leave_instance(l: ptr<function, Lane>, w: WorldRay) {
+    (*l).o = w.o;
+    (*l).d = w.d;
+    (*l).r = w.r;
+    (*l).id_base = 0u;
+}
+
+// Whether node i is a top-level one.
+fn is_top(i: u32) -> bool {
+    return i < bvh.tlas_nodes;
+}
+
+// The world-space normal of object-space normal `n` of instance `t.inst`'s triangle: the
+// inverse transpose, and the sign of the determinant, so that it is the cross product of the
+// world-space edges as over the flattened scene.
+fn world_normal(t: Traced, n: vec3<f32>) -> vec3<f32> {
+    let g = instances[t.inst];
+    let m = n.x * g.row0.xyz + n.y * g.row1.xyz + n.z * g.row2.xyz;
+    return select(m, -m, (g.flags & 1u) != 0u);
+}

@@ -20,3 +20,4 @@ mod real_accuracy;
 mod safety;
 mod scale_sweep;
 mod stability;
+mod two_level;

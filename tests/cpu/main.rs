@@ -23,6 +23,7 @@ mod error_report;
 mod fuzz_regressions;
 mod golden_harness;
 mod hostile_input;
+mod instanced_scenes;
 mod instancing;
 mod loader_assets;
 mod shaders;

@@ -1,6 +1,6 @@
 //! `tuvcast bench`: throughput and accuracy measurements, one subcommand per suite, each with
 //! its own flags: `kernel` (the default when no suite is named), `methods`, `candidates`,
-//! `accel` and `crossover`; `tables` re-renders every generated table in README.md and docs/
+//! `accel` and `crossover`; `peer-scene` writes a scene for scripts/peers/; `tables` re-renders every generated table in README.md and docs/
 //! from the committed JSON ([`docs_tables`]).
 //! `--suite NAME` still works as a hidden alias for the subcommand (see [`suite_alias`]).
 
@@ -17,6 +17,7 @@ pub mod docs_reference;
 pub mod docs_tables;
 pub mod kernel;
 pub mod methods;
+pub mod peer_scene;
 pub mod rayquery;
 pub mod real;
 pub mod regions;
@@ -64,6 +65,9 @@ pub enum Suite {
     /// Re-render every generated table in README.md and docs/ from the committed JSON
     /// (--check: compare instead, and find tables typed outside a region).
     Tables(docs_tables::TablesArgs),
+    /// Write an instanced scene of the lab (GLB, node and EXT_mesh_gpu_instancing forms) and its
+    /// flattened triangles (NPY) for the peer scripts in scripts/peers/.
+    PeerScene(peer_scene::PeerSceneArgs),
 }
 
 /// The view every suite renders, and how often.
@@ -89,6 +93,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         Some(Suite::Candidates(c)) => candidates::run(c),
         Some(Suite::Crossover(x)) => crossover::run(x),
         Some(Suite::Tables(x)) => docs_tables::run(x),
+        Some(Suite::PeerScene(x)) => peer_scene::run(x),
     }
 }
 

@@ -16,6 +16,11 @@ const UNSIGNED_INT: u32 = 5125;
 const ARRAY_BUFFER: u32 = 34962;
 const ELEMENT_ARRAY_BUFFER: u32 = 34963;
 
+/// Little-endian bytes of f32 components, as glTF stores them.
+fn le_bytes(v: &[f32]) -> Vec<u8> {
+    v.iter().flat_map(|c| c.to_le_bytes()).collect()
+}
+
 /// Accumulates accessors into one binary buffer; [`GlbWriter::finish`] packs the container.
 #[derive(Debug, Default)]
 pub struct GlbWriter {
@@ -41,59 +46,35 @@ impl GlbWriter {
             }
         }
         let bounds = json!({ "min": lo, "max": hi });
-        self.push(
-            v.as_flattened(),
-            v.len(),
-            FLOAT,
-            "VEC3",
-            Some(ARRAY_BUFFER),
-            bounds,
-        )
+        let bytes = le_bytes(v.as_flattened());
+        self.push(&bytes, (v.len(), FLOAT, "VEC3"), Some(ARRAY_BUFFER), bounds)
     }
 
     /// An f32 VEC3 accessor with no target (EXT_mesh_gpu_instancing's TRANSLATION, SCALE).
     pub fn vec3(&mut self, v: &[[f32; 3]]) -> usize {
-        self.push(v.as_flattened(), v.len(), FLOAT, "VEC3", None, json!({}))
+        let bytes = le_bytes(v.as_flattened());
+        self.push(&bytes, (v.len(), FLOAT, "VEC3"), None, json!({}))
     }
 
     /// An f32 VEC4 accessor with no target (EXT_mesh_gpu_instancing's ROTATION, x y z w).
     pub fn vec4(&mut self, v: &[[f32; 4]]) -> usize {
-        self.push(v.as_flattened(), v.len(), FLOAT, "VEC4", None, json!({}))
+        let bytes = le_bytes(v.as_flattened());
+        self.push(&bytes, (v.len(), FLOAT, "VEC4"), None, json!({}))
     }
 
     /// Triangle indices as a u32 SCALAR accessor (three per triangle).
     pub fn indices(&mut self, t: &[[u32; 3]]) -> usize {
         let flat = t.as_flattened();
         let bytes: Vec<u8> = flat.iter().flat_map(|i| i.to_le_bytes()).collect();
-        self.push_bytes(
-            &bytes,
-            flat.len(),
-            UNSIGNED_INT,
-            "SCALAR",
-            Some(ELEMENT_ARRAY_BUFFER),
-            json!({}),
-        )
+        let element = (flat.len(), UNSIGNED_INT, "SCALAR");
+        self.push(&bytes, element, Some(ELEMENT_ARRAY_BUFFER), json!({}))
     }
 
+    /// Appends `bytes` (`count` elements) in a buffer view of its own and its accessor.
     fn push(
         &mut self,
-        v: &[f32],
-        count: usize,
-        component: u32,
-        ty: &str,
-        target: Option<u32>,
-        extra: Value,
-    ) -> usize {
-        let bytes: Vec<u8> = v.iter().flat_map(|c| c.to_le_bytes()).collect();
-        self.push_bytes(&bytes, count, component, ty, target, extra)
-    }
-
-    fn push_bytes(
-        &mut self,
         bytes: &[u8],
-        count: usize,
-        component: u32,
-        ty: &str,
+        (count, component, ty): (usize, u32, &str),
         target: Option<u32>,
         extra: Value,
     ) -> usize {

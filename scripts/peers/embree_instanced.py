@@ -11,7 +11,9 @@
 3. Embree (embreex) casts the same pixel rays, built from render.json by the README's
    conventions (OpenCV K, pixel centres at integer coordinates, unit directions), against the
    flattened triangles.
-4. Prints mask and triangle-id disagreements (and how many sit at a triangle edge, where a
+4. Also reads the node form with trimesh, an independent glTF reader, and compares its
+   triangles (count, total area, centroid moments) with tuvcast's flattened ones.
+5. Prints mask and triangle-id disagreements (and how many sit at a triangle edge, where a
    ray's f32 rounding on either side, and a non-watertight method's cracks, decide), and the
    relative error of t (median, p99, max) over the pixels both hit, and over those where both
    hit the same triangle; and the node form against the EXT form (they must agree exactly).
@@ -90,6 +92,32 @@ def load_render(d):
     }
 
 
+def trimesh_check(glb, positions, triangles):
+    """An independent glTF reader (trimesh) on the node form: the same triangle count, total
+    area and centroid moments as tuvcast's flattened triangles (order-free sums, since the
+    two readers need not flatten in the same order). trimesh does not read
+    EXT_mesh_gpu_instancing, so the EXT form is checked against the node form instead."""
+    import trimesh
+
+    m = trimesh.load(glb, force="scene").to_geometry()
+    ours = positions.astype(np.float64)[triangles]
+
+    def moments(tri):
+        area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+        c = tri.mean(axis=1)
+        return area.sum(), c.mean(axis=0), (c * c).mean(axis=0)
+
+    (a1, c1, q1), (a2, c2, q2) = moments(np.asarray(m.triangles)), moments(ours)
+    size = np.abs(ours).max()
+    print(
+        f"trimesh on the node form: {len(m.faces)} triangles (tuvcast {len(triangles)}); total "
+        f"area relative difference {abs(a1 - a2) / a2:.2e}; centroid mean difference "
+        f"{np.abs(c1 - c2).max() / size:.2e}, second moment {np.abs(q1 - q2).max() / size**2:.2e} "
+        "(relative to the scene's size)"
+    )
+    return len(m.faces) == len(triangles) and abs(a1 - a2) / a2 < 1e-5
+
+
 def compare(name, r, em, edge):
     """Prints the comparison of a tuvcast render with Embree's hits `em`; returns the relative
     errors of t where both hit, and the shares of rays whose mask or triangle differ away from
@@ -153,6 +181,7 @@ def main():
     ap.add_argument("--mirror-every", type=int, default=5)
     ap.add_argument("--random", action="store_true", help="overlapping random placements")
     ap.add_argument("--nested", action="store_true", help="under a shearing parent transform")
+    ap.add_argument("--no-trimesh", action="store_true", help="skip the trimesh loader check")
     ap.add_argument("--edge", type=float, default=1e-3)
     ap.add_argument("--max-median-rel", type=float, default=1e-5)
     ap.add_argument("--max-mask-fraction", type=float, default=1e-4)
@@ -175,10 +204,14 @@ def main():
     positions = np.load(os.path.join(a.out, "flat_positions.npy"))
     triangles = np.load(os.path.join(a.out, "flat_triangles.npy"))
     print(f"flattened: {len(triangles)} triangles, {len(positions)} vertices")
+    failures = []
+    if not a.no_trimesh and not trimesh_check(
+        os.path.join(a.out, "scene_nodes.glb"), positions, triangles
+    ):
+        failures.append("trimesh reads the node form to other triangles")
     origins, dirs = pixel_rays(renders["nodes"]["json"])
     em = embree_cast(positions, triangles, origins, dirs)
 
-    failures = []
     for form, r in renders.items():
         rel, off, ids_off = compare(
             f"{form} form vs Embree (--accel {a.accel}, --method {a.method})", r, em, a.edge

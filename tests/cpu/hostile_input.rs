@@ -202,7 +202,10 @@ fn node_count_in_the_file_is_limited() {
 #[test]
 fn instanced_vertices_are_limited_before_the_scene_is_flattened() {
     // One primitive with 1M (zero) vertices but a single triangle, placed by 2^5 paths: 32M
-    // vertices in `Scene::geometry`, though each instance adds only one triangle.
+    // vertices in `Scene::geometry`, though each instance adds only one triangle. The loader
+    // holds each mesh once (two-level acceleration draws it so), so it accepts 1M held
+    // vertices under a 4M limit; the flattened form, which copies the mesh per instance, is
+    // what the vertex limit refuses, in `Scene::geometry_within`, before it allocates.
     let mut d = doubling_dag(5, true);
     d["accessors"][0] = zeros(1_000_000, 5126, "VEC3");
     d["accessors"]
@@ -211,8 +214,49 @@ fn instanced_vertices_are_limited_before_the_scene_is_flattened() {
         .push(zeros(3, 5121, "SCALAR"));
     d["meshes"][0]["primitives"][0]["indices"] = json!(1);
     let limits = Limits::default().with_max_vertices(4_000_000);
-    let (value, _) = expect_limit(&d, limits, "vertex count (counting instances)");
-    assert_eq!(value, 5_000_000);
+    let scene = load_doc(&d, limits).expect("held vertices are within the limit");
+    assert_eq!((scene.meshes().len(), scene.instance_count()), (1, 32));
+    assert_eq!(scene.vertex_count(), 32_000_000);
+    let (r, peak) = crate::alloc_peak::peak_during(|| {
+        scene.geometry_within(limits.max_triangles, limits.max_vertices)
+    });
+    match r {
+        Err(e @ Error::LimitExceeded { .. }) => {
+            let Error::LimitExceeded {
+                path,
+                what,
+                value,
+                limit,
+            } = &e
+            else {
+                unreachable!()
+            };
+            assert_eq!(path, Path::new("hostile.gltf"), "{e}");
+            assert!(what.contains("flattened form's vertices"), "{what}");
+            assert!(what.contains("two-level"), "{what}");
+            assert_eq!((*value, *limit), (32_000_000, 4_000_000));
+            assert!(e.to_string().contains("hostile.gltf"), "{e}");
+        }
+        other => panic!("expected LimitExceeded for the flattened vertices, got {other:?}"),
+    }
+    // The flattened form would be 32M × 12 bytes; the refusal allocates (next to) nothing.
+    assert!(
+        peak <= REFUSAL_PEAK_FIXED,
+        "refusing the flattened form held {peak} bytes"
+    );
+}
+
+#[test]
+fn drawn_triangles_are_limited_at_load() {
+    // 2^5 paths draw the one-triangle mesh 32 times: held once, drawn 32 times. The drawn
+    // count (what the u32 triangle ids count in) is refused at load past its own limit,
+    // whatever the held count.
+    let d = doubling_dag(5, true);
+    let ok = load_doc(&d, Limits::default().with_max_drawn_triangles(32)).unwrap();
+    assert_eq!((ok.meshes().len(), ok.triangle_count()), (1, 32));
+    let limits = Limits::default().with_max_drawn_triangles(31);
+    let (value, limit) = expect_limit(&d, limits, "drawn triangle count (counting instances)");
+    assert_eq!((value, limit), (32, 31));
 }
 
 #[test]

@@ -95,13 +95,24 @@ fn ids_map_back_to_node_and_instance() {
         let src = scene.triangle_source(k).unwrap();
         assert_eq!((src.node, src.instance), (1, Some(k as usize)));
         assert_eq!((src.mesh, src.primitive, src.triangle), (0, 0, 0));
+        // One instance id per EXT_mesh_gpu_instancing instance, in the extension's order.
+        assert_eq!(src.instance_id, k);
     }
+    assert_eq!(scene.instance_count(), 3);
     assert!(scene.triangle_source(3).is_none());
     let plain = load(&triangle(), Limits::default()).unwrap();
     assert_eq!(plain.triangle_source(0).unwrap().instance, None);
-    // A plain node's source serialises as before: no `instance` key.
-    let text = serde_json::to_string(&plain.triangle_source(0).unwrap()).unwrap();
-    assert!(!text.contains("instance"), "{text}");
+    // A plain node's source leaves out the `instance` key (it has no EXT instance) but always
+    // carries its instance id.
+    let text = serde_json::to_value(plain.triangle_source(0).unwrap()).unwrap();
+    assert!(text.get("instance").is_none(), "{text}");
+    assert_eq!(text["instance_id"], json!(0), "{text}");
+    let text = serde_json::to_value(scene.triangle_source(2).unwrap()).unwrap();
+    assert_eq!(
+        (&text["instance"], &text["instance_id"]),
+        (&json!(2), &json!(2)),
+        "{text}"
+    );
 }
 
 #[test]

@@ -35,6 +35,7 @@ pub mod error;
 pub mod frame;
 pub mod gltf;
 pub mod gpu;
+pub mod ids;
 pub mod io;
 #[cfg(feature = "lab")]
 pub mod lab;

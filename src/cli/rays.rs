@@ -3,13 +3,17 @@
 //!
 //! Input: `float32`, shape `(N, 6)` (`ox, oy, oz, dx, dy, dz`) or `(N, 8)` (`..., t_min,
 //! t_max`). Output, written together and atomically ([`tuvcast::io::AtomicSet`]):
-//! `HITS.npy`, `float32 (N, 6)`: `t, u, v, nx, ny, nz`, and `HITS_ids.npy` (the same stem with
-//! `_ids`), `uint32 (N,)`: triangle ids, `4294967295` on a miss.
+//! `HITS.npy`, `float32 (N, 6)`: `t, u, v, nx, ny, nz`; `HITS_ids.npy` (the same stem with
+//! `_ids`), `uint32 (N,)`: triangle ids, `4294967295` on a miss; and the glTF sources of
+//! those ids ([`tuvcast::ids::SourceIds`]), each `uint32 (N,)`, `4294967295` on a miss:
+//! `HITS_instance_ids.npy`, `HITS_mesh_ids.npy`, `HITS_primitive_ids.npy` and
+//! `HITS_primitive_triangle_ids.npy` (the render folder's names after the stem).
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context as _, Result};
 use clap::Args;
+use tuvcast::ids::SourceIds;
 use tuvcast::io::{self, AtomicSet, NpyData};
 use tuvcast::{Method, RayCasterOptions, RayDesc, Renderer};
 
@@ -19,7 +23,10 @@ pub struct RaysArgs {
     pub scene: PathBuf,
     /// Rays: float32 .npy of shape (N, 6) [ox, oy, oz, dx, dy, dz] or (N, 8) [..., t_min, t_max].
     pub rays: PathBuf,
-    /// Output .npy: float32 (N, 6) [t, u, v, nx, ny, nz]; ids go to <stem>_ids.npy next to it.
+    /// Output .npy: float32 (N, 6) [t, u, v, nx, ny, nz]; triangle ids go to <stem>_ids.npy
+    /// next to it, and their instance, mesh, primitive and triangle-within-primitive ids to
+    /// <stem>_instance_ids.npy, <stem>_mesh_ids.npy, <stem>_primitive_ids.npy and
+    /// <stem>_primitive_triangle_ids.npy.
     #[arg(short, long, default_value = "hits.npy")]
     pub out: PathBuf,
     /// Which glTF scene to load [default: the file's default scene].
@@ -36,13 +43,18 @@ pub struct RaysArgs {
     pub t_max: f32,
 }
 
-/// The ids file written next to `out`: `<stem>_ids.npy`.
-pub fn ids_path(out: &Path) -> PathBuf {
+/// A file written next to `out`: `<stem>_<suffix>` (the stem of `out`, "hits" if it has none).
+pub fn sibling_path(out: &Path, suffix: &str) -> PathBuf {
     let stem = out
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "hits".into());
-    out.with_file_name(format!("{stem}_ids.npy"))
+    out.with_file_name(format!("{stem}_{suffix}"))
+}
+
+/// The ids file written next to `out`: `<stem>_ids.npy`.
+pub fn ids_path(out: &Path) -> PathBuf {
+    sibling_path(out, io::IDS_NPY)
 }
 
 /// Reads an (N, 6) or (N, 8) float32 array as rays.
@@ -88,10 +100,14 @@ pub fn run(a: &RaysArgs) -> Result<()> {
         data.extend([h.t, h.u, h.v, h.normal[0], h.normal[1], h.normal[2]]);
     }
     let ids: Vec<u32> = res.hits.iter().map(|h| h.id).collect();
+    let sources = SourceIds::of(&scene, &ids);
     let ids_out = ids_path(&a.out);
     let mut set = AtomicSet::new();
     set.add_bytes(&a.out, &io::encode_npy(&[n, 6], &data)?)?;
     set.add_bytes(&ids_out, &io::encode_npy(&[n], &ids)?)?;
+    for (name, column) in io::source_id_columns(&sources) {
+        set.add_bytes(sibling_path(&a.out, name), &io::encode_npy(&[n], column)?)?;
+    }
     set.commit()
         .with_context(|| format!("writing {} and {}", a.out.display(), ids_out.display()))?;
     let hits = res.hits.iter().filter(|h| h.is_hit()).count();
@@ -100,7 +116,12 @@ pub fn run(a: &RaysArgs) -> Result<()> {
         n - hits,
         res.invalid_rays
     );
-    println!("wrote {} and {}", a.out.display(), ids_out.display());
+    println!(
+        "wrote {} and {} (and the {} source-id files next to it)",
+        a.out.display(),
+        ids_out.display(),
+        io::source_id_columns(&sources).len()
+    );
     if res.invalid_rays > 0 {
         eprintln!(
             "tuvcast: warning: {} invalid ray(s) (zero or non-finite direction, non-finite origin, NaN t range) reported as misses",

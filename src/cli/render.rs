@@ -90,8 +90,13 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     let frame = renderer.render(&gpu, &camera, &opts)?;
     let stats = renderer.last_stats().clone();
 
+    let t_ids = Instant::now();
+    let source_ids = tuvcast::ids::SourceIds::of(&scene, &frame.ids);
+    let ids_ms = ms(t_ids);
     let t2 = Instant::now();
     let bounds = scene.bounds();
+    let held_triangles: usize = scene.meshes().iter().map(|m| m.triangles.len()).sum();
+    let held_vertices: usize = scene.meshes().iter().map(|m| m.positions.len()).sum();
     let mut meta = json!({
         "tuvcast_version": env!("CARGO_PKG_VERSION"),
         "scene": name.display().to_string(),
@@ -107,9 +112,16 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         "t_min": a.t_min,
         "t_max": if a.t_max.is_finite() { json!(a.t_max) } else { json!("inf") },
         "scene_stats": {
+            // `triangles` and `vertices` (the keys of old) count every instance, as the
+            // flattened triangle ids do; `drawn_triangles` says so by name, next to the held
+            // counts (each mesh once, however often it is drawn).
             "triangles": scene.triangle_count(),
             "vertices": scene.vertex_count(),
-            "instances": scene.instances().len(),
+            "drawn_triangles": scene.triangle_count(),
+            "held_triangles": held_triangles,
+            "held_vertices": held_vertices,
+            "instances": scene.instance_count(),
+            "placed_primitives": scene.instances().len(),
             "meshes": scene.meshes().len(),
             "cameras": scene.cameras().len(),
             "bounds_min": if bounds.is_empty() { json!(null) } else { json!(bounds.min.to_array()) },
@@ -118,6 +130,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         },
         "hit_pixels": frame.hit_count(),
         "render_stats": stats,
+        "instances": tuvcast::ids::instance_map(&scene),
     });
     let write_start = ms(t2);
     meta["timings_ms"] = json!({
@@ -125,9 +138,10 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         "device_and_upload": upload_ms,
         "render_and_readback": stats.wall_ms,
         "gpu_wall": stats.gpu_wall_ms,
+        "source_ids": ids_ms,
         "metadata": write_start,
     });
-    let files = tuvcast::io::write_frame(&a.out, &frame, &meta)?;
+    let files = tuvcast::io::write_render(&a.out, &frame, &source_ids, &meta)?;
     eprintln!(
         "tuvcast: {} triangles, {}x{} px, {} hit, {:.1} ms on {}; wrote {} files to {}",
         scene.triangle_count(),
@@ -156,6 +170,10 @@ pub fn conventions() -> serde_json::Value {
         "uv": "barycentrics with P = (1-u-v) A + u B + v C, (A, B, C) in the file's index order; (0, 0) on a miss",
         "ids": "triangle id into the flattened scene (instances in node depth-first order, then the primitive's triangles); 4294967295 on a miss",
         "mask": "1 where the pixel's ray hit a triangle, else 0 (u8)",
+        "instance_ids": "instance id (the index into this file's instances: scene nodes depth-first, then each node's EXT_mesh_gpu_instancing instances in order); 4294967295 on a miss",
+        "mesh_ids": "index of the glTF mesh the hit triangle belongs to; 4294967295 on a miss",
+        "primitive_ids": "index of the primitive within that glTF mesh; 4294967295 on a miss",
+        "primitive_triangle_ids": "index of the triangle within that primitive (strips and fans unrolled); 4294967295 on a miss",
         "K": "OpenCV intrinsics: pixel centres at integer coordinates, x right, y down",
         "cam_to_world": "4x4, row-major, glTF camera frame: +X right, +Y up, looking down -Z",
         "cam_to_world_opencv": "4x4, row-major, OpenCV camera frame: +X right, +Y down, +Z forward",

@@ -25,6 +25,16 @@ pub const BARY_PNG: &str = "bary.png";
 pub const IDS_PNG: &str = "ids.png";
 /// `render.json`: the caller's metadata.
 pub const RENDER_JSON: &str = "render.json";
+/// `instance_ids.npy`: u32 (H, W) instance ids.
+pub const INSTANCE_IDS_NPY: &str = "instance_ids.npy";
+/// `mesh_ids.npy`: u32 (H, W) glTF mesh indices.
+pub const MESH_IDS_NPY: &str = "mesh_ids.npy";
+/// `primitive_ids.npy`: u32 (H, W) primitive indices within the glTF mesh.
+pub const PRIMITIVE_IDS_NPY: &str = "primitive_ids.npy";
+/// `primitive_triangle_ids.npy`: u32 (H, W) triangle indices within the primitive.
+pub const PRIMITIVE_TRIANGLE_IDS_NPY: &str = "primitive_triangle_ids.npy";
+/// `instance.png`: Rgb16 instance segmentation (hashed instance-id colours).
+pub const INSTANCE_PNG: &str = "instance.png";
 
 /// The image files of a render folder (data and previews), in the order they are written:
 /// every standard file but the metadata.
@@ -40,6 +50,34 @@ pub const STANDARD_FILES: [&str; 11] = {
     while i < IMAGE_FILES.len() {
         all[i] = IMAGE_FILES[i];
         i += 1;
+    }
+    all
+};
+
+/// The files of a render folder drawn from the scene as well as the frame: the glTF sources
+/// of each pixel's triangle id ([`crate::ids::SourceIds`]) and their preview, in the order
+/// they are written.
+pub const SOURCE_ID_FILES: [&str; 5] = [
+    INSTANCE_IDS_NPY,
+    MESH_IDS_NPY,
+    PRIMITIVE_IDS_NPY,
+    PRIMITIVE_TRIANGLE_IDS_NPY,
+    INSTANCE_PNG,
+];
+
+/// Every file `tuvcast render` writes ([`crate::io::write_render`]), in the order it writes
+/// them: the frame's images, the source-id files, then the metadata.
+pub const RENDER_FILES: [&str; 16] = {
+    let mut all = [RENDER_JSON; 16];
+    let mut i = 0;
+    while i < IMAGE_FILES.len() {
+        all[i] = IMAGE_FILES[i];
+        i += 1;
+    }
+    let mut k = 0;
+    while k < SOURCE_ID_FILES.len() {
+        all[i + k] = SOURCE_ID_FILES[k];
+        k += 1;
     }
     all
 };
@@ -72,7 +110,10 @@ impl Format {
 /// `0, 0`, previews black), so that a reader needs the render's hit mask to tell them apart.
 /// The depth and id files carry their own misses (`+inf`, [`crate::MISS_ID`], `0`).
 pub fn misses_need_hit_mask(name: &str) -> bool {
-    matches!(name, UV_NPY | BARY_EXR | DEPTH_PNG | BARY_PNG | IDS_PNG)
+    matches!(
+        name,
+        UV_NPY | BARY_EXR | DEPTH_PNG | BARY_PNG | IDS_PNG | INSTANCE_PNG
+    )
 }
 
 /// The data files a standard preview is drawn from (empty for every other file).
@@ -81,6 +122,7 @@ pub fn preview_sources(name: &str) -> &'static [&'static str] {
         DEPTH_PNG => &[T_NPY, DEPTH_EXR],
         BARY_PNG => &[UV_NPY, BARY_EXR],
         IDS_PNG => &[IDS_NPY],
+        INSTANCE_PNG => &[INSTANCE_IDS_NPY],
         _ => &[],
     }
 }
@@ -123,10 +165,21 @@ mod tests {
     }
 
     #[test]
+    fn render_files_are_the_images_the_source_ids_then_the_metadata() {
+        assert_eq!(&RENDER_FILES[..10], &IMAGE_FILES[..]);
+        assert_eq!(&RENDER_FILES[10..15], &SOURCE_ID_FILES[..]);
+        assert_eq!(RENDER_FILES[15], RENDER_JSON);
+        let mut unique = RENDER_FILES.to_vec();
+        unique.sort();
+        unique.dedup();
+        assert_eq!(unique.len(), RENDER_FILES.len());
+    }
+
+    #[test]
     fn every_preview_source_is_a_data_file() {
-        for name in IMAGE_FILES {
+        for name in RENDER_FILES {
             for src in preview_sources(name) {
-                assert!(IMAGE_FILES.contains(src) && !src.ends_with(".png"));
+                assert!(RENDER_FILES.contains(src) && !src.ends_with(".png"));
             }
         }
     }

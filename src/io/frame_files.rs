@@ -62,7 +62,7 @@ pub fn read_hits(dir: &Path) -> Option<Vec<bool>> {
         })
 }
 
-fn check_frame(frame: &Frame) -> Result<()> {
+pub(super) fn check_frame(frame: &Frame) -> Result<()> {
     let n = frame.pixel_count();
     if n == 0 {
         return Err(Error::InvalidArgument(format!(
@@ -129,10 +129,16 @@ pub fn write_frame_files(
         .iter()
         .map(|&name| encode_frame_file(name, frame, meta).map(|b| (name, b)))
         .collect::<Result<Vec<_>>>()?;
+    commit_encoded(dir, &encoded)
+}
+
+/// Writes already encoded files into `dir` (created if needed) as one [`AtomicSet`]: all of
+/// them, or none. Returns the paths written, in order.
+pub(super) fn commit_encoded(dir: &Path, encoded: &[(&str, Vec<u8>)]) -> Result<Vec<PathBuf>> {
     fs::create_dir_all(dir)
         .map_err(|e| Error::output(dir, format!("cannot create folder: {e}")))?;
     let mut set = AtomicSet::new();
-    for (name, bytes) in &encoded {
+    for (name, bytes) in encoded {
         set.add_bytes(dir.join(name), bytes)?;
     }
     set.commit()

@@ -21,6 +21,18 @@
 //! | `ids.png`    | 16-bit RGB preview of the triangle ids, see below                        |
 //! | `render.json`| the caller's metadata, pretty-printed JSON                               |
 //!
+//! [`write_render`] (what `tuvcast render` calls) writes those and, in the same set, the glTF
+//! sources of each pixel's triangle id ([`SourceIds`](crate::ids::SourceIds), computed from
+//! `ids.npy` and the scene), each `uint32`, shape `(H, W)`, `4294967295` on a miss:
+//!
+//! | file                         | content                                                  |
+//! | ---------------------------- | -------------------------------------------------------- |
+//! | `instance_ids.npy`           | instance id: nodes depth-first, then each node's EXT_mesh_gpu_instancing instances (`render.json`'s `instances` maps it to the node) |
+//! | `mesh_ids.npy`               | index of the glTF mesh                                   |
+//! | `primitive_ids.npy`          | index of the primitive within that mesh                  |
+//! | `primitive_triangle_ids.npy` | index of the triangle within that primitive (strips and fans unrolled) |
+//! | `instance.png`               | 16-bit RGB instance segmentation, see below              |
+//!
 //! The `.npy` files are plain NumPy version-1 files, little-endian, C order: `np.load` reads
 //! them as they are. The EXR files are ZIP-compressed (lossless) scan-line images.
 //!
@@ -35,6 +47,8 @@
 //! * `ids.png`: `Rgb16`, each triangle id hashed to a stable colour by [`id_colour`] (the same id
 //!   gives the same colour in every image and every run; no hit colour is black); misses are
 //!   black.
+//! * `instance.png`: `Rgb16`, each instance id hashed to a colour by the same [`id_colour`];
+//!   misses black.
 //!
 //! # Atomicity
 //!
@@ -53,7 +67,8 @@
 //! # Modules
 //!
 //! [`files`] names the files and says what each means to a reader; [`frame_files`] encodes a
-//! frame as those files; [`npy`], [`exr`] and [`png`] write and read the formats (with npyz, exr
+//! frame as those files; [`source_id_files`] encodes the source ids and writes a whole render
+//! folder; [`npy`], [`exr`] and [`png`] write and read the formats (with npyz, exr
 //! and image); [`preview`] draws the PNG previews; [`atomic`] writes files all-or-nothing.
 
 pub mod atomic;
@@ -64,16 +79,22 @@ pub mod npy;
 pub mod png;
 pub mod preview;
 mod read;
+pub mod source_id_files;
 
 pub use atomic::{write_atomic, AtomicSet};
 pub use exr::{decode_exr, encode_exr, read_exr, ExrImage};
 pub use files::{
-    Format, BARY_EXR, BARY_PNG, DEPTH_EXR, DEPTH_PNG, IDS_NPY, IDS_PNG, IMAGE_FILES, MASK_NPY,
-    RENDER_JSON, STANDARD_FILES, T_NPY, UV_NPY, Z_NPY,
+    Format, BARY_EXR, BARY_PNG, DEPTH_EXR, DEPTH_PNG, IDS_NPY, IDS_PNG, IMAGE_FILES,
+    INSTANCE_IDS_NPY, INSTANCE_PNG, MASK_NPY, MESH_IDS_NPY, PRIMITIVE_IDS_NPY,
+    PRIMITIVE_TRIANGLE_IDS_NPY, RENDER_FILES, RENDER_JSON, SOURCE_ID_FILES, STANDARD_FILES, T_NPY,
+    UV_NPY, Z_NPY,
 };
 pub use frame_files::{encode_frame_file, write_frame, write_frame_files};
 pub use npy::{decode_npy, encode_npy, read_npy, write_npy, NpyArray, NpyData, NpyElement};
 pub use png::{
     decode_png, encode_png_luma16, encode_png_rgb16, encode_png_rgb8, read_png, PngImage,
 };
-pub use preview::{bary_preview, depth_preview, id_colour, ids_preview, DEPTH_PREVIEW_FAR};
+pub use preview::{
+    bary_preview, depth_preview, id_colour, id_preview, ids_preview, DEPTH_PREVIEW_FAR,
+};
+pub use source_id_files::{encode_source_id_file, source_id_columns, source_ids_npy, write_render};

@@ -1,4 +1,5 @@
-//! The pictures of a frame in its PNG previews: how depth, barycentrics and ids become colours.
+//! The pictures of a frame in its PNG previews: how depth, barycentrics and ids (triangle and
+//! instance ids) become colours.
 //! Previews are for people; the npy and EXR files are the data.
 
 use crate::frame::{Frame, MISS_ID};
@@ -6,7 +7,8 @@ use crate::frame::{Frame, MISS_ID};
 /// Grey level of the farthest hit in `depth.png` (the nearest is 65535, misses are 0).
 pub const DEPTH_PREVIEW_FAR: u16 = 8192;
 
-/// The stable preview colour of a triangle id in `ids.png` (16-bit RGB). A hash of the id, never
+/// The stable preview colour of an id (a triangle id in `ids.png`, an instance id in
+/// `instance.png`; 16-bit RGB). A hash of the id, never
 /// black and never dark (each channel is at least 16384), so misses (black) stand out.
 pub fn id_colour(id: u32) -> [u16; 3] {
     // SplitMix64 finaliser: cheap, stable, and neighbouring ids get unrelated colours.
@@ -68,10 +70,11 @@ pub fn bary_preview(frame: &Frame) -> Vec<u16> {
     out
 }
 
-/// `ids.png` samples (Rgb16, interleaved): [`id_colour`] per hit, misses black.
-pub fn ids_preview(frame: &Frame) -> Vec<u16> {
-    let mut out = Vec::with_capacity(frame.pixel_count() * 3);
-    for &id in &frame.ids {
+/// Rgb16 samples (interleaved) of an id image: [`id_colour`] per id, [`MISS_ID`] black. What
+/// `ids.png` draws of the triangle ids and `instance.png` of the instance ids.
+pub fn id_preview(ids: &[u32]) -> Vec<u16> {
+    let mut out = Vec::with_capacity(ids.len() * 3);
+    for &id in ids {
         if id == MISS_ID {
             out.extend_from_slice(&[0, 0, 0]);
         } else {
@@ -79,6 +82,11 @@ pub fn ids_preview(frame: &Frame) -> Vec<u16> {
         }
     }
     out
+}
+
+/// `ids.png` samples (Rgb16, interleaved): [`id_colour`] per hit, misses black.
+pub fn ids_preview(frame: &Frame) -> Vec<u16> {
+    id_preview(&frame.ids)
 }
 
 #[cfg(test)]

@@ -52,7 +52,7 @@ fn first_render(out: &Path) -> BTreeMap<String, Vec<u8>> {
     let snap = snapshot(out);
     assert_eq!(
         snap.len(),
-        tuvcast::io::STANDARD_FILES.len(),
+        tuvcast::io::RENDER_FILES.len(),
         "{:?}",
         snap.keys()
     );

@@ -18,6 +18,11 @@ const STANDARD: &[&str] = &[
     "depth.png",
     "bary.png",
     "ids.png",
+    "instance_ids.npy",
+    "mesh_ids.npy",
+    "primitive_ids.npy",
+    "primitive_triangle_ids.npy",
+    "instance.png",
     "render.json",
 ];
 

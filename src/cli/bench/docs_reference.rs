@@ -222,6 +222,7 @@ pub fn limits(name: &str, v: &[Value]) -> Result<String> {
             "`max_buffer_bytes`" => binary(l.max_buffer_bytes, true),
             "`max_json_tokens`" => binary(l.max_json_tokens, false),
             "`max_triangles`" => binary(l.max_triangles, false),
+            "`max_drawn_triangles`" => binary(l.max_drawn_triangles, false),
             "`max_vertices`" => binary(l.max_vertices, false),
             "`max_nodes`" => binary(l.max_nodes, false),
             "`max_depth`" => l.max_depth.to_string(),

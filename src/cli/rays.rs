@@ -15,7 +15,7 @@ use anyhow::{bail, Context as _, Result};
 use clap::Args;
 use tuvcast::ids::SourceIds;
 use tuvcast::io::{self, AtomicSet, NpyData};
-use tuvcast::{Method, RayCasterOptions, RayDesc, Renderer};
+use tuvcast::{Accel, Method, RayCasterOptions, RayDesc, Renderer, UploadOptions};
 
 #[derive(Args, Debug, Clone)]
 pub struct RaysArgs {
@@ -35,6 +35,9 @@ pub struct RaysArgs {
     /// Ray/triangle intersection method.
     #[arg(long, default_value = "mt", value_parser = super::render::parse_method)]
     pub method: Method,
+    /// Acceleration, as for `tuvcast render` (none, bvh or flat, two-level, auto).
+    #[arg(long, default_value = "auto", value_parser = super::render::parse_accel)]
+    pub accel: Accel,
     /// t_min for (N, 6) input, in units of each ray's direction.
     #[arg(long, default_value_t = 0.0)]
     pub t_min: f32,
@@ -90,7 +93,8 @@ pub fn run(a: &RaysArgs) -> Result<()> {
     }
     let rays = read_rays(&a.rays, a.t_min, a.t_max)?;
     let (scene, _) = super::load_scene(Some(&a.scene), a.scene_index)?;
-    let mut renderer = Renderer::new(RayCasterOptions::default().with_method(a.method))?;
+    let mut renderer = Renderer::new(RayCasterOptions::default().with_method(a.method))?
+        .with_upload_options(UploadOptions::with_accel(a.accel));
     let gpu = renderer.upload_scene(&scene)?;
     let res = renderer.cast_rays(&gpu, &rays)?;
 

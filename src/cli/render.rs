@@ -61,8 +61,8 @@ pub fn parse_accel(s: &str) -> Result<Accel, String> {
 
 pub fn run(a: &RenderArgs) -> Result<()> {
     let t0 = Instant::now();
-    let (scene, name) =
-        super::load_scene_with(a.scene.as_deref(), a.scene_index, a.limits.limits())?;
+    let limits = a.limits.limits();
+    let (scene, name) = super::load_scene_with(a.scene.as_deref(), a.scene_index, limits)?;
     let camera = a.camera.resolve(&scene)?;
     let max_pixels = a
         .max_image_pixels
@@ -79,7 +79,12 @@ pub fn run(a: &RenderArgs) -> Result<()> {
 
     let t1 = Instant::now();
     let mut renderer = Renderer::new(RayCasterOptions::default().with_method(a.method))?
-        .with_upload_options(tuvcast::UploadOptions::with_accel(a.accel));
+        .with_upload_options(
+            // The flattened form is held to the same limits as what the loader holds.
+            tuvcast::UploadOptions::with_accel(a.accel)
+                .with_max_flat_triangles(limits.max_triangles)
+                .with_max_flat_vertices(limits.max_vertices),
+        );
     renderer.set_max_image_pixels(max_pixels);
     let gpu = renderer.upload_scene(&scene)?;
     let upload_ms = ms(t1);

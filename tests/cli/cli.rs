@@ -166,6 +166,11 @@ assert hit.sum() > 20
 assert (np.isfinite(t) == hit).all() and (m.astype(bool) == hit).all()
 assert (np.isinf(t[~hit])).all() and (uv[~hit] == 0).all()
 assert (uv[hit] >= 0).all() and (uv[hit].sum(axis=-1) <= 1 + 1e-6).all()
+# One node drawing one one-triangle primitive: instance, mesh, primitive and triangle 0 on a hit.
+for name in ["instance_ids", "mesh_ids", "primitive_ids", "primitive_triangle_ids"]:
+    a = np.load(d + "/" + name + ".npy")
+    assert a.dtype == np.uint32 and a.shape == (24, 32), (name, a.dtype, a.shape)
+    assert (a[hit] == 0).all() and (a[~hit] == 0xffffffff).all(), name
 print("numpy ok", int(hit.sum()))
 "#;
     // scripts/test.sh sets TUVCAST_PYTHON to a python3 that has numpy (Debian's python3-numpy

@@ -44,15 +44,22 @@ pub const IMAGE_FILES: [&str; 10] = [
 
 /// Every file [`crate::io::write_frame`] writes, in the order it writes them: the images, then
 /// the metadata.
-pub const STANDARD_FILES: [&str; 11] = {
-    let mut all = [RENDER_JSON; 11];
+pub const STANDARD_FILES: [&str; 11] = concat(IMAGE_FILES, [RENDER_JSON]);
+
+/// `a` then `b`, in a constant (`C` must be `A + B`, checked when the constant is built).
+const fn concat<const A: usize, const B: usize, const C: usize>(
+    a: [&'static str; A],
+    b: [&'static str; B],
+) -> [&'static str; C] {
+    assert!(A + B == C, "concat: C must be A + B");
+    let mut all = [""; C];
     let mut i = 0;
-    while i < IMAGE_FILES.len() {
-        all[i] = IMAGE_FILES[i];
+    while i < C {
+        all[i] = if i < A { a[i] } else { b[i - A] };
         i += 1;
     }
     all
-};
+}
 
 /// The files of a render folder drawn from the scene as well as the frame: the glTF sources
 /// of each pixel's triangle id ([`crate::ids::SourceIds`]) and their preview, in the order
@@ -67,20 +74,10 @@ pub const SOURCE_ID_FILES: [&str; 5] = [
 
 /// Every file `tuvcast render` writes ([`crate::io::write_render`]), in the order it writes
 /// them: the frame's images, the source-id files, then the metadata.
-pub const RENDER_FILES: [&str; 16] = {
-    let mut all = [RENDER_JSON; 16];
-    let mut i = 0;
-    while i < IMAGE_FILES.len() {
-        all[i] = IMAGE_FILES[i];
-        i += 1;
-    }
-    let mut k = 0;
-    while k < SOURCE_ID_FILES.len() {
-        all[i + k] = SOURCE_ID_FILES[k];
-        k += 1;
-    }
-    all
-};
+pub const RENDER_FILES: [&str; 16] = concat(
+    concat::<10, 5, 15>(IMAGE_FILES, SOURCE_ID_FILES),
+    [RENDER_JSON],
+);
 
 /// The file formats the readers know, told apart by the file name's extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -71,18 +71,31 @@ pub(super) fn check_frame(frame: &Frame) -> Result<()> {
         )));
     }
     let lens = [
-        frame.t.len(),
-        frame.z.len(),
-        frame.uv.len(),
-        frame.ids.len(),
+        ("t", frame.t.len()),
+        ("z", frame.z.len()),
+        ("uv", frame.uv.len()),
+        ("ids", frame.ids.len()),
     ];
-    if lens.iter().any(|&l| l != n) {
-        return Err(Error::InvalidArgument(format!(
-            "frame arrays do not match its {}×{} size ({n} pixels): t {}, z {}, uv {}, ids {}",
-            frame.width, frame.height, lens[0], lens[1], lens[2], lens[3]
-        )));
+    check_lengths("frame", frame.width, frame.height, &lens)
+}
+
+/// That every one of `what`'s per-pixel arrays (`(name, length)`) has one element per pixel of
+/// a `width`×`height` image; else an error naming each array's length.
+pub(super) fn check_lengths(
+    what: &str,
+    width: u32,
+    height: u32,
+    lens: &[(&str, usize)],
+) -> Result<()> {
+    let n = width as usize * height as usize;
+    if lens.iter().all(|&(_, l)| l == n) {
+        return Ok(());
     }
-    Ok(())
+    let each: Vec<String> = lens.iter().map(|(name, l)| format!("{name} {l}")).collect();
+    Err(Error::InvalidArgument(format!(
+        "{what} arrays do not match its {width}×{height} size ({n} pixels): {}",
+        each.join(", ")
+    )))
 }
 
 /// Encodes one of the [`STANDARD_FILES`] of `frame` (`meta` is used by `render.json` only).

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use super::files::*;
-use super::frame_files::{check_frame, commit_encoded, encode_frame_file};
+use super::frame_files::{check_frame, check_lengths, commit_encoded, encode_frame_file};
 use super::npy::{NpyArray, NpyData};
 use super::png::encode_png_rgb16;
 use super::preview::id_preview;
@@ -38,21 +38,8 @@ pub fn source_ids_npy(name: &str, width: u32, height: u32, ids: &SourceIds) -> O
 }
 
 fn check_ids(width: u32, height: u32, ids: &SourceIds) -> Result<()> {
-    let n = width as usize * height as usize;
-    let lens = [
-        ids.instance.len(),
-        ids.mesh.len(),
-        ids.primitive.len(),
-        ids.primitive_triangle.len(),
-    ];
-    if lens.iter().any(|&l| l != n) {
-        return Err(Error::InvalidArgument(format!(
-            "source-id arrays do not match the {width}×{height} image ({n} pixels): instance {}, \
-             mesh {}, primitive {}, primitive triangle {}",
-            lens[0], lens[1], lens[2], lens[3]
-        )));
-    }
-    Ok(())
+    let lens = source_id_columns(ids).map(|(name, a)| (name, a.len()));
+    check_lengths("source-id", width, height, &lens)
 }
 
 /// Encodes one of the [`SOURCE_ID_FILES`] of a `width`×`height` image.
@@ -159,7 +146,7 @@ mod tests {
         let (f, mut ids) = sample();
         ids.mesh.pop();
         let e = write_render(dir.path(), &f, &ids, &serde_json::json!({})).unwrap_err();
-        assert!(e.to_string().contains("mesh 5"), "{e}");
+        assert!(e.to_string().contains("mesh_ids.npy 5"), "{e}");
         assert!(file_names(dir.path()).is_empty());
         let e = encode_source_id_file("t.npy", 3, 2, &sample().1).unwrap_err();
         assert!(e.to_string().contains("not a source-id file"), "{e}");

@@ -498,6 +498,11 @@ fn cli_limit_options_refuse_with_exit_2_naming_the_limit() {
     let fan = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/fan.gltf");
     let cases: &[(&[&str], &str)] = &[
         (&["info", "--max-triangles", "1"], "triangle count"),
+        // fan.gltf draws 9 triangles, each once.
+        (
+            &["info", "--max-drawn-triangles", "8"],
+            "drawn triangle count",
+        ),
         (&["info", "--max-buffer-bytes", "10"], "byteLength"),
         (&["info", "--max-file-bytes", "1K"], "file size"),
         (&["info", "--max-triangles", "12X"], "unknown suffix"),
@@ -517,6 +522,7 @@ fn cli_limit_options_refuse_with_exit_2_naming_the_limit() {
     }
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_tuvcast"))
         .args(["info", "--max-triangles", "1M", "--max-buffer-bytes", "1G"])
+        .args(["--max-drawn-triangles", "9"])
         .arg(&fan)
         .output()
         .unwrap();

@@ -62,7 +62,7 @@ pub fn read_hits(dir: &Path) -> Option<Vec<bool>> {
         })
 }
 
-fn check_frame(frame: &Frame) -> Result<()> {
+pub(super) fn check_frame(frame: &Frame) -> Result<()> {
     let n = frame.pixel_count();
     if n == 0 {
         return Err(Error::InvalidArgument(format!(
@@ -71,18 +71,31 @@ fn check_frame(frame: &Frame) -> Result<()> {
         )));
     }
     let lens = [
-        frame.t.len(),
-        frame.z.len(),
-        frame.uv.len(),
-        frame.ids.len(),
+        ("t", frame.t.len()),
+        ("z", frame.z.len()),
+        ("uv", frame.uv.len()),
+        ("ids", frame.ids.len()),
     ];
-    if lens.iter().any(|&l| l != n) {
-        return Err(Error::InvalidArgument(format!(
-            "frame arrays do not match its {}×{} size ({n} pixels): t {}, z {}, uv {}, ids {}",
-            frame.width, frame.height, lens[0], lens[1], lens[2], lens[3]
-        )));
+    check_lengths("frame", frame.width, frame.height, &lens)
+}
+
+/// That every one of `what`'s per-pixel arrays (`(name, length)`) has one element per pixel of
+/// a `width`×`height` image; else an error naming each array's length.
+pub(super) fn check_lengths(
+    what: &str,
+    width: u32,
+    height: u32,
+    lens: &[(&str, usize)],
+) -> Result<()> {
+    let n = width as usize * height as usize;
+    if lens.iter().all(|&(_, l)| l == n) {
+        return Ok(());
     }
-    Ok(())
+    let each: Vec<String> = lens.iter().map(|(name, l)| format!("{name} {l}")).collect();
+    Err(Error::InvalidArgument(format!(
+        "{what} arrays do not match its {width}×{height} size ({n} pixels): {}",
+        each.join(", ")
+    )))
 }
 
 /// Encodes one of the [`STANDARD_FILES`] of `frame` (`meta` is used by `render.json` only).
@@ -129,10 +142,16 @@ pub fn write_frame_files(
         .iter()
         .map(|&name| encode_frame_file(name, frame, meta).map(|b| (name, b)))
         .collect::<Result<Vec<_>>>()?;
+    commit_encoded(dir, &encoded)
+}
+
+/// Writes already encoded files into `dir` (created if needed) as one [`AtomicSet`]: all of
+/// them, or none. Returns the paths written, in order.
+pub(super) fn commit_encoded(dir: &Path, encoded: &[(&str, Vec<u8>)]) -> Result<Vec<PathBuf>> {
     fs::create_dir_all(dir)
         .map_err(|e| Error::output(dir, format!("cannot create folder: {e}")))?;
     let mut set = AtomicSet::new();
-    for (name, bytes) in &encoded {
+    for (name, bytes) in encoded {
         set.add_bytes(dir.join(name), bytes)?;
     }
     set.commit()

@@ -89,6 +89,18 @@ pub fn simd_lanes(subgroup_max_size: u32) -> u32 {
     }
 }
 
+/// The continuation dispatches a two-level plan records per round. Its walk bound
+/// ([`crate::accel::TwoLevel::walk_bound`]) counts every instance's whole mesh, so that the
+/// worst-case ray (one that meets every instance's box) is covered; for 10,000 instances of an
+/// 82k-triangle mesh that is 41,000 dispatches, each costing an arm and an (empty) indirect
+/// dispatch, and recording them all crashed lavapipe. Real rays meet a few instances and
+/// finish in the first pass or the first few continuations. So a two-level plan records this
+/// many, and whoever submits checks the pending flag ([`crate::RayCaster::read_pending`]) and
+/// records another round while it is set: `Renderer` does so; an embedder calls
+/// [`crate::RayCaster::encode_continuation`]. Each round that does not finish every ray takes
+/// each unfinished ray at least `ROUND × (budget − 1 − 64)` steps further, so the rounds end.
+pub const TWO_LEVEL_ROUND: u32 = 8;
+
 /// Continuation dispatches that finish every ray of a BVH of `nodes` nodes and `triangles`
 /// triangles at `budget` steps per ray per dispatch: each one that does not finish a ray takes
 /// more than `budget − 1 − MAX_LEAF_LIMIT` of the walk's at most `nodes + triangles` steps.

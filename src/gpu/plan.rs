@@ -246,6 +246,12 @@ impl Plan {
     pub fn dispatch_count(&self) -> usize {
         self.dispatches.len()
     }
+    /// The dispatches of one more round of the continuation: from the first arm to the end
+    /// (arms and continuations, the last arm, the resolves); empty for a plan without one.
+    pub fn continuation(&self) -> std::ops::Range<usize> {
+        let first = (self.dispatches.iter()).position(|d| d.kernel == Kernel::Arm);
+        first.unwrap_or(self.dispatches.len())..self.dispatches.len()
+    }
     /// Ray–triangle tests of the whole view (pixels × triangles). For a BVH scene this is an
     /// estimate used to split submissions: [`BVH_TESTS_PER_RAY`] per pixel.
     pub fn total_tests(&self) -> u64 {

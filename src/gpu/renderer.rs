@@ -213,14 +213,35 @@ impl Renderer {
                 .prepare(device, queue, scene, camera, &targets, opts)?
                 .clone();
             let ranges = plan.split(tests_per_submit);
-            for (i, r) in ranges.iter().enumerate() {
-                let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            let encoder = || {
+                device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                     label: Some("tuvcast"),
-                });
+                })
+            };
+            let complete = caster.is_complete();
+            for (i, r) in ranges.iter().enumerate() {
+                let mut enc = encoder();
                 caster.encode_range(&mut enc, r.clone(), None)?;
                 if i + 1 == ranges.len() {
-                    copy_out(&mut enc, set);
+                    if complete {
+                        copy_out(&mut enc, set);
+                    } else {
+                        caster.copy_pending(&mut enc);
+                    }
                 }
+                queue.submit([enc.finish()]);
+                wait(device)?;
+            }
+            // More rounds of the continuation while rays are left (`RayCaster::is_complete`).
+            if !complete {
+                while caster.read_pending(device)? {
+                    let mut enc = encoder();
+                    caster.encode_continuation(&mut enc)?;
+                    caster.copy_pending(&mut enc);
+                    queue.submit([enc.finish()]);
+                }
+                let mut enc = encoder();
+                copy_out(&mut enc, set);
                 queue.submit([enc.finish()]);
                 wait(device)?;
             }

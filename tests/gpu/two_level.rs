@@ -35,7 +35,10 @@ const T_REL: f32 = 1.0 / 65536.0;
 /// glTF2 models whose scene has at least two instances, loaded.
 pub fn instanced_files() -> Vec<(PathBuf, Scene)> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/conformance");
-    let mut dirs = vec![root.join("asset-generator/Positive"), root.join("validator")];
+    let mut dirs = vec![
+        root.join("asset-generator/Positive"),
+        root.join("validator"),
+    ];
     dirs.push(PathBuf::from("/usr/share/assimp/models/glTF2"));
     let mut files = Vec::new();
     for d in dirs {
@@ -89,7 +92,8 @@ pub fn diff(a: &Frame, b: &Frame) -> Diff {
     for i in 0..a.ids.len() {
         let (ia, ib) = (a.ids[i], b.ids[i]);
         if ia != ib {
-            let edge = (ia != MISS_ID && near_edge(a.uv[i])) || (ib != MISS_ID && near_edge(b.uv[i]));
+            let edge =
+                (ia != MISS_ID && near_edge(a.uv[i])) || (ib != MISS_ID && near_edge(b.uv[i]));
             if edge {
                 d.near_edges += 1;
             } else {
@@ -134,7 +138,12 @@ fn two_level_matches_the_flat_bvh_for_every_method_on_instanced_files() {
                 f.display(),
                 method.name()
             );
-            assert!(d.t_rel <= T_REL, "{} with {}: {d:?}", f.display(), method.name());
+            assert!(
+                d.t_rel <= T_REL,
+                "{} with {}: {d:?}",
+                f.display(),
+                method.name()
+            );
             total.0 += d.near_edges;
             total.1 += d.pixels;
             worst.t_rel = worst.t_rel.max(d.t_rel);

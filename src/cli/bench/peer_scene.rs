@@ -49,6 +49,10 @@ pub struct PeerSceneArgs {
     /// flat_triangles.npy (u32, T×3), flat_mirrored.npy (u8, T).
     #[arg(long, default_value = "out/peers")]
     pub out: PathBuf,
+    /// Write only the two GLBs, not the flattened triangles (for scenes whose flattened form
+    /// would not fit: 10,000 instances of an 82k-triangle sphere draw 819M triangles).
+    #[arg(long)]
+    pub no_flat: bool,
 }
 
 pub fn run(a: &PeerSceneArgs) -> Result<()> {
@@ -75,8 +79,14 @@ pub fn run(a: &PeerSceneArgs) -> Result<()> {
         let glb = write_glb(&layout, form, Some(&camera));
         let path = a.out.join(format!("scene_{}.glb", form.name()));
         let scene = tuvcast::load_slice(&glb, None, &path, &LoadOptions::default())?;
-        flat.push(scene.geometry_within(limits.max_triangles, limits.max_vertices)?);
+        if !a.no_flat {
+            flat.push(scene.geometry_within(limits.max_triangles, limits.max_vertices)?);
+        }
         set.add_bytes(&path, &glb)?;
+    }
+    if a.no_flat {
+        set.commit()?;
+        return Ok(());
     }
     let g = &flat[0];
     if flat[1] != *g {

@@ -17,6 +17,7 @@ use super::resume::{resume_entry, Resume, ResumeBinding};
 use super::targets::{Targets, FORMATS};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
+use crate::gpu::budget::TWO_LEVEL_ROUND;
 use crate::gpu::kit::bind::{entry, OUTPUT};
 use crate::gpu::kit::params::{offset, slot_binding};
 use crate::gpu::kit::{
@@ -39,6 +40,9 @@ struct Prepared {
     scene: Stamp,
     /// Whether the scene is two-level: the BVH dispatches run [`TwoLevelPipelines`].
     two_level: bool,
+    /// Whether the plan's continuation covers every ray's worst case (else it holds one
+    /// round, [`TWO_LEVEL_ROUND`], and the submitter checks for more).
+    complete: bool,
 }
 
 /// The two-level first pass and continuation (`shaders::tlas_module`,
@@ -170,6 +174,7 @@ impl RayCaster {
         let n = scene.triangle_count;
         let o = &self.opts;
         let bvh_nodes = scene.bvh_info().map(|b| b.node_count as u64);
+        let mut complete = true;
         let plan = if bvh_nodes.is_some() {
             // The two-level first pass is the one-ray kernel: one pixel per invocation.
             let g = if two_level {
@@ -177,7 +182,13 @@ impl RayCaster {
             } else {
                 o.bvh_kernel.group_pixels()
             };
-            let resumes = resume_dispatches(scene.walk_steps(), 0, o.bvh_budget);
+            let bound = resume_dispatches(scene.walk_steps(), 0, o.bvh_budget);
+            let resumes = if two_level {
+                bound.min(TWO_LEVEL_ROUND)
+            } else {
+                bound
+            };
+            complete = resumes == bound;
             Plan::bvh(w, h, n, o.max_bvh_pixels_per_dispatch, g, resumes)
         } else {
             Plan::brute(w, h, n, o.max_chunk, o.max_tests_per_dispatch)
@@ -214,6 +225,7 @@ impl RayCaster {
             plan,
             scene: scene.stamp(),
             two_level,
+            complete,
         });
         Ok(&self.prepared.as_ref().unwrap().plan)
     }
@@ -332,6 +344,33 @@ impl RayCaster {
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder) -> Result<()> {
         let n = self.plan().map_or(0, |p| p.dispatch_count());
         self.encode_range(encoder, 0..n, None)
+    }
+
+    /// Whether [`RayCaster::encode`] alone finishes every ray of the prepared view. False only
+    /// for a two-level scene whose worst-case walk needs more continuation dispatches than one
+    /// round ([`TWO_LEVEL_ROUND`](crate::gpu::budget::TWO_LEVEL_ROUND)): then, after
+    /// submitting, record [`RayCaster::copy_pending`], submit, and while
+    /// [`RayCaster::read_pending`] says so, record [`RayCaster::encode_continuation`] and check
+    /// again. (`Renderer::render` does this.) Each round rewrites the targets.
+    pub fn is_complete(&self) -> bool {
+        self.prepared.as_ref().is_none_or(|p| p.complete)
+    }
+
+    /// Records one more round of the prepared view's continuation and its resolves.
+    pub fn encode_continuation(&self, encoder: &mut wgpu::CommandEncoder) -> Result<()> {
+        let r = self.plan().map_or(0..0, |p| p.continuation());
+        self.encode_range(encoder, r, None)
+    }
+
+    /// Records a copy of the continuation's state for [`RayCaster::read_pending`].
+    pub fn copy_pending(&self, encoder: &mut wgpu::CommandEncoder) {
+        self.resume.copy_pending(encoder);
+    }
+
+    /// Whether the work submitted up to the last [`RayCaster::copy_pending`] left a ray
+    /// unfinished (waits for it).
+    pub fn read_pending(&self, device: &wgpu::Device) -> Result<bool> {
+        self.resume.read_pending(device)
     }
 
     /// Records dispatches `range` of the prepared plan (see [`Plan::split`]), optionally with

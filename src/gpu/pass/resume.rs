@@ -13,8 +13,11 @@ use crate::shaders;
 pub(crate) struct Resume {
     arm: wgpu::ComputePipeline,
     state: Scratch,
-    /// The continuation's indirect arguments (`x, y, z`), written only by the arm pass.
+    /// The continuation's indirect arguments (`x, y, z`), written only by the arm pass. After
+    /// a plan's last arm, `x` is 0 exactly when no ray is left unfinished.
     args: wgpu::Buffer,
+    /// Where the host reads `args` back ([`Resume::copy_pending`]).
+    pending: wgpu::Buffer,
 }
 
 /// What one prepared view or batch binds: the state buffer (binding 14 of its BVH passes)
@@ -42,7 +45,18 @@ impl Resume {
         Resume {
             arm,
             state: Scratch::new("tuvcast resume state", U::STORAGE | U::COPY_DST),
-            args: create(device, "tuvcast resume args", 16, U::STORAGE | U::INDIRECT),
+            args: create(
+                device,
+                "tuvcast resume args",
+                16,
+                U::STORAGE | U::INDIRECT | U::COPY_SRC,
+            ),
+            pending: create(
+                device,
+                "tuvcast resume pending",
+                16,
+                U::MAP_READ | U::COPY_DST,
+            ),
         }
     }
 
@@ -86,6 +100,18 @@ impl Resume {
         pass.set_pipeline(&self.arm);
         pass.set_bind_group(0, &b.arm_bg, &[]);
         pass.dispatch_workgroups(1, 1, 1);
+    }
+
+    /// Records a copy of the continuation's arguments for [`Resume::read_pending`].
+    pub fn copy_pending(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.copy_buffer_to_buffer(&self.args, 0, &self.pending, 0, 16);
+    }
+
+    /// Whether the plan recorded before [`Resume::copy_pending`] left a ray unfinished
+    /// (after that copy was submitted; waits for it).
+    pub fn read_pending(&self, device: &wgpu::Device) -> crate::error::Result<bool> {
+        let args = crate::gpu::kit::read_pod::<u32>(device, &self.pending, 4)?;
+        Ok(args[0] != 0)
     }
 
     /// Records a continuation dispatch with whatever pipeline and bind group are set: its

@@ -2,6 +2,7 @@
 
 use super::{HIT_BYTES, RAY_BYTES};
 use crate::error::{Error, Result};
+use crate::gpu::budget::TWO_LEVEL_ROUND;
 use crate::gpu::kit::bind::{entry, prefix, OUTPUT, RAYS};
 use crate::gpu::kit::params::{offset, slot_binding};
 use crate::gpu::kit::{compute_pipeline, pass_layout_entries, scoped, Output, ParamSlots};
@@ -32,6 +33,9 @@ struct PreparedBatch {
     scene: Stamp,
     /// Whether the scene is two-level (the BVH steps run the two-level pipelines).
     two_level: bool,
+    /// Whether the steps' continuation covers every ray's worst case (else one round,
+    /// [`TWO_LEVEL_ROUND`]: see [`RayBatch::is_complete`]).
+    complete: bool,
 }
 
 /// A BVH batch's first pass and continuation.
@@ -134,6 +138,7 @@ impl RayBatch {
                 resume: None,
                 scene: scene.stamp(),
                 two_level: false,
+                complete: true,
             });
             return Ok(());
         }
@@ -172,6 +177,7 @@ impl RayBatch {
             .zip(&plan)
             .map(|(i, s)| Step::Cast(i, s.groups))
             .collect();
+        let mut complete = true;
         let resume = match scene.bvh_info() {
             Some(_) => {
                 // The continuation over the whole batch (its own slot), after every block.
@@ -182,7 +188,13 @@ impl RayBatch {
                     last_chunk: 1,
                     ..Default::default()
                 });
-                let n = resume_dispatches(scene.walk_steps(), 0, o.bvh_budget);
+                let bound = resume_dispatches(scene.walk_steps(), 0, o.bvh_budget);
+                let n = if two_level {
+                    bound.min(TWO_LEVEL_ROUND)
+                } else {
+                    bound
+                };
+                complete = n == bound;
                 for _ in 0..n {
                     steps.extend([Step::Arm, Step::Resume(slot)]);
                 }
@@ -225,8 +237,34 @@ impl RayBatch {
             resume,
             scene: scene.stamp(),
             two_level,
+            complete,
         });
         Ok(())
+    }
+
+    /// Whether [`RayBatch::encode`] alone finishes every ray: false only for a two-level
+    /// scene whose worst case needs more than one round of the continuation
+    /// ([`TWO_LEVEL_ROUND`]). Then check [`RayBatch::read_pending`] after submitting
+    /// [`RayBatch::copy_pending`], and record [`RayBatch::encode_continuation`] while it is set
+    /// (as `RayCaster::is_complete` says for images; `Renderer::cast_rays` does this).
+    pub fn is_complete(&self) -> bool {
+        self.prepared.as_ref().is_none_or(|p| p.complete)
+    }
+
+    /// Records one more round of the continuation.
+    pub fn encode_continuation(&self, encoder: &mut wgpu::CommandEncoder) -> Result<()> {
+        self.encode_steps(encoder, true)
+    }
+
+    /// Records a copy of the continuation's state for [`RayBatch::read_pending`].
+    pub fn copy_pending(&self, encoder: &mut wgpu::CommandEncoder) {
+        self.resume.copy_pending(encoder);
+    }
+
+    /// Whether the work submitted up to the last [`RayBatch::copy_pending`] left a ray
+    /// unfinished (waits for it).
+    pub fn read_pending(&self, device: &wgpu::Device) -> Result<bool> {
+        self.resume.read_pending(device)
     }
 
     /// The BVH pipelines for a one- or two-level scene (the two-level ones once made).
@@ -239,6 +277,11 @@ impl RayBatch {
 
     /// Records the prepared batch's dispatches into `encoder`, in one compute pass.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder) -> Result<()> {
+        self.encode_steps(encoder, false)
+    }
+
+    /// The prepared steps, or with `continuation` only those from the first arm on.
+    fn encode_steps(&self, encoder: &mut wgpu::CommandEncoder, continuation: bool) -> Result<()> {
         let p = self.prepared.as_ref().ok_or_else(|| {
             Error::InvalidArgument("RayBatch::encode called before prepare".into())
         })?;
@@ -257,7 +300,12 @@ impl RayBatch {
             &self.pipeline
         };
         let mut cast_bound = false;
-        for &step in &p.steps {
+        let from = if continuation {
+            (p.steps.iter().position(|s| *s == Step::Arm)).unwrap_or(p.steps.len())
+        } else {
+            0
+        };
+        for &step in &p.steps[from..] {
             match (step, &p.resume) {
                 (Step::Cast(slot, groups), _) => {
                     if !cast_bound {

@@ -63,10 +63,21 @@ impl SliceCaster {
                 queue.write_buffer(&rb, 0, bytemuck::cast_slice(part));
                 self.batch
                     .prepare(device, queue, scene, &rb, part.len() as u32, &hb)?;
-                let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("tuvcast rays"),
-                });
+                let mut enc = encoder(device);
                 self.batch.encode(&mut enc)?;
+                // More rounds of a two-level continuation while rays are left
+                // (`RayBatch::is_complete`).
+                if !self.batch.is_complete() {
+                    self.batch.copy_pending(&mut enc);
+                    queue.submit([enc.finish()]);
+                    while self.batch.read_pending(device)? {
+                        let mut more = encoder(device);
+                        self.batch.encode_continuation(&mut more)?;
+                        self.batch.copy_pending(&mut more);
+                        queue.submit([more.finish()]);
+                    }
+                    enc = encoder(device);
+                }
                 enc.copy_buffer_to_buffer(&hb, 0, &back, 0, bytes);
                 queue.submit([enc.finish()]);
                 hits.extend(read_pod::<RayHit>(device, &back, part.len())?);
@@ -76,4 +87,10 @@ impl SliceCaster {
         let invalid_rays = hits.iter().filter(|h| h.is_invalid()).count();
         Ok(RayResults { hits, invalid_rays })
     }
+}
+
+fn encoder(device: &wgpu::Device) -> wgpu::CommandEncoder {
+    device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("tuvcast rays"),
+    })
 }

@@ -400,15 +400,21 @@ impl GpuScene {
         self.vertex_count
     }
     /// Bytes the scene's data occupies on the GPU (not counting buffer slack), all in: the
-    /// method's per-triangle data, and with a BVH its nodes, their escape indices and id map.
+    /// method's per-triangle data, with a BVH its nodes, their escape indices and id map, and in
+    /// two levels the instances (held triangles and vertices: each mesh once).
     pub fn gpu_bytes(&self) -> u64 {
         let bvh = self.bvh_info().map_or(0, |b| {
             b.node_count as u64 * (32 + bvh::ESCAPE_BYTES) + self.triangle_count as u64 * 4
         });
+        let instances = self
+            .two_level
+            .as_ref()
+            .map_or(0, |t| t.instances().len() as u64 * bvh::INSTANCE_BYTES);
         self.vertex_count as u64 * VERTEX_BYTES
             + self.triangle_count as u64
                 * (TRIANGLE_BYTES + self.method.extra_bytes_per_triangle() as u64)
             + bvh
+            + instances
     }
 
     /// The scene's acceleration: [`Accel::TwoLevel`], [`Accel::Bvh`] or [`Accel::None`].

@@ -11,7 +11,10 @@ struct NodeEntry {
 
 // One ray's traversal state: the ray, its slab-test form, its range and its nearest hit. In
 // two levels (tlas_walk.wgsl) o, d and r are in the space of the instance being walked, `inst`
-// is its slot and `id_base` its first triangle id; over one BVH both are 0.
+// is its slot and `id_base` its first triangle id, and `t_scale` the power of two that turns
+// the walk's t into the world ray's (the object-space direction is rescaled to a unit-sized
+// one, see `enter_instance`); over one BVH they are 0, 0 and 1. t_min, t_max and `best` are
+// always in world t.
 struct Lane {
     o: vec3<f32>,
     d: vec3<f32>,
@@ -21,16 +24,19 @@ struct Lane {
     best: Traced,
     id_base: u32,
     inst: u32,
+    t_scale: f32,
 }
 
 fn lane(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32, start: Hit) -> Lane {
-    return Lane(o, d, bvh_ray(o, d, bvh.scene_scale), t_min, t_max, Traced(start, 0u, 0u), 0u, 0u);
+    let r = bvh_ray(o, d, bvh.scene_scale);
+    return Lane(o, d, r, t_min, t_max, Traced(start, 0u, 0u), 0u, 0u, 1.0);
 }
 
 // Node n for one lane. Inclusive of best.t: a tie at the best distance with a smaller id must
 // be seen. `live`: false for a lane outside the image, which must not steer a shared walk.
 fn lane_entry(l: Lane, n: BvhNode, live: bool) -> NodeEntry {
-    let iv = bvh_interval(l.r, n);
+    // In world t: exact (a power of two; 1 over one BVH).
+    let iv = bvh_interval(l.r, n) * l.t_scale;
     return NodeEntry(live && bvh_overlaps(iv, l.t_min, l.best.hit.t), iv.x);
 }
 
@@ -38,10 +44,13 @@ fn lane_entry(l: Lane, n: BvhNode, live: bool) -> NodeEntry {
 // with the original id (`id_base` + the id map's: in two levels the flattened scene's id too)
 // where it beats the lane's nearest, else that one. The hit remembers the lane's instance.
 fn lane_keep(l: Lane, h: Isect, k: u32, live: bool) -> Traced {
-    if (live && in_range(h, l.t_min, l.t_max)) {
+    // In world t: exact (a power of two; 1 over one BVH).
+    var w = h;
+    w.t = h.t * l.t_scale;
+    if (live && in_range(w, l.t_min, l.t_max)) {
         let id = l.id_base + tri_ids[k];
-        if (closer(h.t, id, l.best.hit)) {
-            return Traced(Hit(h.t, h.u, h.v, id), k, l.inst);
+        if (closer(w.t, id, l.best.hit)) {
+            return Traced(Hit(w.t, w.u, w.v, id), k, l.inst);
         }
     }
     return l.best;

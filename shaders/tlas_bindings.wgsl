@@ -42,11 +42,21 @@ fn enter_instance(l: ptr<function, Lane>, w: WorldRay, slot: u32) {
     let d = vec4<f32>(w.d, 0.0);
     let oo = vec3<f32>(dot(g.row0, o), dot(g.row1, o), dot(g.row2, o));
     let od = vec3<f32>(dot(g.row0, d), dot(g.row1, d), dot(g.row2, d));
+    // The object-space direction is as long as the world one (unit) divided by the
+    // instance's scale; the methods' error bounds (the watertight ones' pbrt-v4 t bound adds
+    // sheared x and z magnitudes) assume a unit-sized direction, as over the flattened
+    // scene. So it is scaled by the power of two s that brings its largest component into
+    // [1, 2), exactly; a hit at t'' along it is at t = s t'' along the world ray, also exact
+    // (`t_scale`). The biased exponent is clamped so that s stays a normal f32.
+    let e = clamp((bitcast<u32>(max(max(abs(od.x), abs(od.y)), abs(od.z))) >> 23u) & 0xffu, 1u, 253u);
+    let s = bitcast<f32>((254u - e) << 23u);
+    let dn = od * s;
     (*l).o = oo;
-    (*l).d = od;
-    (*l).r = bvh_ray(oo, od, g.scale);
+    (*l).d = dn;
+    (*l).r = bvh_ray(oo, dn, g.scale);
     (*l).id_base = g.first_id;
     (*l).inst = slot;
+    (*l).t_scale = s;
 }
 
 // Lane `l` back in world space.
@@ -55,6 +65,7 @@ fn leave_instance(l: ptr<function, Lane>, w: WorldRay) {
     (*l).d = w.d;
     (*l).r = w.r;
     (*l).id_base = 0u;
+    (*l).t_scale = 1.0;
 }
 
 // Whether node i is a top-level one.

@@ -21,6 +21,8 @@ mod extensions;
 mod instancing;
 mod limits;
 mod nodes;
+
+pub(crate) use nodes::trs;
 mod primitives;
 mod unread;
 mod uri;

@@ -254,7 +254,7 @@ fn local_transform(node: &json::Node) -> DMat4 {
 }
 
 /// `T·R·S`, the glTF order for nodes and for EXT_mesh_gpu_instancing instances.
-pub(super) fn trs(t: DVec3, r: DQuat, s: DVec3) -> DMat4 {
+pub(crate) fn trs(t: DVec3, r: DQuat, s: DVec3) -> DMat4 {
     // Exporters round quaternions (and quantised ones are never exactly unit); an
     // unnormalised one would scale the node.
     let r = if r.length_squared() > 0.0 {

@@ -246,10 +246,13 @@ impl Plan {
     pub fn dispatch_count(&self) -> usize {
         self.dispatches.len()
     }
-    /// The dispatches of one more round of the continuation: from the first arm to the end
-    /// (arms and continuations, the last arm, the resolves); empty for a plan without one.
+    /// The dispatches of one more round of the continuation: from the first continuation to
+    /// the end (continuations and arms, the last arm, the resolves); empty for a plan without
+    /// one. Not from the first arm: the plan's last arm has already armed the next
+    /// continuation from the pending flag, and cleared the flag, so an arm first would find it
+    /// clear and arm nothing.
     pub fn continuation(&self) -> std::ops::Range<usize> {
-        let first = (self.dispatches.iter()).position(|d| d.kernel == Kernel::Arm);
+        let first = (self.dispatches.iter()).position(|d| d.kernel == Kernel::Resume);
         first.unwrap_or(self.dispatches.len())..self.dispatches.len()
     }
     /// Ray–triangle tests of the whole view (pixels × triangles). For a BVH scene this is an

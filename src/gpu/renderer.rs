@@ -35,6 +35,8 @@ pub struct RenderStats {
     pub submissions: usize,
     /// Ray–triangle tests done (pixels × triangles for the brute-force path).
     pub tests: u64,
+    /// Continuation rounds recorded after the plan's own (two levels: `RayCaster::is_complete`).
+    pub continuation_rounds: usize,
 }
 
 struct TargetSet {
@@ -208,7 +210,7 @@ impl Renderer {
         let tests_per_submit = self.tests_per_submit;
         let start = Instant::now();
         let what = || "rendering".to_string();
-        let (plan, ranges) = scoped(device, wgpu::ErrorFilter::Validation, what, || {
+        let (plan, ranges, rounds) = scoped(device, wgpu::ErrorFilter::Validation, what, || {
             let plan = caster
                 .prepare(device, queue, scene, camera, &targets, opts)?
                 .clone();
@@ -233,8 +235,10 @@ impl Renderer {
                 wait(device)?;
             }
             // More rounds of the continuation while rays are left (`RayCaster::is_complete`).
+            let mut rounds = 0;
             if !complete {
                 while caster.read_pending(device)? {
+                    rounds += 1;
                     let mut enc = encoder();
                     caster.encode_continuation(&mut enc)?;
                     caster.copy_pending(&mut enc);
@@ -245,7 +249,7 @@ impl Renderer {
                 queue.submit([enc.finish()]);
                 wait(device)?;
             }
-            Ok((plan, ranges))
+            Ok((plan, ranges, rounds))
         })?;
         let gpu_wall_ms = start.elapsed().as_secs_f64() * 1e3;
         let frame = read_frame(device, set, camera)?;
@@ -256,6 +260,7 @@ impl Renderer {
             dispatches: plan.dispatch_count(),
             submissions: ranges.len(),
             tests: plan.total_tests(),
+            continuation_rounds: rounds,
         };
         Ok(frame)
     }

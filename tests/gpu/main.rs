@@ -21,3 +21,4 @@ mod safety;
 mod scale_sweep;
 mod stability;
 mod two_level;
+mod two_level_api;

@@ -23,13 +23,13 @@ const H: u32 = 48;
 /// whether any) a ray hits. The object-space ray differs from the world ray by a few ulps of the
 /// scene's magnitude times the transform's condition number; on these files (triangles at
 /// least ~1/1000 of the view) that moves a barycentric coordinate by well under 2^-12.
-const EDGE: f32 = 1.0 / 4096.0;
+pub const EDGE: f32 = 1.0 / 4096.0;
 
 /// Relative t difference allowed where both hit the same triangle: the same few ulps, scaled by
 /// 1/cos of the angle between the ray and the triangle (a grazing hit's t moves most) and by the
 /// transform's condition number, so 2^-16 rather than a few 2^-24. Measured: at most 1.7e-6
 /// here (64×48, every method), 9.6e-6 on 2CylinderEngine at 640×640.
-const T_REL: f32 = 1.0 / 65536.0;
+pub const T_REL: f32 = 1.0 / 65536.0;
 
 /// Every file of the conformance `Positive/` sets, the glTF-Sample-Models set and assimp's
 /// glTF2 models whose scene has at least two instances, loaded.
@@ -157,4 +157,87 @@ fn two_level_matches_the_flat_bvh_for_every_method_on_instanced_files() {
         total.1,
         worst.t_rel
     );
+}
+
+/// The lab's procedural instanced scenes (src/lab/instanced): mirrored placements, overlapping
+/// spheres (the nearest hit often in another instance than the first entered), a nested
+/// rotating and non-uniformly scaling parent (sheared placements), and instances sharing a
+/// two-primitive mesh beside a second mesh; each at `scale`.
+pub fn procedural(scale: f64) -> Vec<(String, tuvcast::lab::instanced::InstancedLayout)> {
+    use tuvcast::lab::instanced::{
+        nested_field, shared_meshes, sphere_field, Arrangement, FieldSpec,
+    };
+    let spec = |n| FieldSpec::new(n, 320).with_scale(scale);
+    vec![
+        (
+            "mirrored grid".into(),
+            sphere_field(&spec(27).with_mirror_every(3)),
+        ),
+        (
+            "overlapping".into(),
+            sphere_field(
+                &spec(40)
+                    .with_arrangement(Arrangement::Random)
+                    .with_mirror_every(4),
+            ),
+        ),
+        (
+            "nested".into(),
+            nested_field(&spec(27).with_mirror_every(5)),
+        ),
+        ("shared meshes".into(), shared_meshes(&spec(24))),
+    ]
+}
+
+#[test]
+fn two_level_matches_the_flat_bvh_for_every_method_on_procedural_scenes_at_three_scales() {
+    for k in [0, -20, 20] {
+        for (name, layout) in procedural(2f64.powi(k)) {
+            let scene = layout.scene().unwrap();
+            let cam = layout.camera(W, H).unwrap();
+            for &method in Method::ALL {
+                // MT97's fixed epsilon (|det| < 1e-6) makes it and its culling branch depend on
+                // the triangles' scale, and two levels test in object space, whose scale is not
+                // the world's: away from 2^0 the two forms rightly differ for them.
+                if k != 0 && matches!(method, Method::Mt97 | Method::Mt97Cull) {
+                    continue;
+                }
+                let flat = render(method, Accel::Bvh, &scene, &cam);
+                let two = render(method, Accel::TwoLevel, &scene, &cam);
+                let d = diff(&flat, &two);
+                let what = format!("{name} at 2^{k} with {}: {d:?}", method.name());
+                assert_eq!(d.far_from_edges, 0, "{what}");
+                assert!(d.t_rel <= T_REL, "{what}");
+                let hits = flat.hit_count();
+                assert!(hits > (W * H / 20) as usize, "{what}: only {hits} hits");
+            }
+        }
+    }
+}
+
+/// The same scene written with one node per instance and with one EXT_mesh_gpu_instancing
+/// node (the lab's GLB writer, transforms rounded to f32 before either is written) loads to the
+/// same instances, and two levels give bit-identical t and the same instance ids: the object-
+/// space ray depends only on the world transform, which is the same f64 matrix either way.
+#[test]
+fn node_and_ext_instancing_forms_give_the_same_two_level_render() {
+    use tuvcast::lab::instanced::{write_glb, GlbForm};
+    let (_, layout) = procedural(1.0).remove(0);
+    let cam = layout.camera(W, H).unwrap();
+    let load = |form| {
+        let glb = write_glb(&layout, form, None);
+        tuvcast::load_slice(&glb, None, Path::new("scene.glb"), &Default::default()).unwrap()
+    };
+    let (nodes, ext) = (load(GlbForm::Nodes), load(GlbForm::Ext));
+    assert_eq!(nodes.instance_count(), ext.instance_count());
+    let a = render(Method::default(), Accel::TwoLevel, &nodes, &cam);
+    let b = render(Method::default(), Accel::TwoLevel, &ext, &cam);
+    assert_eq!(
+        bytemuck::cast_slice::<f32, u32>(&a.t),
+        bytemuck::cast_slice::<f32, u32>(&b.t)
+    );
+    let ia = tuvcast::ids::SourceIds::of(&nodes, &a.ids);
+    let ib = tuvcast::ids::SourceIds::of(&ext, &b.ids);
+    assert_eq!(ia.instance, ib.instance);
+    assert!(a.hit_count() > 300, "{} hits", a.hit_count());
 }

@@ -17,7 +17,6 @@ use super::resume::{resume_entry, Resume, ResumeBinding};
 use super::targets::{Targets, FORMATS};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::gpu::budget::TWO_LEVEL_ROUND;
 use crate::gpu::kit::bind::{entry, OUTPUT};
 use crate::gpu::kit::params::{offset, slot_binding};
 use crate::gpu::kit::{
@@ -41,7 +40,7 @@ struct Prepared {
     /// Whether the scene is two-level: the BVH dispatches run [`TwoLevelPipelines`].
     two_level: bool,
     /// Whether the plan's continuation covers every ray's worst case (else it holds one
-    /// round, [`TWO_LEVEL_ROUND`], and the submitter checks for more).
+    /// round, `RayCasterOptions::two_level_round`, and the submitter checks for more).
     complete: bool,
 }
 
@@ -184,7 +183,7 @@ impl RayCaster {
             };
             let bound = resume_dispatches(scene.walk_steps(), 0, o.bvh_budget);
             let resumes = if two_level {
-                bound.min(TWO_LEVEL_ROUND)
+                bound.min(o.two_level_round)
             } else {
                 bound
             };

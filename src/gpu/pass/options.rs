@@ -27,6 +27,10 @@ pub struct RayCasterOptions {
     /// dispatches, with the same answers ([`crate::gpu::plan`], the budget); lower it only to
     /// test that.
     pub bvh_budget: u32,
+    /// Continuation dispatches a two-level plan records per round, at least 1 (default
+    /// [`TWO_LEVEL_ROUND`](crate::gpu::budget::TWO_LEVEL_ROUND); see there): more rounds are
+    /// recorded while rays are left. Lower it only to test the rounds.
+    pub two_level_round: u32,
 }
 
 /// The BVH traversal kernels. All give bit-identical answers; they differ in speed. On Mesa 25
@@ -72,6 +76,7 @@ crate::builder::with_fields!(RayCasterOptions {
     with_max_bvh_pixels_per_dispatch: max_bvh_pixels_per_dispatch: u32,
     with_bvh_kernel: bvh_kernel: BvhKernel,
     with_bvh_budget: bvh_budget: u32,
+    with_two_level_round: two_level_round: u32,
 });
 
 impl RayCasterOptions {
@@ -85,6 +90,11 @@ impl RayCasterOptions {
             )));
         }
         crate::gpu::plan::check_bvh_budget(self.bvh_budget)?;
+        if self.two_level_round == 0 {
+            return Err(Error::InvalidArgument(
+                "two_level_round must be at least 1".into(),
+            ));
+        }
         if self.max_bvh_pixels_per_dispatch < 256 {
             return Err(Error::InvalidArgument(format!(
                 "max_bvh_pixels_per_dispatch must be at least 256, got {}",
@@ -104,6 +114,7 @@ impl Default for RayCasterOptions {
             max_bvh_pixels_per_dispatch: 1 << 18,
             bvh_kernel: BvhKernel::Quad,
             bvh_budget: crate::gpu::plan::DEFAULT_BVH_BUDGET,
+            two_level_round: crate::gpu::budget::TWO_LEVEL_ROUND,
         }
     }
 }

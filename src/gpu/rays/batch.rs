@@ -2,7 +2,6 @@
 
 use super::{HIT_BYTES, RAY_BYTES};
 use crate::error::{Error, Result};
-use crate::gpu::budget::TWO_LEVEL_ROUND;
 use crate::gpu::kit::bind::{entry, prefix, OUTPUT, RAYS};
 use crate::gpu::kit::params::{offset, slot_binding};
 use crate::gpu::kit::{compute_pipeline, pass_layout_entries, scoped, Output, ParamSlots};
@@ -34,7 +33,7 @@ struct PreparedBatch {
     /// Whether the scene is two-level (the BVH steps run the two-level pipelines).
     two_level: bool,
     /// Whether the steps' continuation covers every ray's worst case (else one round,
-    /// [`TWO_LEVEL_ROUND`]: see [`RayBatch::is_complete`]).
+    /// `RayCasterOptions::two_level_round`: see [`RayBatch::is_complete`]).
     complete: bool,
 }
 
@@ -190,7 +189,7 @@ impl RayBatch {
                 });
                 let bound = resume_dispatches(scene.walk_steps(), 0, o.bvh_budget);
                 let n = if two_level {
-                    bound.min(TWO_LEVEL_ROUND)
+                    bound.min(o.two_level_round)
                 } else {
                     bound
                 };
@@ -244,7 +243,7 @@ impl RayBatch {
 
     /// Whether [`RayBatch::encode`] alone finishes every ray: false only for a two-level
     /// scene whose worst case needs more than one round of the continuation
-    /// ([`TWO_LEVEL_ROUND`]). Then check [`RayBatch::read_pending`] after submitting
+    /// (`RayCasterOptions::two_level_round`). Then check [`RayBatch::read_pending`] after submitting
     /// [`RayBatch::copy_pending`], and record [`RayBatch::encode_continuation`] while it is set
     /// (as `RayCaster::is_complete` says for images; `Renderer::cast_rays` does this).
     pub fn is_complete(&self) -> bool {
@@ -280,7 +279,8 @@ impl RayBatch {
         self.encode_steps(encoder, false)
     }
 
-    /// The prepared steps, or with `continuation` only those from the first arm on.
+    /// The prepared steps, or with `continuation` only those from the first continuation on
+    /// (the last arm has armed it already: see `Plan::continuation`).
     fn encode_steps(&self, encoder: &mut wgpu::CommandEncoder, continuation: bool) -> Result<()> {
         let p = self.prepared.as_ref().ok_or_else(|| {
             Error::InvalidArgument("RayBatch::encode called before prepare".into())
@@ -301,7 +301,7 @@ impl RayBatch {
         };
         let mut cast_bound = false;
         let from = if continuation {
-            (p.steps.iter().position(|s| *s == Step::Arm)).unwrap_or(p.steps.len())
+            (p.steps.iter().position(|s| matches!(s, Step::Resume(_)))).unwrap_or(p.steps.len())
         } else {
             0
         };

@@ -64,16 +64,10 @@ impl Trs {
     /// `T·R·S` in f64, from the f32 components, with the quaternion normalised: what the
     /// loader builds from the same numbers in a file (src/gltf/nodes.rs, `trs`).
     pub fn matrix(&self) -> DMat4 {
-        let r = DQuat::from_array(self.rotation.map(f64::from));
-        let r = if r.length_squared() > 0.0 {
-            r.normalize()
-        } else {
-            DQuat::IDENTITY
-        };
-        DMat4::from_scale_rotation_translation(
-            DVec3::from_array(self.scale.map(f64::from)),
-            r,
+        crate::gltf::trs(
             DVec3::from_array(self.translation.map(f64::from)),
+            DQuat::from_array(self.rotation.map(f64::from)),
+            DVec3::from_array(self.scale.map(f64::from)),
         )
     }
 

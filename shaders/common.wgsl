@@ -29,7 +29,8 @@ struct CastParams {
     depth_kind: u32,
     // 1 when every ray starts at o0 (a pinhole camera): lets the cast share origin terms.
     shared_origin: u32,
-    _pad0: u32,
+    // 1 when the resolve writes the caller's instance target.
+    instance_target: u32,
     _pad1: u32,
     _pad2: u32,
 }

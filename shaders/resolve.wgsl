@@ -9,6 +9,28 @@
 @group(0) @binding(2) var depth_out: texture_storage_2d<r32float, write>;
 @group(0) @binding(3) var bary_out: texture_storage_2d<rg32float, write>;
 @group(0) @binding(4) var ids_out: texture_storage_2d<r32uint, write>;
+// The scene's instance table (`GpuScene`): per instance id, its first flattened triangle id,
+// ascending, then the total; and the optional instance target (a 1x1 stand-in, never written,
+// where the caller gave none: `params.instance_target` is 0 then).
+@group(0) @binding(5) var<storage, read> instance_first: array<u32>;
+@group(0) @binding(6) var instance_out: texture_storage_2d<r32uint, write>;
+
+// The instance drawing flattened triangle `id` < the total: the k with instance_first[k] <=
+// id < instance_first[k + 1] (unique: a k with equal neighbours draws nothing), by bisection,
+// which keeps instance_first[lo] <= id < instance_first[hi]: at most 32 halvings.
+fn instance_of(id: u32) -> u32 {
+    var lo = 0u;
+    var hi = arrayLength(&instance_first) - 1u;
+    while (hi - lo > 1u) {
+        let mid = lo + (hi - lo) / 2u;
+        if (instance_first[mid] <= id) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    return lo;
+}
 
 @compute @workgroup_size(8, 8, 1)
 fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -32,4 +54,8 @@ fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
     textureStore(depth_out, vec2<i32>(px), vec4<f32>(depth, 0.0, 0.0, 0.0));
     textureStore(bary_out, vec2<i32>(px), vec4<f32>(uv, 0.0, 0.0));
     textureStore(ids_out, vec2<i32>(px), vec4<u32>(h.id, 0u, 0u, 0u));
+    if (params.instance_target == 1u) {
+        let inst = select(instance_of(h.id), MISS_ID, h.id == MISS_ID);
+        textureStore(instance_out, vec2<i32>(px), vec4<u32>(inst, 0u, 0u, 0u));
+    }
 }

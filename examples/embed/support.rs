@@ -274,11 +274,7 @@ pub fn run_embed(
     let gpu_scene = GpuScene::from_scene(device, queue, scene)?;
     let [tdepth, tbary, tids] = create_targets(device, w, h, U::TEXTURE_BINDING | U::COPY_SRC);
     let mut caster = RayCaster::new(device, RayCasterOptions::default())?;
-    let targets = Targets {
-        depth: &tdepth,
-        bary: &tbary,
-        ids: &tids,
-    };
+    let targets = Targets::new(&tdepth, &tbary, &tids);
     caster.prepare(
         device,
         queue,

@@ -201,11 +201,7 @@ impl Renderer {
         let device = &self.ctx.device;
         let queue = &self.ctx.queue;
         let set = self.targets.as_ref().unwrap();
-        let targets = Targets {
-            depth: &set.textures[0],
-            bary: &set.textures[1],
-            ids: &set.textures[2],
-        };
+        let targets = Targets::new(&set.textures[0], &set.textures[1], &set.textures[2]);
         let caster = &mut self.caster;
         let tests_per_submit = self.tests_per_submit;
         let start = Instant::now();

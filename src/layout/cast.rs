@@ -24,7 +24,9 @@ pub struct CastParams {
     pub first_chunk: u32,
     pub depth_kind: u32,
     pub shared_origin: u32,
-    pub _pad: [u32; 3],
+    /// 1 when the resolve writes the caller's instance target.
+    pub instance_target: u32,
+    pub _pad: [u32; 2],
 }
 
 /// The nearest accepted intersection: distance `t` along the ray, barycentrics `(u, v)` and the
@@ -43,7 +45,7 @@ pub struct Hit {
 pub(super) fn cast_params_fields() -> Vec<(&'static str, usize)> {
     super::fields!(CastParams: o0, o_dx, o_dy, d0, d_dx, d_dy, forward, image_size,
         tile_origin, tile_size, tri_first, tri_count, t_min, t_max, first_chunk, depth_kind,
-        shared_origin)
+        shared_origin, instance_target)
 }
 
 pub(super) fn hit_fields() -> Vec<(&'static str, usize)> {

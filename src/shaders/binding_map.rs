@@ -50,13 +50,16 @@ pub const CAST: [(u32, Option<&str>); 16] = [
 /// The arm pass's bindings: the resume state, then the continuation's indirect arguments.
 pub const RESUME_ARM: [(u32, &str); 2] = [(0, "resume"), (1, "resume_args")];
 
-/// The resolve pass's bindings: parameters, the carried hits, then the three textures.
-pub const RESOLVE: [(u32, &str); 5] = [
+/// The resolve pass's bindings: parameters, the carried hits, the three textures, the scene's
+/// instance table and the instance texture.
+pub const RESOLVE: [(u32, &str); 7] = [
     (0, "params"),
     (1, "hits"),
     (2, "depth_out"),
     (3, "bary_out"),
     (4, "ids_out"),
+    (5, "instance_first"),
+    (6, "instance_out"),
 ];
 
 #[cfg(test)]

@@ -135,11 +135,7 @@ fn bad_targets_are_errors_not_panics() {
         ] {
             let mut t = [&good[0], &good[1], &good[2]];
             t[slot] = tex;
-            let targets = Targets {
-                depth: t[0],
-                bary: t[1],
-                ids: t[2],
-            };
+            let targets = Targets::new(t[0], t[1], t[2]);
             match caster.prepare(d, q, &scene, &camera, &targets, &RenderOptions::default()) {
                 Err(Error::InvalidArgument(m)) => assert!(m.contains(what), "slot {slot}: {m}"),
                 Err(e) => panic!("slot {slot} {what}: wrong error {e}"),
@@ -148,11 +144,7 @@ fn bad_targets_are_errors_not_panics() {
         }
     }
     // A camera of another size than the targets.
-    let targets = Targets {
-        depth: &good[0],
-        bary: &good[1],
-        ids: &good[2],
-    };
+    let targets = Targets::new(&good[0], &good[1], &good[2]);
     let e = caster
         .prepare(
             d,
@@ -222,11 +214,7 @@ fn resize_and_reupload_reuse_buffers() {
     assert_eq!(caster.scratch_bytes(), 0);
     let prepare = |caster: &mut RayCaster, scene: &GpuScene, w: u32, h: u32| {
         let t = create_targets(d, w, h, wgpu::TextureUsages::empty());
-        let targets = Targets {
-            depth: &t[0],
-            bary: &t[1],
-            ids: &t[2],
-        };
+        let targets = Targets::new(&t[0], &t[1], &t[2]);
         caster
             .prepare(d, q, scene, &cam(w, h), &targets, &RenderOptions::default())
             .unwrap();

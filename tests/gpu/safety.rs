@@ -98,11 +98,7 @@ fn cast(ctx: &GpuContext, caster: &mut RayCaster, scene: &GpuScene, cam: &Camera
     let (d, q) = (&ctx.device, &ctx.queue);
     let (w, h) = (cam.width(), cam.height());
     let [depth, bary, ids] = create_targets(d, w, h, wgpu::TextureUsages::COPY_SRC);
-    let targets = Targets {
-        depth: &depth,
-        bary: &bary,
-        ids: &ids,
-    };
+    let targets = Targets::new(&depth, &bary, &ids);
     caster
         .prepare(d, q, scene, cam, &targets, &RenderOptions::default())
         .unwrap();
@@ -322,16 +318,8 @@ fn a_multi_mip_target_is_an_error_not_a_wgpu_validation_error() {
         view_formats: &[],
     });
     for (slot, targets) in [
-        Targets {
-            depth: &depth,
-            bary: &bary,
-            ids: &mips,
-        },
-        Targets {
-            depth: &mips,
-            bary: &bary,
-            ids: &ids,
-        },
+        Targets::new(&depth, &bary, &mips),
+        Targets::new(&mips, &bary, &ids),
     ]
     .iter()
     .enumerate()

@@ -77,11 +77,7 @@ fn moved_instances_render_like_fresh_uploads_through_one_prepared_caster() {
     let scene = layout.scene().unwrap();
     let cam = layout.camera(W, H).unwrap();
     let targets = create_targets(&ctx.device, W, H, wgpu::TextureUsages::COPY_SRC);
-    let t = Targets {
-        depth: &targets[0],
-        bary: &targets[1],
-        ids: &targets[2],
-    };
+    let t = Targets::new(&targets[0], &targets[1], &targets[2]);
     let opts = RenderOptions::default();
     let mut moving = upload(&ctx, &scene);
     let mut caster = RayCaster::new(&ctx.device, RayCasterOptions::default()).unwrap();
@@ -257,4 +253,62 @@ fn two_level_continuation_rounds_finish_every_ray() {
         (&two.t, &two.ids),
         "the stack walk's answer, bit for bit"
     );
+}
+
+/// The optional instance target of the embedded pass: each pixel's instance id, as the host
+/// maps the pixel's triangle id (`ids::SourceIds`), for the flat BVH and for two levels; a
+/// wrong format is refused; a scene uploaded from a bare geometry is one instance.
+#[test]
+fn instance_target_holds_each_pixels_instance_on_flat_and_two_level_scenes() {
+    use tuvcast::gpu::pass::create_instance_target;
+    let ctx = ctx();
+    let layout = sphere_field(&FieldSpec::new(30, 320).with_mirror_every(4));
+    let scene = layout.scene().unwrap();
+    let cam = layout.camera(W, H).unwrap();
+    let targets = create_targets(&ctx.device, W, H, wgpu::TextureUsages::COPY_SRC);
+    let inst = create_instance_target(&ctx.device, W, H, wgpu::TextureUsages::COPY_SRC);
+    let t = Targets::new(&targets[0], &targets[1], &targets[2]).with_instance(&inst);
+    let opts = RenderOptions::default();
+    let mut caster = RayCaster::new(&ctx.device, RayCasterOptions::default()).unwrap();
+    let read = |caster: &RayCaster| {
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        caster.encode(&mut enc).unwrap();
+        let i = copy_rows(&ctx.device, &mut enc, &targets[2], 4);
+        let k = copy_rows(&ctx.device, &mut enc, &inst, 4);
+        ctx.queue.submit([enc.finish()]);
+        let ids: Vec<u32> =
+            bytemuck::cast_slice(&read_rows(&ctx.device, &i, W, H, 4).unwrap()).to_vec();
+        let got: Vec<u32> =
+            bytemuck::cast_slice(&read_rows(&ctx.device, &k, W, H, 4).unwrap()).to_vec();
+        (ids, got)
+    };
+    for accel in [Accel::Bvh, Accel::TwoLevel] {
+        let up = UploadOptions::with_accel(accel);
+        let gpu = GpuScene::upload_scene(&ctx.device, &ctx.queue, &scene, &up, Method::default())
+            .unwrap();
+        caster
+            .prepare(&ctx.device, &ctx.queue, &gpu, &cam, &t, &opts)
+            .unwrap();
+        let (ids, got) = read(&caster);
+        let want = tuvcast::ids::SourceIds::of(&scene, &ids).instance;
+        assert_eq!(got, want, "{accel:?}");
+        let seen: std::collections::HashSet<_> = got.iter().filter(|&&i| i != MISS_ID).collect();
+        assert!(seen.len() > 10, "{accel:?}: {} instances seen", seen.len());
+    }
+    // A bare geometry is one instance: 0 wherever a ray hits.
+    let gpu = GpuScene::upload(&ctx.device, &ctx.queue, &scene.geometry()).unwrap();
+    caster
+        .prepare(&ctx.device, &ctx.queue, &gpu, &cam, &t, &opts)
+        .unwrap();
+    let (ids, got) = read(&caster);
+    for (i, g) in ids.iter().zip(&got) {
+        assert_eq!(*g, if *i == MISS_ID { MISS_ID } else { 0 });
+    }
+    // The instance target is held to the same rules as the others.
+    let wrong = &targets[0];
+    let bad = Targets::new(&targets[0], &targets[1], &targets[2]).with_instance(wrong);
+    let e = caster
+        .prepare(&ctx.device, &ctx.queue, &gpu, &cam, &bad, &opts)
+        .unwrap_err();
+    assert!(e.to_string().contains("instance target has format"), "{e}");
 }

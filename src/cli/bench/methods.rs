@@ -131,11 +131,7 @@ pub(super) fn time_view(
         camera.height(),
         wgpu::TextureUsages::empty(),
     );
-    let targets = Targets {
-        depth: &d,
-        bary: &b,
-        ids: &i,
-    };
+    let targets = Targets::new(&d, &b, &i);
     let plan = caster
         .prepare(
             device,

@@ -13,7 +13,7 @@
 //! | 14      | the pass's resume state (src/gpu/plan.rs, the budget)      | read_write |
 //!
 //! The resolve pass has its own small map: 0 params, 1 hits (read), 2/3/4 the depth, bary and
-//! ids storage textures.
+//! ids storage textures, 5 the scene's instance table, 6 the instance texture.
 
 use crate::layout::BvhParams;
 
@@ -120,13 +120,17 @@ pub fn pass_layout_entries(
     v
 }
 
-/// The resolve pass's layout: params at 0, hits at 1, the three targets at 2, 3, 4.
+/// The resolve pass's layout: params at 0, hits at 1, the three targets at 2, 3, 4, the
+/// scene's instance table at 5 and the instance target (`instance`) at 6.
 pub fn resolve_layout_entries(
     params_size: u64,
     formats: [wgpu::TextureFormat; 3],
+    instance: wgpu::TextureFormat,
 ) -> Vec<wgpu::BindGroupLayoutEntry> {
     let mut v = vec![params_entry(params_size), storage_entry(1, true)];
     v.extend((2..).zip(formats).map(|(b, f)| texture_entry(b, f)));
+    v.push(storage_entry(5, true));
+    v.push(texture_entry(6, instance));
     v
 }
 

@@ -14,7 +14,7 @@ use std::ops::Range;
 
 use super::options::{BvhKernel, RayCasterOptions, RenderOptions};
 use super::resume::{resume_entry, Resume, ResumeBinding};
-use super::targets::{Targets, FORMATS};
+use super::targets::{create_instance_target, Targets, FORMATS, INSTANCE_FORMAT};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::gpu::kit::bind::{entry, OUTPUT};
@@ -65,6 +65,9 @@ pub struct RayCaster {
     resolve: wgpu::ComputePipeline,
     /// Made on first use (see [`TwoLevelPipelines`]).
     two_level: Option<TwoLevelPipelines>,
+    /// What the resolve binds as the instance target where the caller gives none (1x1, never
+    /// written: the parameters say so).
+    no_instance_target: wgpu::Texture,
     /// The intersector the pipelines run (for the two-level ones made later).
     intersector: Intersector,
     params: ParamSlots,
@@ -115,7 +118,7 @@ impl RayCaster {
                     "tuvcast resolve",
                     &shaders::resolve_module(),
                     "resolve",
-                    &resolve_layout_entries(PARAMS_BYTES, FORMATS),
+                    &resolve_layout_entries(PARAMS_BYTES, FORMATS, INSTANCE_FORMAT),
                 );
                 let bvh_resume = compute_pipeline(
                     device,
@@ -134,6 +137,7 @@ impl RayCaster {
             bvh_resume,
             resolve,
             two_level: None,
+            no_instance_target: create_instance_target(device, 1, 1, wgpu::TextureUsages::empty()),
             intersector: m,
             params: ParamSlots::new("tuvcast params"),
             hits: Scratch::new("tuvcast hits", wgpu::BufferUsages::STORAGE),
@@ -192,7 +196,9 @@ impl RayCaster {
         } else {
             Plan::brute(w, h, n, o.max_chunk, o.max_tests_per_dispatch)
         };
-        let slots = slot_params(&plan, base_params(camera, w, h, opts));
+        let mut base = base_params(camera, w, h, opts);
+        base.instance_target = u32::from(targets.instance.is_some());
+        let slots = slot_params(&plan, base);
 
         let hits_size = hits_bytes(w, h);
         let what = || "out of memory allocating per-view buffers".to_string();
@@ -268,14 +274,18 @@ impl RayCaster {
         };
         let cast_bg = group(label, pipeline);
         let resume = resume.map(|r| (group("tuvcast cast bvh resume", resume_pipeline), r));
+        let instance = targets.instance.unwrap_or(&self.no_instance_target);
         let views = [targets.depth, targets.bary, targets.ids]
             .map(|t| t.create_view(&wgpu::TextureViewDescriptor::default()));
+        let instance_view = instance.create_view(&wgpu::TextureViewDescriptor::default());
         let mut entries = vec![entry(0, params_binding), entry(1, hits.as_entire_binding())];
         entries.extend(
             (2..)
                 .zip(&views)
                 .map(|(b, v)| entry(b, wgpu::BindingResource::TextureView(v))),
         );
+        entries.push(entry(5, scene.instance_first.as_entire_binding()));
+        entries.push(entry(6, wgpu::BindingResource::TextureView(&instance_view)));
         let resolve_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tuvcast resolve"),
             layout: &self.resolve.get_bind_group_layout(0),

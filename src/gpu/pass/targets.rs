@@ -9,6 +9,8 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 pub const BARY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Float;
 /// Format of the triangle-id target: `r32uint`.
 pub const IDS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+/// Format of the optional instance-id target: `r32uint`.
+pub const INSTANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 /// The three formats in target order (depth, bary, ids), as the resolve pass binds them.
 pub const FORMATS: [wgpu::TextureFormat; 3] = [DEPTH_FORMAT, BARY_FORMAT, IDS_FORMAT];
 
@@ -16,22 +18,49 @@ pub const FORMATS: [wgpu::TextureFormat; 3] = [DEPTH_FORMAT, BARY_FORMAT, IDS_FO
 /// device's `max_texture_dimension_2d`), be 2-D with one mip level and one sample, include
 /// `TextureUsages::STORAGE_BINDING`, and have the formats [`DEPTH_FORMAT`] (`r32float`),
 /// [`BARY_FORMAT`] (`rg32float`) and [`IDS_FORMAT`] (`r32uint`). Add `TEXTURE_BINDING` to
-/// sample them in your own passes and `COPY_SRC` to read them back.
+/// sample them in your own passes and `COPY_SRC` to read them back. The optional `instance`
+/// target ([`INSTANCE_FORMAT`], `r32uint`, the same rules) gets each pixel's instance id
+/// (`Instance::id`; `u32::MAX` on a miss; 0 for a scene uploaded from a bare `Geometry`).
 pub struct Targets<'a> {
     pub depth: &'a wgpu::Texture,
     pub bary: &'a wgpu::Texture,
     pub ids: &'a wgpu::Texture,
+    pub instance: Option<&'a wgpu::Texture>,
 }
 
-impl Targets<'_> {
+impl<'a> Targets<'a> {
+    /// The three required targets, no instance target.
+    pub fn new(
+        depth: &'a wgpu::Texture,
+        bary: &'a wgpu::Texture,
+        ids: &'a wgpu::Texture,
+    ) -> Targets<'a> {
+        Targets {
+            depth,
+            bary,
+            ids,
+            instance: None,
+        }
+    }
+
+    /// These targets with an instance-id target.
+    pub fn with_instance(mut self, instance: &'a wgpu::Texture) -> Targets<'a> {
+        self.instance = Some(instance);
+        self
+    }
+
     /// Checks formats, usages and sizes; returns (width, height).
     pub fn validate(&self) -> Result<(u32, u32)> {
         let mut size = None;
+        let optional = self.instance.map(|t| ("instance", t, INSTANCE_FORMAT));
         for (name, tex, fmt) in [
             ("depth", self.depth, DEPTH_FORMAT),
             ("bary", self.bary, BARY_FORMAT),
             ("ids", self.ids, IDS_FORMAT),
-        ] {
+        ]
+        .into_iter()
+        .chain(optional)
+        {
             if tex.format() != fmt {
                 return Err(Error::InvalidArgument(format!(
                     "{name} target has format {:?}; it must be {fmt:?}",
@@ -89,20 +118,40 @@ pub fn create_targets(
         ("tuvcast bary", BARY_FORMAT),
         ("tuvcast ids", IDS_FORMAT),
     ]
-    .map(|(label, format)| {
-        device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::STORAGE_BINDING | extra,
-            view_formats: &[],
-        })
+    .map(|(label, format)| target(device, label, format, width, height, extra))
+}
+
+/// Creates an instance-id target ([`Targets::instance`]), with `extra` usages added.
+pub fn create_instance_target(
+    device: &wgpu::Device,
+    width: u32,
+    height: u32,
+    extra: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    let label = "tuvcast instance";
+    target(device, label, INSTANCE_FORMAT, width, height, extra)
+}
+
+fn target(
+    device: &wgpu::Device,
+    label: &str,
+    format: wgpu::TextureFormat,
+    width: u32,
+    height: u32,
+    extra: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::STORAGE_BINDING | extra,
+        view_formats: &[],
     })
 }

@@ -17,7 +17,7 @@ use generation::Generation;
 use crate::accel::{Accel, BuildConfig, Bvh, CheckedBvh, TwoLevel};
 use crate::error::{Error, Result};
 use crate::gpu::kit::bind::{entry, POSITIONS, TRIANGLES, TRI_DATA};
-use crate::gpu::kit::buffers::{binding_max, create, grown_size};
+use crate::gpu::kit::buffers::{binding_max, create, grown_size, upload_bytes};
 use crate::gpu::kit::scoped;
 use crate::methods::Method;
 use crate::scene::Geometry;
@@ -101,9 +101,34 @@ pub struct GpuScene {
     /// Two levels: the host's structure, kept to rebuild the top level in place
     /// ([`GpuScene::set_instance_transforms`]).
     two_level: Option<Box<TwoLevel>>,
+    /// Per instance id, its first flattened triangle id, then the total (u32 each): what the
+    /// resolve pass bisects for the instance target. One instance for a bare `Geometry`.
+    pub(crate) instance_first: wgpu::Buffer,
+}
+
+/// The instance table of [`GpuScene::instance_first`] for `scene`: each instance id's first
+/// flattened triangle id, then the total.
+fn instance_table(scene: &crate::Scene) -> Vec<u32> {
+    let ranges = scene.instance_ranges();
+    let mut v: Vec<u32> = (ranges.iter())
+        .map(|r| scene.first_triangle(r.start) as u32)
+        .collect();
+    v.push(scene.first_triangle(scene.instances().len()) as u32);
+    v
 }
 
 const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::COPY_DST);
+
+/// The instance table of a bare geometry: one instance drawing every triangle.
+fn one_instance(device: &wgpu::Device, queue: &wgpu::Queue, g: &Geometry) -> wgpu::Buffer {
+    let table = [0u32, g.triangle_count() as u32];
+    upload_bytes(
+        device,
+        queue,
+        "tuvcast instance table",
+        bytemuck::cast_slice(&table),
+    )
+}
 
 impl GpuScene {
     /// Uploads `geometry` for the default method ([`Method::Mt`], which precomputes
@@ -149,6 +174,7 @@ impl GpuScene {
                 generation: Generation::default(),
                 bvh_build: BuildConfig::default(),
                 two_level: None,
+                instance_first: one_instance(device, queue, geometry),
             })
         })?;
         s.write(queue, &packed);
@@ -186,7 +212,15 @@ impl GpuScene {
             a => {
                 let g = scene.geometry_within(opts.max_flat_triangles, opts.max_flat_vertices)?;
                 let flat = UploadOptions { accel: a, ..*opts };
-                Self::upload_accel(device, queue, &g, &flat, method)
+                let mut s = Self::upload_accel(device, queue, &g, &flat, method)?;
+                let table = instance_table(scene);
+                s.instance_first = upload_bytes(
+                    device,
+                    queue,
+                    "tuvcast instance table",
+                    bytemuck::cast_slice(&table),
+                );
+                Ok(s)
             }
         }
     }
@@ -260,6 +294,7 @@ impl GpuScene {
             generation: Generation::default(),
             bvh_build: BuildConfig::default(),
             two_level: None,
+            instance_first: one_instance(device, queue, geometry),
         })
     }
 
@@ -324,6 +359,7 @@ impl GpuScene {
         }
         self.write(queue, &packed);
         self.write_method_data(queue, &data);
+        self.instance_first = one_instance(device, queue, geometry);
         self.generation.bump();
         Ok(())
     }

@@ -108,6 +108,21 @@ fn arrays(two: &TwoLevel, method: Method) -> Result<WalkArrays> {
     Ok(a)
 }
 
+/// Each instance id's first flattened triangle id, then the total (`GpuScene::instance_first`).
+fn instance_table(device: &wgpu::Device, queue: &wgpu::Queue, two: &TwoLevel) -> wgpu::Buffer {
+    let mut v: Vec<u32> = two.instances().iter().map(|i| i.first_id).collect();
+    let last = two.instances().last();
+    v.push(last.map_or(0, |i| {
+        i.first_id + two.meshes()[i.mesh].bvh.triangle_count() as u32
+    }));
+    crate::gpu::kit::upload_bytes(
+        device,
+        queue,
+        "tuvcast instance table",
+        bytemuck::cast_slice(&v),
+    )
+}
+
 impl GpuScene {
     /// Uploads a two-level scene built on the host ([`TwoLevel::build`]) with `method`'s data.
     /// Fails with [`Error::DeviceLimit`] where an array does not fit the device.
@@ -129,6 +144,7 @@ impl GpuScene {
             accel: SceneAccel::Bvh(Box::new(up.buffers)),
             generation: Generation::default(),
             bvh_build: BuildConfig::default(),
+            instance_first: instance_table(device, queue, &two),
             two_level: Some(Box::new(two)),
         })
     }

@@ -36,18 +36,29 @@ pub fn run(a: &InfoArgs) -> Result<()> {
     let (scene, name) =
         super::load_scene_with(a.scene.as_deref(), a.scene_index, a.limits.limits())?;
     let tris = scene.triangle_count() as u64;
+    let held: usize = scene.meshes().iter().map(|m| m.triangles.len()).sum();
     let verts = scene.vertex_count() as u64;
     let b = scene.bounds();
     let mut accels: Vec<Accel> = if a.accel.is_empty() {
-        vec![Accel::None, Accel::Bvh]
+        vec![Accel::None, Accel::Bvh, Accel::TwoLevel]
     } else {
         a.accel.clone()
     };
     accels.dedup();
-    // The BVH is built only if asked about (its node count sets its size).
-    let needs_bvh = accels
-        .iter()
-        .any(|x| x.resolve(tris as usize) == Accel::Bvh);
+    let limits = a.limits.limits();
+    let resolve = |x: Accel| x.resolve_scene(&scene, limits.max_triangles);
+    let flat_fits = tris <= limits.max_triangles && verts <= limits.max_vertices;
+    // Each structure is built only if asked about (its node count sets its size), the flat
+    // one only where the flattened form fits the limits.
+    let needs_bvh = flat_fits && accels.iter().any(|&x| resolve(x) == Accel::Bvh);
+    let two = if accels.iter().any(|&x| resolve(x) == Accel::TwoLevel) {
+        Some(tuvcast::accel::TwoLevel::build(
+            &scene,
+            &Default::default(),
+        )?)
+    } else {
+        None
+    };
     let bvh = if needs_bvh {
         Some(tuvcast::accel::Bvh::build(
             &scene.geometry(),
@@ -58,11 +69,42 @@ pub fn run(a: &InfoArgs) -> Result<()> {
     };
     let mut methods: Vec<serde_json::Value> = Vec::new();
     for &acc in &accels {
-        let used = acc.resolve(tris as usize);
+        let used = resolve(acc);
+        if used != Accel::TwoLevel && !flat_fits {
+            methods.push(serde_json::json!({
+                "accel": acc.name(), "accel_used": used.name(),
+                "refused": format!(
+                    "the flattened form holds {tris} triangles and {verts} vertices, above the limits of {} and {} (--max-triangles)",
+                    limits.max_triangles, limits.max_vertices
+                ),
+            }));
+            continue;
+        }
         for m in Method::ALL {
             let extra = tris * m.extra_bytes_per_triangle() as u64;
-            let (total, parts) = match (&bvh, used) {
-                (Some(bvh), Accel::Bvh) => {
+            let (total, parts) = match (&bvh, &two, used) {
+                (_, Some(two), Accel::TwoLevel) => {
+                    let b = tuvcast::gpu::scene::TwoLevelBytes::of(two, *m);
+                    // The flattened form: exact where its BVH was built, else estimated from
+                    // the meshes' own nodes per triangle.
+                    let per_tri = two.mesh_nodes() as f64 / two.held_triangles().max(1) as f64;
+                    let flat_nodes = bvh
+                        .as_ref()
+                        .map_or((per_tri * tris as f64) as u64, |b| b.nodes().len() as u64);
+                    let flat = verts * VERTEX_BYTES
+                        + tris * (TRIANGLE_BYTES + 4)
+                        + extra
+                        + flat_nodes * 36;
+                    (
+                        b.total(),
+                        serde_json::json!({
+                            "triangles": b.triangles, "vertices": b.vertices, "nodes": b.nodes, "instances": b.instances,
+                            "node_count": two.top().len() + two.mesh_nodes(), "meshes": two.meshes().len(),
+                            "depth": two.top_depth(), "flattened_bytes": flat, "flattened_exact": bvh.is_some(),
+                        }),
+                    )
+                }
+                (Some(bvh), _, Accel::Bvh) => {
                     let nodes = 32 * bvh.nodes().len() as u64;
                     let total = tuvcast::gpu::scene::bvh_gpu_bytes(verts as usize, bvh) + extra;
                     (
@@ -113,7 +155,9 @@ pub fn run(a: &InfoArgs) -> Result<()> {
     if a.json {
         let v = serde_json::json!({
             "file": name.display().to_string(),
-            "triangles": tris, "vertices": verts, "instances": scene.instances().len(), "meshes": scene.meshes().len(),
+            "triangles": tris, "vertices": verts, "instances": scene.instance_count(),
+            "placed_primitives": scene.instances().len(), "meshes": scene.meshes().len(),
+            "held_triangles": held,
             "bounds_min": if b.is_empty() { None } else { Some(b.min.to_array()) },
             "bounds_max": if b.is_empty() { None } else { Some(b.max.to_array()) },
             "cameras": cameras, "gpu": methods,
@@ -122,10 +166,11 @@ pub fn run(a: &InfoArgs) -> Result<()> {
         return Ok(());
     }
     println!("file:       {}", name.display());
-    println!("triangles:  {tris}");
-    println!("vertices:   {verts}");
+    println!("triangles:  {tris} drawn, {held} held (each mesh once)");
+    println!("vertices:   {verts} drawn");
     println!(
-        "instances:  {} (of {} distinct primitives)",
+        "instances:  {} ({} placed primitives of {} distinct)",
+        scene.instance_count(),
         scene.instances().len(),
         scene.meshes().len()
     );
@@ -153,6 +198,10 @@ pub fn run(a: &InfoArgs) -> Result<()> {
          with a BVH also 32 B/node and a 4 B/triangle id map):"
     );
     for m in &methods {
+        if let Some(why) = m["refused"].as_str() {
+            println!("  {:<12} refused: {why}", m["accel"].as_str().unwrap_or(""));
+            continue;
+        }
         let accel = if m["accel"] == m["accel_used"] {
             m["accel"].as_str().unwrap_or("").to_string()
         } else {
@@ -162,14 +211,26 @@ pub fn run(a: &InfoArgs) -> Result<()> {
                 m["accel_used"].as_str().unwrap_or("")
             )
         };
-        let nodes = match m["parts"]["node_count"].as_u64() {
-            Some(n) => format!(
-                ", {n} nodes, depth {}, built in {:.1} ms",
-                m["parts"]["depth"],
-                m["parts"]["build_ms"].as_f64().unwrap_or(0.0)
-            ),
-            None => String::new(),
-        };
+        let p = &m["parts"];
+        let nodes =
+            match (p["node_count"].as_u64(), p["flattened_bytes"].as_u64()) {
+                (Some(n), Some(flat)) => {
+                    format!(
+                ": {} triangles, {} vertices, {} nodes ({n}), {} instances; flattened {flat}{}",
+                p["triangles"],
+                p["vertices"],
+                p["nodes"],
+                p["instances"],
+                if p["flattened_exact"] == true { "" } else { " (estimated)" }
+            )
+                }
+                (Some(n), None) => format!(
+                    ", {n} nodes, depth {}, built in {:.1} ms",
+                    p["depth"],
+                    p["build_ms"].as_f64().unwrap_or(0.0)
+                ),
+                _ => String::new(),
+            };
         println!(
             "  {:<12} {:<12} {:>12} bytes  ({:.1} B/triangle{nodes}; precomputes {})",
             m["method"].as_str().unwrap_or(""),

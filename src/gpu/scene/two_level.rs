@@ -28,6 +28,23 @@ pub struct TwoLevelBytes {
 }
 
 impl TwoLevelBytes {
+    /// What `two` takes on the GPU with `method`'s per-triangle data (what
+    /// [`GpuScene::upload_two_level`] allocates, without buffer slack): no device needed.
+    pub fn of(two: &TwoLevel, method: Method) -> TwoLevelBytes {
+        let tris = two.held_triangles() as u64;
+        let verts: u64 = (two.meshes().iter())
+            .map(|m| m.geometry.positions.len() as u64)
+            .sum();
+        let nodes = (two.top().len() + two.mesh_nodes()) as u64;
+        TwoLevelBytes {
+            triangles: tris
+                * (super::TRIANGLE_BYTES + 4 + method.extra_bytes_per_triangle() as u64),
+            vertices: verts * super::VERTEX_BYTES,
+            nodes: nodes * (32 + super::bvh::ESCAPE_BYTES),
+            instances: two.instances().len() as u64 * super::bvh::INSTANCE_BYTES,
+        }
+    }
+
     pub fn total(&self) -> u64 {
         self.triangles + self.vertices + self.nodes + self.instances
     }
@@ -154,17 +171,9 @@ impl GpuScene {
         self.two_level.as_deref()
     }
 
-    /// GPU bytes of a two-level scene by part, where it is one.
+    /// GPU bytes of a two-level scene by part, where it is one ([`TwoLevelBytes::of`]).
     pub fn two_level_bytes(&self) -> Option<TwoLevelBytes> {
-        let two = self.two_level.as_deref()?;
-        let nodes = (two.top().len() + two.mesh_nodes()) as u64;
-        Some(TwoLevelBytes {
-            triangles: self.triangle_count as u64
-                * (super::TRIANGLE_BYTES + 4 + self.method.extra_bytes_per_triangle() as u64),
-            vertices: self.vertex_count as u64 * super::VERTEX_BYTES,
-            nodes: nodes * (32 + super::bvh::ESCAPE_BYTES),
-            instances: two.instances().len() as u64 * super::bvh::INSTANCE_BYTES,
-        })
+        Some(TwoLevelBytes::of(self.two_level.as_deref()?, self.method))
     }
 
     /// Moves the instances of a two-level scene: `worlds` holds each instance's new

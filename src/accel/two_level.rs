@@ -312,3 +312,142 @@ pub fn instance_box(k: usize, world: &DMat4, root: &BvhNode) -> Result<(Vec3, Ve
     }
     Ok((a, b))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::procedural::{icosphere, SplitMix64};
+    use crate::scene::{Instance, Mesh};
+    use glam::DQuat;
+
+    /// `n` placements: even ones draw primitives [0, 1] (one glTF mesh of two primitives),
+    /// odd ones primitive [2]; seeded rotations, non-uniform scales up to 1000:1, every third
+    /// mirrored.
+    fn scene(n: usize) -> Scene {
+        let prim = |s: u32, k: usize| {
+            let g = icosphere(s);
+            Mesh {
+                gltf_mesh: k,
+                primitive: 0,
+                positions: g.positions,
+                triangles: g.triangles,
+            }
+        };
+        let meshes = vec![prim(1, 0), prim(0, 0), prim(2, 1)];
+        let mut rng = SplitMix64(5);
+        let mut u = || rng.next_f32() as f64;
+        let mut instances = Vec::new();
+        for id in 0..n as u32 {
+            let axis = DVec3::new(u() - 0.5, u() - 0.5, u() + 0.1).normalize();
+            let s = DVec3::new(1.0 + 999.0 * u(), 0.5 + u(), 0.001 + u());
+            let s = if id % 3 == 0 {
+                s * DVec3::new(-1.0, 1.0, 1.0)
+            } else {
+                s
+            };
+            let t = DVec3::new(10.0 * id as f64, 3.0 * u(), -2.0 * u());
+            let world = DMat4::from_scale_rotation_translation(
+                s,
+                DQuat::from_axis_angle(axis, 6.0 * u()),
+                t,
+            );
+            let parts: &[usize] = if id % 2 == 0 { &[0, 1] } else { &[2] };
+            for &mesh in parts {
+                instances.push(Instance {
+                    id,
+                    node: id as usize,
+                    instance: None,
+                    mesh,
+                    world,
+                });
+            }
+        }
+        Scene::new(meshes, instances, Vec::new()).unwrap()
+    }
+
+    #[test]
+    fn instances_sharing_a_primitive_list_share_one_mesh_and_keep_flat_ids() {
+        let s = scene(7);
+        let two = TwoLevel::build(&s, &BuildConfig::default()).unwrap();
+        assert_eq!(two.meshes().len(), 2);
+        assert_eq!(two.meshes()[0].parts, vec![0, 1]);
+        assert_eq!(two.instances().len(), 7);
+        for (id, r) in s.instance_ranges().into_iter().enumerate() {
+            let inst = &two.instances()[id];
+            assert_eq!(inst.first_id as u64, s.first_triangle(r.start));
+            assert_eq!(inst.mesh, id % 2);
+            // The mesh's local id k plus first_id is the flat id of the same triangle.
+            let m = &two.meshes()[inst.mesh];
+            let k = m.geometry.triangle_count() - 1;
+            let src = s.triangle_source(inst.first_id + k as u32).unwrap();
+            assert_eq!(src.instance_id, id as u32);
+        }
+        let held: usize = (s.meshes().iter()).map(|m| m.triangles.len()).sum();
+        assert_eq!(two.held_triangles(), held);
+    }
+
+    #[test]
+    fn the_top_has_one_instance_per_leaf_and_keeps_its_size_when_moved() {
+        for n in [0usize, 1, 2, 7, 100] {
+            let s = scene(n);
+            let mut two = TwoLevel::build(&s, &BuildConfig::default()).unwrap();
+            let want = (2 * n).max(2) - 1;
+            assert_eq!(two.top().len(), want, "{n} instances");
+            let mut slots: Vec<u32> = (two.top().iter())
+                .filter(|t| t.is_leaf() && t.count == 1)
+                .map(|t| two.order()[t.index as usize])
+                .collect();
+            slots.sort();
+            assert_eq!(slots, (0..n as u32).collect::<Vec<_>>());
+            assert!(two.top_depth() as usize <= MAX_STACK);
+            let moved: Vec<DMat4> = (two.instances().iter())
+                .map(|i| DMat4::from_translation(DVec3::new(0.0, 5.0, 0.0)) * i.world)
+                .collect();
+            two.set_transforms(&moved).unwrap();
+            assert_eq!(two.top().len(), want, "{n} instances, moved");
+        }
+    }
+
+    /// Every vertex of every instance, moved to world space in f64, lies in its top-level
+    /// leaf's box (the box the walk prunes with), for transforms up to 1000:1 non-uniform.
+    #[test]
+    fn instance_boxes_hold_their_world_space_vertices() {
+        let s = scene(30);
+        let two = TwoLevel::build(&s, &BuildConfig::default()).unwrap();
+        for (slot, &id) in two.order().iter().enumerate() {
+            let leaf = two
+                .top()
+                .iter()
+                .find(|t| t.is_leaf() && t.index as usize == slot)
+                .unwrap();
+            let inst = &two.instances()[id as usize];
+            for p in &two.meshes()[inst.mesh].geometry.positions {
+                let w = inst.world.transform_point3(p.as_dvec3());
+                let (lo, hi) = (leaf.min().as_dvec3(), leaf.max().as_dvec3());
+                assert!(
+                    w.cmpge(lo).all() && w.cmple(hi).all(),
+                    "instance {id}: {w} not in {lo}..{hi}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn bad_transforms_are_refused_and_change_nothing() {
+        let s = scene(4);
+        let mut two = TwoLevel::build(&s, &BuildConfig::default()).unwrap();
+        let before = two.top().to_vec();
+        let mut w: Vec<DMat4> = two.instances().iter().map(|i| i.world).collect();
+        w[2] = DMat4::from_scale(DVec3::new(1.0, 0.0, 1.0));
+        let e = two.set_transforms(&w).unwrap_err().to_string();
+        assert!(e.contains("instance 2") && e.contains("singular"), "{e}");
+        assert!(two.set_transforms(&w[..3]).is_err());
+        assert_eq!(two.top(), &before[..]);
+        // The walk bound counts the top once and each instance's mesh whole, plus its exit.
+        let per: Vec<u64> = (two.meshes().iter())
+            .map(|m| (m.bvh.nodes().len() + m.bvh.triangle_count() + 1) as u64)
+            .collect();
+        let want = two.top().len() as u64 + [0, 1, 0, 1].iter().map(|&m| per[m]).sum::<u64>();
+        assert_eq!(two.walk_bound(), want);
+    }
+}

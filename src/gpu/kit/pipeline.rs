@@ -30,7 +30,13 @@ pub fn compute_pipeline(
     // (2) is unneeded because every brute-force loop runs over a count from the uniform
     // parameters, and a BVH traversal's loops are bounded by node data that `CheckedBvh`
     // proved: children point forward and no node is shared (each node entered at most once),
-    // leaf ranges lie inside the triangle list, and the recomputed depth fits the stack.
+    // leaf ranges lie inside the triangle list, and the recomputed depth fits the stack. A
+    // two-level scene is a `TwoLevel` that only its own build makes (private fields): each
+    // mesh's BVH is checked as a `CheckedBvh` before upload, the top level has one instance
+    // per leaf whose slot indexes the instance buffer the same upload sizes, each instance's
+    // root is its mesh's first node, and both levels' depths fit the two-level stack (twice
+    // the one-level one); `set_instance_transforms` rewrites only arrays of unchanged sizes.
+    // The resolve's bisection reads only its own table, within arrayLength.
     // Together they cost about 2.5x in the brute-force loop on lavapipe.
     let module = unsafe {
         device.create_shader_module_trusted(desc, wgpu::ShaderRuntimeChecks::unchecked())

@@ -8,7 +8,7 @@ use super::generation::Generation;
 use super::pack::{pack_triangles, validate};
 use super::{GpuScene, SceneAccel};
 use crate::accel::two_level::mesh_escapes;
-use crate::accel::{BuildConfig, BvhNode, TwoLevel};
+use crate::accel::{BuildConfig, BvhNode, CheckedBvh, TwoLevel};
 use crate::error::{Error, Result};
 use crate::layout::BvhParams;
 use crate::methods::Method;
@@ -82,6 +82,9 @@ fn arrays(two: &TwoLevel, method: Method) -> Result<WalkArrays> {
     };
     for (m, &(node0, tri0, vert0)) in two.meshes().iter().zip(&offs) {
         validate(&m.geometry)?;
+        // The build made both, but the shaders run unchecked: the flat upload's check, per
+        // mesh (every index, leaf range and child in range, the depth recomputed).
+        CheckedBvh::new(&m.bvh, &m.geometry)?;
         let bvh = &m.bvh;
         a.nodes.extend(bvh.nodes().iter().map(|n| {
             let mut n = *n;

@@ -210,7 +210,9 @@ impl TwoLevel {
                 };
                 let mesh = &self.meshes[inst.mesh];
                 GpuInstance {
-                    object_from_world: [row(0), row(1), row(2)],
+                    row0: row(0),
+                    row1: row(1),
+                    row2: row(2),
                     root: mesh_root[inst.mesh],
                     first_id: inst.first_id,
                     flags: if inst.world.determinant() < 0.0 {

@@ -8,9 +8,11 @@ use bytemuck::{Pod, Zeroable};
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuInstance {
-    /// Object-from-world as three rows: object = (row · (world, 1)) for x, y, z; the linear
+    /// Object-from-world as three rows: object.x = row0 · (world, 1), and so on; the linear
     /// part's rows also carry a world-space normal (n_world = Σ n_i · row_i.xyz).
-    pub object_from_world: [[f32; 4]; 3],
+    pub row0: [f32; 4],
+    pub row1: [f32; 4],
+    pub row2: [f32; 4],
     /// The node index of the root of the instance's mesh BVH in the combined node array.
     pub root: u32,
     /// The flattened scene's triangle id of the instance's first triangle: ids stay the
@@ -28,5 +30,5 @@ const _: () = assert!(std::mem::size_of::<GpuInstance>() == 64);
 pub const INSTANCE_MIRRORED: u32 = 1;
 
 pub(super) fn gpu_instance_fields() -> Vec<(&'static str, usize)> {
-    super::fields!(GpuInstance: object_from_world, root, first_id, flags, scale)
+    super::fields!(GpuInstance: row0, row1, row2, root, first_id, flags, scale)
 }

@@ -122,12 +122,17 @@ mod tests {
             assert!(has(b), "{label}: binding {b} missing");
         }
         let entry = label.split('+').next().unwrap();
-        let wants_rays = matches!(entry, "cast_rays" | "cast_rays_bvh" | "cast_count");
+        let wants_rays = matches!(
+            entry,
+            "cast_rays" | "cast_rays_bvh" | "cast_rays_tlas" | "cast_count"
+        );
         assert_eq!(has(RAYS), wants_rays, "{label}: binding {RAYS}");
-        let wants_bvh = entry.contains("bvh");
+        let two_level = entry.contains("tlas");
+        let wants_bvh = entry.contains("bvh") || two_level;
         for b in BVH_FIRST..=RESUME {
             assert_eq!(has(b), wants_bvh, "{label}: binding {b}");
         }
+        assert_eq!(has(INSTANCES), two_level, "{label}: binding {INSTANCES}");
     }
 
     #[test]

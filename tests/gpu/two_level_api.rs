@@ -56,18 +56,18 @@ fn moved(scene: &Scene, worlds: &[DMat4]) -> Scene {
     Scene::new(meshes, instances, cameras).unwrap()
 }
 
-/// The depth and id targets of one embedded cast of the prepared `caster`.
-fn cast(ctx: &GpuContext, caster: &RayCaster, targets: &[wgpu::Texture; 3]) -> (Vec<u8>, Vec<u8>) {
+/// `textures` (4-byte texels) after one embedded cast of the prepared `caster`.
+fn cast(ctx: &GpuContext, caster: &RayCaster, textures: &[&wgpu::Texture]) -> Vec<Vec<u8>> {
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     caster.encode(&mut enc).unwrap();
     assert!(caster.is_complete(), "this small scene needs one round");
-    let d = copy_rows(&ctx.device, &mut enc, &targets[0], 4);
-    let i = copy_rows(&ctx.device, &mut enc, &targets[2], 4);
+    let bufs: Vec<_> = (textures.iter())
+        .map(|t| copy_rows(&ctx.device, &mut enc, t, 4))
+        .collect();
     ctx.queue.submit([enc.finish()]);
-    (
-        read_rows(&ctx.device, &d, W, H, 4).unwrap(),
-        read_rows(&ctx.device, &i, W, H, 4).unwrap(),
-    )
+    (bufs.iter())
+        .map(|b| read_rows(&ctx.device, b, W, H, 4).unwrap())
+        .collect()
 }
 
 #[test]
@@ -92,17 +92,17 @@ fn moved_instances_render_like_fresh_uploads_through_one_prepared_caster() {
     for f in 0..5 {
         let worlds = frame_worlds(&scene, f);
         moving.set_instance_transforms(&ctx.queue, &worlds).unwrap();
-        let got = cast(&ctx, &caster, &targets);
+        let got = cast(&ctx, &caster, &[&targets[0], &targets[2]]);
         let fresh = upload(&ctx, &moved(&scene, &worlds));
         fresh_caster
             .prepare(&ctx.device, &ctx.queue, &fresh, &cam, &t, &opts)
             .unwrap();
-        let want = cast(&ctx, &fresh_caster, &targets);
+        let want = cast(&ctx, &fresh_caster, &[&targets[0], &targets[2]]);
         assert_eq!(
             got, want,
             "frame {f}: moved in place vs uploaded fresh, bit for bit"
         );
-        let ids: &[u32] = bytemuck::cast_slice(&got.1);
+        let ids: &[u32] = bytemuck::cast_slice(&got[1]);
         assert!(
             ids.iter().filter(|&&i| i != MISS_ID).count() > 200,
             "frame {f}"
@@ -271,16 +271,11 @@ fn instance_target_holds_each_pixels_instance_on_flat_and_two_level_scenes() {
     let opts = RenderOptions::default();
     let mut caster = RayCaster::new(&ctx.device, RayCasterOptions::default()).unwrap();
     let read = |caster: &RayCaster| {
-        let mut enc = ctx.device.create_command_encoder(&Default::default());
-        caster.encode(&mut enc).unwrap();
-        let i = copy_rows(&ctx.device, &mut enc, &targets[2], 4);
-        let k = copy_rows(&ctx.device, &mut enc, &inst, 4);
-        ctx.queue.submit([enc.finish()]);
-        let ids: Vec<u32> =
-            bytemuck::cast_slice(&read_rows(&ctx.device, &i, W, H, 4).unwrap()).to_vec();
-        let got: Vec<u32> =
-            bytemuck::cast_slice(&read_rows(&ctx.device, &k, W, H, 4).unwrap()).to_vec();
-        (ids, got)
+        let [ids, got] = cast(&ctx, caster, &[&targets[2], &inst])
+            .try_into()
+            .unwrap();
+        let u32s = |b: Vec<u8>| -> Vec<u32> { bytemuck::cast_slice(&b).to_vec() };
+        (u32s(ids), u32s(got))
     };
     for accel in [Accel::Bvh, Accel::TwoLevel] {
         let up = UploadOptions::with_accel(accel);

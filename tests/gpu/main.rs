@@ -22,3 +22,4 @@ mod scale_sweep;
 mod stability;
 mod two_level;
 mod two_level_api;
+mod two_level_big;

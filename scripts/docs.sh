@@ -34,6 +34,7 @@ if [ "$benches" = 1 ]; then
     "$bin" bench accel --ray-query --scenes sphere-1k,sphere-100k,sphere-1m,soup-100k \
         --crossover --width 1024 --height 768 --repeat 5 --rq-timeout-s 60 \
         --json docs/ray_query.json
+    "$bin" bench instancing --repeat 11 --out docs
 fi
 
 # The bundled scene through its own camera; the previews are deterministic on one adapter.

@@ -10,9 +10,20 @@
 /// src/cli/bench/docs_crossover.rs holds this equal to the file's figure.
 pub const AUTO_BVH_MIN_TRIANGLES: usize = 4;
 
-/// The ratio of drawn to held triangles from which [`Accel::Auto`] takes two levels. PLACEHOLDER
-/// until `tuvcast bench instancing` measures it.
-pub const AUTO_TWO_LEVEL_MIN_REPEAT: f64 = 2.0;
+/// The ratio of drawn to held triangles from which [`Accel::Auto`] takes two levels: the
+/// crossover in the committed `docs/instancing.json`, written by `tuvcast bench instancing
+/// --repeat 11 --out docs` (fields of one sphere of 80, 960 and 20,480 triangles on a grid
+/// framed by the camera, 1, 2, 4, … 32,768 instances, flat measured up to 3M drawn triangles;
+/// 512×384 primary rays, kernel time from GPU timestamps, flat and two-level interleaved,
+/// medians of 11 with the paired ratio's 95 % interval; lavapipe, Mesa 25.0.7, on 2 loaded
+/// cores). From this repeat on, two levels are no slower than flat within the noise for every
+/// mesh size measured. The larger meshes get there far earlier; the smallest, whose flattened
+/// BVH stays small enough for the CPU's caches, sets the figure (each mesh's own repeat is in
+/// the file and docs/instancing.md). Below it `auto` flattens unless the
+/// flattened form would not fit (more than `max_flat` triangles, [`Accel::resolve_scene`]),
+/// whatever the memory: kernel time is what it weighs. A test in
+/// src/cli/bench/instancing_docs.rs holds this equal to the file's figure.
+pub const AUTO_TWO_LEVEL_MIN_REPEAT: f64 = 16384.0;
 
 /// How a scene's triangles are searched.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]

@@ -145,6 +145,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         "gpu_wall": stats.gpu_wall_ms,
         "source_ids": ids_ms,
         "metadata": write_start,
+        "peak_rss_bytes": peak_rss_bytes(),
     });
     let files = tuvcast::io::write_render(&a.out, &frame, &source_ids, &meta)?;
     eprintln!(
@@ -159,6 +160,13 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         a.out.display()
     );
     Ok(())
+}
+
+/// This process's peak resident set (`VmHWM` of /proc/self/status, Linux); `None` elsewhere.
+fn peak_rss_bytes() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let kb = s.lines().find_map(|l| l.strip_prefix("VmHWM:"))?;
+    Some(kb.trim().strip_suffix("kB")?.trim().parse::<u64>().ok()? * 1024)
 }
 
 fn ms(t: Instant) -> f64 {

@@ -70,7 +70,7 @@ pub struct Spread {
 }
 
 impl Spread {
-    fn of(mut v: Vec<f64>) -> Spread {
+    pub fn of(mut v: Vec<f64>) -> Spread {
         v.sort_by(f64::total_cmp);
         let n = v.len();
         let q = |f: f64| v[((n - 1) as f64 * f).round() as usize];
@@ -226,11 +226,7 @@ pub fn run(a: &CandidatesArgs) -> Result<()> {
     }
     let report = Report {
         adapter: adapter.clone(),
-        // The command as a user types it (the binary's name, not its path).
-        command: std::iter::once("tuvcast".to_string())
-            .chain(std::env::args().skip(1))
-            .collect::<Vec<_>>()
-            .join(" "),
+        command: super::command_line(),
         width: a.view.width,
         height: a.view.height,
         rounds: a.view.repeat.max(1),

@@ -11,7 +11,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde_json::Value;
 
-use super::{docs_crossover, docs_methods, docs_perf, docs_reference, regions};
+use super::{docs_crossover, docs_methods, docs_perf, docs_reference, instancing_docs, regions};
 
 /// A region's renderer: its name and the parsed JSON of its sources, in order.
 type Render = fn(&str, &[Value]) -> Result<String>;
@@ -60,6 +60,8 @@ impl Region {
 const PROSE: &[&str] = &["docs/tables.json"];
 const PROSE_CMD: &str = "reference text, edited in that file";
 const METHODS: &[&str] = &["docs/methods.json"];
+const INSTANCING: &[&str] = &["docs/instancing.json"];
+const INSTANCING_CMD: &str = "`tuvcast bench instancing --repeat 11 --out docs`";
 const METHODS_CMD: &str = "`tuvcast bench methods --width 128 --height 96 --repeat 5 --real-dir tests/conformance --real-dir /usr/share/assimp/models/glTF2 --out docs`";
 
 const fn region(
@@ -173,6 +175,10 @@ pub fn all() -> Vec<Region> {
             docs_reference::conformance,
             "`TUVCAST_BLESS=1 cargo test --test cpu conformance`, which without `TUVCAST_BLESS` checks that file against its counts",
         ),
+        region("instancing_speed", "docs/instancing.md", INSTANCING, |_, v| instancing_docs::speed(&v[0]), INSTANCING_CMD),
+        region("instancing_crossover", "docs/instancing.md", INSTANCING, |_, v| instancing_docs::crossover(&v[0]), INSTANCING_CMD),
+        region("instancing_update", "docs/instancing.md", INSTANCING, |_, v| instancing_docs::update(&v[0]), INSTANCING_CMD),
+        region("instancing_memory", "docs/instancing.md", INSTANCING, |_, v| instancing_docs::memory(&v[0]), INSTANCING_CMD),
         prose("rays_open3d", "docs/rays.md"),
         prose("rays_buffers", "docs/rays.md"),
     ]

@@ -1,6 +1,6 @@
 //! `tuvcast bench`: throughput and accuracy measurements, one subcommand per suite, each with
 //! its own flags: `kernel` (the default when no suite is named), `methods`, `candidates`,
-//! `accel` and `crossover`; `peer-scene` writes a scene for scripts/peers/; `tables` re-renders every generated table in README.md and docs/
+//! `accel`, `crossover` and `instancing`; `peer-scene` writes a scene for scripts/peers/; `tables` re-renders every generated table in README.md and docs/
 //! from the committed JSON ([`docs_tables`]).
 //! `--suite NAME` still works as a hidden alias for the subcommand (see [`suite_alias`]).
 
@@ -15,6 +15,12 @@ pub mod docs_methods;
 pub mod docs_perf;
 pub mod docs_reference;
 pub mod docs_tables;
+pub mod instancing;
+pub mod instancing_docs;
+pub mod instancing_memory;
+pub mod instancing_speed;
+pub mod instancing_sweep;
+pub mod instancing_update;
 pub mod kernel;
 pub mod methods;
 pub mod peer_scene;
@@ -68,6 +74,9 @@ pub enum Suite {
     /// Write an instanced scene of the lab (GLB, node and EXT_mesh_gpu_instancing forms) and its
     /// flattened triangles (NPY) for the peer scripts in scripts/peers/.
     PeerScene(peer_scene::PeerSceneArgs),
+    /// Two levels against the flattened BVH (speed side by side, the crossover for `auto`),
+    /// the top-level update and memory, for docs/instancing.md (issue 12).
+    Instancing(instancing::InstancingArgs),
 }
 
 /// The view every suite renders, and how often.
@@ -94,6 +103,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         Some(Suite::Crossover(x)) => crossover::run(x),
         Some(Suite::Tables(x)) => docs_tables::run(x),
         Some(Suite::PeerScene(x)) => peer_scene::run(x),
+        Some(Suite::Instancing(x)) => instancing::run(x),
     }
 }
 
@@ -136,6 +146,15 @@ pub fn suite_alias(args: impl IntoIterator<Item = OsString>) -> Vec<OsString> {
         args.insert(2, s);
     }
     args
+}
+
+/// The command this process runs, as a user types it (the binary's name, not its path), for
+/// the benches' JSON.
+pub fn command_line() -> String {
+    std::iter::once("tuvcast".to_string())
+        .chain(std::env::args().skip(1))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// Writes `v` as pretty JSON to `path`, then re-renders the generated regions in the docs

@@ -102,7 +102,13 @@ fn host_mirrors_match_wgsl_layout() {
     let m = tuvcast::Method::Mt97;
     let mirrors = tuvcast::layout::mirrors();
     assert!(mirrors.len() >= 7);
-    for module in [Module::Resolve, Module::Bvh, Module::Rays, Module::Count] {
+    for module in [
+        Module::Resolve,
+        Module::Bvh,
+        Module::Rays,
+        Module::Count,
+        Module::TwoLevel,
+    ] {
         let here: Vec<_> = mirrors.iter().filter(|x| x.module == module).collect();
         if here.is_empty() {
             continue;
@@ -112,6 +118,7 @@ fn host_mirrors_match_wgsl_layout() {
             Module::Bvh => shaders::bvh_module(m),
             Module::Rays => shaders::rays_module(m),
             Module::Count => shaders::compose(m, shaders::CAST_COUNT),
+            Module::TwoLevel => shaders::tlas_module(m),
         };
         let parsed = parse(&format!("{module:?}"), &src);
         for mirror in here {

@@ -18,12 +18,12 @@ pub const AUTO_BVH_MIN_TRIANGLES: usize = 4;
 /// medians of 11 with the paired ratio's 95 % interval; lavapipe, Mesa 25.0.7, on 2 loaded
 /// cores). From this repeat on, two levels are no slower than flat within the noise for every
 /// mesh size measured. The larger meshes get there far earlier; the smallest, whose flattened
-/// BVH stays small enough for the CPU's caches, sets the figure (each mesh's own repeat is in
-/// the file and docs/instancing.md). Below it `auto` flattens unless the
+/// BVH stays small enough for the CPU's caches, sets the figure, at the largest count its sweep
+/// measured (each mesh's own repeat is in the file and docs/instancing.md). Below it `auto` flattens unless the
 /// flattened form would not fit (more than `max_flat` triangles, [`Accel::resolve_scene`]),
 /// whatever the memory: kernel time is what it weighs. A test in
 /// src/cli/bench/instancing_docs.rs holds this equal to the file's figure.
-pub const AUTO_TWO_LEVEL_MIN_REPEAT: f64 = 16384.0;
+pub const AUTO_TWO_LEVEL_MIN_REPEAT: f64 = 32768.0;
 
 /// How a scene's triangles are searched.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]

@@ -115,7 +115,8 @@ pub fn run(a: &InstancingArgs) -> Result<()> {
         .work
         .clone()
         .unwrap_or_else(|| std::env::temp_dir().join("tuvcast-bench-instancing"));
-    let memory = instancing_memory::run("bench_10k", &big, &two, &work, w, h)?;
+    let scratch = update.pass_scratch_bytes;
+    let memory = instancing_memory::run("bench_10k", &big, &two, scratch, &work, w, h)?;
     drop(two);
 
     let spec = SweepSpec {

@@ -9,6 +9,11 @@ use serde_json::Value;
 use super::docs_crossover::str_of;
 use super::docs_reference::thousands;
 
+/// Issue 12's bounds for the 10,000 × 82k scene at 1024×768 on lavapipe: GPU buffers and
+/// peak RSS.
+const ISSUE_GPU_BYTES: f64 = (64u64 << 20) as f64;
+const ISSUE_RSS_BYTES: f64 = (1u64 << 30) as f64;
+
 /// A time in milliseconds, to about three significant digits.
 fn ms(x: f64) -> String {
     if x < 10.0 {
@@ -135,6 +140,18 @@ pub fn speed(v: &Value) -> Result<String> {
             two-level first pass with the one-ray kernel; the one-ray columns time flat with \
             that kernel too (`BvhKernel::Plain`), in the same rounds. Upload: host build and \
             upload, once.";
+    let incomplete: Vec<&str> = (rows.iter())
+        .flat_map(|p| [&p["two_level"], &p["flat"], &p["flat_plain"]].map(|t| (p, t)))
+        .filter(|(_, t)| t["complete"] == false)
+        .map(|(p, _)| str_of(p, "scene"))
+        .collect();
+    if !incomplete.is_empty() {
+        notes.push(format!(
+            "{}: a ray was left past the plan's continuation rounds, whose further rounds the \
+             time leaves out",
+            incomplete.join(", ")
+        ));
+    }
     for n in notes {
         out += &format!(" {n}.");
     }
@@ -179,7 +196,17 @@ pub fn crossover(v: &Value) -> Result<String> {
         .iter()
         .map(|m| {
             let t = count(&m["mesh_triangles"]);
+            // The largest count with flat measured: a crossover there rests on one row.
+            let last = (m["rows"].as_array().into_iter().flatten())
+                .filter(|r| !r["ratio"].is_null())
+                .filter_map(|r| r["instances"].as_u64())
+                .max();
             match m["crossover"].as_u64() {
+                Some(n) if Some(n) == last => format!(
+                    "{t}-triangle mesh: only at **{}** instances, the largest count measured \
+                     with flat (one row, so a noisy one)",
+                    count(&n.into())
+                ),
                 Some(n) => format!("{t}-triangle mesh: from **{}** instances", count(&n.into())),
                 None => format!("{t}-triangle mesh: not at any count measured"),
             }
@@ -245,6 +272,10 @@ pub fn memory(v: &Value) -> Result<String> {
     line("two levels: instances", &t["instances"])?;
     line("**two levels: total**", &m["two_level_total"])?;
     line(
+        "the pass's per-view buffers (hits, parameters, continuation state)",
+        &m["pass_scratch_bytes"],
+    )?;
+    line(
         "flattened form (computed, lower bound)",
         &m["flat"]["bytes"],
     )?;
@@ -269,6 +300,17 @@ pub fn memory(v: &Value) -> Result<String> {
             .collect::<Vec<_>>()
             .join(" "),
         m["render"]["accel"].as_str().unwrap_or("?"),
+    );
+    let gpu = num(m, "two_level_total")? + num(m, "pass_scratch_bytes")?;
+    let rss = num(&m["render"], "peak_rss_bytes")?;
+    let within = |x: f64, bound: f64| if x <= bound { "within" } else { "**over**" };
+    out += &format!(
+        "\nThe issue's bounds: the scene and the pass's buffers, {} MiB, are {} its 64 MiB of \
+         GPU buffers; the render's peak RSS, {} MiB, is {} its 1 GiB.\n",
+        mib(gpu),
+        within(gpu, ISSUE_GPU_BYTES),
+        mib(rss),
+        within(rss, ISSUE_RSS_BYTES),
     );
     Ok(out)
 }

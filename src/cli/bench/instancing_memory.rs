@@ -52,6 +52,8 @@ pub struct Memory {
     pub two_level_total: u64,
     /// [`GpuScene::gpu_bytes`] (the same total, as `tuvcast info` and render.json count it).
     pub gpu_bytes: u64,
+    /// The pass's per-view buffers at the render's size (`RayCaster::scratch_bytes`).
+    pub pass_scratch_bytes: u64,
     pub flat: FlatEstimate,
     /// Flattened bytes over two-level bytes.
     pub flat_over_two_level: f64,
@@ -130,6 +132,7 @@ pub fn run(
     name: &str,
     layout: &InstancedLayout,
     scene: &GpuScene,
+    pass_scratch_bytes: u64,
     work: &Path,
     width: u32,
     height: u32,
@@ -144,6 +147,7 @@ pub fn run(
         two_level: parts,
         two_level_total: parts.total(),
         gpu_bytes: scene.gpu_bytes(),
+        pass_scratch_bytes,
         flat_over_two_level: flat.bytes as f64 / parts.total().max(1) as f64,
         flat,
         render,

@@ -26,6 +26,9 @@ pub struct Update {
     pub frame_kernel_ms: Spread,
     /// The same frame, wall time of its submits and waits.
     pub frame_wall_ms: Spread,
+    /// The pass's own per-view buffers at this view (parameters, carried hits, continuation
+    /// state: [`RayCaster::scratch_bytes`]), next to the scene's.
+    pub pass_scratch_bytes: u64,
 }
 
 /// `worlds` each moved by a translation of its own, different every round: a deterministic
@@ -82,5 +85,6 @@ pub fn run(
         set_and_flush_ms: Spread::of(flush),
         frame_kernel_ms: Spread::of(kernel),
         frame_wall_ms: Spread::of(wall),
+        pass_scratch_bytes: caster.scratch_bytes(),
     })
 }

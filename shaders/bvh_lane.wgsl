@@ -13,7 +13,7 @@ struct NodeEntry {
 // two levels (tlas_walk.wgsl) o, d and r are in the space of the instance being walked, `inst`
 // is its slot and `id_base` its first triangle id, and `t_scale` the power of two that turns
 // the walk's t into the world ray's (the object-space direction is rescaled to a unit-sized
-// one, see `enter_instance`); over one BVH they are 0, 0 and 1. t_min, t_max and `best` are
+// one, see `entered`); over one BVH they are 0, 0 and 1. t_min, t_max and `best` are
 // always in world t.
 struct Lane {
     o: vec3<f32>,
@@ -78,4 +78,16 @@ fn lane_leaf(l: Lane, first: u32, end: u32, live: bool) -> Traced {
 struct Walked {
     traced: Traced,
     finished: bool,
+}
+
+// A lane's world-space ray, kept while it walks inside an instance (two levels,
+// tlas_bindings.wgsl); packets hold one per lane.
+struct WorldRay {
+    o: vec3<f32>,
+    d: vec3<f32>,
+    r: BvhRay,
+}
+
+fn world_ray(l: Lane) -> WorldRay {
+    return WorldRay(l.o, l.d, l.r);
 }

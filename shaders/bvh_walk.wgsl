@@ -47,13 +47,21 @@
 // (bvh_resume.wgsl). A subgroup-wide walk counts the same steps in every lane, so it stops in
 // uniform control flow.
 
+// Entries of the walk's stack (and of a packet's per-entry store): the tree's depth bound.
+const WALK_STACK: u32 = BVH_MAX_STACK;
+
+// The world-space form of normal `n` of the triangle in `t.slot`: one BVH is in world space.
+fn world_normal(t: Traced, n: vec3<f32>) -> vec3<f32> {
+    return n;
+}
+
 // The walk of the packet, at most `budget` steps (the bound above); whether it finished.
-fn bvh_walk(p: ptr<function, Packet>, budget: u32) -> bool {
+fn walk_packet(p: ptr<function, Packet>, budget: u32) -> bool {
     if (!packet_takes(packet_enters(p, load_node(0u)))) {
         return true;
     }
     // Pending far children (the packet keeps what else it needs per entry).
-    var stack_node: array<u32, BVH_MAX_STACK>;
+    var stack_node: array<u32, WALK_STACK>;
     var sp = 0u;
     var node = 0u;
     var steps = 0u;

@@ -20,6 +20,9 @@ const QUAD: u32 = 4u;
 struct Packet {
     lanes: array<Lane, QUAD>,
     live: array<bool, QUAD>,
+    // In two levels, each lane's world ray while the quad walks inside an instance
+    // (tlas_quad.wgsl).
+    worlds: array<WorldRay, QUAD>,
 }
 
 fn packet_enters(p: ptr<function, Packet>, n: BvhNode) -> NodeEntry {
@@ -67,7 +70,7 @@ fn cast_bvh_quad(@builtin(global_invocation_id) gid: vec3<u32>) {
         p.live[j] = g.x < params.tile_size.x && g.y < params.tile_size.y;
     }
     // One budget for the quad: an unfinished walk leaves all four rays to the continuation.
-    let finished = bvh_walk(&p, resume.head.walk_budget);
+    let finished = walk_packet(&p, resume.head.walk_budget);
     let w = params.image_size.x;
     for (var j = 0u; j < QUAD; j = j + 1u) {
         let px = params.tile_origin + q + vec2<u32>(j & 1u, j >> 1u);

@@ -59,7 +59,7 @@ fn cast_bvh_subgroup(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invoca
     let start = Hit(params.t_max, 0.0, 0.0, MISS_ID);
     var p = Packet(lane(ray_origin(params, px), ray_dir(params, px), params.t_min, params.t_max, start), live);
     // The walk is subgroup-uniform, so is its step count: the subgroup stops as one.
-    let finished = bvh_walk(&p, resume.head.walk_budget);
+    let finished = walk_packet(&p, resume.head.walk_budget);
     if (live) {
         let i = px.y * params.image_size.x + px.x;
         hits[i] = p.lane.best.hit;

@@ -19,24 +19,14 @@ struct TlInstance {
 
 @group(0) @binding(15) var<storage, read> instances: array<TlInstance>;
 
-// A world-space ray, kept while a lane walks inside an instance.
-struct WorldRay {
-    o: vec3<f32>,
-    d: vec3<f32>,
-    r: BvhRay,
-}
-
-fn world_ray(l: Lane) -> WorldRay {
-    return WorldRay(l.o, l.d, l.r);
-}
-
-// Lane `l` (in world space, `w`) enters the instance in `slot`: its ray in object space (the
+// Lane `l0` (in world space, `w`) as it enters the instance in `slot`: its ray in object space (the
 // same parameter t: o' + t d' maps to o + t d, so hits compare in world t), the mesh's slab
 // widening and the instance's first id. A mirrored instance needs nothing more: in object
 // space the triangles keep their own winding and the ray is mirrored with the world, so a
 // culling method sees the front face it would see over the flattened scene (where the
 // triangle's flag flips the world-space test instead).
-fn enter_instance(l: ptr<function, Lane>, w: WorldRay, slot: u32) {
+fn entered(l0: Lane, w: WorldRay, slot: u32) -> Lane {
+    var l = l0;
     let g = instances[slot];
     let o = vec4<f32>(w.o, 1.0);
     let d = vec4<f32>(w.d, 0.0);
@@ -51,21 +41,25 @@ fn enter_instance(l: ptr<function, Lane>, w: WorldRay, slot: u32) {
     let e = clamp((bitcast<u32>(max(max(abs(od.x), abs(od.y)), abs(od.z))) >> 23u) & 0xffu, 1u, 253u);
     let s = bitcast<f32>((254u - e) << 23u);
     let dn = od * s;
-    (*l).o = oo;
-    (*l).d = dn;
-    (*l).r = bvh_ray(oo, dn, g.scale);
-    (*l).id_base = g.first_id;
-    (*l).inst = slot;
-    (*l).t_scale = s;
+    l.o = oo;
+    l.d = dn;
+    l.r = bvh_ray(oo, dn, g.scale);
+    l.id_base = g.first_id;
+    l.inst = slot;
+    l.t_scale = s;
+    return l;
 }
 
-// Lane `l` back in world space.
-fn leave_instance(l: ptr<function, Lane>, w: WorldRay) {
-    (*l).o = w.o;
-    (*l).d = w.d;
-    (*l).r = w.r;
-    (*l).id_base = 0u;
-    (*l).t_scale = 1.0;
+// Lane `l0` back in world space `w`. (Lanes go by value: naga's SPIR-V output does not take a
+// pointer to a packet's member as an argument.)
+fn left(l0: Lane, w: WorldRay) -> Lane {
+    var l = l0;
+    l.o = w.o;
+    l.d = w.d;
+    l.r = w.r;
+    l.id_base = 0u;
+    l.t_scale = 1.0;
+    return l;
 }
 
 // Whether node i is a top-level one.

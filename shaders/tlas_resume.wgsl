@@ -17,7 +17,7 @@ fn resume_walk(l: ptr<function, Lane>, ray: u32, start: u32, budget: u32) -> u32
     var inside = false;
     if (node != BVH_DONE && !is_top(node)) {
         leaf = resume.next[leaf_at];
-        enter_instance(l, world, load_node(leaf).index);
+        *l = entered(*l, world, load_node(leaf).index);
         inside = true;
     }
     var steps = 0u;
@@ -38,7 +38,7 @@ fn resume_walk(l: ptr<function, Lane>, ray: u32, start: u32, budget: u32) -> u32
                 break;
             }
             // The instance's BVH is done: on at the top-level leaf's escape.
-            leave_instance(l, world);
+            *l = left(*l, world);
             inside = false;
             node = escapes[leaf];
             steps = steps + 1u;
@@ -52,7 +52,7 @@ fn resume_walk(l: ptr<function, Lane>, ray: u32, start: u32, budget: u32) -> u32
         } else if (is_top(node)) {
             if (n.count == 1u) {
                 leaf = node;
-                enter_instance(l, world, n.index);
+                *l = entered(*l, world, n.index);
                 inside = true;
                 node = instances[n.index].root;
             } else {
@@ -76,6 +76,6 @@ fn resume_walk(l: ptr<function, Lane>, ray: u32, start: u32, budget: u32) -> u32
     if (inside) {
         resume.next[leaf_at] = leaf;
     }
-    leave_instance(l, world);
+    *l = left(*l, world);
     return node;
 }

@@ -1,12 +1,15 @@
-// Traversal: the BVH, one ray per walk (src/shaders/mod.rs, the traversal interface). The
-// packet of bvh_walk.wgsl is a single lane; it keeps each pushed child's entry distance, so a
+// Traversal: the BVH, one ray per walk (src/shaders/mod.rs, the traversal interface), over
+// one level (bvh_walk.wgsl) or two (tlas_walk.wgsl, with tlas_lane.wgsl). The packet of the
+// walk is a single lane; it keeps each pushed child's entry distance, so a
 // popped node is re-entered by comparing that distance with the nearest hit so far, without
 // loading the node again.
 
 struct Packet {
     lane: Lane,
-    // Entry distance of each pending far child, by stack entry.
-    stack_t: array<f32, BVH_MAX_STACK>,
+    // Entry distance of each pending far child, by stack entry (WALK_STACK: the walk's).
+    stack_t: array<f32, WALK_STACK>,
+    // In two levels, the world ray while the lane walks inside an instance (tlas_lane.wgsl).
+    world: WorldRay,
 }
 
 fn packet_enters(p: ptr<function, Packet>, n: BvhNode) -> NodeEntry {
@@ -31,7 +34,7 @@ fn packet_leaf(p: ptr<function, Packet>, first: u32, end: u32) {
 fn trace_budgeted(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32, start: Hit, budget: u32) -> Walked {
     var p: Packet;
     p.lane = lane(o, d, t_min, t_max, start);
-    let finished = bvh_walk(&p, budget);
+    let finished = walk_packet(&p, budget);
     return Walked(p.lane.best, finished);
 }
 
@@ -42,9 +45,4 @@ fn trace_budgeted(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32, start: Hit
 // unfinished rays the host's continuation completes.
 fn trace(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32, start: Hit, span: vec2<u32>) -> Traced {
     return trace_budgeted(o, d, t_min, t_max, start, 0xffffffffu).traced;
-}
-
-// The world-space form of normal `n` of the triangle in `t.slot`: one BVH is in world space.
-fn world_normal(t: Traced, n: vec3<f32>) -> vec3<f32> {
-    return n;
 }

@@ -18,7 +18,8 @@ pub enum Traversal {
     List,
     /// The BVH, one ray per walk (`trace_bvh.wgsl` over `bvh_walk.wgsl`, bindings 6..=14).
     Bvh,
-    /// Two levels, one ray per walk (`tlas_walk.wgsl`, bindings 6..=15).
+    /// Two levels, one ray per walk (`trace_bvh.wgsl` over `tlas_walk.wgsl`, bindings
+    /// 6..=15).
     TwoLevel,
 }
 
@@ -28,7 +29,17 @@ impl Traversal {
         match self {
             Traversal::List => vec![TRACE_LIST],
             Traversal::Bvh => [&BVH_BASE[..], &[BVH_WALK_LOCAL, TRACE_BVH]].concat(),
-            Traversal::TwoLevel => [&BVH_COMMON[..], &[TLAS_BINDINGS, TLAS_WALK]].concat(),
+            Traversal::TwoLevel => [
+                &BVH_COMMON[..],
+                &[
+                    TLAS_BINDINGS,
+                    TLAS_WALK,
+                    BVH_WALK_LOCAL,
+                    TRACE_BVH,
+                    TLAS_LANE,
+                ],
+            ]
+            .concat(),
         }
     }
 }
@@ -79,6 +90,19 @@ pub fn bvh_resume_module(method: impl Into<Intersector>) -> String {
 /// [`Traversal::TwoLevel`], one ray per invocation.
 pub fn tlas_module(method: impl Into<Intersector>) -> String {
     compose_traced(method, Traversal::TwoLevel, CAST_BVH)
+}
+
+/// The two-level cast module with the 2x2-quad walk (entry point `cast_bvh_quad`): the quad's
+/// packet over `tlas_walk.wgsl`, with `tlas_quad.wgsl`'s instance hooks.
+pub fn tlas_quad_module(method: impl Into<Intersector>) -> String {
+    let parts = [
+        TLAS_BINDINGS,
+        TLAS_WALK,
+        BVH_WALK_LOCAL,
+        CAST_BVH_QUAD,
+        TLAS_QUAD,
+    ];
+    compose_parts(method, &[&BVH_COMMON[..], &parts].concat())
 }
 
 /// The two-level continuation (entry point `resume_bvh`): `tlas_resume.wgsl`.
@@ -151,7 +175,7 @@ type ModuleFn = fn(Intersector) -> String;
 /// Every per-method module of `method` with a label (`entry+name`), for validation tests.
 pub fn modules_of(method: impl Into<Intersector>) -> Vec<(String, String)> {
     let x = method.into();
-    let per_method: [(&str, ModuleFn); 11] = [
+    let per_method: [(&str, ModuleFn); 12] = [
         ("cast_brute", cast_module),
         ("cast_count", count_module),
         ("cast_bvh", bvh_module),
@@ -161,6 +185,7 @@ pub fn modules_of(method: impl Into<Intersector>) -> Vec<(String, String)> {
         ("cast_rays", rays_module),
         ("cast_rays_bvh", rays_bvh_module),
         ("cast_tlas", tlas_module),
+        ("cast_tlas_quad", tlas_quad_module),
         ("cast_tlas_resume", tlas_resume_module),
         ("cast_rays_tlas", rays_tlas_module),
     ];

@@ -46,8 +46,12 @@ pub const TRACE_LIST: &str = include_str!("../../shaders/trace_list.wgsl");
 pub const BVH_LANE: &str = include_str!("../../shaders/bvh_lane.wgsl");
 /// Two levels: the instances (binding 15) and a lane's move into and out of one.
 pub const TLAS_BINDINGS: &str = include_str!("../../shaders/tlas_bindings.wgsl");
-/// Traversal: two levels, one ray per walk (`trace`, `trace_budgeted`).
+/// The two-level walk, generic over the ray packet (`walk_packet`).
 pub const TLAS_WALK: &str = include_str!("../../shaders/tlas_walk.wgsl");
+/// The two-level walk's instance hooks for the one-ray packet of [`TRACE_BVH`].
+pub const TLAS_LANE: &str = include_str!("../../shaders/tlas_lane.wgsl");
+/// The two-level walk's instance hooks for the quad packet of [`CAST_BVH_QUAD`].
+pub const TLAS_QUAD: &str = include_str!("../../shaders/tlas_quad.wgsl");
 /// The stackless, resumable two-level walk (`resume_walk`).
 pub const TLAS_RESUME: &str = include_str!("../../shaders/tlas_resume.wgsl");
 /// Traversal: the BVH, one ray per walk (`trace` over [`BVH_WALK`]).

@@ -241,3 +241,33 @@ fn node_and_ext_instancing_forms_give_the_same_two_level_render() {
     assert_eq!(ia.instance, ib.instance);
     assert!(a.hit_count() > 300, "{} hits", a.hit_count());
 }
+
+/// The two-level first pass through each kernel (`quad`, the default; `plain`; `subgroup`,
+/// which runs the one-ray kernel in two levels) gives the same image bit for bit: the quad's
+/// rays visit a superset of each one's nodes under the same acceptance rule.
+#[test]
+fn two_level_kernels_agree_bit_for_bit() {
+    use tuvcast::{BvhKernel, RayCasterOptions, Renderer, UploadOptions};
+    let (_, layout) = procedural(1.0).remove(1);
+    let scene = layout.scene().unwrap();
+    let cam = layout.camera(W + 3, H + 1).unwrap();
+    let frames: Vec<Frame> = [BvhKernel::Quad, BvhKernel::Plain, BvhKernel::Subgroup]
+        .iter()
+        .map(|&k| {
+            let opts = RayCasterOptions::default().with_bvh_kernel(k);
+            let mut r = Renderer::new(opts)
+                .unwrap()
+                .with_upload_options(UploadOptions::with_accel(Accel::TwoLevel));
+            let gpu = r.upload_scene(&scene).unwrap();
+            r.render(&gpu, &cam, &RenderOptions::default()).unwrap()
+        })
+        .collect();
+    for f in &frames[1..] {
+        assert_eq!(
+            bytemuck::cast_slice::<f32, u32>(&f.t),
+            bytemuck::cast_slice::<f32, u32>(&frames[0].t)
+        );
+        assert_eq!(f.ids, frames[0].ids);
+    }
+    assert!(frames[0].hit_count() > 200);
+}

@@ -172,19 +172,18 @@ impl RayCaster {
         let (w, h) = self.validate(device, scene, camera, targets, opts)?;
         let two_level = scene.is_two_level();
         if two_level && self.two_level.is_none() {
-            self.two_level = Some(two_level_pipelines(device, self.intersector)?);
+            self.two_level = Some(two_level_pipelines(
+                device,
+                self.intersector,
+                self.opts.bvh_kernel,
+            )?);
         }
         let n = scene.triangle_count;
         let o = &self.opts;
         let bvh_nodes = scene.bvh_info().map(|b| b.node_count as u64);
         let mut complete = true;
         let plan = if bvh_nodes.is_some() {
-            // The two-level first pass is the one-ray kernel: one pixel per invocation.
-            let g = if two_level {
-                BvhKernel::Plain.group_pixels()
-            } else {
-                o.bvh_kernel.group_pixels()
-            };
+            let g = two_level_kernel(o.bvh_kernel, two_level).group_pixels();
             let bound = resume_dispatches(scene.walk_steps(), 0, o.bvh_budget);
             let resumes = if two_level {
                 bound.min(o.two_level_round)
@@ -482,19 +481,30 @@ fn bvh_pipeline(
     Some(compute_pipeline(device, label, &source, entry, &entries))
 }
 
-/// The two-level pipelines of `m` (see [`TwoLevelPipelines`]).
-fn two_level_pipelines(device: &wgpu::Device, m: Intersector) -> Result<TwoLevelPipelines> {
+/// The kernel a scene's first pass runs: the configured one, or for two levels the quad where
+/// configured and else the one-ray kernel (there is no two-level subgroup kernel).
+fn two_level_kernel(k: BvhKernel, two_level: bool) -> BvhKernel {
+    match k {
+        BvhKernel::Subgroup if two_level => BvhKernel::Plain,
+        k => k,
+    }
+}
+
+/// The two-level pipelines of `m` for `kernel` (see [`TwoLevelPipelines`]).
+fn two_level_pipelines(
+    device: &wgpu::Device,
+    m: Intersector,
+    kernel: BvhKernel,
+) -> Result<TwoLevelPipelines> {
     let what = || format!("creating the {} two-level pipelines", m.name());
     scoped(device, wgpu::ErrorFilter::Validation, what, || {
         let entries = pass_layout_entries(PARAMS_BYTES, Output::Hits, true);
+        let (source, entry) = match two_level_kernel(kernel, true) {
+            BvhKernel::Quad => (shaders::tlas_quad_module(m), "cast_bvh_quad"),
+            _ => (shaders::tlas_module(m), "cast_bvh"),
+        };
         Ok(TwoLevelPipelines {
-            first: compute_pipeline(
-                device,
-                "tuvcast cast tlas",
-                &shaders::tlas_module(m),
-                "cast_bvh",
-                &entries,
-            ),
+            first: compute_pipeline(device, "tuvcast cast tlas", &source, entry, &entries),
             resume: compute_pipeline(
                 device,
                 "tuvcast cast tlas resume",

@@ -19,9 +19,8 @@ pub struct RayCasterOptions {
     pub max_bvh_pixels_per_dispatch: u32,
     /// Which BVH traversal kernel casts primary rays (same answers, bit for bit). The pass
     /// casts with whatever the scene holds: a BVH scene ([`crate::GpuScene::upload_accel`])
-    /// through this kernel, a plain one through the brute-force chunks, a two-level one
-    /// through the one-ray two-level kernel whatever this says (it measured faster than the
-    /// flat BVH's quad kernel on repeated instances: docs/instancing.md).
+    /// through this kernel, a plain one through the brute-force chunks, a two-level one through
+    /// this kernel's two-level form (`Subgroup` has none: the one-ray kernel then).
     pub bvh_kernel: BvhKernel,
     /// Loop iterations one BVH invocation may take per dispatch, in
     /// [`MIN_BVH_BUDGET`](crate::gpu::plan::MIN_BVH_BUDGET)..=[`MAX_BVH_BUDGET`](crate::gpu::plan::MAX_BVH_BUDGET)

@@ -1,7 +1,7 @@
 //! The renderers of docs/instancing.md's tables from `docs/instancing.json` (what `tuvcast
 //! bench instancing --out docs` writes, [`super::instancing`]): speed, the crossover sweep,
 //! the top-level update and memory; and the figure `Accel::Auto` takes from it (a test holds
-//! `AUTO_TWO_LEVEL_MIN_REPEAT` equal to it).
+//! `AUTO_TWO_LEVEL_CROSSOVERS` equal to it).
 
 use anyhow::{Context, Result};
 use serde_json::Value;
@@ -136,10 +136,9 @@ pub fn speed(v: &Value) -> Result<String> {
     }
     let first = rows.first().context("no speed rows")?;
     out += &format!("\n{}", provenance(v, first)?);
-    out += " Flat casts with the default BVH kernel (`quad`: a 2×2 quad shares one walk), the \
-            two-level first pass with the one-ray kernel; the one-ray columns time flat with \
-            that kernel too (`BvhKernel::Plain`), in the same rounds. Upload: host build and \
-            upload, once.";
+    out += " Both cast with the default BVH kernel (`quad`: a 2×2 quad shares one walk, over one \
+            level or two); the one-ray columns time flat with the one-ray kernel too \
+            (`BvhKernel::Plain`), in the same rounds. Upload: host build and upload, once.";
     let incomplete: Vec<&str> = (rows.iter())
         .flat_map(|p| [&p["two_level"], &p["flat"], &p["flat_plain"]].map(|t| (p, t)))
         .filter(|(_, t)| t["complete"] == false)
@@ -212,13 +211,7 @@ pub fn crossover(v: &Value) -> Result<String> {
             }
         })
         .collect();
-    let figure = match threshold(v) {
-        Some(x) => format!(
-            "the largest, {}, is `AUTO_TWO_LEVEL_MIN_REPEAT`",
-            count(&(x as u64).into())
-        ),
-        None => "so no repeat makes two levels pay for every size, and `AUTO_TWO_LEVEL_MIN_REPEAT` is infinite (two levels only where flat does not fit)".into(),
-    };
+    let figure = "these are `AUTO_TWO_LEVEL_CROSSOVERS`, which `auto` interpolates in the scene's own triangles per instance".to_string();
     out += &format!(
         "\n{}×{} primary rays on grids of spheres framed by the camera; kernel time as above, \
          {} interleaved rounds; flat measured up to {} drawn triangles (–: not measured). Two \
@@ -315,24 +308,30 @@ pub fn memory(v: &Value) -> Result<String> {
     Ok(out)
 }
 
-/// The drawn/held ratio the sweep measured, `None` where no repeat made two levels pay for
-/// every mesh size (`AUTO_TWO_LEVEL_MIN_REPEAT` is then infinite).
-pub fn threshold(v: &Value) -> Option<f64> {
-    v["sweep"]["min_repeat"].as_f64()
+/// Each mesh size's crossover the sweep measured: (triangles per instance, drawn/held ratio),
+/// infinite where no count measured got there.
+#[cfg(test)]
+fn crossovers(v: &Value) -> Vec<(f64, f64)> {
+    (v["sweep"]["meshes"].as_array().into_iter().flatten())
+        .map(|m| {
+            let x = m["mesh_triangles"].as_f64().unwrap_or(f64::NAN);
+            (x, m["crossover"].as_f64().unwrap_or(f64::INFINITY))
+        })
+        .collect()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// `Accel::Auto`'s repeat threshold is the committed measurement's, not a typed guess.
+    /// `Accel::Auto`'s crossovers are the committed measurement's, not a typed guess.
     #[test]
-    fn auto_two_level_min_repeat_is_the_committed_crossover() {
+    fn auto_two_level_crossovers_are_the_committed_ones() {
         let v: Value = serde_json::from_str(include_str!("../../../docs/instancing.json")).unwrap();
         assert_eq!(
-            threshold(&v).unwrap_or(f64::INFINITY),
-            tuvcast::accel::policy::AUTO_TWO_LEVEL_MIN_REPEAT,
-            "docs/instancing.json's sweep measured another crossover"
+            crossovers(&v),
+            tuvcast::accel::policy::AUTO_TWO_LEVEL_CROSSOVERS,
+            "docs/instancing.json's sweep measured other crossovers"
         );
     }
 }

@@ -6,10 +6,9 @@
 //! its distribution-free 95 % interval ([`Spread`]). The flattened form may be refused (past
 //! the triangle limit, or the device's bindings): the refusal's text is kept instead.
 //!
-//! Flat casts with the default BVH kernel (the quad kernel: a 2×2 quad shares one walk), the
-//! two-level first pass with the one-ray kernel; where asked, flat is timed with the one-ray
-//! kernel too (`BvhKernel::Plain`), so that the table separates what the kernel costs from
-//! what the second level costs.
+//! Both cast with the default BVH kernel (the quad kernel: a 2×2 quad shares one walk, over one
+//! level or two); where asked, flat is timed with the one-ray kernel too (`BvhKernel::Plain`),
+//! for reference.
 
 use std::time::Instant;
 

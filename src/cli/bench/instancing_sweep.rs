@@ -1,5 +1,5 @@
 //! The crossover sweep of `tuvcast bench instancing`, for `Accel::Auto`'s
-//! `AUTO_TWO_LEVEL_MIN_REPEAT`: fields of spheres on a grid framed by the camera
+//! `AUTO_TWO_LEVEL_CROSSOVERS` (one per mesh size): fields of spheres on a grid framed by the camera
 //! ([`sphere_field`]), for each mesh size every instance count 1, 2, 4, … up to `--sweep-max-
 //! instances`, timed flat and in two levels side by side ([`super::instancing_speed::pair`]).
 //! A field draws its one mesh `n` times, so its drawn/held triangle ratio is `n`.
@@ -44,7 +44,8 @@ pub struct MeshSweep {
 pub struct Sweep {
     pub spec: SweepSpec,
     pub meshes: Vec<MeshSweep>,
-    /// [`min_repeat`] of the meshes: the figure `AUTO_TWO_LEVEL_MIN_REPEAT` holds.
+    /// [`min_repeat`] of the meshes: the repeat from which two levels pay for every size
+    /// measured (`auto` interpolates the per-size crossovers instead).
     pub min_repeat: Option<f64>,
 }
 

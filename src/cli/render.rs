@@ -6,6 +6,7 @@ use std::time::Instant;
 use anyhow::Result;
 use clap::Args;
 use serde_json::json;
+use tuvcast::io::Outputs;
 use tuvcast::{Accel, Camera, Method, Projection, RayCasterOptions, RenderOptions, Renderer};
 
 use super::camera_args::CameraArgs;
@@ -43,6 +44,18 @@ pub struct RenderArgs {
     /// Refuse images of more pixels (width x height) than this (K/M/G suffixes) [default: 64M = 67108864].
     #[arg(long, value_name = "N", value_parser = parse_count)]
     pub max_image_pixels: Option<u64>,
+    /// Which files to write, comma-separated: t (t.npy), z (z.npy), uv (uv.npy), ids (ids.npy),
+    /// mask (mask.npy), exr (depth.exr, bary.exr), png (depth.png, bary.png, ids.png,
+    /// instance.png), sources (instance_ids.npy, mesh_ids.npy, primitive_ids.npy,
+    /// primitive_triangle_ids.npy), json (render.json), or all. Only these files are written
+    /// or replaced; what no chosen file needs is not computed (the source ids without sources
+    /// or png).
+    #[arg(long, value_name = "LIST", default_value = "all", value_parser = parse_outputs)]
+    pub outputs: Outputs,
+}
+
+pub fn parse_outputs(s: &str) -> Result<Outputs, String> {
+    Outputs::parse(s).map_err(|e| e.to_string())
 }
 
 pub fn parse_method(s: &str) -> Result<Method, String> {
@@ -95,8 +108,13 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     let frame = renderer.render(&gpu, &camera, &opts)?;
     let stats = renderer.last_stats().clone();
 
+    // The source ids cost a pass over the scene's instances per pixel: only when a file
+    // asked for is drawn from them.
     let t_ids = Instant::now();
-    let source_ids = tuvcast::ids::SourceIds::of(&scene, &frame.ids);
+    let source_ids = a
+        .outputs
+        .needs_source_ids()
+        .then(|| tuvcast::ids::SourceIds::of(&scene, &frame.ids));
     let ids_ms = ms(t_ids);
     let t2 = Instant::now();
     let bounds = scene.bounds();
@@ -136,6 +154,8 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         "hit_pixels": frame.hit_count(),
         "render_stats": stats,
         "instances": tuvcast::ids::instance_map(&scene),
+        "outputs": a.outputs.group_names(),
+        "files": a.outputs.files(),
     });
     let write_start = ms(t2);
     meta["timings_ms"] = json!({
@@ -146,9 +166,20 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         "source_ids": ids_ms,
         "metadata": write_start,
     });
-    let files = tuvcast::io::write_render(&a.out, &frame, &source_ids, &meta)?;
+    // render.json cannot hold the time it takes to write itself: the whole write (every
+    // file, render.json included) goes to stderr and, for `bench cli`, to TUVCAST_TIMINGS.
+    let t3 = Instant::now();
+    let files = tuvcast::io::write_render_files(
+        &a.out,
+        &frame,
+        source_ids.as_ref(),
+        a.outputs.files(),
+        &meta,
+    )?;
+    let write_ms = ms(t3);
+    report_timings(&meta["timings_ms"], write_ms, ms(t0))?;
     eprintln!(
-        "tuvcast: {} triangles, {}x{} px, {} hit, {:.1} ms on {}; wrote {} files to {}",
+        "tuvcast: {} triangles, {}x{} px, {} hit, {:.1} ms on {}; wrote {} files to {} in {write_ms:.1} ms",
         scene.triangle_count(),
         frame.width,
         frame.height,
@@ -158,6 +189,20 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         files.len(),
         a.out.display()
     );
+    Ok(())
+}
+
+/// Where `TUVCAST_TIMINGS` names a file, writes this render's timings to it as JSON: those of
+/// render.json plus `write` (every output file) and `total` (the whole run), which render.json
+/// cannot hold. What `tuvcast bench cli` reads.
+fn report_timings(timings: &serde_json::Value, write_ms: f64, total_ms: f64) -> Result<()> {
+    let Some(path) = std::env::var_os("TUVCAST_TIMINGS") else {
+        return Ok(());
+    };
+    let mut t = timings.clone();
+    t["write"] = json!(write_ms);
+    t["total_in_process"] = json!(total_ms);
+    std::fs::write(&path, serde_json::to_vec_pretty(&t)?)?;
     Ok(())
 }
 

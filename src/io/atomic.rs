@@ -129,6 +129,36 @@ impl AtomicSet {
         Ok(())
     }
 
+    /// [`Self::add`] for many files at once, their `write`s run in parallel (rayon), each onto
+    /// its own temporary file; the files join the set in the order given, so what
+    /// [`Self::commit`] returns, and every file's content, do not depend on the scheduling.
+    /// If any fails, none joins the set and the error is the first one in that order.
+    pub fn add_parallel<F, E>(&mut self, files: Vec<(PathBuf, F)>) -> Result<()>
+    where
+        F: FnOnce(&mut dyn Write) -> std::result::Result<(), E> + Send,
+        E: std::fmt::Display,
+    {
+        use rayon::prelude::*;
+        for (i, (target, _)) in files.iter().enumerate() {
+            let twice = files[..i].iter().any(|(t, _)| t == target)
+                || self.pending.iter().any(|p| &p.target == target);
+            if twice {
+                return Err(Error::InvalidArgument(format!(
+                    "{} is written twice in one set",
+                    target.display()
+                )));
+            }
+            check_target(target)?;
+        }
+        let written: Vec<Result<Pending>> = files
+            .into_par_iter()
+            .map(|(target, write)| write_temp(&target, write).map(|temp| Pending { target, temp }))
+            .collect();
+        let written = written.into_iter().collect::<Result<Vec<_>>>()?;
+        self.pending.extend(written);
+        Ok(())
+    }
+
     /// [`Self::add`] with content already in memory.
     pub fn add_bytes(&mut self, path: impl Into<PathBuf>, bytes: &[u8]) -> Result<()> {
         self.add(path, |w| w.write_all(bytes))

@@ -1,15 +1,14 @@
 //! A [`Frame`] as the standard files of a render folder: what each file holds, encoding them, and
 //! writing them all at once.
 
-use std::fs;
 use std::path::{Path, PathBuf};
 
-use super::atomic::AtomicSet;
 use super::exr::encode_exr;
 use super::files::*;
 use super::npy::{read_npy, NpyArray, NpyData};
 use super::png::{encode_png_luma16, encode_png_rgb16};
 use super::preview::{bary_preview, depth_preview, ids_preview};
+use super::render_files::write_render_files;
 use crate::error::{Error, Result};
 use crate::frame::{Frame, MISS_ID};
 
@@ -129,32 +128,21 @@ pub fn encode_frame_file(name: &str, frame: &Frame, meta: &serde_json::Value) ->
 }
 
 /// Writes the chosen [`STANDARD_FILES`] of `frame` into `dir` (created if needed) as one
-/// [`AtomicSet`]: all of them, or none. Returns the paths written, in the order of `names`.
+/// [`AtomicSet`](super::AtomicSet): all of them, or none, encoded in parallel
+/// ([`write_render_files`]). Returns the paths written, in the order of `names`.
 pub fn write_frame_files(
     dir: &Path,
     frame: &Frame,
     names: &[&str],
     meta: &serde_json::Value,
 ) -> Result<Vec<PathBuf>> {
-    check_frame(frame)?;
-    // Encode everything before touching the disk.
-    let encoded = names
-        .iter()
-        .map(|&name| encode_frame_file(name, frame, meta).map(|b| (name, b)))
-        .collect::<Result<Vec<_>>>()?;
-    commit_encoded(dir, &encoded)
-}
-
-/// Writes already encoded files into `dir` (created if needed) as one [`AtomicSet`]: all of
-/// them, or none. Returns the paths written, in order.
-pub(super) fn commit_encoded(dir: &Path, encoded: &[(&str, Vec<u8>)]) -> Result<Vec<PathBuf>> {
-    fs::create_dir_all(dir)
-        .map_err(|e| Error::output(dir, format!("cannot create folder: {e}")))?;
-    let mut set = AtomicSet::new();
-    for (name, bytes) in encoded {
-        set.add_bytes(dir.join(name), bytes)?;
+    if let Some(other) = names.iter().find(|n| !STANDARD_FILES.contains(n)) {
+        return Err(Error::InvalidArgument(format!(
+            "{other:?} is not a standard output file (one of {})",
+            STANDARD_FILES.join(", ")
+        )));
     }
-    set.commit()
+    write_render_files(dir, frame, None, names, meta)
 }
 
 /// Writes every one of the [`STANDARD_FILES`] of `frame` into `dir` (created if needed), all or
@@ -169,6 +157,7 @@ mod tests {
     use crate::io::atomic::file_names;
     use crate::io::preview::{id_colour, DEPTH_PREVIEW_FAR};
     use crate::io::{decode_exr, decode_npy, decode_png, read_exr, read_npy, read_png, NpyData};
+    use std::fs;
 
     fn sample_frame() -> Frame {
         // 4 wide, 3 high; a few misses.

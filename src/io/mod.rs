@@ -76,9 +76,11 @@ pub mod exr;
 pub mod files;
 pub mod frame_files;
 pub mod npy;
+pub mod outputs;
 pub mod png;
 pub mod preview;
 mod read;
+pub mod render_files;
 pub mod source_id_files;
 
 pub use atomic::{write_atomic, AtomicSet};
@@ -91,10 +93,12 @@ pub use files::{
 };
 pub use frame_files::{encode_frame_file, write_frame, write_frame_files};
 pub use npy::{decode_npy, encode_npy, read_npy, write_npy, NpyArray, NpyData, NpyElement};
+pub use outputs::{OutputGroup, Outputs, ALL_OUTPUTS, OUTPUT_GROUPS};
 pub use png::{
     decode_png, encode_png_luma16, encode_png_rgb16, encode_png_rgb8, read_png, PngImage,
 };
 pub use preview::{
     bary_preview, depth_preview, id_colour, id_preview, ids_preview, DEPTH_PREVIEW_FAR,
 };
-pub use source_id_files::{encode_source_id_file, source_id_columns, source_ids_npy, write_render};
+pub use render_files::{write_render, write_render_files};
+pub use source_id_files::{encode_source_id_file, source_id_columns, source_ids_npy};

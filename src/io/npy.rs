@@ -15,13 +15,41 @@ mod sealed {
 }
 
 /// Element types [`encode_npy`] writes: `f32` (`<f4`), `u32` (`<u4`), `u8` (`|u1`).
-pub trait NpyElement: sealed::Sealed + npyz::AutoSerialize + Copy {}
-impl NpyElement for f32 {}
-impl NpyElement for u32 {}
-impl NpyElement for u8 {}
+pub trait NpyElement: sealed::Sealed + npyz::AutoSerialize + bytemuck::Pod {
+    /// The NumPy `descr` of the element, little-endian.
+    const DESCR: &'static str;
+}
+impl NpyElement for f32 {
+    const DESCR: &'static str = "'<f4'";
+}
+impl NpyElement for u32 {
+    const DESCR: &'static str = "'<u4'";
+}
+impl NpyElement for u8 {
+    const DESCR: &'static str = "'|u1'";
+}
+
+/// The NPY version-1 preamble of a C-order array of `shape`: magic, version, header length
+/// and the header dict, padded with spaces and a newline so the data starts 64-byte aligned.
+/// Byte for byte what npyz writes (tested), so files are the same as before this writer.
+fn npy_preamble(descr: &str, shape: &[usize]) -> Vec<u8> {
+    let dims: String = shape.iter().map(|d| format!("{d}, ")).collect();
+    let mut dict = format!("{{'descr': {descr}, 'fortran_order': False, 'shape': ({dims}), }}");
+    // 10 bytes come before the dict: magic (6), version (2), header length (2).
+    let pad = 64 - 1 - (dict.len() + 10) % 64;
+    dict.extend(std::iter::repeat_n(' ', pad));
+    dict.push('\n');
+    let mut out = Vec::with_capacity(10 + dict.len());
+    out.extend_from_slice(b"\x93NUMPY\x01\x00");
+    out.extend_from_slice(&(dict.len() as u16).to_le_bytes());
+    out.extend_from_slice(dict.as_bytes());
+    out
+}
 
 /// Writes a C-order NPY (version 1) array of `shape` to `w`. `data.len()` must equal the product
-/// of `shape`.
+/// of `shape`. The elements go out as they lie in memory (one `write_all` of the slice, no
+/// per-element conversion or copy) on a little-endian host; a big-endian one swaps them
+/// through npyz.
 pub fn write_npy<T: NpyElement>(mut w: impl Write, shape: &[usize], data: &[T]) -> Result<()> {
     let n: usize = shape.iter().product();
     if n != data.len() {
@@ -30,9 +58,13 @@ pub fn write_npy<T: NpyElement>(mut w: impl Write, shape: &[usize], data: &[T]) 
             data.len()
         )));
     }
+    let io = |e: std::io::Error| Error::InvalidArgument(format!("cannot encode NPY: {e}"));
+    if cfg!(target_endian = "little") {
+        w.write_all(&npy_preamble(T::DESCR, shape)).map_err(io)?;
+        return w.write_all(bytemuck::cast_slice(data)).map_err(io);
+    }
     use npyz::WriterBuilder;
     let shape: Vec<u64> = shape.iter().map(|&s| s as u64).collect();
-    let io = |e: std::io::Error| Error::InvalidArgument(format!("cannot encode NPY: {e}"));
     let mut writer = npyz::WriteOptions::<T>::new()
         .default_dtype()
         .shape(&shape)
@@ -183,6 +215,52 @@ mod tests {
         let hl = u16::from_le_bytes([u32s[8], u32s[9]]) as usize;
         let h = std::str::from_utf8(&u32s[10..10 + hl]).unwrap();
         assert!(h.contains("'<u4'") && h.contains("(1, 2, 2"), "{h}");
+    }
+
+    /// The direct writer gives the bytes npyz gives, for each element type and rank.
+    #[test]
+    fn npy_bytes_are_npyz_bytes() {
+        fn by_npyz<T: NpyElement>(shape: &[usize], data: &[T]) -> Vec<u8> {
+            use npyz::WriterBuilder;
+            let shape: Vec<u64> = shape.iter().map(|&s| s as u64).collect();
+            let mut buf = Vec::new();
+            let mut w = npyz::WriteOptions::<T>::new()
+                .default_dtype()
+                .shape(&shape)
+                .writer(&mut buf)
+                .begin_nd()
+                .unwrap();
+            w.extend(data.iter().copied()).unwrap();
+            w.finish().unwrap();
+            buf
+        }
+        let f: Vec<f32> = (0..24).map(|i| i as f32 * 0.5 - 3.0).collect();
+        let u: Vec<u32> = (0..24).map(|i| i * 1_000_003).collect();
+        let b: Vec<u8> = (0..24).map(|i| (i % 2) as u8).collect();
+        for shape in [&[4usize, 6][..], &[2, 6, 2], &[1, 24], &[12345, 1000, 0]] {
+            let n: usize = shape.iter().product();
+            let (f, u, b) = (&f[..n], &u[..n], &b[..n]);
+            assert_eq!(
+                encode_npy(shape, f).unwrap(),
+                by_npyz(shape, f),
+                "{shape:?}"
+            );
+            assert_eq!(
+                encode_npy(shape, u).unwrap(),
+                by_npyz(shape, u),
+                "{shape:?}"
+            );
+            assert_eq!(
+                encode_npy(shape, b).unwrap(),
+                by_npyz(shape, b),
+                "{shape:?}"
+            );
+        }
+        let big = vec![0u32; 2048 * 1536];
+        assert_eq!(
+            encode_npy(&[1536, 2048], &big).unwrap(),
+            by_npyz(&[1536, 2048], &big)
+        );
     }
 
     #[test]

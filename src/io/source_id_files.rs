@@ -1,17 +1,14 @@
 //! The render folder's files that need the scene as well as the frame: each pixel's glTF
 //! source ([`SourceIds`]: instance, mesh, primitive, triangle within the primitive) as NPY
-//! arrays, and the instance-segmentation preview; and [`write_render`], which writes them with
-//! the frame's standard files as one all-or-nothing set.
-
-use std::path::{Path, PathBuf};
+//! arrays, and the instance-segmentation preview ([`super::render_files`] writes them with
+//! the frame's standard files as one all-or-nothing set).
 
 use super::files::*;
-use super::frame_files::{check_frame, check_lengths, commit_encoded, encode_frame_file};
+use super::frame_files::check_lengths;
 use super::npy::{NpyArray, NpyData};
 use super::png::encode_png_rgb16;
 use super::preview::id_preview;
 use crate::error::{Error, Result};
-use crate::frame::Frame;
 use crate::ids::SourceIds;
 
 /// Each source-id array with the name of its `.npy` file: the one place that says which id
@@ -37,7 +34,7 @@ pub fn source_ids_npy(name: &str, width: u32, height: u32, ids: &SourceIds) -> O
     })
 }
 
-fn check_ids(width: u32, height: u32, ids: &SourceIds) -> Result<()> {
+pub(super) fn check_ids(width: u32, height: u32, ids: &SourceIds) -> Result<()> {
     let lens = source_id_columns(ids).map(|(name, a)| (name, a.len()));
     check_lengths("source-id", width, height, &lens)
 }
@@ -62,38 +59,13 @@ pub fn encode_source_id_file(
     }
 }
 
-/// Writes every one of the [`RENDER_FILES`] into `dir` (created if needed), all or none: the
-/// [`STANDARD_FILES`] of `frame` and the [`SOURCE_ID_FILES`] of `ids` (the sources of
-/// `frame.ids`, [`SourceIds::of`]). Returns their paths, in the order of [`RENDER_FILES`].
-/// Everything is encoded before the disk is touched.
-pub fn write_render(
-    dir: &Path,
-    frame: &Frame,
-    ids: &SourceIds,
-    meta: &serde_json::Value,
-) -> Result<Vec<PathBuf>> {
-    check_frame(frame)?;
-    check_ids(frame.width, frame.height, ids)?;
-    let encoded = RENDER_FILES
-        .iter()
-        .map(|&name| {
-            let bytes = if SOURCE_ID_FILES.contains(&name) {
-                encode_source_id_file(name, frame.width, frame.height, ids)
-            } else {
-                encode_frame_file(name, frame, meta)
-            };
-            bytes.map(|b| (name, b))
-        })
-        .collect::<Result<Vec<_>>>()?;
-    commit_encoded(dir, &encoded)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::frame::MISS_ID;
+    use crate::frame::{Frame, MISS_ID};
     use crate::io::atomic::file_names;
     use crate::io::preview::id_colour;
+    use crate::io::render_files::write_render;
     use crate::io::{read_npy, read_png};
 
     /// A 3×2 image: ids chosen per pixel, two misses.

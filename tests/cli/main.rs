@@ -9,4 +9,5 @@ mod cli;
 mod cli_diff;
 mod docs_tables;
 mod error_messages;
+mod outputs;
 mod source_ids;

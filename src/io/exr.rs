@@ -6,11 +6,12 @@ use std::path::Path;
 use super::read::read_file;
 use crate::error::{Error, Result};
 
-/// Encodes a one-layer OpenEXR image of `float32` channels (ZIP, lossless). Each channel holds
+/// Encodes a one-layer OpenEXR image of `float32` channels (RLE scan lines, lossless). Each channel holds
 /// `width * height` samples, rows top-down. Channels are stored sorted by name, as EXR requires.
 pub fn encode_exr(width: u32, height: u32, channels: &[(&str, &[f32])]) -> Result<Vec<u8>> {
     use exr::prelude::{
-        AnyChannel, AnyChannels, Encoding, FlatSamples, Image, SmallVec, Text, WritableImage,
+        AnyChannel, AnyChannels, Blocks, Compression, Encoding, FlatSamples, Image, LineOrder,
+        SmallVec, Text, WritableImage,
     };
     let n = width as usize * height as usize;
     if n == 0 {
@@ -36,9 +37,17 @@ pub fn encode_exr(width: u32, height: u32, channels: &[(&str, &[f32])]) -> Resul
         })?;
         list.push(AnyChannel::new(text, FlatSamples::F32(data.to_vec())));
     }
+    // RLE, not ZIP: on a 2048×1536 depth.exr (this machine, one run) ZIP16 took 376 ms for
+    // 8.3 MB and RLE 78 ms for 20.6 MB, so RLE writes the file sooner even counting the
+    // larger write (issue 13: writing was longer than casting). Both are lossless.
+    let encoding = Encoding {
+        compression: Compression::RLE,
+        blocks: Blocks::ScanLines,
+        line_order: LineOrder::Increasing,
+    };
     let image = Image::from_encoded_channels(
         (width as usize, height as usize),
-        Encoding::SMALL_LOSSLESS,
+        encoding,
         AnyChannels::sort(SmallVec::from_vec(list)),
     );
     let mut cursor = Cursor::new(Vec::new());

@@ -34,7 +34,7 @@
 //! | `instance.png`               | 16-bit RGB instance segmentation, see below              |
 //!
 //! The `.npy` files are plain NumPy version-1 files, little-endian, C order: `np.load` reads
-//! them as they are. The EXR files are ZIP-compressed (lossless) scan-line images.
+//! them as they are. The EXR files are RLE-compressed (lossless) scan-line images.
 //!
 //! The PNG files are previews for people, not data (the npy and EXR files are the data):
 //!

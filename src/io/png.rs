@@ -37,9 +37,19 @@ where
     let mut buf = Vec::new();
     image::ImageBuffer::<P, &[P::Subpixel]>::from_raw(width, height, data)
         .expect("length checked")
-        .write_with_encoder(image::codecs::png::PngEncoder::new(&mut buf))
+        .write_with_encoder(fast_encoder(&mut buf))
         .map_err(|e| Error::InvalidArgument(format!("cannot encode PNG: {e}")))?;
     Ok(buf)
+}
+
+/// The PNG encoder of the previews: fast deflate (fdeflate) with adaptive filters, named here
+/// rather than left to the crate's default. On a 2048×1536 `bary.png` (this machine, one run)
+/// it took 67 ms for 7.8 MB; the default level took 802 ms for 3.2 MB, level 1 149 ms, and
+/// the fixed filters (Sub, Up, Paeth) were within 10 ms of adaptive. Previews are for people,
+/// so speed wins over size.
+fn fast_encoder<W: std::io::Write>(w: W) -> image::codecs::png::PngEncoder<W> {
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    PngEncoder::new_with_quality(w, CompressionType::Fast, FilterType::Adaptive)
 }
 
 /// A PNG image as 16-bit samples.

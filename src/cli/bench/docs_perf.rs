@@ -21,7 +21,7 @@ fn s<'a>(v: &'a Value, k: &str) -> &'a str {
 }
 
 /// "llvmpipe, Mesa 25.0.7" out of wgpu's adapter string.
-fn adapter_label(a: &str) -> String {
+pub(super) fn adapter_label(a: &str) -> String {
     let name = a.split(" (").next().unwrap_or(a);
     match a.split("Mesa ").nth(1) {
         Some(rest) => {

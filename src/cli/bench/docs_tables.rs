@@ -155,6 +155,13 @@ pub fn all() -> Vec<Region> {
             docs_perf::ray_query,
             "the `tuvcast bench accel --ray-query ... --json docs/ray_query.json` above",
         ),
+        region(
+            "cli_whole_render",
+            "docs/cli.md",
+            &["docs/cli.json"],
+            |_, v| Ok(super::cli_table::markdown(&v[0])),
+            "`tuvcast bench cli --python target/peers/bin/python --out docs`",
+        ),
         prose("ci_exit_status", "docs/ci-diffing.md"),
         prose("ci_flags", "docs/ci-diffing.md"),
         prose("fuzz_targets", "docs/fuzzing.md"),

@@ -1,6 +1,6 @@
 //! `tuvcast bench`: throughput and accuracy measurements, one subcommand per suite, each with
 //! its own flags: `kernel` (the default when no suite is named), `methods`, `candidates`,
-//! `accel` and `crossover`; `peer-scene` writes a scene for scripts/peers/; `tables` re-renders every generated table in README.md and docs/
+//! `accel`, `crossover` and `cli`; `peer-scene` writes a scene for scripts/peers/; `tables` re-renders every generated table in README.md and docs/
 //! from the committed JSON ([`docs_tables`]).
 //! `--suite NAME` still works as a hidden alias for the subcommand (see [`suite_alias`]).
 
@@ -9,6 +9,8 @@ pub mod candidates;
 pub mod candidates_chart;
 pub mod candidates_table;
 pub mod charts;
+pub mod cli;
+pub mod cli_table;
 pub mod crossover;
 pub mod docs_crossover;
 pub mod docs_methods;
@@ -65,6 +67,10 @@ pub enum Suite {
     /// Re-render every generated table in README.md and docs/ from the committed JSON
     /// (--check: compare instead, and find tables typed outside a region).
     Tables(docs_tables::TablesArgs),
+    /// The whole `tuvcast render` process on a 1M-triangle sphere at 256×192 and 2048×1536,
+    /// its phases, against a numpy + Embree script (--python); writes docs/cli.json and the
+    /// table in docs/cli.md.
+    Cli(cli::CliArgs),
     /// Write an instanced scene of the lab (GLB, node and EXT_mesh_gpu_instancing forms) and its
     /// flattened triangles (NPY) for the peer scripts in scripts/peers/.
     PeerScene(peer_scene::PeerSceneArgs),
@@ -94,6 +100,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         Some(Suite::Crossover(x)) => crossover::run(x),
         Some(Suite::Tables(x)) => docs_tables::run(x),
         Some(Suite::PeerScene(x)) => peer_scene::run(x),
+        Some(Suite::Cli(x)) => cli::run(x),
     }
 }
 

@@ -6,8 +6,9 @@ reads the GLB (trimesh), makes the camera's pixel rays (the README's conventions
 camera JSON that `tuvcast bench cli` writes in render.json's `camera` form), casts them with
 Embree (embreex), and saves the same NPY files: t.npy, z.npy (f32, H x W; +inf on a miss),
 uv.npy (f32, H x W x 2; 0 on a miss), ids.npy (u32; 4294967295 on a miss), mask.npy (u8).
-`--timings FILE` writes the phases' wall times in ms (load, rays, cast (Embree builds its BVH
-at the first cast, so the build is in it), write), as `tuvcast render` writes its own.
+Rays and z are made in f64 and rounded to f32, as embree_instanced.py makes them.
+`--timings FILE` writes the phases' wall times in ms (load, rays, build (Embree builds its BVH
+at the first cast: one ray forces it), write), as `tuvcast render` writes its own.
 
 Set-up: python3 -m venv target/peers && target/peers/bin/pip install embreex numpy trimesh
 """
@@ -17,13 +18,33 @@ import json
 import os
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from embree_instanced import pixel_rays  # noqa: E402  (the one place rays are made)
-
 MISS = np.uint32(0xFFFFFFFF)
+
+
+def pixel_rays(cam):
+    """Origins and unit directions (f32, H*W x 3), row-major from the top, by the README's
+    conventions: embree_instanced.py's rays, written element-wise (no matrix product: with
+    OpenBLAS on a busy 2-core machine its product took seconds at 2048x1536)."""
+    c = cam["camera"]
+    if c["projection"] != "perspective":
+        sys.exit("only perspective cameras are supported")
+    w, h = cam["image"]["width"], cam["image"]["height"]
+    p = c["params"]
+    c2w = np.array(c["cam_to_world_opencv"], dtype=np.float64)
+    x = ((np.arange(w, dtype=np.float64) - p["cx"]) / p["fx"])[None, :]
+    y = ((np.arange(h, dtype=np.float64) - p["cy"]) / p["fy"])[:, None]
+    d = np.empty((h, w, 3), np.float64)
+    for k in range(3):
+        d[..., k] = c2w[k, 0] * x + c2w[k, 1] * y + c2w[k, 2]
+    d /= np.sqrt((d * d).sum(axis=-1, keepdims=True))
+    d = d.reshape(-1, 3).astype(np.float32)
+    o = np.empty_like(d)
+    o[:] = c2w[:3, 3].astype(np.float32)
+    return o, d
 
 
 def main():
@@ -32,6 +53,7 @@ def main():
     ap.add_argument("--camera", required=True, help="JSON: {camera: ..., image: {width, height}}")
     ap.add_argument("--out", required=True)
     ap.add_argument("--timings")
+    ap.add_argument("--threads", type=int, default=2)
     a = ap.parse_args()
 
     t0 = time.perf_counter()
@@ -50,21 +72,37 @@ def main():
     from embreex import rtcore_scene
     from embreex.mesh_construction import TriangleMesh
 
-    scene = rtcore_scene.EmbreeScene()
+    # As benches/embree/bench_embree.py: a robust scene (watertight), committed by one ray
+    # (embreex builds on the first query), then --threads contiguous parts of the rays traced
+    # by as many Python threads (embreex releases the GIL while tracing).
+    scene = rtcore_scene.EmbreeScene(robust=True)
     TriangleMesh(scene, positions, triangles)
-    res = scene.run(origins, dirs, output=1)
+    scene.run(np.zeros((1, 3), np.float32), np.array([[0, 0, 1]], np.float32), output=1)
+    t_built = time.perf_counter()
+    parts = np.array_split(np.arange(len(origins)), a.threads)
+    with ThreadPoolExecutor(a.threads) as pool:
+        runs = list(
+            pool.map(lambda ix: scene.run(origins[ix[0] : ix[-1] + 1], dirs[ix[0] : ix[-1] + 1], output=1), parts)
+        )
+    res = {k: np.concatenate([r[k] for r in runs]) for k in ("geomID", "primID", "tfar", "u", "v")}
     t3 = time.perf_counter()
 
     hit = res["geomID"] != -1
-    t = np.where(hit, res["tfar"], np.float32(np.inf)).astype(np.float32)
-    forward = np.array(cam["camera"]["cam_to_world_opencv"], dtype=np.float64)[:3, 2]
-    z = np.where(hit, t.astype(np.float64) * (dirs.astype(np.float64) @ forward), np.inf)
-    uv = np.where(hit[:, None], np.stack([res["u"], res["v"]], axis=-1), 0).astype(np.float32)
-    ids = np.where(hit, res["primID"].astype(np.uint32), MISS)
+    miss = ~hit
+    t = res["tfar"].astype(np.float32)
+    t[miss] = np.inf
+    fw = np.array(cam["camera"]["cam_to_world_opencv"], dtype=np.float64)[:3, 2]
+    cos = dirs[:, 0] * fw[0] + dirs[:, 1] * fw[1] + dirs[:, 2] * fw[2]
+    z = (t.astype(np.float64) * cos).astype(np.float32)
+    uv = np.empty((len(t), 2), np.float32)
+    uv[:, 0], uv[:, 1] = res["u"], res["v"]
+    uv[miss] = 0
+    ids = res["primID"].astype(np.uint32)
+    ids[miss] = MISS
     os.makedirs(a.out, exist_ok=True)
     for name, arr in [
         ("t", t.reshape(h, w)),
-        ("z", z.astype(np.float32).reshape(h, w)),
+        ("z", z.reshape(h, w)),
         ("uv", uv.reshape(h, w, 2)),
         ("ids", ids.reshape(h, w)),
         ("mask", hit.astype(np.uint8).reshape(h, w)),
@@ -74,7 +112,13 @@ def main():
 
     if a.timings:
         ms = lambda x, y: (y - x) * 1e3  # noqa: E731
-        out = {"load": ms(t0, t1), "rays": ms(t1, t2), "cast": ms(t2, t3), "write": ms(t3, t4)}
+        out = {
+            "load": ms(t0, t1),
+            "rays": ms(t1, t2),
+            "build": ms(t2, t_built),
+            "cast": ms(t_built, t3),
+            "write": ms(t3, t4),
+        }
         json.dump(out, open(a.timings, "w"), indent=1)
 
 

@@ -21,7 +21,7 @@
 //! | `ids.png`    | 16-bit RGB preview of the triangle ids, see below                        |
 //! | `render.json`| the caller's metadata, pretty-printed JSON                               |
 //!
-//! [`write_render`] (what `tuvcast render` calls) writes those and, in the same set, the glTF
+//! [`write_render`] writes those and, in the same set, the glTF
 //! sources of each pixel's triangle id ([`SourceIds`](crate::ids::SourceIds), computed from
 //! `ids.npy` and the scene), each `uint32`, shape `(H, W)`, `4294967295` on a miss:
 //!
@@ -32,6 +32,11 @@
 //! | `primitive_ids.npy`          | index of the primitive within that mesh                  |
 //! | `primitive_triangle_ids.npy` | index of the triangle within that primitive (strips and fans unrolled) |
 //! | `instance.png`               | 16-bit RGB instance segmentation, see below              |
+//!
+//! [`write_render_files`] (what `tuvcast render` calls) writes any subset of them; [`Outputs`]
+//! names the subsets. Each file is encoded on its own thread (rayon) onto its own temporary
+//! file, NPY arrays straight from the frame's memory; the bytes do not depend on the order
+//! the encoders finish in.
 //!
 //! The `.npy` files are plain NumPy version-1 files, little-endian, C order: `np.load` reads
 //! them as they are. The EXR files are RLE-compressed (lossless) scan-line images.
@@ -66,9 +71,10 @@
 //!
 //! # Modules
 //!
-//! [`files`] names the files and says what each means to a reader; [`frame_files`] encodes a
-//! frame as those files; [`source_id_files`] encodes the source ids and writes a whole render
-//! folder; [`npy`], [`exr`] and [`png`] write and read the formats (with npyz, exr
+//! [`files`] names the files and says what each means to a reader; [`outputs`] groups them
+//! under the names `tuvcast render --outputs` takes; [`frame_files`] encodes a frame as those
+//! files; [`source_id_files`] encodes the source ids; [`render_files`] writes a chosen set of
+//! them in parallel ([`write_render_files`], [`write_render`]); [`npy`], [`exr`] and [`png`] write and read the formats (with npyz, exr
 //! and image); [`preview`] draws the PNG previews; [`atomic`] writes files all-or-nothing.
 
 pub mod atomic;

@@ -103,15 +103,23 @@ impl Case {
         }
     }
 
+    /// The median run's wall time and phases (one run's, so the phases add up to its wall
+    /// time but for the rest), and every run's wall time.
     fn json(&self, (w, h): (u32, u32)) -> Value {
+        let wall = median(self.wall.clone());
+        let at = self
+            .wall
+            .iter()
+            .position(|&x| x == wall)
+            .expect("the median is a run");
         let mut phases = serde_json::Map::new();
         for (name, v) in &self.phases {
-            phases.insert(name.to_string(), json!(median(v.clone())));
+            phases.insert(name.to_string(), json!(v[at]));
         }
         json!({
             "width": w,
             "height": h,
-            "wall_ms": median(self.wall.clone()),
+            "wall_ms": wall,
             "runs_wall_ms": self.wall,
             "phases_ms": phases,
         })
@@ -137,6 +145,7 @@ fn peer_phases(t: &Value) -> Result<Vec<(&'static str, f64)>> {
     let f = |k: &str| t[k].as_f64().with_context(|| format!("peer timings: {t}"));
     Ok(vec![
         ("load", f("load")?),
+        ("upload", f("build")?),
         ("render", f("rays")? + f("cast")?),
         ("write", f("write")?),
     ])

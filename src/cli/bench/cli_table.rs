@@ -13,7 +13,7 @@ fn ms(v: &Value) -> String {
 /// The table and the lines under it.
 pub fn markdown(v: &Value) -> String {
     let mut s = String::from(
-        "| tool | image | whole process (ms) | load | upload + BVH | cast + readback | write | rest |\n|---|---|---:|---:|---:|---:|---:|---:|\n",
+        "| tool | image | whole process (ms) | load | device, upload + BVH build | cast + readback | write | rest |\n|---|---|---:|---:|---:|---:|---:|---:|\n",
     );
     for (tool, key) in [("tuvcast render", "tuvcast"), ("numpy + Embree", "embree")] {
         for c in v[key].as_array().into_iter().flatten() {

@@ -154,3 +154,19 @@ fn every_file_is_the_same_bytes_in_every_run() {
         assert!(x == y, "{name} differs between two runs");
     }
 }
+
+/// The help text names every group with its files, as `OUTPUT_GROUPS` holds them (the help is
+/// written by hand, so this keeps the two together).
+#[test]
+fn the_help_names_every_group_and_its_files() {
+    let out = tuvcast(&["render", "--help"]);
+    assert!(out.status.success());
+    let help = String::from_utf8_lossy(&out.stdout)
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    for g in tuvcast::io::OUTPUT_GROUPS {
+        let want = format!("{} ({})", g.name, g.files.join(", "));
+        assert!(help.contains(&want), "help lacks {want:?}:\n{help}");
+    }
+}

@@ -302,3 +302,33 @@ pub fn run(a: &CliArgs) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_rate_is_extra_rays_over_extra_time() {
+        let cases = [
+            json!({ "width": 256, "height": 192, "wall_ms": 1000.0 }),
+            json!({ "width": 2048, "height": 1536, "wall_ms": 4000.0 }),
+        ];
+        let want = (2048.0 * 1536.0 - 256.0 * 192.0) / 3000.0 / 1e3;
+        assert!((rate(&cases).unwrap() - want).abs() < 1e-12);
+        assert_eq!(rate(&cases[..0]), None);
+        let flat = [cases[0].clone(), cases[0].clone()];
+        assert_eq!(rate(&flat), None, "no extra time, no rate");
+    }
+
+    #[test]
+    fn a_case_reports_the_median_runs_own_phases() {
+        let mut c = Case::default();
+        for (wall, write) in [(30.0, 3.0), (10.0, 1.0), (20.0, 2.0)] {
+            c.push(wall, &[("write", write)]);
+        }
+        let v = c.json((4, 2));
+        assert_eq!(v["wall_ms"], json!(20.0));
+        assert_eq!(v["phases_ms"]["write"], json!(2.0));
+        assert_eq!(v["runs_wall_ms"], json!([30.0, 10.0, 20.0]));
+    }
+}

@@ -45,31 +45,9 @@ fn walk_packet(p: ptr<function, Packet>, budget: u32) -> bool {
         let n = load_node(node);
         steps = steps + 1u;
         if (n.count == BVH_INNER) {
-            let ia = node + 1u;
-            let ib = n.index;
-            let ea = packet_enters(p, load_node(ia));
-            let eb = packet_enters(p, load_node(ib));
-            let ha = packet_takes(ea);
-            let hb = packet_takes(eb);
-            if (ha && hb) {
-                if (packet_prefers(eb, ea)) {
-                    stack_node[sp] = ia;
-                    packet_push(p, sp, ea);
-                    node = ib;
-                } else {
-                    stack_node[sp] = ib;
-                    packet_push(p, sp, eb);
-                    node = ia;
-                }
-                sp = sp + 1u;
-                continue;
-            }
-            if (ha) {
-                node = ia;
-                continue;
-            }
-            if (hb) {
-                node = ib;
+            let next = walk_inner(p, node, n, &stack_node, &sp);
+            if (next != WALK_POP) {
+                node = next;
                 continue;
             }
         } else if (is_top(node)) {

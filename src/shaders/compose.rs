@@ -9,7 +9,14 @@ use crate::methods::Method;
 /// bindings 6..=14, a lane's tests.
 const BVH_COMMON: [&str; 4] = [BVH_NODES, RESUME_STATE, BVH_BINDINGS, BVH_LANE];
 /// [`BVH_COMMON`] and the one-level stack walk.
-const BVH_BASE: [&str; 5] = [BVH_NODES, RESUME_STATE, BVH_BINDINGS, BVH_LANE, BVH_WALK];
+const BVH_BASE: [&str; 6] = [
+    BVH_NODES,
+    RESUME_STATE,
+    BVH_BINDINGS,
+    BVH_LANE,
+    BVH_WALK,
+    WALK_INNER,
+];
 
 /// A traversal: what defines `trace()` (and `load_tri`, `load_pos`) in a module.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -34,6 +41,7 @@ impl Traversal {
                 &[
                     TLAS_BINDINGS,
                     TLAS_WALK,
+                    WALK_INNER,
                     BVH_WALK_LOCAL,
                     TRACE_BVH,
                     TLAS_LANE,
@@ -98,6 +106,7 @@ pub fn tlas_quad_module(method: impl Into<Intersector>) -> String {
     let parts = [
         TLAS_BINDINGS,
         TLAS_WALK,
+        WALK_INNER,
         BVH_WALK_LOCAL,
         CAST_BVH_QUAD,
         TLAS_QUAD,

@@ -46,6 +46,8 @@ pub const TRACE_LIST: &str = include_str!("../../shaders/trace_list.wgsl");
 pub const BVH_LANE: &str = include_str!("../../shaders/bvh_lane.wgsl");
 /// Two levels: the instances (binding 15) and a lane's move into and out of one.
 pub const TLAS_BINDINGS: &str = include_str!("../../shaders/tlas_bindings.wgsl");
+/// The stack walks' inner-node step (`walk_inner`), shared by [`BVH_WALK`] and [`TLAS_WALK`].
+pub const WALK_INNER: &str = include_str!("../../shaders/walk_inner.wgsl");
 /// The two-level walk, generic over the ray packet (`walk_packet`).
 pub const TLAS_WALK: &str = include_str!("../../shaders/tlas_walk.wgsl");
 /// The two-level walk's instance hooks for the one-ray packet of [`TRACE_BVH`].

@@ -14,6 +14,9 @@ fn run_all() -> Vec<CaseResult> {
     let ctx = context();
     let cases = stability::all();
     let refs: Vec<_> = cases.iter().map(stability::reference).collect();
+    // The mirror's rounding is chosen by the device's FMA probe, before any result is seen.
+    let arith = stability::device_arith(&ctx.device, &ctx.queue).unwrap();
+    eprintln!("mirror rounding for this device: {}", arith.name());
     let mut out = Vec::new();
     for &m in Method::ALL {
         if !m.available(&ctx.device) {
@@ -25,7 +28,10 @@ fn run_all() -> Vec<CaseResult> {
         }
         let counter = RayCounter::new(&ctx.device, m).unwrap();
         for (case, exact) in cases.iter().zip(&refs) {
-            out.push(stability::run_case(&ctx.device, &ctx.queue, &counter, case, exact).unwrap());
+            out.push(
+                stability::run_case_as(&ctx.device, &ctx.queue, &counter, case, exact, arith)
+                    .unwrap(),
+            );
         }
     }
     out
@@ -69,13 +75,18 @@ fn stability_suite_holds_each_methods_promises() {
                 r.method, r.case, r.cpu.holes
             );
         }
-        // The GPU and the f32 mirror agree on classification (measured: 99.2% for mt97 and
-        // 100% for the others on Mesa 25.0.7 lavapipe; see docs/methods.md).
+        // The GPU and the f32 mirror that rounds as the device does (its FMA probe chose it)
+        // agree on classification (measured: 99.2% for mt97 and 100% for the others on Mesa
+        // 25.0.7 lavapipe with the plain mirror; on Mesa 26.2.6 with the native-fma one; see
+        // docs/methods.md). 2 % is left for near-edge rays where the orders of the device's
+        // and the mirror's roundings are not the only difference (the mt97 residual on Mesa 25).
         assert!(
-            r.gpu_vs_cpu_plain.classification_rate() >= 0.98,
-            "{} {}: GPU and mirror agree on only {:.4} of rays",
+            r.gpu_vs_cpu_device.classification_rate() >= 0.98,
+            "{} {}: GPU and {} mirror agree on only {:.4} of rays (plain mirror {:.4})",
             r.method,
             r.case,
+            r.arith.name(),
+            r.gpu_vs_cpu_device.classification_rate(),
             r.gpu_vs_cpu_plain.classification_rate()
         );
         // The watertight t bound refuses hits whose t may be ≤ 0: no self-intersection.

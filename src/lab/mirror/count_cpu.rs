@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use super::{Arith, Tested, TriInput};
+use super::{Arith, DeviceArith, NativeFma, Plain, Tested, TriInput};
 use crate::frame::MISS_ID;
 use crate::lab::count::{CountOut, Ray32};
 use crate::scene::Geometry;
@@ -54,4 +54,19 @@ pub fn count_cpu<A: Arith + Sync>(
             best
         })
         .collect()
+}
+
+/// [`count_cpu`] rounding as `arith` says: the mirror a device's FMA probe chose.
+pub fn count_cpu_as(
+    arith: DeviceArith,
+    method: impl Into<Tested>,
+    geom: &Geometry,
+    rays: &[Ray32],
+    t_min: f32,
+    t_max: f32,
+) -> Vec<CountOut> {
+    match arith {
+        DeviceArith::Plain => count_cpu::<Plain>(method, geom, rays, t_min, t_max),
+        DeviceArith::NativeFma => count_cpu::<NativeFma>(method, geom, rays, t_min, t_max),
+    }
 }

@@ -24,6 +24,7 @@ pub use suites::{
 
 use crate::lab::accuracy;
 use crate::lab::count::{CountOut, Ray32};
+use crate::lab::mirror::DeviceArith;
 use crate::scene::Geometry;
 
 /// One scene with its rays.
@@ -62,6 +63,11 @@ pub struct CaseResult {
     pub gpu_vs_cpu_plain: accuracy::Agreement,
     /// GPU against the mirror with products contracted into FMAs.
     pub gpu_vs_cpu_fused: accuracy::Agreement,
+    /// The rounding the device's FMA probe chose for its mirror.
+    pub arith: DeviceArith,
+    /// GPU against that mirror: what must agree (on Mesa 25 and 22.3 the plain mirror, on
+    /// Mesa 26 the native-fma one).
+    pub gpu_vs_cpu_device: accuracy::Agreement,
     /// Suite 6: rays whose GPU nearest hit is their start triangle (a self-intersection).
     pub self_hits: usize,
     /// The GPU's answer per ray, for callers that pool rays across cases (the methods bench).
@@ -83,7 +89,8 @@ pub fn reference(case: &Case) -> Vec<Vec<accuracy::ExactHit>> {
     r
 }
 
-/// Runs `method` on `case` on the device and on the CPU mirrors, and scores both.
+/// Runs `method` on `case` on the device and on the CPU mirrors, and scores both; the device's
+/// mirror rounding is chosen by its FMA probe ([`DeviceArith::of`]).
 pub fn run_case(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
@@ -91,7 +98,31 @@ pub fn run_case(
     case: &Case,
     exact: &[Vec<accuracy::ExactHit>],
 ) -> crate::Result<CaseResult> {
-    use crate::lab::mirror::{count_cpu, Fused, Plain};
+    let arith = device_arith(device, queue)?;
+    run_case_as(device, queue, counter, case, exact, arith)
+}
+
+/// The mirror rounding `device` uses, from its FMA probe; an error where it fits none of the
+/// mirrors (it contracts plain `a*b - c`).
+pub fn device_arith(device: &wgpu::Device, queue: &wgpu::Queue) -> crate::Result<DeviceArith> {
+    let report = accuracy::probe_fma(device, queue)?;
+    DeviceArith::of(&report).ok_or_else(|| {
+        crate::Error::Gpu(format!(
+            "the device contracts plain a*b - c ({report:?}); no CPU mirror rounds that way"
+        ))
+    })
+}
+
+/// [`run_case`] with the device's mirror rounding given (probed once by the caller).
+pub fn run_case_as(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    counter: &crate::lab::count::RayCounter,
+    case: &Case,
+    exact: &[Vec<accuracy::ExactHit>],
+    arith: DeviceArith,
+) -> crate::Result<CaseResult> {
+    use crate::lab::mirror::{count_cpu, count_cpu_as, Fused, Plain};
     use accuracy::{measure, Agreement};
     let method = crate::lab::mirror::Tested::from(counter.method());
     let scene = crate::GpuScene::upload_for(device, queue, &case.geometry, method.data_method())?;
@@ -110,6 +141,18 @@ pub fn run_case(
         case.t_min,
         f32::INFINITY,
     );
+    let device_mirror = if arith == DeviceArith::Plain {
+        plain.clone()
+    } else {
+        count_cpu_as(
+            arith,
+            method,
+            &case.geometry,
+            &case.rays,
+            case.t_min,
+            f32::INFINITY,
+        )
+    };
     let self_hits = if case.suite == "surface" {
         gpu.iter()
             .enumerate()
@@ -128,6 +171,8 @@ pub fn run_case(
         cpu: measure(&plain, exact, method.culls()),
         gpu_vs_cpu_plain: Agreement::of(&gpu, &plain),
         gpu_vs_cpu_fused: Agreement::of(&gpu, &fused),
+        arith,
+        gpu_vs_cpu_device: Agreement::of(&gpu, &device_mirror),
         self_hits,
         gpu_out: gpu,
     })

@@ -7,7 +7,7 @@
 use glam::DVec3;
 use tuvcast::lab::candidates::Candidate;
 use tuvcast::lab::count::{Ray32, RayCounter};
-use tuvcast::lab::mirror::{count_cpu, Plain};
+use tuvcast::lab::mirror::count_cpu_as;
 use tuvcast::lab::stability::{self, Case};
 use tuvcast::shaders::Intersector;
 use tuvcast::{
@@ -131,9 +131,11 @@ fn candidate_c_hits_the_other_triangle_at_shared_edges_more_often_than_mt() {
 #[test]
 fn each_candidate_matches_its_cpu_mirror_bit_for_bit() {
     // The count pass (every triangle, all hits) on the icosphere's camera rays against the
-    // mirror (plain f32: lavapipe does not fuse, docs/methods.md). Tolerance: none; nearest
-    // hit, hit count and t, u, v bits are all compared.
+    // mirror that rounds as the device does (its FMA probe chooses: plain f32 on Mesa 25, whose
+    // fma rounds twice; native fma on Mesa 26; docs/methods.md). Tolerance: none; nearest hit,
+    // hit count and t, u, v bits are all compared.
     let ctx = context();
+    let arith = stability::device_arith(&ctx.device, &ctx.queue).unwrap();
     let g = procedural::icosphere(2);
     let c2w = tuvcast::look_at(DVec3::new(0.4, 0.5, 2.4), DVec3::ZERO, DVec3::Y).unwrap();
     let cam = Camera::perspective_vfov(48, 36, 50.0, c2w).unwrap();
@@ -144,7 +146,7 @@ fn each_candidate_matches_its_cpu_mirror_bit_for_bit() {
         let gpu = counter
             .run(&ctx.device, &ctx.queue, &s, &rays, 0.0, f32::INFINITY)
             .unwrap();
-        let cpu = count_cpu::<Plain>(c, &g, &rays, 0.0, f32::INFINITY);
+        let cpu = count_cpu_as(arith, c, &g, &rays, 0.0, f32::INFINITY);
         let bits = gpu.iter().zip(&cpu).filter(|(a, b)| a == b).count();
         assert!(gpu.iter().any(|o| o.id != MISS_ID), "{}: hits", c.name());
         assert_eq!(bits, rays.len(), "{}: bit-identical rays", c.name());

@@ -185,6 +185,19 @@ fn remove_stale(actual_dir: &Path, diff_dir: &Path) {
     }
 }
 
+/// The golden name for a device whose FMA probe chose the mirror rounding `rounding`
+/// ([`tuvcast::lab::mirror::DeviceArith`]): `name` where it rounds as the WGSL is written
+/// (`plain`: Mesa 25 and 22.3 lavapipe), `name.<rounding>` otherwise (`native-fma`: Mesa 26,
+/// whose `cross` keeps one product unrounded). For a scene whose near-edge u, v move by more
+/// than the tolerance between the two roundings: same input, same rounding, the same bits; a
+/// wider tolerance would hide real changes on both.
+pub fn per_rounding(name: &str, rounding: tuvcast::lab::mirror::DeviceArith) -> String {
+    match rounding {
+        tuvcast::lab::mirror::DeviceArith::Plain => name.to_string(),
+        other => format!("{name}.{}", other.name()),
+    }
+}
+
 /// Compares `frame` with `tests/golden/<name>/` (or `$TUVCAST_GOLDEN_DIR/<name>/`); with
 /// `TUVCAST_BLESS=1` rewrites the reference instead. Panics on a mismatch, naming the
 /// `<name>-actual` and `<name>-difference` folders written under `target/golden-failures/`.

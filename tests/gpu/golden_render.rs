@@ -43,9 +43,15 @@ fn load(name: &str) -> tuvcast::Scene {
 
 /// Renders twice, asserts bit-identical, compares with the golden.
 fn golden(name: &str, scene: &tuvcast::Scene, camera: &Camera) {
+    golden_as(|_| name.to_string(), scene, camera)
+}
+
+/// [`golden`] with the reference named from the renderer's device (its mirror rounding).
+fn golden_as(name: impl Fn(&Renderer) -> String, scene: &tuvcast::Scene, camera: &Camera) {
     let mut r = Renderer::new(Default::default()).unwrap_or_else(|e| {
         panic!("cannot create the renderer (GPU tests fail, not skip, without an adapter): {e}")
     });
+    let name = &name(&r);
     let s = r.upload(&scene.geometry()).unwrap();
     let a = r.render(&s, camera, &RenderOptions::default()).unwrap();
     let b = r.render(&s, camera, &RenderOptions::default()).unwrap();
@@ -75,7 +81,18 @@ fn scene_camera(scene: &tuvcast::Scene, w: u32, h: u32) -> Camera {
 #[test]
 fn golden_default_glb_with_its_camera() {
     let scene = load("default.glb");
-    golden("default_96x64", &scene, &scene_camera(&scene, 96, 64));
+    // Per rounding: on Mesa 26 (native fma) 2 near-edge pixels' u, v differ from Mesa 25's by
+    // up to 1.3e-5 (beyond the 1e-5 tolerance), ids and t within it; each driver's frame is
+    // still bit-identical run to run.
+    let camera = scene_camera(&scene, 96, 64);
+    golden_as(
+        |r| {
+            let arith = tuvcast::lab::stability::device_arith(r.device(), r.queue()).unwrap();
+            common::golden::per_rounding("default_96x64", arith)
+        },
+        &scene,
+        &camera,
+    );
 }
 
 #[test]

@@ -7,7 +7,6 @@
 use glam::DVec3;
 use tuvcast::lab::candidates::Candidate;
 use tuvcast::lab::count::{Ray32, RayCounter};
-use tuvcast::lab::mirror::count_cpu_as;
 use tuvcast::lab::stability::{self, Case};
 use tuvcast::shaders::Intersector;
 use tuvcast::{
@@ -146,7 +145,7 @@ fn each_candidate_matches_its_cpu_mirror_bit_for_bit() {
         let gpu = counter
             .run(&ctx.device, &ctx.queue, &s, &rays, 0.0, f32::INFINITY)
             .unwrap();
-        let cpu = count_cpu_as(arith, c, &g, &rays, 0.0, f32::INFINITY);
+        let cpu = arith.count_cpu()(c.into(), &g, &rays, 0.0, f32::INFINITY);
         let bits = gpu.iter().zip(&cpu).filter(|(a, b)| a == b).count();
         assert!(gpu.iter().any(|o| o.id != MISS_ID), "{}: hits", c.name());
         assert_eq!(bits, rays.len(), "{}: bit-identical rays", c.name());

@@ -28,10 +28,9 @@ fn run_all() -> Vec<CaseResult> {
         }
         let counter = RayCounter::new(&ctx.device, m).unwrap();
         for (case, exact) in cases.iter().zip(&refs) {
-            out.push(
-                stability::run_case_as(&ctx.device, &ctx.queue, &counter, case, exact, arith)
-                    .unwrap(),
-            );
+            let r = stability::run_case(&ctx.device, &ctx.queue, &counter, case, exact).unwrap();
+            assert_eq!(r.arith, arith, "the probe's choice changed between cases");
+            out.push(r);
         }
     }
     out

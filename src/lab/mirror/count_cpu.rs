@@ -56,17 +56,15 @@ pub fn count_cpu<A: Arith + Sync>(
         .collect()
 }
 
-/// [`count_cpu`] rounding as `arith` says: the mirror a device's FMA probe chose.
-pub fn count_cpu_as(
-    arith: DeviceArith,
-    method: impl Into<Tested>,
-    geom: &Geometry,
-    rays: &[Ray32],
-    t_min: f32,
-    t_max: f32,
-) -> Vec<CountOut> {
-    match arith {
-        DeviceArith::Plain => count_cpu::<Plain>(method, geom, rays, t_min, t_max),
-        DeviceArith::NativeFma => count_cpu::<NativeFma>(method, geom, rays, t_min, t_max),
+/// [`count_cpu`] for one rounding, as a plain function.
+pub type CountCpu = fn(Tested, &Geometry, &[Ray32], f32, f32) -> Vec<CountOut>;
+
+impl DeviceArith {
+    /// [`count_cpu`] rounding as `self` says: the mirror a device's FMA probe chose.
+    pub fn count_cpu(self) -> CountCpu {
+        match self {
+            DeviceArith::Plain => count_cpu::<Plain>,
+            DeviceArith::NativeFma => count_cpu::<NativeFma>,
+        }
     }
 }

@@ -15,7 +15,7 @@ pub mod tested;
 pub mod watertight;
 
 pub use arith::{Arith, DeviceArith, Fused, NativeFma, Plain};
-pub use count_cpu::{count_cpu, count_cpu_as};
+pub use count_cpu::{count_cpu, CountCpu};
 pub use mt::{
     mt, mt32, mt97, mt97_cull, mt97_f32, mt_det_rel, mt_f32, mt_f64, mt_scaled, pow2_scale,
 };

@@ -89,19 +89,6 @@ pub fn reference(case: &Case) -> Vec<Vec<accuracy::ExactHit>> {
     r
 }
 
-/// Runs `method` on `case` on the device and on the CPU mirrors, and scores both; the device's
-/// mirror rounding is chosen by its FMA probe ([`DeviceArith::of`]).
-pub fn run_case(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    counter: &crate::lab::count::RayCounter,
-    case: &Case,
-    exact: &[Vec<accuracy::ExactHit>],
-) -> crate::Result<CaseResult> {
-    let arith = device_arith(device, queue)?;
-    run_case_as(device, queue, counter, case, exact, arith)
-}
-
 /// The mirror rounding `device` uses, from its FMA probe; an error where it fits none of the
 /// mirrors (it contracts plain `a*b - c`).
 pub fn device_arith(device: &wgpu::Device, queue: &wgpu::Queue) -> crate::Result<DeviceArith> {
@@ -113,16 +100,18 @@ pub fn device_arith(device: &wgpu::Device, queue: &wgpu::Queue) -> crate::Result
     })
 }
 
-/// [`run_case`] with the device's mirror rounding given (probed once by the caller).
-pub fn run_case_as(
+/// Runs `method` on `case` on the device and on the CPU mirrors, and scores both; the mirror
+/// that must agree rounds as the device's FMA probe says ([`device_arith`], probed here: one
+/// tiny pipeline, so that no caller can pair a device with another device's rounding).
+pub fn run_case(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     counter: &crate::lab::count::RayCounter,
     case: &Case,
     exact: &[Vec<accuracy::ExactHit>],
-    arith: DeviceArith,
 ) -> crate::Result<CaseResult> {
-    use crate::lab::mirror::{count_cpu, count_cpu_as, Fused, Plain};
+    let arith = device_arith(device, queue)?;
+    use crate::lab::mirror::{count_cpu, Fused, Plain};
     use accuracy::{measure, Agreement};
     let method = crate::lab::mirror::Tested::from(counter.method());
     let scene = crate::GpuScene::upload_for(device, queue, &case.geometry, method.data_method())?;
@@ -144,8 +133,7 @@ pub fn run_case_as(
     let device_mirror = if arith == DeviceArith::Plain {
         plain.clone()
     } else {
-        count_cpu_as(
-            arith,
+        arith.count_cpu()(
             method,
             &case.geometry,
             &case.rays,

@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use super::{Arith, Tested, TriInput};
+use super::{Arith, DeviceArith, NativeFma, Plain, Tested, TriInput};
 use crate::frame::MISS_ID;
 use crate::lab::count::{CountOut, Ray32};
 use crate::scene::Geometry;
@@ -54,4 +54,17 @@ pub fn count_cpu<A: Arith + Sync>(
             best
         })
         .collect()
+}
+
+/// [`count_cpu`] for one rounding, as a plain function.
+pub type CountCpu = fn(Tested, &Geometry, &[Ray32], f32, f32) -> Vec<CountOut>;
+
+impl DeviceArith {
+    /// [`count_cpu`] rounding as `self` says: the mirror a device's FMA probe chose.
+    pub fn count_cpu(self) -> CountCpu {
+        match self {
+            DeviceArith::Plain => count_cpu::<Plain>,
+            DeviceArith::NativeFma => count_cpu::<NativeFma>,
+        }
+    }
 }

@@ -70,13 +70,20 @@ fn cast(ctx: &GpuContext, caster: &RayCaster, textures: &[&wgpu::Texture]) -> Ve
         .collect()
 }
 
-#[test]
-fn moved_instances_render_like_fresh_uploads_through_one_prepared_caster() {
+/// The embedded tests' scene: 30 spheres on a grid, every fourth mirrored, its camera, and
+/// targets that can be read back.
+fn mirrored_field() -> (GpuContext, Scene, Camera, [wgpu::Texture; 3]) {
     let ctx = ctx();
     let layout = sphere_field(&FieldSpec::new(30, 320).with_mirror_every(4));
     let scene = layout.scene().unwrap();
     let cam = layout.camera(W, H).unwrap();
     let targets = create_targets(&ctx.device, W, H, wgpu::TextureUsages::COPY_SRC);
+    (ctx, scene, cam, targets)
+}
+
+#[test]
+fn moved_instances_render_like_fresh_uploads_through_one_prepared_caster() {
+    let (ctx, scene, cam, targets) = mirrored_field();
     let t = Targets::new(&targets[0], &targets[1], &targets[2]);
     let opts = RenderOptions::default();
     let mut moving = upload(&ctx, &scene);
@@ -261,11 +268,7 @@ fn two_level_continuation_rounds_finish_every_ray() {
 #[test]
 fn instance_target_holds_each_pixels_instance_on_flat_and_two_level_scenes() {
     use tuvcast::gpu::pass::create_instance_target;
-    let ctx = ctx();
-    let layout = sphere_field(&FieldSpec::new(30, 320).with_mirror_every(4));
-    let scene = layout.scene().unwrap();
-    let cam = layout.camera(W, H).unwrap();
-    let targets = create_targets(&ctx.device, W, H, wgpu::TextureUsages::COPY_SRC);
+    let (ctx, scene, cam, targets) = mirrored_field();
     let inst = create_instance_target(&ctx.device, W, H, wgpu::TextureUsages::COPY_SRC);
     let t = Targets::new(&targets[0], &targets[1], &targets[2]).with_instance(&inst);
     let opts = RenderOptions::default();

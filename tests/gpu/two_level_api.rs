@@ -216,16 +216,22 @@ fn ray_batches_through_two_levels_match_the_flat_bvh() {
     // The same batch at the smallest budget, one continuation dispatch per round: every ray
     // goes through the stackless continuation, in rounds, and gets the stack walk's answer
     // bit for bit (the nearest hit under one rule does not depend on the visiting order).
-    let tiny = RayCasterOptions::default()
-        .with_bvh_budget(tuvcast::gpu::budget::MIN_BVH_BUDGET)
-        .with_two_level_round(1);
-    let mut r = tuvcast::Renderer::new(tiny)
-        .unwrap()
-        .with_upload_options(UploadOptions::with_accel(Accel::TwoLevel));
+    let mut r = rounds_renderer();
     let gpu = r.upload_scene(&scene).unwrap();
     let rounds = r.cast_rays(&gpu, &rays).unwrap().hits;
     assert!(rounds == two, "rounds of the continuation change no hit");
     assert!(near < 20, "{near} near-edge differences");
+}
+
+/// A two-level renderer at the smallest budget with one continuation dispatch per round: every
+/// ray goes through the stackless continuation, most of them in several rounds.
+fn rounds_renderer() -> tuvcast::Renderer {
+    let tiny = RayCasterOptions::default()
+        .with_bvh_budget(tuvcast::gpu::budget::MIN_BVH_BUDGET)
+        .with_two_level_round(1);
+    tuvcast::Renderer::new(tiny)
+        .unwrap()
+        .with_upload_options(UploadOptions::with_accel(Accel::TwoLevel))
 }
 
 /// Rounds of one continuation dispatch at the smallest budget (so that every ray needs the
@@ -237,12 +243,7 @@ fn two_level_continuation_rounds_finish_every_ray() {
     let layout = sphere_field(&FieldSpec::new(64, 1280).with_arrangement(Arrangement::Random));
     let scene = layout.scene().unwrap();
     let cam: Camera = layout.camera(W, H).unwrap();
-    let tiny = RayCasterOptions::default()
-        .with_bvh_budget(tuvcast::gpu::budget::MIN_BVH_BUDGET)
-        .with_two_level_round(1);
-    let mut r = tuvcast::Renderer::new(tiny)
-        .unwrap()
-        .with_upload_options(UploadOptions::with_accel(Accel::TwoLevel));
+    let mut r = rounds_renderer();
     let gpu = r.upload_scene(&scene).unwrap();
     let two = r.render(&gpu, &cam, &RenderOptions::default()).unwrap();
     let rounds = r.last_stats().continuation_rounds;

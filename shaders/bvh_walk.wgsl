@@ -14,10 +14,12 @@
 //       (these two come from bvh_walk_local.wgsl for a packet held by one invocation)
 //   fn packet_push(p: ptr<function, Packet>, i: u32, e: NodeEntry)
 //       a far child seen as `e` is pushed at stack entry i (a one-ray packet keeps e.t);
-//   fn packet_resumes(p: ptr<function, Packet>, node: u32, i: u32) -> bool
-//       whether the node popped from entry i is still worth entering: a one-ray packet
-//       compares the kept distance with its nearest hit, a many-ray one re-tests the node
-//       (so it keeps nothing: a per-lane stack store costs as much as a node test);
+//   fn packet_resumes(p: ptr<function, Packet>, node: u32, i: u32) -> WalkStep
+//       the node popped from entry i with its record (`load_node`) where it is still worth
+//       entering, else WALK_POP (`walk_step_if`, walk_inner.wgsl): a one-ray packet compares
+//       the kept distance with its nearest hit and loads the node only then, a many-ray one
+//       loads and re-tests it (so it keeps nothing: a per-lane stack store costs as much as a
+//       node test); either way the record it gives is the next step's, not loaded again;
 //   fn packet_leaf(p: ptr<function, Packet>, first: u32, end: u32)
 //       tests reordered triangles first..end against the packet's rays.
 //
@@ -26,6 +28,9 @@
 // ORIGINAL id from `tri_ids`), and a box is skipped only when the widened slab test proves that
 // none of its triangles can be accepted (see src/accel/ray_box.rs). A packet's rays visit a
 // superset of the nodes each one's own traversal would, so every ray's answer is the same.
+//
+// One fetch per node visited: the root is loaded once, and every later node's record comes
+// from the step that chose it (`walk_inner`'s box tests, or `packet_resumes` on a pop).
 //
 // Bounds (the modules are created without naga's checks): every node is entered at most once
 // per walk, so the loop runs at most `node_count` times; the stack never holds more than the
@@ -57,7 +62,8 @@ fn world_normal(t: Traced, n: vec3<f32>) -> vec3<f32> {
 
 // The walk of the packet, at most `budget` steps (the bound above); whether it finished.
 fn walk_packet(p: ptr<function, Packet>, budget: u32) -> bool {
-    if (!packet_takes(packet_enters(p, load_node(0u)))) {
+    var n = load_node(0u);
+    if (!packet_takes(packet_enters(p, n))) {
         return true;
     }
     // Pending far children (the packet keeps what else it needs per entry).
@@ -69,15 +75,15 @@ fn walk_packet(p: ptr<function, Packet>, budget: u32) -> bool {
         if (steps >= budget) {
             return false;
         }
-        let n = load_node(node);
         steps = steps + 1u;
         if (n.count != BVH_INNER) {
             packet_leaf(p, n.index, n.index + n.count);
             steps = steps + n.count;
         } else {
             let next = walk_inner(p, node, n, &stack_node, &sp);
-            if (next != WALK_POP) {
-                node = next;
+            if (next.at != WALK_POP) {
+                node = next.at;
+                n = next.node;
                 continue;
             }
         }
@@ -86,8 +92,10 @@ fn walk_packet(p: ptr<function, Packet>, budget: u32) -> bool {
         while (sp > 0u) {
             sp = sp - 1u;
             steps = steps + 1u;
-            if (packet_resumes(p, stack_node[sp], sp)) {
-                node = stack_node[sp];
+            let r = packet_resumes(p, stack_node[sp], sp);
+            if (r.at != WALK_POP) {
+                node = r.at;
+                n = r.node;
                 found = true;
                 break;
             }

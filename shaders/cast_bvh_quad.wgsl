@@ -37,8 +37,9 @@ fn packet_enters(p: ptr<function, Packet>, n: BvhNode) -> NodeEntry {
 // Re-tested on pop (packet_resumes): nothing to keep.
 fn packet_push(p: ptr<function, Packet>, i: u32, e: NodeEntry) {}
 
-fn packet_resumes(p: ptr<function, Packet>, node: u32, i: u32) -> bool {
-    return packet_takes(packet_enters(p, load_node(node)));
+fn packet_resumes(p: ptr<function, Packet>, node: u32, i: u32) -> WalkStep {
+    let n = load_node(node);
+    return walk_step_if(packet_takes(packet_enters(p, n)), node, n);
 }
 
 fn packet_leaf(p: ptr<function, Packet>, first: u32, end: u32) {

@@ -25,7 +25,9 @@ const WALK_STACK: u32 = 2u * BVH_MAX_STACK;
 // Walks the packet from the top-level root for at most `budget` steps; whether it finished.
 // The packet ends in world space either way.
 fn walk_packet(p: ptr<function, Packet>, budget: u32) -> bool {
-    if (!packet_takes(packet_enters(p, load_node(0u)))) {
+    // One fetch per node visited (bvh_walk.wgsl): `n` is always node `node`'s record.
+    var n = load_node(0u);
+    if (!packet_takes(packet_enters(p, n))) {
         return true;
     }
     var stack_node: array<u32, WALK_STACK>;
@@ -42,12 +44,12 @@ fn walk_packet(p: ptr<function, Packet>, budget: u32) -> bool {
             }
             return false;
         }
-        let n = load_node(node);
         steps = steps + 1u;
         if (n.count == BVH_INNER) {
             let next = walk_inner(p, node, n, &stack_node, &sp);
-            if (next != WALK_POP) {
-                node = next;
+            if (next.at != WALK_POP) {
+                node = next.at;
+                n = next.node;
                 continue;
             }
         } else if (is_top(node)) {
@@ -55,10 +57,12 @@ fn walk_packet(p: ptr<function, Packet>, budget: u32) -> bool {
             if (n.count == 1u) {
                 packet_enter_instance(p, n.index);
                 let root = instances[n.index].root;
-                if (packet_takes(packet_enters(p, load_node(root)))) {
+                let nr = load_node(root);
+                if (packet_takes(packet_enters(p, nr))) {
                     inside = true;
                     base = sp;
                     node = root;
+                    n = nr;
                     continue;
                 }
                 packet_leave_instance(p);
@@ -77,8 +81,10 @@ fn walk_packet(p: ptr<function, Packet>, budget: u32) -> bool {
             }
             sp = sp - 1u;
             steps = steps + 1u;
-            if (packet_resumes(p, stack_node[sp], sp)) {
-                node = stack_node[sp];
+            let r = packet_resumes(p, stack_node[sp], sp);
+            if (r.at != WALK_POP) {
+                node = r.at;
+                n = r.node;
                 found = true;
                 break;
             }

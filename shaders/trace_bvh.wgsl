@@ -1,8 +1,8 @@
 // Traversal: the BVH, one ray per walk (src/shaders/mod.rs, the traversal interface), over
 // one level (bvh_walk.wgsl) or two (tlas_walk.wgsl, with tlas_lane.wgsl). The packet of the
 // walk is a single lane; it keeps each pushed child's entry distance, so a
-// popped node is re-entered by comparing that distance with the nearest hit so far, without
-// loading the node again.
+// popped node is re-entered by comparing that distance with the nearest hit so far, and loaded
+// only where it is.
 
 struct Packet {
     lane: Lane,
@@ -20,8 +20,12 @@ fn packet_push(p: ptr<function, Packet>, i: u32, e: NodeEntry) {
     (*p).stack_t[i] = e.t;
 }
 
-fn packet_resumes(p: ptr<function, Packet>, node: u32, i: u32) -> bool {
-    return (*p).stack_t[i] <= (*p).lane.best.hit.t;
+// The kept distance decides, so a node that is not re-entered is not loaded.
+fn packet_resumes(p: ptr<function, Packet>, node: u32, i: u32) -> WalkStep {
+    if ((*p).stack_t[i] <= (*p).lane.best.hit.t) {
+        return WalkStep(node, load_node(node));
+    }
+    return walk_step_if(false, node, BvhNode());
 }
 
 fn packet_leaf(p: ptr<function, Packet>, first: u32, end: u32) {

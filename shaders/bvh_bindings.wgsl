@@ -4,10 +4,16 @@
 // triangles and `tri_data` the method's data computed from them: `intersect`'s `tri` is the
 // reordered index, and `tri_ids` maps it back to the original id.
 //
+// Leaves in order, vertices inline: with a BVH, `positions` holds each reordered triangle's
+// three vertices in turn (triangle k's at 3k, 3k + 1, 3k + 2: `load_tri_verts`), so a leaf's
+// test loads them without the index indirection; `triangles[k]` is (3k, 3k + 1, 3k + 2,
+// flags), so `load_tri` and `load_pos` still give any triangle's vertices (the normals).
+//
 // Large scenes: one storage binding may be too small (lavapipe: 128 MiB), so nodes, reordered
 // triangles and positions are each split over several bindings by index range: element i of a
 // split array lives in binding i / split, at i % split (`BvhParams`). Unused bindings alias
-// the first buffer and are never read.
+// the first buffer and are never read. The inline vertices (three per triangle) take six
+// bindings where the triangles take two.
 
 struct BvhParams {
     scene_scale: f32,
@@ -30,6 +36,10 @@ struct BvhParams {
 @group(0) @binding(10) var<storage, read> nodes2: array<BvhNode>;
 @group(0) @binding(11) var<storage, read> triangles1: array<vec4<u32>>;
 @group(0) @binding(12) var<storage, read> positions1: array<vec4<f32>>;
+@group(0) @binding(16) var<storage, read> positions2: array<vec4<f32>>;
+@group(0) @binding(17) var<storage, read> positions3: array<vec4<f32>>;
+@group(0) @binding(18) var<storage, read> positions4: array<vec4<f32>>;
+@group(0) @binding(19) var<storage, read> positions5: array<vec4<f32>>;
 // Per node, where the stackless continuation goes when the node's subtree is skipped or done
 // (src/accel/escape.rs). 4 bytes per node: always one binding (the nodes need three of 32).
 @group(0) @binding(13) var<storage, read> escapes: array<u32>;
@@ -71,8 +81,37 @@ fn load_tri(i: u32) -> vec4<u32> {
 }
 
 fn load_pos(i: u32) -> vec3<f32> {
-    if (i < bvh.vert_split) {
+    let n = bvh.vert_split;
+    if (i < n) {
         return positions[i].xyz;
     }
-    return positions1[i - bvh.vert_split].xyz;
+    var j = i - n;
+    if (j < n) {
+        return positions1[j].xyz;
+    }
+    j = j - n;
+    if (j < n) {
+        return positions2[j].xyz;
+    }
+    j = j - n;
+    if (j < n) {
+        return positions3[j].xyz;
+    }
+    j = j - n;
+    if (j < n) {
+        return positions4[j].xyz;
+    }
+    return positions5[j - n].xyz;
+}
+
+// Reordered triangle k's vertices, inline in leaf order: no index to follow.
+struct TriVerts {
+    a: vec3<f32>,
+    b: vec3<f32>,
+    c: vec3<f32>,
+}
+
+fn load_tri_verts(k: u32) -> TriVerts {
+    let i = 3u * k;
+    return TriVerts(load_pos(i), load_pos(i + 1u), load_pos(i + 2u));
 }

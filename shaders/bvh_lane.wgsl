@@ -58,8 +58,8 @@ fn lane_keep(l: Lane, h: Isect, k: u32, live: bool) -> Traced {
 
 // Reordered triangle k against one lane: the lane's nearest hit after it.
 fn lane_test(l: Lane, k: u32, live: bool) -> Traced {
-    let tri = load_tri(k);
-    let h = intersect(l.o, l.d, k, load_pos(tri.x), load_pos(tri.y), load_pos(tri.z));
+    let v = load_tri_verts(k);
+    let h = intersect(l.o, l.d, k, v.a, v.b, v.c);
     return lane_keep(l, h, k, live);
 }
 

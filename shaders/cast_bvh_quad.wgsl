@@ -44,13 +44,10 @@ fn packet_resumes(p: ptr<function, Packet>, node: u32, i: u32) -> WalkStep {
 
 fn packet_leaf(p: ptr<function, Packet>, first: u32, end: u32) {
     for (var k = first; k < end; k = k + 1u) {
-        let tri = load_tri(k);
-        let a = load_pos(tri.x);
-        let b = load_pos(tri.y);
-        let c = load_pos(tri.z);
+        let v = load_tri_verts(k);
         for (var j = 0u; j < QUAD; j = j + 1u) {
             let l = (*p).lanes[j];
-            let h = intersect(l.o, l.d, k, a, b, c);
+            let h = intersect(l.o, l.d, k, v.a, v.b, v.c);
             (*p).lanes[j].best = lane_keep(l, h, k, (*p).live[j]);
         }
     }

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use tuvcast::gpu::scene::{TRIANGLE_BYTES, VERTEX_BYTES};
+use tuvcast::gpu::scene::{LEAF_VERTEX_BYTES, TRIANGLE_BYTES, VERTEX_BYTES};
 use tuvcast::{Accel, GltfProjection, Method};
 
 #[derive(Args, Debug)]
@@ -91,8 +91,7 @@ pub fn run(a: &InfoArgs) -> Result<()> {
                     let flat_nodes = bvh
                         .as_ref()
                         .map_or((per_tri * tris as f64) as u64, |b| b.nodes().len() as u64);
-                    let flat = verts * VERTEX_BYTES
-                        + tris * (TRIANGLE_BYTES + 4)
+                    let flat = tris * (LEAF_VERTEX_BYTES + TRIANGLE_BYTES + 4)
                         + extra
                         + flat_nodes * 36;
                     (
@@ -106,11 +105,11 @@ pub fn run(a: &InfoArgs) -> Result<()> {
                 }
                 (Some(bvh), _, Accel::Bvh) => {
                     let nodes = 32 * bvh.nodes().len() as u64;
-                    let total = tuvcast::gpu::scene::bvh_gpu_bytes(verts as usize, bvh) + extra;
+                    let total = tuvcast::gpu::scene::bvh_gpu_bytes(bvh) + extra;
                     (
                         total,
                         serde_json::json!({
-                            "vertices": verts * VERTEX_BYTES, "triangles": tris * TRIANGLE_BYTES,
+                            "vertices": tris * LEAF_VERTEX_BYTES, "triangles": tris * TRIANGLE_BYTES,
                             "nodes": nodes, "node_count": bvh.nodes().len(), "id_map": 4 * tris, "method": extra,
                             "build_ms": bvh.stats().build_time.as_secs_f64() * 1e3, "depth": bvh.depth(),
                         }),
@@ -195,7 +194,8 @@ pub fn run(a: &InfoArgs) -> Result<()> {
     }
     println!(
         "GPU bytes, all in ({VERTEX_BYTES} B/vertex, {TRIANGLE_BYTES} B/triangle, the method's own; \
-         with a BVH also 32 B/node and a 4 B/triangle id map):"
+         with a BVH the vertices inline in leaf order, {LEAF_VERTEX_BYTES} B/triangle, and also \
+         32 B/node and a 4 B/triangle id map):"
     );
     for m in &methods {
         if let Some(why) = m["refused"].as_str() {

@@ -25,10 +25,14 @@ pub const RESUME: u32 = 14;
 /// A two-level scene's instances (`instances`, `tlas_bindings.wgsl`); a one-level BVH scene
 /// binds a dummy that no module reads, so both share one layout.
 pub const INSTANCES: u32 = 15;
+/// The BVH's inline vertices past their first two bindings (`positions2`..`positions5`,
+/// `bvh_bindings.wgsl`): three vertices per triangle need six bindings where the triangles
+/// need two.
+pub const MORE_POSITIONS: [u32; 4] = [16, 17, 18, 19];
 
 /// Every binding of a cast module: the name its global has in every module, or `None` where
 /// each entry point names its own (parameters and output).
-pub const CAST: [(u32, Option<&str>); 16] = [
+pub const CAST: [(u32, Option<&str>); 20] = [
     (PARAMS, None),
     (POSITIONS, Some("positions")),
     (TRIANGLES, Some("triangles")),
@@ -45,6 +49,10 @@ pub const CAST: [(u32, Option<&str>); 16] = [
     (ESCAPES, Some("escapes")),
     (RESUME, Some("resume")),
     (INSTANCES, Some("instances")),
+    (MORE_POSITIONS[0], Some("positions2")),
+    (MORE_POSITIONS[1], Some("positions3")),
+    (MORE_POSITIONS[2], Some("positions4")),
+    (MORE_POSITIONS[3], Some("positions5")),
 ];
 
 /// The arm pass's bindings: the resume state, then the continuation's indirect arguments.
@@ -129,7 +137,7 @@ mod tests {
         assert_eq!(has(RAYS), wants_rays, "{label}: binding {RAYS}");
         let two_level = entry.contains("tlas");
         let wants_bvh = entry.contains("bvh") || two_level;
-        for b in BVH_FIRST..=RESUME {
+        for b in (BVH_FIRST..=RESUME).chain(MORE_POSITIONS) {
             assert_eq!(has(b), wants_bvh, "{label}: binding {b}");
         }
         assert_eq!(has(INSTANCES), two_level, "{label}: binding {INSTANCES}");

@@ -75,6 +75,8 @@
 //! | 6..=12  | `bvh`, `tri_ids`, `nodes`..`nodes2`, `triangles1`, `positions1` | bvh_bindings.wgsl |
 //! | 13      | `escapes`, the stackless continuation's escape indices    | bvh_bindings.wgsl   |
 //! | 14      | `resume` (`read_write`), the pass's resume state           | bvh_bindings.wgsl   |
+//! | 15      | `instances`, a two-level scene's instances                 | tlas_bindings.wgsl  |
+//! | 16..=19 | `positions2`..`positions5`, the BVH's further inline vertices | bvh_bindings.wgsl |
 //!
 //! `resolve` has its own: 0 parameters, 1 hits, 2/3/4 the depth, barycentric and id textures;
 //! `resume_arm` too: 0 the resume state, 1 the continuation's indirect arguments.

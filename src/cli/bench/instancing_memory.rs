@@ -4,7 +4,7 @@
 //!
 //! The flattened form is computed, not uploaded (it would not fit: that is the point): every
 //! instance contributes its mesh's flat-BVH bytes as [`bvh_gpu_bytes`] counts them for the
-//! mesh alone (world-space vertices, reordered triangles, nodes, escapes, id map), plus the
+//! mesh alone (inline vertices in leaf order, reordered triangles, nodes, escapes, id map), plus the
 //! method's per-triangle data. A flat BVH over n copies has about n times one copy's nodes
 //! (the mesh's own nodes per triangle, recorded) plus a top of about n nodes, which this
 //! leaves out: the estimate is a lower bound.
@@ -64,7 +64,7 @@ pub struct Memory {
 pub fn flat_estimate(scene: &GpuScene, method: Method) -> Result<FlatEstimate> {
     let two = scene.two_level().context("not a two-level scene")?;
     let per_mesh: Vec<u64> = (two.meshes().iter())
-        .map(|m| bvh_gpu_bytes(m.geometry.positions.len(), &m.bvh))
+        .map(|m| bvh_gpu_bytes(&m.bvh))
         .collect();
     let (mut bytes, mut tris, mut verts) = (0u64, 0u64, 0u64);
     for i in two.instances() {

@@ -11,6 +11,8 @@
 //! | 6..=12  | the BVH: 6 `BvhParams`, 7 `tri_ids`, 8–10 nodes, 11 triangles1, 12 positions1 | uniform / read |
 //! | 13      | the BVH's escape indices                                   | read       |
 //! | 14      | the pass's resume state (src/gpu/plan.rs, the budget)      | read_write |
+//! | 15      | a two-level scene's instances (a dummy over one BVH)       | read       |
+//! | 16..=19 | the BVH's inline vertices past the second binding          | read       |
 //!
 //! The resolve pass has its own small map: 0 params, 1 hits (read), 2/3/4 the depth, bary and
 //! ids storage textures, 5 the scene's instance table, 6 the instance texture.
@@ -20,8 +22,8 @@ use crate::layout::BvhParams;
 // The numbers come from the shaders' side, where a test checks every composed module against
 // them: the host binds what the WGSL declares, by construction.
 pub use crate::shaders::binding_map::{
-    BVH_FIRST, BVH_LAST, ESCAPES, INSTANCES, OUTPUT, PARAMS, POSITIONS, RAYS, RESUME, TRIANGLES,
-    TRI_DATA,
+    BVH_FIRST, BVH_LAST, ESCAPES, INSTANCES, MORE_POSITIONS, OUTPUT, PARAMS, POSITIONS, RAYS,
+    RESUME, TRIANGLES, TRI_DATA,
 };
 
 /// What a pass binds beyond the scene (bindings 1, 2, 4 and, for a BVH, 6..=12).
@@ -75,9 +77,9 @@ pub fn texture_entry(binding: u32, format: wgpu::TextureFormat) -> wgpu::BindGro
     }
 }
 
-/// Layout entries 6..=14: the `BvhParams` uniform, then read-only storage (id map, three node
-/// bindings, the second triangle and position bindings, the escape indices), then the resume
-/// state (read_write).
+/// Layout entries 6..=19: the `BvhParams` uniform, then read-only storage (id map, three node
+/// bindings, the second triangle and position bindings, the escape indices), the resume
+/// state (read_write), the instances and the inline vertices' further bindings.
 pub fn bvh_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
     let mut v = vec![wgpu::BindGroupLayoutEntry {
         binding: BVH_FIRST,
@@ -93,6 +95,7 @@ pub fn bvh_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
     v.push(storage_entry(ESCAPES, true));
     v.push(storage_entry(RESUME, false));
     v.push(storage_entry(INSTANCES, true));
+    v.extend(MORE_POSITIONS.map(|b| storage_entry(b, true)));
     v
 }
 

@@ -13,8 +13,14 @@
 //! |------------------------|--------:|---------:|-----------------------------------:|
 //! | nodes                  | 32 B    | 3        | 12,582,912 nodes                   |
 //! | reordered triangles    | 16 B    | 2        | 16,777,216 triangles               |
-//! | positions              | 16 B    | 2        | 16,777,216 vertices                |
+//! | inline vertices        | 16 B    | 6        | 50,331,648 vertices (3 a triangle) |
 //! | id map                 | 4 B     | 1        | 33,554,432 ids                     |
+//!
+//! The vertices are stored inline in leaf order, three per reordered triangle
+//! ([`pack_leaf_order`]): a leaf's test loads them without following an index. That costs
+//! 48 bytes per triangle where the shared vertices cost 16 per vertex (about 8 per triangle
+//! on a closed mesh, 48 on a triangle soup), so on closed meshes the BVH scene's GPU bytes
+//! grow by most of a half to nearly double (`tuvcast info` gives the figures).
 //!
 //! With the default build (leaves of at most 4 triangles) a mesh has about 0.6–0.8 nodes per
 //! triangle, so on lavapipe the BVH path renders scenes up to about 16M triangles; beyond what
@@ -24,19 +30,19 @@ use std::mem::size_of;
 
 use crate::accel::{escapes, BuildStats, Bvh, CheckedBvh};
 use crate::error::{Error, Result};
-use crate::gpu::kit::bind::{entry, BVH_FIRST, INSTANCES};
+use crate::gpu::kit::bind::{entry, BVH_FIRST, INSTANCES, MORE_POSITIONS};
 use crate::gpu::kit::buffers::binding_max;
 use crate::gpu::kit::{create, scoped, upload_bytes};
 use crate::layout::{BvhNode, BvhParams, GpuInstance};
 use crate::methods::Method;
 use crate::scene::Geometry;
 
-use super::pack::{pack_positions, pack_triangles, validate, TRIANGLE_BYTES, VERTEX_BYTES};
+use super::pack::{pack_leaf_order, validate, TRIANGLE_BYTES, VERTEX_BYTES};
 
 /// Bindings per split array, in the order of the table above (mirrored in cast_bvh.wgsl).
 pub const NODE_BINDINGS: u64 = 3;
 pub const TRIANGLE_BINDINGS: u64 = 2;
-pub const VERTEX_BINDINGS: u64 = 2;
+pub const VERTEX_BINDINGS: u64 = 6;
 
 /// What the BVH of a [`GpuScene`](super::GpuScene) is, for reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
@@ -67,7 +73,9 @@ pub(crate) struct BvhBuffers {
     pub ids: wgpu::Buffer,
     pub nodes: Vec<wgpu::Buffer>,
     pub triangles1: wgpu::Buffer,
-    pub positions1: wgpu::Buffer,
+    /// The inline vertices' bindings after the first: `positions1` (binding 12), then
+    /// `positions2`..`positions5` (16..=19).
+    pub positions_more: Vec<wgpu::Buffer>,
     /// One escape index per node (`crate::accel::escape`), for the stackless continuation.
     pub escapes: wgpu::Buffer,
     /// Two levels: the instances by slot (binding 15); one level: a dummy no module reads.
@@ -78,8 +86,8 @@ pub(crate) struct BvhBuffers {
 }
 
 impl BvhBuffers {
-    /// Bind-group entries 6..=13 and 15 (`bvh_bindings.wgsl`, `tlas_bindings.wgsl`; 14, the
-    /// resume state, is the pass's).
+    /// Bind-group entries 6..=13 and 15..=19 (`bvh_bindings.wgsl`, `tlas_bindings.wgsl`; 14,
+    /// the resume state, is the pass's).
     pub fn bind_entries(&self) -> Vec<wgpu::BindGroupEntry<'_>> {
         let bufs = [
             &self.params,
@@ -88,27 +96,33 @@ impl BvhBuffers {
             &self.nodes[1],
             &self.nodes[2],
             &self.triangles1,
-            &self.positions1,
+            &self.positions_more[0],
             &self.escapes,
         ];
         let mut v: Vec<_> = (bufs.into_iter().zip(BVH_FIRST..))
             .map(|(b, binding)| entry(binding, b.as_entire_binding()))
             .collect();
         v.push(entry(INSTANCES, self.instances.as_entire_binding()));
+        v.extend(
+            (MORE_POSITIONS.iter().zip(&self.positions_more[1..]))
+                .map(|(&binding, b)| entry(binding, b.as_entire_binding())),
+        );
         v
     }
 }
 
-/// GPU bytes of a BVH scene, all in: positions, reordered triangles, nodes, their escape
-/// indices and the id map (add the method's own, [`Method::extra_bytes_per_triangle`]).
-pub fn bvh_gpu_bytes(vertices: usize, bvh: &Bvh) -> u64 {
-    vertices as u64 * VERTEX_BYTES
-        + bvh.triangle_count() as u64 * TRIANGLE_BYTES
+/// GPU bytes of a BVH scene, all in: the inline vertices (three per triangle), reordered
+/// triangles, nodes, their escape indices and the id map (add the method's own,
+/// [`Method::extra_bytes_per_triangle`]).
+pub fn bvh_gpu_bytes(bvh: &Bvh) -> u64 {
+    bvh.triangle_count() as u64 * (LEAF_VERTEX_BYTES + TRIANGLE_BYTES)
         + std::mem::size_of_val(bvh.nodes()) as u64
         + ESCAPE_BYTES * bvh.nodes().len() as u64
         + 4 * bvh.original_ids().len() as u64
 }
 
+/// Bytes per triangle of a BVH scene's inline vertices: three `vec4<f32>` ([`pack_leaf_order`]).
+pub const LEAF_VERTEX_BYTES: u64 = 3 * VERTEX_BYTES;
 /// Bytes per node of the escape indices.
 pub const ESCAPE_BYTES: u64 = 4;
 /// Bytes per instance of a two-level scene ([`GpuInstance`]).
@@ -145,7 +159,7 @@ pub(super) struct Uploaded {
 }
 
 /// What a BVH-walking pass reads, for one BVH or two levels (src/gpu/scene/two_level.rs),
-/// packed for upload: positions, reordered triangles with their flags, nodes, their ids and
+/// packed for upload: the inline vertices in leaf order, reordered triangles with their flags, nodes, their ids and
 /// escapes, the method's data of the reordered triangles, and the instances (empty for one
 /// level: a dummy is bound).
 pub(super) struct WalkArrays {
@@ -187,9 +201,11 @@ pub(super) fn upload(
     } else {
         Vec::new()
     };
+    let (positions, triangles) =
+        pack_leaf_order(&geometry.positions, bvh.triangles(), &mirrored, 0);
     let arrays = WalkArrays {
-        positions: pack_positions(geometry),
-        triangles: pack_triangles(bvh.triangles(), &mirrored),
+        positions,
+        triangles,
         nodes: bvh.nodes().to_vec(),
         ids: bvh.original_ids().to_vec(),
         escapes: escapes(bvh.nodes()),
@@ -219,9 +235,9 @@ pub(super) fn upload_arrays(
         )));
     }
     let limit = binding_limit(device);
-    let (node_split, node_bindings) = split("nodes", nn, 32, NODE_BINDINGS, limit)?;
+    let (node_split, _) = split("nodes", nn, 32, NODE_BINDINGS, limit)?;
     let (tri_split, _) = split("triangles", nt, TRIANGLE_BYTES, TRIANGLE_BINDINGS, limit)?;
-    let (vert_split, _) = split("vertices", nv, VERTEX_BYTES, VERTEX_BINDINGS, limit)?;
+    let (vert_split, _) = split("inline vertices", nv, VERTEX_BYTES, VERTEX_BINDINGS, limit)?;
     let (_, _) = split("id map", nt, 4, 1, limit)?;
     let ni = a.instances.len() as u64;
     let (_, _) = split("instances", ni, INSTANCE_BYTES, 1, limit)?;
@@ -252,35 +268,30 @@ pub(super) fn upload_arrays(
         + ni * INSTANCE_BYTES;
     let what = || format!("out of memory allocating {total} bytes of BVH scene buffers");
     scoped(device, wgpu::ErrorFilter::OutOfMemory, what, || {
-        let [positions, positions1] = two_parts(
-            device,
-            queue,
-            "tuvcast positions",
+        let parts = |label, bytes: &[u8], per: u64, n: u64| {
+            parts(device, queue, label, bytes, per as usize, n as usize)
+        };
+        let mut positions_more = parts(
+            "tuvcast bvh inline vertices",
             bytemuck::cast_slice(&a.positions),
             vert_split * VERTEX_BYTES,
+            VERTEX_BINDINGS,
         );
-        let [triangles, triangles1] = two_parts(
-            device,
-            queue,
+        let positions = positions_more.remove(0);
+        let mut triangles1 = parts(
             "tuvcast bvh triangles",
             bytemuck::cast_slice(&a.triangles),
             tri_split * TRIANGLE_BYTES,
+            TRIANGLE_BINDINGS,
         );
-        let node_bytes: &[u8] = bytemuck::cast_slice(&a.nodes);
-        let per = (node_split * 32) as usize;
-        let mut nodes: Vec<wgpu::Buffer> = (0..node_bindings as usize)
-            .map(|i| {
-                upload_bytes(
-                    device,
-                    queue,
-                    "tuvcast bvh nodes",
-                    &node_bytes[i * per..((i + 1) * per).min(node_bytes.len())],
-                )
-            })
-            .collect();
-        while nodes.len() < NODE_BINDINGS as usize {
-            nodes.push(nodes[0].clone());
-        }
+        let triangles = triangles1.remove(0);
+        let triangles1 = triangles1.remove(0);
+        let nodes = parts(
+            "tuvcast bvh nodes",
+            bytemuck::cast_slice(&a.nodes),
+            node_split * 32,
+            NODE_BINDINGS,
+        );
         let upload = |label, bytes: &[u8]| upload_bytes(device, queue, label, bytes);
         let ids = upload("tuvcast bvh ids", bytemuck::cast_slice(&a.ids));
         let escapes = upload("tuvcast bvh escapes", bytemuck::cast_slice(&a.escapes));
@@ -320,7 +331,7 @@ pub(super) fn upload_arrays(
                 ids,
                 nodes,
                 triangles1,
-                positions1,
+                positions_more,
                 escapes,
                 instances,
                 info: a.info,
@@ -329,23 +340,24 @@ pub(super) fn upload_arrays(
     })
 }
 
-/// Uploads `data` into one buffer if it fits `per` bytes, else into two (the second holding
-/// the rest); the second aliases the first when not needed.
-fn two_parts(
+/// Uploads `data` in `n` buffers of at most `per` bytes each, by index range; where fewer hold
+/// it, the rest alias the first (a binding the shader never reads past its split).
+fn parts(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     label: &str,
     data: &[u8],
-    per: u64,
-) -> [wgpu::Buffer; 2] {
-    let per = per as usize;
-    if data.len() <= per {
-        let b = upload_bytes(device, queue, label, data);
-        [b.clone(), b]
-    } else {
-        [
-            upload_bytes(device, queue, label, &data[..per]),
-            upload_bytes(device, queue, label, &data[per..]),
-        ]
+    per: usize,
+    n: usize,
+) -> Vec<wgpu::Buffer> {
+    let mut v: Vec<wgpu::Buffer> = (data.chunks(per.max(1)).take(n))
+        .map(|c| upload_bytes(device, queue, label, c))
+        .collect();
+    if v.is_empty() {
+        v.push(upload_bytes(device, queue, label, data));
     }
+    while v.len() < n {
+        v.push(v[0].clone());
+    }
+    v
 }

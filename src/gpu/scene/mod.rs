@@ -7,7 +7,9 @@ mod generation;
 pub mod pack;
 pub mod two_level;
 
-pub use bvh::{bvh_gpu_bytes, BvhInfo, NODE_BINDINGS, TRIANGLE_BINDINGS, VERTEX_BINDINGS};
+pub use bvh::{
+    bvh_gpu_bytes, BvhInfo, LEAF_VERTEX_BYTES, NODE_BINDINGS, TRIANGLE_BINDINGS, VERTEX_BINDINGS,
+};
 pub(crate) use generation::Stamp;
 pub use pack::{pack, Packed, TRIANGLE_BYTES, VERTEX_BYTES};
 pub use two_level::TwoLevelBytes;
@@ -288,7 +290,8 @@ impl GpuScene {
             triangles: up.triangles,
             method_data: up.method_data,
             method,
-            vertex_count: geometry.positions.len() as u32,
+            // The inline vertices: three per triangle (gpu/scene/bvh.rs).
+            vertex_count: 3 * geometry.triangle_count() as u32,
             triangle_count: geometry.triangle_count() as u32,
             accel: SceneAccel::Bvh(Box::new(up.buffers)),
             generation: Generation::default(),

@@ -70,6 +70,30 @@ pub fn pack_triangles(triangles: &[[u32; 3]], mirrored: &[bool]) -> Vec<[u32; 4]
         .collect()
 }
 
+/// A BVH's triangles in leaf order with their vertices inline (shaders/bvh_bindings.wgsl): the
+/// positions of reordered triangle k at 3k, 3k + 1 and 3k + 2 (`vec4`, w = 1), and its record
+/// pointing at them, (3k, 3k + 1, 3k + 2, flags), where the triangles start at slot `first` of
+/// the combined arrays (two levels; 0 for one BVH). `triangles` index `positions`: the caller
+/// passes a checked BVH's ([`CheckedBvh`](crate::accel::CheckedBvh)).
+pub fn pack_leaf_order(
+    positions: &[glam::Vec3],
+    triangles: &[[u32; 3]],
+    mirrored: &[bool],
+    first: u32,
+) -> (Vec<[f32; 4]>, Vec<[u32; 4]>) {
+    let verts = (triangles.iter().flatten())
+        .map(|&i| positions[i as usize].extend(1.0).to_array())
+        .collect();
+    // Wrapping: past 2^32 / 3 triangles the upload refuses the scene (its vertex count).
+    let inline: Vec<[u32; 3]> = (0..triangles.len() as u32)
+        .map(|k| {
+            let i = first.wrapping_add(k).wrapping_mul(3);
+            [i, i.wrapping_add(1), i.wrapping_add(2)]
+        })
+        .collect();
+    (verts, pack_triangles(&inline, mirrored))
+}
+
 /// Validates `g` ([`validate`]) and packs it into the layout the shaders read. Fails with
 /// [`Error::DeviceLimit`], before allocating, where a buffer would exceed `limits`'
 /// `max_storage_buffer_binding_size` or `max_buffer_size`, or where ids would not fit 32 bits.

@@ -5,7 +5,7 @@
 
 use super::bvh::{upload_arrays, BvhInfo, WalkArrays};
 use super::generation::Generation;
-use super::pack::{pack_triangles, validate};
+use super::pack::{pack_leaf_order, validate};
 use super::{GpuScene, SceneAccel};
 use crate::accel::two_level::mesh_escapes;
 use crate::accel::{BuildConfig, BvhNode, CheckedBvh, TwoLevel};
@@ -19,7 +19,7 @@ use crate::scene::Geometry;
 pub struct TwoLevelBytes {
     /// Unique triangles (reordered, 16 B), their id map (4 B) and the method's data.
     pub triangles: u64,
-    /// Unique vertices (16 B each, object space).
+    /// Their vertices, inline in leaf order (three of 16 B per unique triangle, object space).
     pub vertices: u64,
     /// Every node (32 B) and its escape index (4 B): the top level and each mesh's BVH.
     pub nodes: u64,
@@ -32,14 +32,11 @@ impl TwoLevelBytes {
     /// [`GpuScene::upload_two_level`] allocates, without buffer slack): no device needed.
     pub fn of(two: &TwoLevel, method: Method) -> TwoLevelBytes {
         let tris = two.held_triangles() as u64;
-        let verts: u64 = (two.meshes().iter())
-            .map(|m| m.geometry.positions.len() as u64)
-            .sum();
         let nodes = (two.top().len() + two.mesh_nodes()) as u64;
         TwoLevelBytes {
             triangles: tris
                 * (super::TRIANGLE_BYTES + 4 + method.extra_bytes_per_triangle() as u64),
-            vertices: verts * super::VERTEX_BYTES,
+            vertices: tris * super::LEAF_VERTEX_BYTES,
             nodes: nodes * (32 + super::bvh::ESCAPE_BYTES),
             instances: two.instances().len() as u64 * super::bvh::INSTANCE_BYTES,
         }
@@ -50,16 +47,16 @@ impl TwoLevelBytes {
     }
 }
 
-/// The first node, triangle and vertex of each mesh in the combined arrays.
-fn offsets(two: &TwoLevel) -> Vec<(u32, u32, u32)> {
+/// The first node and triangle of each mesh in the combined arrays (its inline vertices start
+/// at three times its first triangle).
+fn offsets(two: &TwoLevel) -> Vec<(u32, u32)> {
     let mut node = two.top().len() as u32;
-    let (mut tri, mut vert) = (0u32, 0u32);
+    let mut tri = 0u32;
     (two.meshes().iter())
         .map(|m| {
-            let at = (node, tri, vert);
+            let at = (node, tri);
             node += m.bvh.nodes().len() as u32;
             tri += m.bvh.triangle_count() as u32;
-            vert += m.geometry.positions.len() as u32;
             at
         })
         .collect()
@@ -80,7 +77,7 @@ fn arrays(two: &TwoLevel, method: Method) -> Result<WalkArrays> {
         tlas_nodes: two.top().len() as u32,
         info: BvhInfo::default(),
     };
-    for (m, &(node0, tri0, vert0)) in two.meshes().iter().zip(&offs) {
+    for (m, &(node0, tri0)) in two.meshes().iter().zip(&offs) {
         validate(&m.geometry)?;
         // The build made both, but the shaders run unchecked: the flat upload's check, per
         // mesh (every index, leaf range and child in range, the depth recomputed).
@@ -92,18 +89,12 @@ fn arrays(two: &TwoLevel, method: Method) -> Result<WalkArrays> {
             n
         }));
         a.escapes.extend(mesh_escapes(bvh.nodes(), node0));
-        let tris: Vec<[u32; 3]> = (bvh.triangles().iter())
-            .map(|t| t.map(|i| i + vert0))
-            .collect();
-        a.triangles
-            .extend(pack_triangles(&tris, &vec![false; tris.len()]));
+        let unflagged = vec![false; bvh.triangle_count()];
+        let (verts, tris) =
+            pack_leaf_order(&m.geometry.positions, bvh.triangles(), &unflagged, tri0);
+        a.positions.extend(verts);
+        a.triangles.extend(tris);
         a.ids.extend_from_slice(bvh.original_ids());
-        a.positions.extend(
-            m.geometry
-                .positions
-                .iter()
-                .map(|p| p.extend(1.0).to_array()),
-        );
         if method.vec4s_per_triangle() > 0 {
             let reordered = Geometry::new(m.geometry.positions.clone(), bvh.triangles().to_vec());
             a.method_data.extend(method.precompute(&reordered));

@@ -1,6 +1,7 @@
 // The scene's bindings, the same in every cast module (the binding map: src/shaders/mod.rs).
 // Composed by `compose` ahead of the method, which may read them: `positions` and `triangles`
-// as uploaded by `GpuScene` (reordered where the scene has a BVH), and `tri_data`, the method's
+// as uploaded by `GpuScene` (reordered where the scene has a BVH, its vertices then inline in
+// leaf order: bvh_bindings.wgsl), and `tri_data`, the method's
 // per-triangle precomputation (`Method::precompute`; 16 dummy bytes where the method has none),
 // indexed like `triangles`. Each entry point declares only its own params (0), output (3) and,
 // for explicit rays, input (5).

@@ -202,7 +202,7 @@ pub(super) fn upload(
         Vec::new()
     };
     let (positions, triangles) =
-        pack_leaf_order(&geometry.positions, bvh.triangles(), &mirrored, 0);
+        pack_leaf_order(checked, &mirrored, 0);
     let arrays = WalkArrays {
         positions,
         triangles,

@@ -2,6 +2,7 @@
 //! shaders read, written once for the plain list and the BVH. Pure host code (no device), so it
 //! can be tested and fuzzed without one.
 
+use crate::accel::CheckedBvh;
 use crate::error::{Error, Result};
 use crate::gpu::kit::buffers::binding_max;
 use crate::scene::Geometry;
@@ -73,14 +74,15 @@ pub fn pack_triangles(triangles: &[[u32; 3]], mirrored: &[bool]) -> Vec<[u32; 4]
 /// A BVH's triangles in leaf order with their vertices inline (shaders/bvh_bindings.wgsl): the
 /// positions of reordered triangle k at 3k, 3k + 1 and 3k + 2 (`vec4`, w = 1), and its record
 /// pointing at them, (3k, 3k + 1, 3k + 2, flags), where the triangles start at slot `first` of
-/// the combined arrays (two levels; 0 for one BVH). `triangles` index `positions`: the caller
-/// passes a checked BVH's ([`CheckedBvh`](crate::accel::CheckedBvh)).
+/// the combined arrays (two levels; 0 for one BVH). From a [`CheckedBvh`] only: its vertex
+/// indices are proven in range of its geometry, its leaves of its triangle list, so every
+/// inline vertex a leaf names exists.
 pub fn pack_leaf_order(
-    positions: &[glam::Vec3],
-    triangles: &[[u32; 3]],
+    checked: &CheckedBvh<'_>,
     mirrored: &[bool],
     first: u32,
 ) -> (Vec<[f32; 4]>, Vec<[u32; 4]>) {
+    let (triangles, positions) = (checked.bvh().triangles(), &checked.geometry().positions);
     let verts = (triangles.iter().flatten())
         .map(|&i| positions[i as usize].extend(1.0).to_array())
         .collect();
@@ -123,4 +125,33 @@ pub fn pack(g: &Geometry, limits: &wgpu::Limits) -> Result<Packed> {
         positions: pack_positions(g),
         triangles: pack_triangles(&g.triangles, &g.mirrored),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::{BuildConfig, Bvh};
+
+    /// Every reordered triangle's inline vertices are its own, in index order, and its record
+    /// points at them from `first` on, with its flag.
+    #[test]
+    fn leaf_order_holds_each_triangles_vertices_inline() {
+        let mut g = crate::procedural::icosphere(1);
+        g.mirrored = (0..g.triangle_count()).map(|i| i % 3 == 0).collect();
+        let bvh = Bvh::build(&g, &BuildConfig::default()).unwrap();
+        let checked = CheckedBvh::new(&bvh, &g).unwrap();
+        let mirrored: Vec<bool> = (bvh.original_ids().iter())
+            .map(|&id| g.is_mirrored(id as usize))
+            .collect();
+        let first = 7;
+        let (verts, tris) = pack_leaf_order(&checked, &mirrored, first);
+        assert_eq!((verts.len(), tris.len()), (3 * g.triangle_count(), g.triangle_count()));
+        for (k, (t, &id)) in tris.iter().zip(bvh.original_ids()).enumerate() {
+            let i = 3 * (first + k as u32);
+            assert_eq!(*t, [i, i + 1, i + 2, u32::from(g.is_mirrored(id as usize))]);
+            for (j, p) in g.triangle(id as usize).iter().enumerate() {
+                assert_eq!(verts[3 * k + j], [p.x, p.y, p.z, 1.0], "triangle {k}, vertex {j}");
+            }
+        }
+    }
 }

@@ -81,7 +81,7 @@ fn arrays(two: &TwoLevel, method: Method) -> Result<WalkArrays> {
         validate(&m.geometry)?;
         // The build made both, but the shaders run unchecked: the flat upload's check, per
         // mesh (every index, leaf range and child in range, the depth recomputed).
-        CheckedBvh::new(&m.bvh, &m.geometry)?;
+        let checked = CheckedBvh::new(&m.bvh, &m.geometry)?;
         let bvh = &m.bvh;
         a.nodes.extend(bvh.nodes().iter().map(|n| {
             let mut n = *n;
@@ -90,8 +90,7 @@ fn arrays(two: &TwoLevel, method: Method) -> Result<WalkArrays> {
         }));
         a.escapes.extend(mesh_escapes(bvh.nodes(), node0));
         let unflagged = vec![false; bvh.triangle_count()];
-        let (verts, tris) =
-            pack_leaf_order(&m.geometry.positions, bvh.triangles(), &unflagged, tri0);
+        let (verts, tris) = pack_leaf_order(&checked, &unflagged, tri0);
         a.positions.extend(verts);
         a.triangles.extend(tris);
         a.ids.extend_from_slice(bvh.original_ids());

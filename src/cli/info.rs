@@ -91,9 +91,8 @@ pub fn run(a: &InfoArgs) -> Result<()> {
                     let flat_nodes = bvh
                         .as_ref()
                         .map_or((per_tri * tris as f64) as u64, |b| b.nodes().len() as u64);
-                    let flat = tris * (LEAF_VERTEX_BYTES + TRIANGLE_BYTES + 4)
-                        + extra
-                        + flat_nodes * 36;
+                    let flat =
+                        tris * (LEAF_VERTEX_BYTES + TRIANGLE_BYTES + 4) + extra + flat_nodes * 36;
                     (
                         b.total(),
                         serde_json::json!({

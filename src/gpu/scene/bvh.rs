@@ -201,8 +201,7 @@ pub(super) fn upload(
     } else {
         Vec::new()
     };
-    let (positions, triangles) =
-        pack_leaf_order(checked, &mirrored, 0);
+    let (positions, triangles) = pack_leaf_order(checked, &mirrored, 0);
     let arrays = WalkArrays {
         positions,
         triangles,
@@ -268,30 +267,33 @@ pub(super) fn upload_arrays(
         + ni * INSTANCE_BYTES;
     let what = || format!("out of memory allocating {total} bytes of BVH scene buffers");
     scoped(device, wgpu::ErrorFilter::OutOfMemory, what, || {
-        let parts = |label, bytes: &[u8], per: u64, n: u64| {
-            parts(device, queue, label, bytes, per as usize, n as usize)
-        };
-        let mut positions_more = parts(
-            "tuvcast bvh inline vertices",
-            bytemuck::cast_slice(&a.positions),
-            vert_split * VERTEX_BYTES,
-            VERTEX_BINDINGS,
-        );
+        let split_arrays: [(&str, &[u8], u64, u64); 3] = [
+            (
+                "tuvcast bvh inline vertices",
+                bytemuck::cast_slice(&a.positions),
+                vert_split * VERTEX_BYTES,
+                VERTEX_BINDINGS,
+            ),
+            (
+                "tuvcast bvh triangles",
+                bytemuck::cast_slice(&a.triangles),
+                tri_split * TRIANGLE_BYTES,
+                TRIANGLE_BINDINGS,
+            ),
+            (
+                "tuvcast bvh nodes",
+                bytemuck::cast_slice(&a.nodes),
+                node_split * 32,
+                NODE_BINDINGS,
+            ),
+        ];
+        let [mut positions_more, mut triangles1, nodes] =
+            split_arrays.map(|(label, bytes, per, n)| {
+                parts(device, queue, label, bytes, per as usize, n as usize)
+            });
         let positions = positions_more.remove(0);
-        let mut triangles1 = parts(
-            "tuvcast bvh triangles",
-            bytemuck::cast_slice(&a.triangles),
-            tri_split * TRIANGLE_BYTES,
-            TRIANGLE_BINDINGS,
-        );
         let triangles = triangles1.remove(0);
         let triangles1 = triangles1.remove(0);
-        let nodes = parts(
-            "tuvcast bvh nodes",
-            bytemuck::cast_slice(&a.nodes),
-            node_split * 32,
-            NODE_BINDINGS,
-        );
         let upload = |label, bytes: &[u8]| upload_bytes(device, queue, label, bytes);
         let ids = upload("tuvcast bvh ids", bytemuck::cast_slice(&a.ids));
         let escapes = upload("tuvcast bvh escapes", bytemuck::cast_slice(&a.escapes));

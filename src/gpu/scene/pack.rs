@@ -145,12 +145,19 @@ mod tests {
             .collect();
         let first = 7;
         let (verts, tris) = pack_leaf_order(&checked, &mirrored, first);
-        assert_eq!((verts.len(), tris.len()), (3 * g.triangle_count(), g.triangle_count()));
+        assert_eq!(
+            (verts.len(), tris.len()),
+            (3 * g.triangle_count(), g.triangle_count())
+        );
         for (k, (t, &id)) in tris.iter().zip(bvh.original_ids()).enumerate() {
             let i = 3 * (first + k as u32);
             assert_eq!(*t, [i, i + 1, i + 2, u32::from(g.is_mirrored(id as usize))]);
             for (j, p) in g.triangle(id as usize).iter().enumerate() {
-                assert_eq!(verts[3 * k + j], [p.x, p.y, p.z, 1.0], "triangle {k}, vertex {j}");
+                assert_eq!(
+                    verts[3 * k + j],
+                    [p.x, p.y, p.z, 1.0],
+                    "triangle {k}, vertex {j}"
+                );
             }
         }
     }

@@ -4,16 +4,21 @@
 // triangles and `tri_data` the method's data computed from them: `intersect`'s `tri` is the
 // reordered index, and `tri_ids` maps it back to the original id.
 //
-// Leaves in order, vertices inline: with a BVH, `positions` holds each reordered triangle's
-// three vertices in turn (triangle k's at 3k, 3k + 1, 3k + 2: `load_tri_verts`), so a leaf's
-// test loads them without the index indirection; `triangles[k]` is (3k, 3k + 1, 3k + 2,
-// flags), so `load_tri` and `load_pos` still give any triangle's vertices (the normals).
+// Leaves in order, vertices inline: with a BVH, the vertex bindings hold each reordered
+// triangle's three corners at its own index k, one array per corner (`load_tri_verts`), so a
+// leaf's test loads them without the index indirection; `triangles[k]` is (3k, 3k + 1,
+// 3k + 2, flags), vertex 3k + j being corner j of triangle k, so `load_tri` and `load_pos`
+// still give any triangle's vertices (the normals). One array per corner, split like the
+// triangles, rather than the three in turn over one array split six ways: a triangle's test
+// then has six load sites, not three walks down a chain of six (on Mesa 25 lavapipe a load
+// site in a branch seems to cost its per-lane loop even where no lane takes the branch: the
+// chain measured slower than the shared vertices it replaced, `bench accel` side by side).
 //
 // Large scenes: one storage binding may be too small (lavapipe: 128 MiB), so nodes, reordered
 // triangles and positions are each split over several bindings by index range: element i of a
 // split array lives in binding i / split, at i % split (`BvhParams`). Unused bindings alias
-// the first buffer and are never read. The inline vertices (three per triangle) take six
-// bindings where the triangles take two.
+// the first buffer and are never read. The inline vertices take six bindings: each corner's
+// array two, split at `vert_split` (the triangles' split: both are 16 bytes an element).
 
 struct BvhParams {
     scene_scale: f32,
@@ -80,30 +85,6 @@ fn load_tri(i: u32) -> vec4<u32> {
     return triangles1[i - bvh.tri_split];
 }
 
-fn load_pos(i: u32) -> vec3<f32> {
-    let n = bvh.vert_split;
-    if (i < n) {
-        return positions[i].xyz;
-    }
-    var j = i - n;
-    if (j < n) {
-        return positions1[j].xyz;
-    }
-    j = j - n;
-    if (j < n) {
-        return positions2[j].xyz;
-    }
-    j = j - n;
-    if (j < n) {
-        return positions3[j].xyz;
-    }
-    j = j - n;
-    if (j < n) {
-        return positions4[j].xyz;
-    }
-    return positions5[j - n].xyz;
-}
-
 // Reordered triangle k's vertices, inline in leaf order: no index to follow.
 struct TriVerts {
     a: vec3<f32>,
@@ -112,6 +93,17 @@ struct TriVerts {
 }
 
 fn load_tri_verts(k: u32) -> TriVerts {
-    let i = 3u * k;
-    return TriVerts(load_pos(i), load_pos(i + 1u), load_pos(i + 2u));
+    if (k < bvh.vert_split) {
+        return TriVerts(positions[k].xyz, positions2[k].xyz, positions4[k].xyz);
+    }
+    let j = k - bvh.vert_split;
+    return TriVerts(positions1[j].xyz, positions3[j].xyz, positions5[j].xyz);
+}
+
+// Vertex i of `load_tri`'s records: corner i % 3 of triangle i / 3 (the normals' path, once a
+// ray; the leaves call `load_tri_verts`).
+fn load_pos(i: u32) -> vec3<f32> {
+    let v = load_tri_verts(i / 3u);
+    let j = i % 3u;
+    return select(select(v.c, v.b, j == 1u), v.a, j == 0u);
 }

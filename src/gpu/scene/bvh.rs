@@ -16,8 +16,9 @@
 //! | inline vertices        | 16 B    | 6        | 50,331,648 vertices (3 a triangle) |
 //! | id map                 | 4 B     | 1        | 33,554,432 ids                     |
 //!
-//! The vertices are stored inline in leaf order, three per reordered triangle
-//! ([`pack_leaf_order`]): a leaf's test loads them without following an index. That costs
+//! The vertices are stored inline in leaf order, one array per corner of the reordered
+//! triangles ([`pack_leaf_order`]), each split over two bindings like the triangles: a leaf's
+//! test loads them without following an index. That costs
 //! 48 bytes per triangle where the shared vertices cost 16 per vertex (about 8 per triangle
 //! on a closed mesh, 48 on a triangle soup), so on closed meshes the BVH scene's GPU bytes
 //! grow by most of a half to nearly double (`tuvcast info` gives the figures).
@@ -73,8 +74,9 @@ pub(crate) struct BvhBuffers {
     pub ids: wgpu::Buffer,
     pub nodes: Vec<wgpu::Buffer>,
     pub triangles1: wgpu::Buffer,
-    /// The inline vertices' bindings after the first: `positions1` (binding 12), then
-    /// `positions2`..`positions5` (16..=19).
+    /// The inline vertices' bindings after the first: `positions1` (binding 12, the rest of
+    /// the first corners), then `positions2`..`positions5` (16..=19: the second corners, the
+    /// third corners, two bindings each).
     pub positions_more: Vec<wgpu::Buffer>,
     /// One escape index per node (`crate::accel::escape`), for the stackless continuation.
     pub escapes: wgpu::Buffer,
@@ -163,7 +165,8 @@ pub(super) struct Uploaded {
 /// escapes, the method's data of the reordered triangles, and the instances (empty for one
 /// level: a dummy is bound).
 pub(super) struct WalkArrays {
-    pub positions: Vec<[f32; 4]>,
+    /// The inline vertices: corner j of every reordered triangle, for j = 0, 1, 2.
+    pub corners: [Vec<[f32; 4]>; 3],
     pub triangles: Vec<[u32; 4]>,
     pub nodes: Vec<BvhNode>,
     pub ids: Vec<u32>,
@@ -201,9 +204,9 @@ pub(super) fn upload(
     } else {
         Vec::new()
     };
-    let (positions, triangles) = pack_leaf_order(checked, &mirrored, 0);
+    let (corners, triangles) = pack_leaf_order(checked, &mirrored, 0);
     let arrays = WalkArrays {
-        positions,
+        corners,
         triangles,
         nodes: bvh.nodes().to_vec(),
         ids: bvh.original_ids().to_vec(),
@@ -225,8 +228,8 @@ pub(super) fn upload_arrays(
     a: &WalkArrays,
     method: Method,
 ) -> Result<Uploaded> {
-    let nv = a.positions.len() as u64;
     let nt = a.triangles.len() as u64;
+    let nv = 3 * nt;
     let nn = a.nodes.len() as u64;
     if nv > u32::MAX as u64 || nt >= u32::MAX as u64 || nn >= u32::MAX as u64 {
         return Err(Error::DeviceLimit(format!(
@@ -236,7 +239,8 @@ pub(super) fn upload_arrays(
     let limit = binding_limit(device);
     let (node_split, _) = split("nodes", nn, 32, NODE_BINDINGS, limit)?;
     let (tri_split, _) = split("triangles", nt, TRIANGLE_BYTES, TRIANGLE_BINDINGS, limit)?;
-    let (vert_split, _) = split("inline vertices", nv, VERTEX_BYTES, VERTEX_BINDINGS, limit)?;
+    // Each corner's array over a third of the vertex bindings.
+    let (vert_split, _) = split("corners", nt, VERTEX_BYTES, VERTEX_BINDINGS / 3, limit)?;
     let (_, _) = split("id map", nt, 4, 1, limit)?;
     let ni = a.instances.len() as u64;
     let (_, _) = split("instances", ni, INSTANCE_BYTES, 1, limit)?;
@@ -267,13 +271,19 @@ pub(super) fn upload_arrays(
         + ni * INSTANCE_BYTES;
     let what = || format!("out of memory allocating {total} bytes of BVH scene buffers");
     scoped(device, wgpu::ErrorFilter::OutOfMemory, what, || {
-        let split_arrays: [(&str, &[u8], u64, u64); 3] = [
+        let corner = |j: usize| {
+            let bytes: &[u8] = bytemuck::cast_slice(&a.corners[j]);
             (
-                "tuvcast bvh inline vertices",
-                bytemuck::cast_slice(&a.positions),
+                "tuvcast bvh corners",
+                bytes,
                 vert_split * VERTEX_BYTES,
-                VERTEX_BINDINGS,
-            ),
+                VERTEX_BINDINGS / 3,
+            )
+        };
+        let split_arrays: [(&str, &[u8], u64, u64); 5] = [
+            corner(0),
+            corner(1),
+            corner(2),
             (
                 "tuvcast bvh triangles",
                 bytemuck::cast_slice(&a.triangles),
@@ -287,11 +297,12 @@ pub(super) fn upload_arrays(
                 NODE_BINDINGS,
             ),
         ];
-        let [mut positions_more, mut triangles1, nodes] =
+        let [mut positions_more, c1, c2, mut triangles1, nodes] =
             split_arrays.map(|(label, bytes, per, n)| {
                 parts(device, queue, label, bytes, per as usize, n as usize)
             });
         let positions = positions_more.remove(0);
+        positions_more.extend(c1.into_iter().chain(c2));
         let triangles = triangles1.remove(0);
         let triangles1 = triangles1.remove(0);
         let upload = |label, bytes: &[u8]| upload_bytes(device, queue, label, bytes);

@@ -71,21 +71,23 @@ pub fn pack_triangles(triangles: &[[u32; 3]], mirrored: &[bool]) -> Vec<[u32; 4]
         .collect()
 }
 
-/// A BVH's triangles in leaf order with their vertices inline (shaders/bvh_bindings.wgsl): the
-/// positions of reordered triangle k at 3k, 3k + 1 and 3k + 2 (`vec4`, w = 1), and its record
-/// pointing at them, (3k, 3k + 1, 3k + 2, flags), where the triangles start at slot `first` of
-/// the combined arrays (two levels; 0 for one BVH). From a [`CheckedBvh`] only: its vertex
+/// A BVH's triangles in leaf order with their vertices inline (shaders/bvh_bindings.wgsl), by
+/// corner: `corners[j][k]` is corner j of reordered triangle k (`vec4`, w = 1), and its record
+/// names them as vertices 3k, 3k + 1 and 3k + 2 (with its flags), where the triangles start
+/// at slot `first` of the combined arrays (two levels; 0 for one BVH). From a [`CheckedBvh`] only: its vertex
 /// indices are proven in range of its geometry, its leaves of its triangle list, so every
 /// inline vertex a leaf names exists.
 pub fn pack_leaf_order(
     checked: &CheckedBvh<'_>,
     mirrored: &[bool],
     first: u32,
-) -> (Vec<[f32; 4]>, Vec<[u32; 4]>) {
+) -> ([Vec<[f32; 4]>; 3], Vec<[u32; 4]>) {
     let (triangles, positions) = (checked.bvh().triangles(), &checked.geometry().positions);
-    let verts = (triangles.iter().flatten())
-        .map(|&i| positions[i as usize].extend(1.0).to_array())
-        .collect();
+    let corners = [0, 1, 2].map(|j| {
+        (triangles.iter())
+            .map(|t| positions[t[j] as usize].extend(1.0).to_array())
+            .collect()
+    });
     // Wrapping: past 2^32 / 3 triangles the upload refuses the scene (its vertex count).
     let inline: Vec<[u32; 3]> = (0..triangles.len() as u32)
         .map(|k| {
@@ -93,7 +95,7 @@ pub fn pack_leaf_order(
             [i, i.wrapping_add(1), i.wrapping_add(2)]
         })
         .collect();
-    (verts, pack_triangles(&inline, mirrored))
+    (corners, pack_triangles(&inline, mirrored))
 }
 
 /// Validates `g` ([`validate`]) and packs it into the layout the shaders read. Fails with
@@ -144,17 +146,16 @@ mod tests {
             .map(|&id| g.is_mirrored(id as usize))
             .collect();
         let first = 7;
-        let (verts, tris) = pack_leaf_order(&checked, &mirrored, first);
-        assert_eq!(
-            (verts.len(), tris.len()),
-            (3 * g.triangle_count(), g.triangle_count())
-        );
+        let (corners, tris) = pack_leaf_order(&checked, &mirrored, first);
+        let n = g.triangle_count();
+        assert_eq!(corners.each_ref().map(|c| c.len()), [n; 3]);
+        assert_eq!(tris.len(), n);
         for (k, (t, &id)) in tris.iter().zip(bvh.original_ids()).enumerate() {
             let i = 3 * (first + k as u32);
             assert_eq!(*t, [i, i + 1, i + 2, u32::from(g.is_mirrored(id as usize))]);
             for (j, p) in g.triangle(id as usize).iter().enumerate() {
                 assert_eq!(
-                    verts[3 * k + j],
+                    corners[j][k],
                     [p.x, p.y, p.z, 1.0],
                     "triangle {k}, vertex {j}"
                 );

@@ -66,7 +66,7 @@ fn offsets(two: &TwoLevel) -> Vec<(u32, u32)> {
 fn arrays(two: &TwoLevel, method: Method) -> Result<WalkArrays> {
     let offs = offsets(two);
     let mut a = WalkArrays {
-        positions: Vec::new(),
+        corners: Default::default(),
         triangles: Vec::new(),
         nodes: two.top().to_vec(),
         ids: Vec::new(),
@@ -91,7 +91,9 @@ fn arrays(two: &TwoLevel, method: Method) -> Result<WalkArrays> {
         a.escapes.extend(mesh_escapes(bvh.nodes(), node0));
         let unflagged = vec![false; bvh.triangle_count()];
         let (verts, tris) = pack_leaf_order(&checked, &unflagged, tri0);
-        a.positions.extend(verts);
+        for (all, mesh) in a.corners.iter_mut().zip(verts) {
+            all.extend(mesh);
+        }
         a.triangles.extend(tris);
         a.ids.extend_from_slice(bvh.original_ids());
         if method.vec4s_per_triangle() > 0 {
@@ -149,7 +151,7 @@ impl GpuScene {
             triangles: up.triangles,
             method_data: up.method_data,
             method,
-            vertex_count: a.positions.len() as u32,
+            vertex_count: 3 * a.triangles.len() as u32,
             triangle_count: a.triangles.len() as u32,
             accel: SceneAccel::Bvh(Box::new(up.buffers)),
             generation: Generation::default(),

@@ -11,8 +11,9 @@
 // still give any triangle's vertices (the normals). One array per corner, split like the
 // triangles, rather than the three in turn over one array split six ways: a triangle's test
 // then has six load sites, not three walks down a chain of six (on Mesa 25 lavapipe a load
-// site in a branch seems to cost its per-lane loop even where no lane takes the branch: the
-// chain measured slower than the shared vertices it replaced, `bench accel` side by side).
+// site in a divergent branch is expected to cost its per-lane loop even where few lanes take
+// it; the chain form ran no faster than the shared vertices it replaced in a side-by-side
+// `bench accel` on a loaded machine).
 //
 // Large scenes: one storage binding may be too small (lavapipe: 128 MiB), so nodes, reordered
 // triangles and positions are each split over several bindings by index range: element i of a

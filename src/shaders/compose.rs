@@ -114,6 +114,20 @@ pub fn tlas_quad_module(method: impl Into<Intersector>) -> String {
     compose_parts(method, &[&BVH_COMMON[..], &parts].concat())
 }
 
+/// The two-level cast module with the block walk (entry point `cast_bvh_packet`): the block's
+/// packet over `tlas_walk.wgsl`, with `tlas_packet.wgsl`'s instance hooks.
+pub fn tlas_packet_module(method: impl Into<Intersector>) -> String {
+    let parts = [
+        TLAS_BINDINGS,
+        TLAS_WALK,
+        WALK_INNER,
+        BVH_WALK_LOCAL,
+        CAST_BVH_PACKET,
+        TLAS_PACKET,
+    ];
+    compose_parts(method, &[&BVH_COMMON[..], &parts].concat())
+}
+
 /// The two-level continuation (entry point `resume_bvh`): `tlas_resume.wgsl`.
 pub fn tlas_resume_module(method: impl Into<Intersector>) -> String {
     compose_traced(
@@ -147,6 +161,15 @@ pub fn bvh_quad_module(method: impl Into<Intersector>) -> String {
     compose_parts(
         method,
         &[&BVH_BASE[..], &[BVH_WALK_LOCAL, CAST_BVH_QUAD]].concat(),
+    )
+}
+
+/// [`bvh_module`] with the block walk as entry point `cast_bvh_packet` (its own packet for
+/// `bvh_walk.wgsl`: up to 4x4 rays, first-active-ray and frustum culling).
+pub fn bvh_packet_module(method: impl Into<Intersector>) -> String {
+    compose_parts(
+        method,
+        &[&BVH_BASE[..], &[BVH_WALK_LOCAL, CAST_BVH_PACKET]].concat(),
     )
 }
 
@@ -184,17 +207,19 @@ type ModuleFn = fn(Intersector) -> String;
 /// Every per-method module of `method` with a label (`entry+name`), for validation tests.
 pub fn modules_of(method: impl Into<Intersector>) -> Vec<(String, String)> {
     let x = method.into();
-    let per_method: [(&str, ModuleFn); 12] = [
+    let per_method: [(&str, ModuleFn); 14] = [
         ("cast_brute", cast_module),
         ("cast_count", count_module),
         ("cast_bvh", bvh_module),
         ("cast_bvh_resume", bvh_resume_module),
         ("cast_bvh_subgroup", bvh_subgroup_module),
         ("cast_bvh_quad", bvh_quad_module),
+        ("cast_bvh_packet", bvh_packet_module),
         ("cast_rays", rays_module),
         ("cast_rays_bvh", rays_bvh_module),
         ("cast_tlas", tlas_module),
         ("cast_tlas_quad", tlas_quad_module),
+        ("cast_tlas_packet", tlas_packet_module),
         ("cast_tlas_resume", tlas_resume_module),
         ("cast_rays_tlas", rays_tlas_module),
     ];

@@ -56,7 +56,8 @@
 //!
 //! `bvh_walk.wgsl` is itself generic over a *ray packet* (see its header): `trace_bvh.wgsl`
 //! walks one ray; the primary-ray kernels `cast_bvh_subgroup.wgsl` (a subgroup's rays) and
-//! `cast_bvh_quad.wgsl` (a 2x2 quad) bring their own packets to the same walk
+//! `cast_bvh_quad.wgsl` (a 2x2 quad) and `cast_bvh_packet.wgsl` (a block of up to 4x4, with
+//! first-active-ray and frustum culling) bring their own packets to the same walk
 //! (`bvh_walk_local.wgsl` holds the child choice of the packets held by one invocation). Every
 //! traversal gives bit-identical answers: same `intersect`, same acceptance rule, and a
 //! conservative box test.
@@ -86,10 +87,10 @@ mod sources;
 
 pub use crate::methods::Method;
 pub use compose::{
-    all_modules, bvh_module, bvh_quad_module, bvh_resume_module, bvh_subgroup_module, cast_module,
-    compose, compose_traced, count_module, modules_of, rays_bvh_module, rays_module,
-    rays_tlas_module, resolve_module, resume_arm_module, tlas_module, tlas_quad_module,
-    tlas_resume_module, Traversal,
+    all_modules, bvh_module, bvh_packet_module, bvh_quad_module, bvh_resume_module,
+    bvh_subgroup_module, cast_module, compose, compose_traced, count_module, modules_of,
+    rays_bvh_module, rays_module, rays_tlas_module, resolve_module, resume_arm_module,
+    tlas_module, tlas_packet_module, tlas_quad_module, tlas_resume_module, Traversal,
 };
 pub use intersector::Intersector;
 pub use sources::*;

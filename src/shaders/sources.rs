@@ -15,6 +15,9 @@ pub const CAST_BVH: &str = include_str!("../../shaders/cast_bvh.wgsl");
 pub const CAST_BVH_SUBGROUP: &str = include_str!("../../shaders/cast_bvh_subgroup.wgsl");
 /// BVH cast entry point with a 2x2 quad of rays per invocation (`cast_bvh_quad`).
 pub const CAST_BVH_QUAD: &str = include_str!("../../shaders/cast_bvh_quad.wgsl");
+/// BVH cast entry point with a block of up to 4x4 rays per invocation, first-active-ray and
+/// frustum culling (`cast_bvh_packet`; the side is its override `PACKET_SIDE`).
+pub const CAST_BVH_PACKET: &str = include_str!("../../shaders/cast_bvh_packet.wgsl");
 /// Ray-batch entry point over the triangle list (`cast_rays`): arbitrary rays from a storage
 /// buffer, `trace()` each, in triangle chunks. Composed after [`RAYS_COMMON`].
 pub const CAST_RAYS: &str = include_str!("../../shaders/cast_rays.wgsl");
@@ -54,6 +57,8 @@ pub const TLAS_WALK: &str = include_str!("../../shaders/tlas_walk.wgsl");
 pub const TLAS_LANE: &str = include_str!("../../shaders/tlas_lane.wgsl");
 /// The two-level walk's instance hooks for the quad packet of [`CAST_BVH_QUAD`].
 pub const TLAS_QUAD: &str = include_str!("../../shaders/tlas_quad.wgsl");
+/// The two-level walk's instance hooks for the block packet of [`CAST_BVH_PACKET`].
+pub const TLAS_PACKET: &str = include_str!("../../shaders/tlas_packet.wgsl");
 /// The stackless, resumable two-level walk (`resume_walk`).
 pub const TLAS_RESUME: &str = include_str!("../../shaders/tlas_resume.wgsl");
 /// Traversal: the BVH, one ray per walk (`trace` over [`BVH_WALK`]).

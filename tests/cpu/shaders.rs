@@ -11,14 +11,14 @@ fn parse(label: &str, src: &str) -> naga::Module {
 #[test]
 fn every_shader_module_validates() {
     let mut modules = tuvcast::shaders::all_modules();
-    // Twelve per-method modules for each method (four of them two-level), then resolve,
+    // Fourteen per-method modules for each method (five of them two-level), then resolve,
     // resume_arm and ray_query.
-    assert_eq!(modules.len(), 12 * tuvcast::Method::ALL.len() + 3);
-    // The lab's candidates for the default (shaders/lab/), twelve modules each.
+    assert_eq!(modules.len(), 14 * tuvcast::Method::ALL.len() + 3);
+    // The lab's candidates for the default (shaders/lab/), fourteen modules each.
     let candidates = tuvcast::lab::candidates::all_modules();
     assert_eq!(
         candidates.len(),
-        12 * tuvcast::lab::candidates::Candidate::ALL.len()
+        14 * tuvcast::lab::candidates::Candidate::ALL.len()
     );
     modules.extend(candidates);
     let mut labels: Vec<&str> = modules.iter().map(|(l, _)| l.as_str()).collect();
@@ -38,6 +38,7 @@ fn every_shader_module_validates() {
             // The two-level modules reuse the one-level entry points over their traversal.
             "cast_tlas" => &["cast_bvh"],
             "cast_tlas_quad" => &["cast_bvh_quad"],
+            "cast_tlas_packet" => &["cast_bvh_packet"],
             "cast_tlas_resume" => &["resume_bvh"],
             "cast_rays_tlas" => &["cast_rays_bvh", "resume_rays"],
             "resume_arm" => &["arm_resume"],

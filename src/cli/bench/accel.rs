@@ -44,7 +44,8 @@ pub struct AccelArgs {
     /// SAH bins per axis.
     #[arg(long, default_value_t = 16)]
     pub bins: usize,
-    /// BVH kernels to time, side by side (plain, subgroup, quad); answers must agree bit for bit.
+    /// BVH kernels to time, side by side (plain, subgroup, quad, packet); answers must agree bit
+    /// for bit.
     #[arg(long, value_delimiter = ',', default_value = "quad", value_parser = parse_kernel)]
     pub kernels: Vec<BvhKernel>,
     /// Also run wgpu's EXPERIMENTAL_RAY_QUERY (the driver's BVH) on each scene and compare
@@ -61,7 +62,7 @@ pub struct AccelArgs {
 
 fn parse_kernel(s: &str) -> Result<BvhKernel, String> {
     BvhKernel::from_name(s)
-        .ok_or_else(|| format!("unknown BVH kernel {s:?}: plain, subgroup or quad"))
+        .ok_or_else(|| format!("unknown BVH kernel {s:?}: plain, subgroup, quad or packet"))
 }
 
 /// Median times of a scene's renders (render + readback), in ms.

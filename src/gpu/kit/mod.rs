@@ -15,5 +15,5 @@ pub mod readback;
 pub use bind::{bvh_layout_entries, entry, pass_layout_entries, resolve_layout_entries, Output};
 pub use buffers::{create, grow, grown_size, upload_bytes, Scratch};
 pub use params::{ParamSlots, PARAM_STRIDE};
-pub use pipeline::{compute_pipeline, scoped, wait};
+pub use pipeline::{compute_pipeline, compute_pipeline_with, scoped, wait};
 pub use readback::{copy_rows, padded_row_bytes, read_buffer, read_pod, read_rows};

@@ -4,16 +4,28 @@
 use crate::error::{Error, Result};
 
 /// A compute pipeline for `entry` of the WGSL `source`, with one bind group of `entries`.
-///
-/// The library's one unsafe block: every pass creates its pipelines here, so the reasons the
-/// trusted (unchecked) shaders are sound are stated once.
-#[allow(unsafe_code)]
 pub fn compute_pipeline(
     device: &wgpu::Device,
     label: &str,
     source: &str,
     entry: &str,
     entries: &[wgpu::BindGroupLayoutEntry],
+) -> wgpu::ComputePipeline {
+    compute_pipeline_with(device, label, source, entry, entries, &[])
+}
+
+/// [`compute_pipeline`] with values for the module's `override` constants (by name).
+///
+/// The library's one unsafe block: every pass creates its pipelines here, so the reasons the
+/// trusted (unchecked) shaders are sound are stated once.
+#[allow(unsafe_code)]
+pub fn compute_pipeline_with(
+    device: &wgpu::Device,
+    label: &str,
+    source: &str,
+    entry: &str,
+    entries: &[wgpu::BindGroupLayoutEntry],
+    constants: &[(&str, f64)],
 ) -> wgpu::ComputePipeline {
     let desc = wgpu::ShaderModuleDescriptor {
         label: Some(label),
@@ -55,7 +67,10 @@ pub fn compute_pipeline(
         layout: Some(&pl),
         module: &module,
         entry_point: Some(entry),
-        compilation_options: Default::default(),
+        compilation_options: wgpu::PipelineCompilationOptions {
+            constants,
+            ..Default::default()
+        },
         cache: None,
     })
 }

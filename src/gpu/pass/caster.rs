@@ -20,8 +20,8 @@ use crate::error::{Error, Result};
 use crate::gpu::kit::bind::{entry, OUTPUT};
 use crate::gpu::kit::params::{offset, slot_binding};
 use crate::gpu::kit::{
-    compute_pipeline, pass_layout_entries, resolve_layout_entries, scoped, Output, ParamSlots,
-    Scratch,
+    compute_pipeline, compute_pipeline_with, pass_layout_entries, resolve_layout_entries, scoped,
+    Output, ParamSlots, Scratch,
 };
 use crate::gpu::plan::{resume_dispatches, walk_budget, Kernel, Plan, RESUME_GROUP_PIXELS};
 use crate::gpu::scene::{GpuScene, Stamp};
@@ -172,18 +172,14 @@ impl RayCaster {
         let (w, h) = self.validate(device, scene, camera, targets, opts)?;
         let two_level = scene.is_two_level();
         if two_level && self.two_level.is_none() {
-            self.two_level = Some(two_level_pipelines(
-                device,
-                self.intersector,
-                self.opts.bvh_kernel,
-            )?);
+            self.two_level = Some(two_level_pipelines(device, self.intersector, &self.opts)?);
         }
         let n = scene.triangle_count;
         let o = &self.opts;
         let bvh_nodes = scene.bvh_info().map(|b| b.node_count as u64);
         let mut complete = true;
         let plan = if bvh_nodes.is_some() {
-            let g = two_level_kernel(o.bvh_kernel, two_level).group_pixels();
+            let g = two_level_kernel(o.bvh_kernel, two_level).group_pixels(o.packet_side);
             let bound = resume_dispatches(scene.walk_steps(), 0, o.bvh_budget);
             let resumes = if two_level {
                 bound.min(o.two_level_round)
@@ -475,14 +471,32 @@ fn bvh_pipeline(
             shaders::bvh_quad_module(m),
             "cast_bvh_quad",
         ),
+        BvhKernel::Packet => (
+            "tuvcast cast bvh packet",
+            shaders::bvh_packet_module(m),
+            "cast_bvh_packet",
+        ),
         BvhKernel::Plain => ("tuvcast cast bvh", shaders::bvh_module(m), "cast_bvh"),
     };
     let entries = pass_layout_entries(PARAMS_BYTES, Output::Hits, true);
-    Some(compute_pipeline(device, label, &source, entry, &entries))
+    let c = packet_constants(opts);
+    Some(compute_pipeline_with(
+        device, label, &source, entry, &entries, &c,
+    ))
 }
 
-/// The kernel a scene's first pass runs: the configured one, or for two levels the quad where
-/// configured and else the one-ray kernel (there is no two-level subgroup kernel).
+/// The `override` constants of the BVH cast modules: the packet kernel's block side (the
+/// other kernels declare none, and get none).
+fn packet_constants(opts: &RayCasterOptions) -> Vec<(&'static str, f64)> {
+    match opts.bvh_kernel {
+        BvhKernel::Packet => vec![("PACKET_SIDE", opts.packet_side as f64)],
+        _ => Vec::new(),
+    }
+}
+
+/// The kernel a scene's first pass runs: the configured one, or for two levels the quad or
+/// the packet where configured and else the one-ray kernel (there is no two-level subgroup
+/// kernel).
 fn two_level_kernel(k: BvhKernel, two_level: bool) -> BvhKernel {
     match k {
         BvhKernel::Subgroup if two_level => BvhKernel::Plain,
@@ -490,21 +504,30 @@ fn two_level_kernel(k: BvhKernel, two_level: bool) -> BvhKernel {
     }
 }
 
-/// The two-level pipelines of `m` for `kernel` (see [`TwoLevelPipelines`]).
+/// The two-level pipelines of `m` for the configured kernel (see [`TwoLevelPipelines`]).
 fn two_level_pipelines(
     device: &wgpu::Device,
     m: Intersector,
-    kernel: BvhKernel,
+    opts: &RayCasterOptions,
 ) -> Result<TwoLevelPipelines> {
     let what = || format!("creating the {} two-level pipelines", m.name());
     scoped(device, wgpu::ErrorFilter::Validation, what, || {
         let entries = pass_layout_entries(PARAMS_BYTES, Output::Hits, true);
-        let (source, entry) = match two_level_kernel(kernel, true) {
+        let (source, entry) = match two_level_kernel(opts.bvh_kernel, true) {
             BvhKernel::Quad => (shaders::tlas_quad_module(m), "cast_bvh_quad"),
+            BvhKernel::Packet => (shaders::tlas_packet_module(m), "cast_bvh_packet"),
             _ => (shaders::tlas_module(m), "cast_bvh"),
         };
+        let c = packet_constants(opts);
         Ok(TwoLevelPipelines {
-            first: compute_pipeline(device, "tuvcast cast tlas", &source, entry, &entries),
+            first: compute_pipeline_with(
+                device,
+                "tuvcast cast tlas",
+                &source,
+                entry,
+                &entries,
+                &c,
+            ),
             resume: compute_pipeline(
                 device,
                 "tuvcast cast tlas resume",

@@ -28,6 +28,10 @@ pub struct RayCasterOptions {
     /// dispatches, with the same answers ([`crate::gpu::plan`], the budget); lower it only to
     /// test that.
     pub bvh_budget: u32,
+    /// The side in pixels of the block one `BvhKernel::Packet` invocation casts: 1, 2 or 4
+    /// (default 4; the kernel's WGSL override `PACKET_SIDE`). 1 suits hardware that already
+    /// merges the lanes' fetches of one node.
+    pub packet_side: u32,
     /// Continuation dispatches a two-level plan records per round, at least 1 (default
     /// [`TWO_LEVEL_ROUND`](crate::gpu::budget::TWO_LEVEL_ROUND); see there): more rounds are
     /// recorded while rays are left. Lower it only to test the rounds.
@@ -47,21 +51,34 @@ pub enum BvhKernel {
     /// A 2x2 pixel quad per invocation, the four rays sharing one traversal (`cast_bvh_quad`).
     #[default]
     Quad,
+    /// A block of up to 4x4 pixels per invocation ([`RayCasterOptions::packet_side`]) sharing
+    /// one traversal, with first-active-ray and frustum culling (`cast_bvh_packet`).
+    Packet,
 }
 
+/// The block sides [`RayCasterOptions::packet_side`] may take.
+pub const PACKET_SIDES: [u32; 3] = [1, 2, 4];
+
 impl BvhKernel {
-    pub const ALL: &'static [BvhKernel] = &[BvhKernel::Plain, BvhKernel::Subgroup, BvhKernel::Quad];
+    pub const ALL: &'static [BvhKernel] = &[
+        BvhKernel::Plain,
+        BvhKernel::Subgroup,
+        BvhKernel::Quad,
+        BvhKernel::Packet,
+    ];
     pub fn name(self) -> &'static str {
         match self {
             BvhKernel::Plain => "plain",
             BvhKernel::Subgroup => "subgroup",
             BvhKernel::Quad => "quad",
+            BvhKernel::Packet => "packet",
         }
     }
-    /// Pixels (x, y) one workgroup covers.
-    pub fn group_pixels(self) -> [u32; 2] {
+    /// Pixels (x, y) one workgroup (8x8 invocations) covers, with blocks of `packet_side`.
+    pub fn group_pixels(self, packet_side: u32) -> [u32; 2] {
         match self {
             BvhKernel::Quad => [16, 16],
+            BvhKernel::Packet => [8 * packet_side, 8 * packet_side],
             _ => [8, 8],
         }
     }
@@ -77,6 +94,7 @@ crate::builder::with_fields!(RayCasterOptions {
     with_max_bvh_pixels_per_dispatch: max_bvh_pixels_per_dispatch: u32,
     with_bvh_kernel: bvh_kernel: BvhKernel,
     with_bvh_budget: bvh_budget: u32,
+    with_packet_side: packet_side: u32,
     with_two_level_round: two_level_round: u32,
 });
 
@@ -91,6 +109,12 @@ impl RayCasterOptions {
             )));
         }
         crate::gpu::plan::check_bvh_budget(self.bvh_budget)?;
+        if !PACKET_SIDES.contains(&self.packet_side) {
+            return Err(Error::InvalidArgument(format!(
+                "packet_side must be 1, 2 or 4, got {}",
+                self.packet_side
+            )));
+        }
         if self.two_level_round == 0 {
             return Err(Error::InvalidArgument(
                 "two_level_round must be at least 1".into(),
@@ -115,6 +139,7 @@ impl Default for RayCasterOptions {
             max_bvh_pixels_per_dispatch: 1 << 18,
             bvh_kernel: BvhKernel::Quad,
             bvh_budget: crate::gpu::plan::DEFAULT_BVH_BUDGET,
+            packet_side: 4,
             two_level_round: crate::gpu::budget::TWO_LEVEL_ROUND,
         }
     }

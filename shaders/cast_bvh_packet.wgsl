@@ -98,8 +98,8 @@ struct Packet {
     worlds: array<WorldRay, PACKET_MAX>,
 }
 
-// Takes `cost` iterations from the packet's budget where `worst` of them fit; else marks the
-// packet spent. Whether the work may go on.
+// Whether `worst` more iterations fit in the packet's budget (the caller then adds those it
+// takes); else marks the packet spent.
 fn packet_spend(p: ptr<function, Packet>, worst: u32) -> bool {
     if ((*p).spent || (*p).work + worst > (*p).limit) {
         (*p).spent = true;
@@ -168,23 +168,23 @@ fn frustum_misses(f: Frustum, n: BvhNode, t_min: f32, t_far: f32) -> bool {
     return wn > wf || wf < t_min || wn > t_far;
 }
 
-// Node n against the rays from `from` on (see the header): the first that overlaps it.
-fn packet_test(p: ptr<function, Packet>, n: BvhNode, from: u32) -> PacketEntry {
+// Node n against the rays from j0 on (see the header): the first that overlaps it.
+fn packet_test(p: ptr<function, Packet>, n: BvhNode, j0: u32) -> PacketEntry {
     let count = (*p).count;
     let none = PacketEntry(NodeEntry(false, 0.0), count);
     // The walk's iteration that made this call, and at worst one per ray.
-    if (from >= count || !packet_spend(p, 1u + count - from)) {
+    if (j0 >= count || !packet_spend(p, 1u + count - j0)) {
         return none;
     }
     (*p).work = (*p).work + 1u;
-    let e = lane_entry((*p).lanes[from], n, true);
+    let e = lane_entry((*p).lanes[j0], n, true);
     if (e.hit) {
-        return PacketEntry(e, from);
+        return PacketEntry(e, j0);
     }
-    if (frustum_misses((*p).frustum, n, (*p).lanes[from].t_min, (*p).t_far)) {
+    if (frustum_misses((*p).frustum, n, (*p).lanes[j0].t_min, (*p).t_far)) {
         return none;
     }
-    for (var j = from + 1u; j < count; j = j + 1u) {
+    for (var j = j0 + 1u; j < count; j = j + 1u) {
         (*p).work = (*p).work + 1u;
         let ej = lane_entry((*p).lanes[j], n, true);
         if (ej.hit) {
@@ -232,19 +232,19 @@ fn packet_resumes(p: ptr<function, Packet>, node: u32, i: u32) -> bool {
 }
 
 fn packet_leaf(p: ptr<function, Packet>, first: u32, end: u32) {
-    let from = (*p).first;
+    let j0 = (*p).first;
     let count = (*p).count;
     for (var k = first; k < end; k = k + 1u) {
         // This iteration (the walk's own, for the first), and one per ray.
-        if (!packet_spend(p, 1u + count - from)) {
+        if (!packet_spend(p, 1u + count - j0)) {
             return;
         }
-        (*p).work = (*p).work + 1u + count - from;
+        (*p).work = (*p).work + 1u + count - j0;
         let tri = load_tri(k);
         let a = load_pos(tri.x);
         let b = load_pos(tri.y);
         let c = load_pos(tri.z);
-        for (var j = from; j < count; j = j + 1u) {
+        for (var j = j0; j < count; j = j + 1u) {
             let l = (*p).lanes[j];
             let h = intersect(l.o, l.d, k, a, b, c);
             (*p).lanes[j].best = lane_keep(l, h, k, true);

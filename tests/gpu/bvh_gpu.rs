@@ -1,5 +1,6 @@
-//! The BVH path (`cast_bvh`) against the plain list (`cast_brute`) on the adapter (lavapipe in
-//! CI): every pixel's hit, t, (u, v) and id must be bit-identical, for every method, on
+//! The BVH path (every kernel: `cast_bvh`, quad, subgroup, packet) against the plain list
+//! (`cast_brute`) on the adapter (lavapipe in CI): every pixel's hit, t, (u, v) and id must be
+//! bit-identical, for every method, on
 //! procedural scenes (curved, soup, axis-aligned with exact ties, finite ranges, origins
 //! inside) and on real models. GPU tests fail, not skip, without an adapter.
 
@@ -51,25 +52,34 @@ fn check(label: &str, geom: &Geometry, camera: &Camera, opts: &RenderOptions) ->
         let sp = plain.upload(geom).unwrap();
         assert_eq!(sp.accel(), Accel::None);
         let a = plain.render(&sp, camera, opts).unwrap();
-        // Every kernel on two methods (one with per-triangle data), the default (quad) on all
-        // methods, to bound the run time.
-        let kernels: &[BvhKernel] = if matches!(m, Method::Mt97 | Method::BaldwinWeber) {
-            &[BvhKernel::Plain, BvhKernel::Quad, BvhKernel::Subgroup]
+        // Every kernel (the packet at each block side) on two methods (one with per-triangle
+        // data), the quad and the 4x4 packet on all methods, to bound the run time.
+        let kernels: &[(BvhKernel, u32)] = if matches!(m, Method::Mt97 | Method::BaldwinWeber) {
+            &[
+                (BvhKernel::Plain, 4),
+                (BvhKernel::Quad, 4),
+                (BvhKernel::Subgroup, 4),
+                (BvhKernel::Packet, 4),
+                (BvhKernel::Packet, 2),
+                (BvhKernel::Packet, 1),
+            ]
         } else {
-            &[BvhKernel::Quad]
+            &[(BvhKernel::Quad, 4), (BvhKernel::Packet, 4)]
         };
-        for &kernel in kernels {
+        for &(kernel, side) in kernels {
             let mut bvh = Renderer::new(
                 RayCasterOptions::default()
                     .with_method(m)
-                    .with_bvh_kernel(kernel),
+                    .with_bvh_kernel(kernel)
+                    .with_packet_side(side),
             )
             .unwrap()
             .with_upload_options(tuvcast::UploadOptions::with_accel(Accel::Bvh));
             let sb = bvh.upload(geom).unwrap();
             assert_eq!(sb.accel(), Accel::Bvh);
             let b = bvh.render(&sb, camera, opts).unwrap();
-            hits = same(&format!("{label} / {} / {kernel:?}", m.name()), &a, &b);
+            let what = format!("{label} / {} / {kernel:?} (side {side})", m.name());
+            hits = same(&what, &a, &b);
         }
     }
     hits
@@ -133,6 +143,16 @@ fn sphere_soup_and_ranges_match_the_plain_list() {
         &RenderOptions::default(),
     );
     assert!(hits > 1000, "{hits} hits");
+}
+
+/// Images whose sides are not multiples of the 4x4 block (nor of the 2x2 quad): the blocks at
+/// the right and bottom edges hold fewer rays (tile edges; tiles of 16 pixels cut 61 x 37 too).
+#[test]
+fn ragged_image_edges_match_the_plain_list() {
+    let sphere = procedural::uv_sphere_about(5_000);
+    let camera = cam(61, 37, DVec3::new(0.3, -0.4, 2.4), DVec3::ZERO, 55.0);
+    let hits = check("uv sphere 61x37", &sphere, &camera, &RenderOptions::default());
+    assert!(hits > 600, "{hits} hits");
 }
 
 #[test]

@@ -21,6 +21,20 @@
 //!    kernel: a subgroup, whose steps are uniform) that runs out keeps its nearest hit so far,
 //!    a real hit and so an upper bound, in the output buffer (the `start` carry of the
 //!    `trace()` contract), and is marked unfinished in the resume state (`resume_state.wgsl`).
+//!
+//!    **The packet kernel** (`shaders/cast_bvh_packet.wgsl`, up to [`PACKET_MAX_RAYS`] rays per
+//!    invocation) has loops over its rays inside the walk's loops: a node test may take one
+//!    iteration per ray, a triangle one per ray, an instance entry two per ray. Mesa 22.3
+//!    counts those too (unless it unrolls them, which the bound does not assume), so the
+//!    walk's own step count no longer bounds them. The packet therefore counts every
+//!    iteration its calls cause (the walk's iteration that made the call included) and, before
+//!    each call's worst case would take it past [`walk_budget`], stops taking nodes: the walk
+//!    then only pops its stack and, in two levels, leaves its instance once. So a lane takes
+//!    at most `walk_budget + PACKET_OVERSHOOT` iterations, and [`PACKET_OVERSHOOT`] ≤
+//!    [`WALK_OVERSHOOT`]: the group bound above holds unchanged, with the same `walk_budget`.
+//!    A node costs a packet up to `2 × (1 + rays)` iterations where a ray costs 1 (two children
+//!    tested), so the packet gets fewer nodes per dispatch per ray; rays left unfinished go to
+//!    the continuation as above.
 //! 2. **Continuation.** [`resume_dispatches`] dispatches of a one-ray-per-invocation kernel
 //!    (`shaders/bvh_resume.wgsl`) walk the unfinished rays again from the root, STACKLESS in
 //!    the fixed depth-first order of the node layout, leaving a subtree through its escape
@@ -51,6 +65,12 @@ pub const SIMD_LANES: u32 = 16;
 /// Steps a first-pass walk may take after its budget check: one node, a full leaf of the
 /// largest allowed size, a full stack of pops.
 pub const WALK_OVERSHOOT: u32 = 1 + MAX_LEAF_LIMIT as u32 + MAX_STACK as u32;
+/// Rays in the packet kernel's largest block (4x4; `PACKET_MAX` in the WGSL).
+pub const PACKET_MAX_RAYS: u32 = 16;
+/// Iterations a packet walk may take once its own count has reached [`walk_budget`]: the
+/// walk's iteration in progress, a full two-level stack of pops, and one instance left (a
+/// loop over the rays).
+pub const PACKET_OVERSHOOT: u32 = 1 + 2 * MAX_STACK as u32 + PACKET_MAX_RAYS;
 /// The default [`RayCasterOptions::bvh_budget`](crate::RayCasterOptions::bvh_budget): close
 /// to Mesa 22.3's 65,535, with a margin for the entry points' own loops.
 pub const DEFAULT_BVH_BUDGET: u32 = 60_000;
@@ -129,6 +149,8 @@ mod tests {
             // The continuation: one loop, at most budget + 1 iterations.
             assert!(budget as u64 + 1 < 65_535);
         }
+        // The packet kernel's walk stays within the same per-lane bound.
+        assert!(PACKET_OVERSHOOT <= WALK_OVERSHOOT);
         assert!(walk_budget(DEFAULT_BVH_BUDGET, 16) > 3000);
         assert!(walk_budget(DEFAULT_BVH_BUDGET, 8) > 6000);
         for bad in [0, MIN_BVH_BUDGET - 1, MAX_BVH_BUDGET + 1] {

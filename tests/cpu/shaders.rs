@@ -133,3 +133,41 @@ fn host_mirrors_match_wgsl_layout() {
         }
     }
 }
+
+/// The packet kernel's block bound in the WGSL (`PACKET_MAX`, which sizes its arrays and
+/// its budget's overshoot) is the host's `PACKET_MAX_RAYS`, which the loop-budget argument
+/// (src/gpu/budget.rs) uses; and the block side's default fits it.
+#[test]
+fn packet_block_bound_matches_the_host() {
+    let src = tuvcast::shaders::bvh_packet_module(tuvcast::Method::Mt);
+    let module = parse("cast_bvh_packet", &src);
+    let value = |name: &str| -> u32 {
+        let init = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .map(|(_, c)| c.init)
+            .or_else(|| {
+                module
+                    .overrides
+                    .iter()
+                    .find(|(_, o)| o.name.as_deref() == Some(name))
+                    .and_then(|(_, o)| o.init)
+            })
+            .unwrap_or_else(|| panic!("no {name}"));
+        match module.global_expressions[init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v,
+            ref e => panic!("{name}: {e:?}"),
+        }
+    };
+    let max = value("PACKET_MAX");
+    assert_eq!(max, tuvcast::gpu::budget::PACKET_MAX_RAYS);
+    let side = value("PACKET_SIDE");
+    assert_eq!(side * side, max);
+    assert_eq!(
+        side,
+        tuvcast::RayCasterOptions::default().packet_side,
+        "the override's default is the host's"
+    );
+    assert_eq!(tuvcast::gpu::pass::PACKET_SIDES.iter().max(), Some(&side));
+}

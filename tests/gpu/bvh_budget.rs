@@ -257,3 +257,15 @@ fn budgets_out_of_range_are_refused() {
         assert!(e.is_err(), "{bad}");
     }
 }
+
+/// A packet block side other than 1, 2 or 4 is refused with an error (the WGSL's arrays
+/// hold 4x4 rays, and the budget's overshoot assumes at most that many).
+#[test]
+fn packet_sides_other_than_1_2_4_are_refused() {
+    for bad in [0, 3, 5, 8] {
+        let opts = RayCasterOptions::default()
+            .with_bvh_kernel(BvhKernel::Packet)
+            .with_packet_side(bad);
+        assert!(Renderer::new(opts).is_err(), "{bad}");
+    }
+}

@@ -151,7 +151,12 @@ fn sphere_soup_and_ranges_match_the_plain_list() {
 fn ragged_image_edges_match_the_plain_list() {
     let sphere = procedural::uv_sphere_about(5_000);
     let camera = cam(61, 37, DVec3::new(0.3, -0.4, 2.4), DVec3::ZERO, 55.0);
-    let hits = check("uv sphere 61x37", &sphere, &camera, &RenderOptions::default());
+    let hits = check(
+        "uv sphere 61x37",
+        &sphere,
+        &camera,
+        &RenderOptions::default(),
+    );
     assert!(hits > 600, "{hits} hits");
 }
 

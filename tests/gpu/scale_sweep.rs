@@ -7,7 +7,11 @@
 //! without an adapter.
 
 use crate::common::gpu::renderer;
-use tuvcast::{procedural, Accel, Camera, Frame, Geometry, Method, Renderer};
+use glam::DVec3;
+use tuvcast::{
+    procedural, Accel, BvhKernel, Camera, Frame, Geometry, Method, Projection, RayCasterOptions,
+    Renderer, UploadOptions,
+};
 
 pub(crate) const W: u32 = 96;
 pub(crate) const H: u32 = 72;
@@ -93,4 +97,71 @@ fn mt97_loses_the_millimetre_sphere_that_the_default_keeps() {
         render(&mut mt, &base, -10, Accel::Bvh).hit_count(),
         render(&mut mt, &base, 0, Accel::Bvh).hit_count()
     );
+}
+
+/// The packet kernel's frustum test at every scale: through `BvhKernel::Packet` (4x4 blocks)
+/// and the plain list, the same icosphere and soup scaled by 2^k, seen through a pinhole (one
+/// origin per block) and an orthographic camera (a slab of origins per block), give the same
+/// ids, t and (u, v) bit for bit. A frustum test that skipped a box some ray's own slab test
+/// takes (a margin with a fixed magnitude, too small at 2^40 or too large at 2^-40) would show
+/// here as a missing or different hit.
+#[test]
+fn packet_kernel_matches_the_list_from_2_pow_minus_40_to_2_pow_40() {
+    let m = Method::default();
+    let mut list = renderer(m, Accel::None);
+    let mut packet = Renderer::new(
+        RayCasterOptions::default()
+            .with_method(m)
+            .with_bvh_kernel(BvhKernel::Packet),
+    )
+    .unwrap()
+    .with_upload_options(UploadOptions::with_accel(Accel::Bvh));
+    let scenes = [
+        ("icosphere", procedural::icosphere(3)),
+        ("soup", procedural::random_soup(3_000, 5, 0.2)),
+    ];
+    for (name, base) in &scenes {
+        for k in exponents() {
+            let g = scaled(base, k);
+            let b = g.bounds();
+            let s = 2f64.powi(k);
+            let c2w = tuvcast::look_at(
+                b.center() + DVec3::new(0.3, 0.2, 3.0) * s,
+                b.center(),
+                DVec3::Y,
+            )
+            .unwrap();
+            let ortho = Projection::Orthographic {
+                width: 2.4 * s,
+                height: 1.8 * s,
+            };
+            for (view, cam) in [
+                ("pinhole", Camera::framing(&b, W, H).unwrap()),
+                ("ortho", Camera::new(W, H, ortho, c2w).unwrap()),
+            ] {
+                let sl = list.upload(&g).unwrap();
+                let sp = packet.upload(&g).unwrap();
+                let a = list.render(&sl, &cam, &Default::default()).unwrap();
+                let p = packet.render(&sp, &cam, &Default::default()).unwrap();
+                let label = format!("{name} {view} 2^{k}");
+                assert_eq!(a.ids, p.ids, "{label}: ids");
+                assert_eq!(
+                    bytemuck::cast_slice::<f32, u32>(&a.t),
+                    bytemuck::cast_slice::<f32, u32>(&p.t),
+                    "{label}: t"
+                );
+                let uv = |f: &Frame| {
+                    f.uv.iter()
+                        .flat_map(|x| x.map(f32::to_bits))
+                        .collect::<Vec<_>>()
+                };
+                assert_eq!(uv(&a), uv(&p), "{label}: uv");
+                assert!(
+                    a.hit_count() > (W * H / 10) as usize,
+                    "{label}: {} hits",
+                    a.hit_count()
+                );
+            }
+        }
+    }
 }

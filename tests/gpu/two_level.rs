@@ -243,18 +243,29 @@ fn node_and_ext_instancing_forms_give_the_same_two_level_render() {
 }
 
 /// The two-level first pass through each kernel (`quad`, the default; `plain`; `subgroup`,
-/// which runs the one-ray kernel in two levels) gives the same image bit for bit: the quad's
-/// rays visit a superset of each one's nodes under the same acceptance rule.
+/// which runs the one-ray kernel in two levels; `packet` at each block side) gives the same
+/// image bit for bit: a packet's rays visit a superset of each one's nodes under the same
+/// acceptance rule. The image's sides are not multiples of 4 (blocks cut at the edges).
 #[test]
 fn two_level_kernels_agree_bit_for_bit() {
     use tuvcast::{BvhKernel, RayCasterOptions, Renderer, UploadOptions};
     let (_, layout) = procedural(1.0).remove(1);
     let scene = layout.scene().unwrap();
     let cam = layout.camera(W + 3, H + 1).unwrap();
-    let frames: Vec<Frame> = [BvhKernel::Quad, BvhKernel::Plain, BvhKernel::Subgroup]
+    let kernels = [
+        (BvhKernel::Quad, 4),
+        (BvhKernel::Plain, 4),
+        (BvhKernel::Subgroup, 4),
+        (BvhKernel::Packet, 4),
+        (BvhKernel::Packet, 2),
+        (BvhKernel::Packet, 1),
+    ];
+    let frames: Vec<Frame> = kernels
         .iter()
-        .map(|&k| {
-            let opts = RayCasterOptions::default().with_bvh_kernel(k);
+        .map(|&(k, side)| {
+            let opts = RayCasterOptions::default()
+                .with_bvh_kernel(k)
+                .with_packet_side(side);
             let mut r = Renderer::new(opts)
                 .unwrap()
                 .with_upload_options(UploadOptions::with_accel(Accel::TwoLevel));

@@ -48,6 +48,9 @@ pub struct AccelArgs {
     /// for bit.
     #[arg(long, value_delimiter = ',', default_value = "quad", value_parser = parse_kernel)]
     pub kernels: Vec<BvhKernel>,
+    /// Block side of the `packet` kernel (1, 2 or 4).
+    #[arg(long, default_value_t = RayCasterOptions::default().packet_side)]
+    pub packet_side: u32,
     /// Also run wgpu's EXPERIMENTAL_RAY_QUERY (the driver's BVH) on each scene and compare
     /// it with tuvcast (src/cli/bench/rayquery.rs).
     #[arg(long)]
@@ -316,7 +319,10 @@ pub fn run(x: &AccelArgs) -> Result<()> {
         .with_bins(x.bins);
     let mut kernels: Vec<(BvhKernel, Renderer)> = Vec::new();
     for &k in &x.kernels {
-        let r = Renderer::new(RayCasterOptions::default().with_bvh_kernel(k))?.with_upload_options(
+        let opts = RayCasterOptions::default()
+            .with_bvh_kernel(k)
+            .with_packet_side(x.packet_side);
+        let r = Renderer::new(opts)?.with_upload_options(
             tuvcast::UploadOptions::with_accel(Accel::Bvh).with_bvh_build(config),
         );
         kernels.push((k, r));

@@ -520,14 +520,7 @@ fn two_level_pipelines(
         };
         let c = packet_constants(opts);
         Ok(TwoLevelPipelines {
-            first: compute_pipeline_with(
-                device,
-                "tuvcast cast tlas",
-                &source,
-                entry,
-                &entries,
-                &c,
-            ),
+            first: compute_pipeline_with(device, "tuvcast cast tlas", &source, entry, &entries, &c),
             resume: compute_pipeline(
                 device,
                 "tuvcast cast tlas resume",

@@ -68,9 +68,21 @@ struct PacketEntry {
     first: u32,
 }
 
+// The rays 0..count, in the block's row-major order (pixels outside the tile left out), the
+// `first` of each pushed node by stack entry, and (two levels) each ray's world ray while the
+// packet walks inside an instance. Apart from `Packet`, as private variables of their own:
+// llvmpipe moves a variable that is indexed at a non-constant index wholly to scratch
+// memory, where every access, a constant one too, is a per-lane gather; kept in the packet,
+// they took its scalar state there with them (measured: the 1x1 block ran at half the plain
+// kernel's speed).
+var<private> packet_lanes: array<Lane, PACKET_MAX>;
+var<private> packet_stack_first: array<u32, WALK_STACK>;
+var<private> packet_worlds: array<WorldRay, PACKET_MAX>;
+
+// The walk's state besides the rays (bvh_walk.wgsl's `Packet`): scalars only, so that it
+// stays in registers.
 struct Packet {
-    // The rays 0..count, in the block's row-major order (pixels outside the tile left out).
-    lanes: array<Lane, PACKET_MAX>,
+    // Rays in the block.
     count: u32,
     // The slab bounds of the rays in the space being walked, and (two levels, tlas_packet.wgsl)
     // of their world rays while inside an instance.
@@ -80,8 +92,6 @@ struct Packet {
     t_far: f32,
     // The first ray that may accept a hit in the node being walked.
     first: u32,
-    // The `first` of each pushed node, by stack entry.
-    stack_first: array<u32, WALK_STACK>,
     // `walk_inner` tests two children in a row and enters the preferred: the first child's
     // outcome is kept until the second comes (`pair`), then the near child's `first` becomes
     // the walk's and the far one's waits for `packet_push`. `single`: the next test is of a
@@ -94,8 +104,6 @@ struct Packet {
     work: u32,
     limit: u32,
     spent: bool,
-    // In two levels, each ray's world ray while the packet walks inside an instance.
-    worlds: array<WorldRay, PACKET_MAX>,
 }
 
 // Whether `worst` more iterations fit in the packet's budget (the caller then adds those it
@@ -110,10 +118,10 @@ fn packet_spend(p: ptr<function, Packet>, worst: u32) -> bool {
 
 // The bounds of rays 0..count in their current space.
 fn packet_frustum(p: ptr<function, Packet>) -> Frustum {
-    let l0 = (*p).lanes[0];
+    let l0 = packet_lanes[0];
     var f = Frustum(l0.r.origin, l0.r.origin, l0.r.inv_dir, l0.r.inv_dir, l0.r.pad_t, l0.t_scale, l0.t_scale);
     for (var j = 1u; j < (*p).count; j = j + 1u) {
-        let l = (*p).lanes[j];
+        let l = packet_lanes[j];
         f.o_lo = min(f.o_lo, l.r.origin);
         f.o_hi = max(f.o_hi, l.r.origin);
         f.inv_lo = min(f.inv_lo, l.r.inv_dir);
@@ -177,16 +185,16 @@ fn packet_test(p: ptr<function, Packet>, n: BvhNode, j0: u32) -> PacketEntry {
         return none;
     }
     (*p).work = (*p).work + 1u;
-    let e = lane_entry((*p).lanes[j0], n, true);
+    let e = lane_entry(packet_lanes[j0], n, true);
     if (e.hit) {
         return PacketEntry(e, j0);
     }
-    if (frustum_misses((*p).frustum, n, (*p).lanes[j0].t_min, (*p).t_far)) {
+    if (frustum_misses((*p).frustum, n, packet_lanes[j0].t_min, (*p).t_far)) {
         return none;
     }
     for (var j = j0 + 1u; j < count; j = j + 1u) {
         (*p).work = (*p).work + 1u;
-        let ej = lane_entry((*p).lanes[j], n, true);
+        let ej = lane_entry(packet_lanes[j], n, true);
         if (ej.hit) {
             return PacketEntry(ej, j);
         }
@@ -220,11 +228,11 @@ fn packet_enters(p: ptr<function, Packet>, n: BvhNode) -> NodeEntry {
 }
 
 fn packet_push(p: ptr<function, Packet>, i: u32, e: NodeEntry) {
-    (*p).stack_first[i] = (*p).far_first;
+    packet_stack_first[i] = (*p).far_first;
 }
 
 fn packet_resumes(p: ptr<function, Packet>, node: u32, i: u32) -> bool {
-    let r = packet_test(p, load_node(node), (*p).stack_first[i]);
+    let r = packet_test(p, load_node(node), packet_stack_first[i]);
     if (r.e.hit) {
         (*p).first = r.first;
     }
@@ -245,18 +253,18 @@ fn packet_leaf(p: ptr<function, Packet>, first: u32, end: u32) {
         let b = load_pos(tri.y);
         let c = load_pos(tri.z);
         for (var j = j0; j < count; j = j + 1u) {
-            let l = (*p).lanes[j];
+            let l = packet_lanes[j];
             let h = intersect(l.o, l.d, k, a, b, c);
-            (*p).lanes[j].best = lane_keep(l, h, k, true);
+            packet_lanes[j].best = lane_keep(l, h, k, true);
         }
     }
     if (!packet_spend(p, count)) {
         return;
     }
     (*p).work = (*p).work + count;
-    var t_far = (*p).lanes[0].best.hit.t;
+    var t_far = packet_lanes[0].best.hit.t;
     for (var j = 1u; j < count; j = j + 1u) {
-        t_far = max(t_far, (*p).lanes[j].best.hit.t);
+        t_far = max(t_far, packet_lanes[j].best.hit.t);
     }
     (*p).t_far = t_far;
 }
@@ -284,8 +292,8 @@ fn cast_bvh_packet(@builtin(global_invocation_id) gid: vec3<u32>) {
         let g = block_pixel(q, j);
         if (in_tile(g)) {
             let px = params.tile_origin + g;
-            p.lanes[c] = lane(ray_origin(params, px), ray_dir(params, px), params.t_min, params.t_max, start);
-            p.worlds[c] = world_ray(p.lanes[c]);
+            packet_lanes[c] = lane(ray_origin(params, px), ray_dir(params, px), params.t_min, params.t_max, start);
+            packet_worlds[c] = world_ray(packet_lanes[c]);
             c = c + 1u;
         }
     }
@@ -308,7 +316,7 @@ fn cast_bvh_packet(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (in_tile(g)) {
             let px = params.tile_origin + g;
             let i = px.y * w + px.x;
-            hits[i] = p.lanes[c].best.hit;
+            hits[i] = packet_lanes[c].best.hit;
             first_pass_done(i, finished);
             c = c + 1u;
         }

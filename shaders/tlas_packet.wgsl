@@ -14,7 +14,7 @@ fn packet_enter_instance(p: ptr<function, Packet>, slot: u32) {
     }
     (*p).work = (*p).work + 1u + 2u * count;
     for (var j = 0u; j < count; j = j + 1u) {
-        (*p).lanes[j] = entered((*p).lanes[j], (*p).worlds[j], slot);
+        packet_lanes[j] = entered(packet_lanes[j], packet_worlds[j], slot);
     }
     (*p).frustum = packet_frustum(p);
 }
@@ -25,7 +25,7 @@ fn packet_leave_instance(p: ptr<function, Packet>) {
         (*p).work = (*p).work + count;
     }
     for (var j = 0u; j < count; j = j + 1u) {
-        (*p).lanes[j] = left((*p).lanes[j], (*p).worlds[j]);
+        packet_lanes[j] = left(packet_lanes[j], packet_worlds[j]);
     }
     (*p).frustum = (*p).world_frustum;
 }

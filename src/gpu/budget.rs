@@ -150,7 +150,7 @@ mod tests {
             assert!(budget as u64 + 1 < 65_535);
         }
         // The packet kernel's walk stays within the same per-lane bound.
-        assert!(PACKET_OVERSHOOT <= WALK_OVERSHOOT);
+        const { assert!(PACKET_OVERSHOOT <= WALK_OVERSHOOT) };
         assert!(walk_budget(DEFAULT_BVH_BUDGET, 16) > 3000);
         assert!(walk_budget(DEFAULT_BVH_BUDGET, 8) > 6000);
         for bad in [0, MIN_BVH_BUDGET - 1, MAX_BVH_BUDGET + 1] {

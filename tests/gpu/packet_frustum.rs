@@ -192,7 +192,10 @@ fn packet_frustum_never_skips_a_box_a_ray_takes() {
     let (mut culled, mut taken, mut widened) = (0, 0, 0);
     for (i, (v, (_, outside))) in got.iter().zip(&cases).enumerate() {
         let (miss, any) = (v[0] == 1, v[1] == 1);
-        assert!(!(miss && any), "case {i}: the frustum skips a box a ray takes");
+        assert!(
+            !(miss && any),
+            "case {i}: the frustum skips a box a ray takes"
+        );
         culled += miss as usize;
         taken += any as usize;
         widened += (any && *outside) as usize;
@@ -202,6 +205,9 @@ fn packet_frustum_never_skips_a_box_a_ray_takes() {
     let n = cases.len();
     assert!(culled > n / 10, "{culled} of {n} culled");
     assert!(taken > n / 10, "{taken} of {n} taken");
-    assert!(widened > n / 50, "{widened} of {n} taken through the widening");
+    assert!(
+        widened > n / 50,
+        "{widened} of {n} taken through the widening"
+    );
     eprintln!("{n} blocks: {culled} culled, {taken} taken, {widened} through the widening");
 }

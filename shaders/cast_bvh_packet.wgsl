@@ -72,9 +72,10 @@ struct PacketEntry {
 // `first` of each pushed node by stack entry, and (two levels) each ray's world ray while the
 // packet walks inside an instance. Apart from `Packet`, as private variables of their own:
 // llvmpipe moves a variable that is indexed at a non-constant index wholly to scratch
-// memory, where every access, a constant one too, is a per-lane gather; kept in the packet,
-// they took its scalar state there with them (measured: the 1x1 block ran at half the plain
-// kernel's speed).
+// memory, where every access is a per-lane gather, so kept in the packet they would take its
+// scalar state there with them. The rays' own reads stay gathers (they are indexed from the
+// first active ray on): on llvmpipe that is what this kernel costs over the quad, whose loops
+// of four run at constant indices (docs/accel.md).
 var<private> packet_lanes: array<Lane, PACKET_MAX>;
 var<private> packet_stack_first: array<u32, WALK_STACK>;
 var<private> packet_worlds: array<WorldRay, PACKET_MAX>;

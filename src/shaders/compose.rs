@@ -103,27 +103,25 @@ pub fn tlas_module(method: impl Into<Intersector>) -> String {
 /// The two-level cast module with the 2x2-quad walk (entry point `cast_bvh_quad`): the quad's
 /// packet over `tlas_walk.wgsl`, with `tlas_quad.wgsl`'s instance hooks.
 pub fn tlas_quad_module(method: impl Into<Intersector>) -> String {
-    let parts = [
-        TLAS_BINDINGS,
-        TLAS_WALK,
-        WALK_INNER,
-        BVH_WALK_LOCAL,
-        CAST_BVH_QUAD,
-        TLAS_QUAD,
-    ];
-    compose_parts(method, &[&BVH_COMMON[..], &parts].concat())
+    tlas_packet_walk(method, CAST_BVH_QUAD, TLAS_QUAD)
 }
 
 /// The two-level cast module with the block walk (entry point `cast_bvh_packet`): the block's
 /// packet over `tlas_walk.wgsl`, with `tlas_packet.wgsl`'s instance hooks.
 pub fn tlas_packet_module(method: impl Into<Intersector>) -> String {
+    tlas_packet_walk(method, CAST_BVH_PACKET, TLAS_PACKET)
+}
+
+/// A two-level module whose entry point `entry` brings its own packet to `tlas_walk.wgsl`, with
+/// its instance hooks `hooks`.
+fn tlas_packet_walk(method: impl Into<Intersector>, entry: &str, hooks: &str) -> String {
     let parts = [
         TLAS_BINDINGS,
         TLAS_WALK,
         WALK_INNER,
         BVH_WALK_LOCAL,
-        CAST_BVH_PACKET,
-        TLAS_PACKET,
+        entry,
+        hooks,
     ];
     compose_parts(method, &[&BVH_COMMON[..], &parts].concat())
 }

@@ -11,14 +11,14 @@ fn parse(label: &str, src: &str) -> naga::Module {
 #[test]
 fn every_shader_module_validates() {
     let mut modules = tuvcast::shaders::all_modules();
-    // Twelve per-method modules for each method (four of them two-level), then resolve,
+    // Fourteen per-method modules for each method (five of them two-level), then resolve,
     // resume_arm and ray_query.
-    assert_eq!(modules.len(), 12 * tuvcast::Method::ALL.len() + 3);
-    // The lab's candidates for the default (shaders/lab/), twelve modules each.
+    assert_eq!(modules.len(), 14 * tuvcast::Method::ALL.len() + 3);
+    // The lab's candidates for the default (shaders/lab/), fourteen modules each.
     let candidates = tuvcast::lab::candidates::all_modules();
     assert_eq!(
         candidates.len(),
-        12 * tuvcast::lab::candidates::Candidate::ALL.len()
+        14 * tuvcast::lab::candidates::Candidate::ALL.len()
     );
     modules.extend(candidates);
     let mut labels: Vec<&str> = modules.iter().map(|(l, _)| l.as_str()).collect();
@@ -38,6 +38,7 @@ fn every_shader_module_validates() {
             // The two-level modules reuse the one-level entry points over their traversal.
             "cast_tlas" => &["cast_bvh"],
             "cast_tlas_quad" => &["cast_bvh_quad"],
+            "cast_tlas_packet" => &["cast_bvh_packet"],
             "cast_tlas_resume" => &["resume_bvh"],
             "cast_rays_tlas" => &["cast_rays_bvh", "resume_rays"],
             "resume_arm" => &["arm_resume"],
@@ -131,4 +132,42 @@ fn host_mirrors_match_wgsl_layout() {
             check(&parsed, mirror);
         }
     }
+}
+
+/// The packet kernel's block bound in the WGSL (`PACKET_MAX`, which sizes its arrays and
+/// its budget's overshoot) is the host's `PACKET_MAX_RAYS`, which the loop-budget argument
+/// (src/gpu/budget.rs) uses; and the block side's default fits it.
+#[test]
+fn packet_block_bound_matches_the_host() {
+    let src = tuvcast::shaders::bvh_packet_module(tuvcast::Method::Mt);
+    let module = parse("cast_bvh_packet", &src);
+    let value = |name: &str| -> u32 {
+        let init = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .map(|(_, c)| c.init)
+            .or_else(|| {
+                module
+                    .overrides
+                    .iter()
+                    .find(|(_, o)| o.name.as_deref() == Some(name))
+                    .and_then(|(_, o)| o.init)
+            })
+            .unwrap_or_else(|| panic!("no {name}"));
+        match module.global_expressions[init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v,
+            ref e => panic!("{name}: {e:?}"),
+        }
+    };
+    let max = value("PACKET_MAX");
+    assert_eq!(max, tuvcast::gpu::budget::PACKET_MAX_RAYS);
+    let side = value("PACKET_SIDE");
+    assert_eq!(side * side, max);
+    assert_eq!(
+        side,
+        tuvcast::RayCasterOptions::default().packet_side,
+        "the override's default is the host's"
+    );
+    assert_eq!(tuvcast::gpu::pass::PACKET_SIDES.iter().max(), Some(&side));
 }

@@ -15,6 +15,7 @@ mod golden_render;
 mod gpu_faults;
 mod gpu_reference;
 mod methods;
+mod packet_frustum;
 mod rays;
 mod real_accuracy;
 mod safety;

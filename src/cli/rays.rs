@@ -15,7 +15,7 @@ use anyhow::{bail, Context as _, Result};
 use clap::Args;
 use tuvcast::ids::SourceIds;
 use tuvcast::io::{self, AtomicSet, NpyData};
-use tuvcast::{Accel, Method, RayCasterOptions, RayDesc, Renderer, UploadOptions};
+use tuvcast::{Accel, Method, RayCasterOptions, RayDesc, RaySort, Renderer, UploadOptions};
 
 #[derive(Args, Debug, Clone)]
 pub struct RaysArgs {
@@ -38,12 +38,20 @@ pub struct RaysArgs {
     /// Acceleration, as for `tuvcast render` (none, bvh or flat, two-level, auto).
     #[arg(long, default_value = "auto", value_parser = super::render::parse_accel)]
     pub accel: Accel,
+    /// Reorder the rays before casting them (same answers): auto sorts when the batch's
+    /// neighbours are less alike than sorting would make them (docs/rays.md, "Speed").
+    #[arg(long, default_value = "auto", value_parser = parse_sort)]
+    pub sort: RaySort,
     /// t_min for (N, 6) input, in units of each ray's direction.
     #[arg(long, default_value_t = 0.0)]
     pub t_min: f32,
     /// t_max for (N, 6) input, in units of each ray's direction.
     #[arg(long, default_value_t = f32::INFINITY)]
     pub t_max: f32,
+}
+
+fn parse_sort(s: &str) -> Result<RaySort, String> {
+    RaySort::from_name(s).ok_or_else(|| format!("unknown sort {s:?}: auto, on or off"))
 }
 
 /// A file written next to `out`: `<stem>_<suffix>` (the stem of `out`, "hits" if it has none).
@@ -93,7 +101,9 @@ pub fn run(a: &RaysArgs) -> Result<()> {
     }
     let rays = read_rays(&a.rays, a.t_min, a.t_max)?;
     let (scene, _) = super::load_scene(Some(&a.scene), a.scene_index)?;
-    let mut renderer = Renderer::new(RayCasterOptions::default().with_method(a.method))?
+    let mut renderer = Renderer::new(RayCasterOptions::default()
+        .with_method(a.method)
+        .with_ray_sort(a.sort))?
         .with_upload_options(UploadOptions::with_accel(a.accel));
     let gpu = renderer.upload_scene(&scene)?;
     let res = renderer.cast_rays(&gpu, &rays)?;

@@ -109,7 +109,7 @@ fn parse_count(s: &str) -> Result<usize> {
 }
 
 /// The scene's geometry and the camera it is viewed with ("engine" is `engine`).
-fn scene(name: &str, engine: &Path, w: u32, h: u32) -> Result<(Geometry, Camera)> {
+pub(super) fn scene(name: &str, engine: &Path, w: u32, h: u32) -> Result<(Geometry, Camera)> {
     // As `bench kernel`: the object fills most of the view.
     let view = |g: Geometry| -> Result<(Geometry, Camera)> { Ok((g, object_camera(w, h)?)) };
     if let Some(n) = name.strip_prefix("sphere-") {

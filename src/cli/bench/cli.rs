@@ -51,6 +51,12 @@ pub struct CliArgs {
 /// The sphere as a one-node GLB.
 fn write_sphere(path: &Path, triangles: usize) -> Result<usize> {
     let g = tuvcast::procedural::uv_sphere_about(triangles);
+    write_glb(path, &g, "sphere")?;
+    Ok(g.triangle_count())
+}
+
+/// `g` as a one-node GLB whose node is called `name`.
+pub fn write_glb(path: &Path, g: &tuvcast::Geometry, name: &str) -> Result<()> {
     let mut w = GlbWriter::new();
     let pos: Vec<[f32; 3]> = g.positions.iter().map(|p| p.to_array()).collect();
     let p = w.positions(&pos);
@@ -58,15 +64,14 @@ fn write_sphere(path: &Path, triangles: usize) -> Result<usize> {
     let doc = json!({
         "scene": 0,
         "scenes": [{ "nodes": [0] }],
-        "nodes": [{ "mesh": 0, "name": "sphere" }],
+        "nodes": [{ "mesh": 0, "name": name }],
         "meshes": [{ "primitives": [{ "attributes": { "POSITION": p }, "indices": i }] }],
     });
-    std::fs::write(path, w.finish(doc)).with_context(|| path.display().to_string())?;
-    Ok(g.triangle_count())
+    std::fs::write(path, w.finish(doc)).with_context(|| path.display().to_string())
 }
 
 /// Runs `cmd` to completion; its wall time in ms. A failure is an error with its stderr.
-fn timed(mut cmd: Command) -> Result<f64> {
+pub(super) fn timed(mut cmd: Command) -> Result<f64> {
     let t = Instant::now();
     let out = cmd.output().with_context(|| format!("{cmd:?}"))?;
     let ms = t.elapsed().as_secs_f64() * 1e3;
@@ -80,7 +85,7 @@ fn timed(mut cmd: Command) -> Result<f64> {
     Ok(ms)
 }
 
-fn read_json(path: &Path) -> Result<Value> {
+pub(super) fn read_json(path: &Path) -> Result<Value> {
     let text = std::fs::read_to_string(path).with_context(|| path.display().to_string())?;
     Ok(serde_json::from_str(&text)?)
 }

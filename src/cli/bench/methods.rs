@@ -167,41 +167,48 @@ pub(super) fn time_view(
     let wall = start.elapsed().as_secs_f64() * 1e3;
     let kernel = match qs {
         None => None,
-        Some(q) => {
-            let size = 8 * n as u64;
-            let resolve = device.create_buffer(&wgpu::BufferDescriptor {
-                label: None,
-                size,
-                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            let rb = device.create_buffer(&wgpu::BufferDescriptor {
-                label: None,
-                size,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let mut enc = device.create_command_encoder(&Default::default());
-            enc.resolve_query_set(&q, 0..n, &resolve, 0);
-            enc.copy_buffer_to_buffer(&resolve, 0, &rb, 0, size);
-            queue.submit([enc.finish()]);
-            let slice = rb.slice(..);
-            slice.map_async(wgpu::MapMode::Read, |_| {});
-            device.poll(wgpu::PollType::wait_indefinitely())?;
-            let v: Vec<u64> = bytemuck::pod_collect_to_vec(
-                &slice
-                    .get_mapped_range()
-                    .map_err(|e| anyhow::anyhow!("{e:?}"))?,
-            );
-            let period = queue.get_timestamp_period() as f64;
-            Some(
-                v.chunks(2)
-                    .map(|p| p[1].saturating_sub(p[0]) as f64 * period * 1e-6)
-                    .sum(),
-            )
-        }
+        Some(q) => Some(timestamp_ms(device, queue, &q, n)?),
     };
     Ok((kernel, wall))
+}
+
+/// The summed kernel time in ms of the `n / 2` (begin, end) timestamp pairs in `q`.
+pub(super) fn timestamp_ms(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    q: &wgpu::QuerySet,
+    n: u32,
+) -> Result<f64> {
+    let size = 8 * n as u64;
+    let resolve = device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size,
+        usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let rb = device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut enc = device.create_command_encoder(&Default::default());
+    enc.resolve_query_set(q, 0..n, &resolve, 0);
+    enc.copy_buffer_to_buffer(&resolve, 0, &rb, 0, size);
+    queue.submit([enc.finish()]);
+    let slice = rb.slice(..);
+    slice.map_async(wgpu::MapMode::Read, |_| {});
+    device.poll(wgpu::PollType::wait_indefinitely())?;
+    let v: Vec<u64> = bytemuck::pod_collect_to_vec(
+        &slice
+            .get_mapped_range()
+            .map_err(|e| anyhow::anyhow!("{e:?}"))?,
+    );
+    let period = queue.get_timestamp_period() as f64;
+    Ok(v
+        .chunks(2)
+            .map(|p| p[1].saturating_sub(p[0]) as f64 * period * 1e-6)
+        .sum())
 }
 
 pub fn run(a: &MethodsArgs) -> Result<()> {

@@ -32,6 +32,9 @@ pub struct RayCasterOptions {
     /// [`TWO_LEVEL_ROUND`](crate::gpu::budget::TWO_LEVEL_ROUND); see there): more rounds are
     /// recorded while rays are left. Lower it only to test the rounds.
     pub two_level_round: u32,
+    /// Whether ray batches cast from host slices ([`crate::Renderer::cast_rays`]) are
+    /// reordered before the upload (same answers; [`crate::gpu::rays::RaySort`]).
+    pub ray_sort: crate::gpu::rays::RaySort,
 }
 
 /// The BVH traversal kernels. All give bit-identical answers; they differ in speed. On Mesa 25
@@ -78,6 +81,7 @@ crate::builder::with_fields!(RayCasterOptions {
     with_bvh_kernel: bvh_kernel: BvhKernel,
     with_bvh_budget: bvh_budget: u32,
     with_two_level_round: two_level_round: u32,
+    with_ray_sort: ray_sort: crate::gpu::rays::RaySort,
 });
 
 impl RayCasterOptions {
@@ -116,6 +120,7 @@ impl Default for RayCasterOptions {
             bvh_kernel: BvhKernel::Quad,
             bvh_budget: crate::gpu::plan::DEFAULT_BVH_BUDGET,
             two_level_round: crate::gpu::budget::TWO_LEVEL_ROUND,
+            ray_sort: crate::gpu::rays::RaySort::Auto,
         }
     }
 }

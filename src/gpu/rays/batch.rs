@@ -252,7 +252,7 @@ impl RayBatch {
 
     /// Records one more round of the continuation.
     pub fn encode_continuation(&self, encoder: &mut wgpu::CommandEncoder) -> Result<()> {
-        self.encode_steps(encoder, true)
+        self.encode_steps(encoder, true, None)
     }
 
     /// Records a copy of the continuation's state for [`RayBatch::read_pending`].
@@ -276,12 +276,27 @@ impl RayBatch {
 
     /// Records the prepared batch's dispatches into `encoder`, in one compute pass.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder) -> Result<()> {
-        self.encode_steps(encoder, false)
+        self.encode_steps(encoder, false, None)
+    }
+
+    /// As [`RayBatch::encode`], with GPU timestamps written at the start and end of the pass
+    /// (for `tuvcast bench rays`' kernel times; needs `Features::TIMESTAMP_QUERY`).
+    pub fn encode_timed(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        timestamps: wgpu::ComputePassTimestampWrites,
+    ) -> Result<()> {
+        self.encode_steps(encoder, false, Some(timestamps))
     }
 
     /// The prepared steps, or with `continuation` only those from the first continuation on
     /// (the last arm has armed it already: see `Plan::continuation`).
-    fn encode_steps(&self, encoder: &mut wgpu::CommandEncoder, continuation: bool) -> Result<()> {
+    fn encode_steps(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        continuation: bool,
+        timestamp_writes: Option<wgpu::ComputePassTimestampWrites>,
+    ) -> Result<()> {
         let p = self.prepared.as_ref().ok_or_else(|| {
             Error::InvalidArgument("RayBatch::encode called before prepare".into())
         })?;
@@ -291,7 +306,7 @@ impl RayBatch {
         };
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("tuvcast rays"),
-            timestamp_writes: None,
+            timestamp_writes,
         });
         let pair = self.pair(p.two_level);
         let cast = if p.resume.is_some() {

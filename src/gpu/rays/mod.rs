@@ -66,9 +66,11 @@
 
 mod batch;
 mod slice;
+pub mod sort;
 
 pub use crate::layout::{RayDesc, RayHit, HIT_BYTES, RAY_BYTES, RAY_INVALID};
 pub use batch::RayBatch;
+pub use sort::RaySort;
 pub(crate) use slice::SliceCaster;
 
 use crate::error::Result;

@@ -2,7 +2,7 @@
 //! casts rays from a slice through a [`RayBatch`] and its own upload, hits and readback
 //! buffers.
 
-use super::{RayBatch, RayDesc, RayHit, RayResults, RAY_BYTES};
+use super::{sort, RayBatch, RayDesc, RayHit, RayResults, RAY_BYTES};
 use crate::error::Result;
 use crate::gpu::kit::{read_pod, scoped, Scratch};
 use crate::gpu::pass::RayCasterOptions;
@@ -32,9 +32,30 @@ impl SliceCaster {
         self.batch.scratch_bytes() + self.rays.bytes() + self.hits.bytes() + self.readback.bytes()
     }
 
+    /// Casts `rays`, reordered first as the options' [`RaySort`](super::RaySort) says
+    /// ([`sort::cast_order`]), and returns the hits in the caller's order.
+    pub(crate) fn cast(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &GpuScene,
+        rays: &[RayDesc],
+        tests_per_submit: u64,
+    ) -> Result<RayResults> {
+        let Some(order) = sort::cast_order(rays, self.batch.options().ray_sort) else {
+            return self.cast_in_order(device, queue, scene, rays, tests_per_submit);
+        };
+        let sorted = sort::gather(rays, &order);
+        let res = self.cast_in_order(device, queue, scene, &sorted, tests_per_submit)?;
+        Ok(RayResults {
+            hits: sort::scatter(&res.hits, &order),
+            invalid_rays: res.invalid_rays,
+        })
+    }
+
     /// Casts `rays` in host batches that fit one storage binding, submitting and waiting per
     /// batch, with at most `tests_per_submit` ray–triangle tests per submission.
-    pub(crate) fn cast(
+    fn cast_in_order(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,

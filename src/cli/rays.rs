@@ -101,10 +101,12 @@ pub fn run(a: &RaysArgs) -> Result<()> {
     }
     let rays = read_rays(&a.rays, a.t_min, a.t_max)?;
     let (scene, _) = super::load_scene(Some(&a.scene), a.scene_index)?;
-    let mut renderer = Renderer::new(RayCasterOptions::default()
-        .with_method(a.method)
-        .with_ray_sort(a.sort))?
-        .with_upload_options(UploadOptions::with_accel(a.accel));
+    let mut renderer = Renderer::new(
+        RayCasterOptions::default()
+            .with_method(a.method)
+            .with_ray_sort(a.sort),
+    )?
+    .with_upload_options(UploadOptions::with_accel(a.accel));
     let gpu = renderer.upload_scene(&scene)?;
     let res = renderer.cast_rays(&gpu, &rays)?;
 

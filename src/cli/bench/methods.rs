@@ -205,9 +205,8 @@ pub(super) fn timestamp_ms(
             .map_err(|e| anyhow::anyhow!("{e:?}"))?,
     );
     let period = queue.get_timestamp_period() as f64;
-    Ok(v
-        .chunks(2)
-            .map(|p| p[1].saturating_sub(p[0]) as f64 * period * 1e-6)
+    Ok(v.chunks(2)
+        .map(|p| p[1].saturating_sub(p[0]) as f64 * period * 1e-6)
         .sum())
 }
 

@@ -1,6 +1,6 @@
 //! `tuvcast bench`: throughput and accuracy measurements, one subcommand per suite, each with
 //! its own flags: `kernel` (the default when no suite is named), `methods`, `candidates`,
-//! `accel`, `crossover`, `instancing` and `cli`; `peer-scene` writes a scene for scripts/peers/; `tables` re-renders every generated table in README.md and docs/
+//! `accel`, `crossover`, `instancing`, `cli` and `rays`; `peer-scene` writes a scene for scripts/peers/; `tables` re-renders every generated table in README.md and docs/
 //! from the committed JSON ([`docs_tables`]).
 //! `--suite NAME` still works as a hidden alias for the subcommand (see [`suite_alias`]).
 
@@ -27,6 +27,9 @@ pub mod kernel;
 pub mod methods;
 pub mod peer_scene;
 pub mod rayquery;
+pub mod rays_kernel;
+pub mod rays_suite;
+pub mod rays_table;
 pub mod real;
 pub mod regions;
 pub mod tables;
@@ -83,6 +86,10 @@ pub enum Suite {
     /// Two levels against the flattened BVH (speed side by side, the crossover for `auto`),
     /// the top-level update and memory, for docs/instancing.md (issue 12).
     Instancing(instancing::InstancingArgs),
+    /// Incoherent rays through the whole `tuvcast rays` process (sorted and in order) against
+    /// a numpy + Embree script (--python), plus the kernel's rate from GPU timestamps; writes
+    /// docs/rays.json and the "Speed" tables in docs/rays.md.
+    Rays(rays_suite::RaysBenchArgs),
 }
 
 /// The view every suite renders, and how often.
@@ -111,6 +118,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         Some(Suite::PeerScene(x)) => peer_scene::run(x),
         Some(Suite::Instancing(x)) => instancing::run(x),
         Some(Suite::Cli(x)) => cli::run(x),
+        Some(Suite::Rays(x)) => rays_suite::run(x),
     }
 }
 

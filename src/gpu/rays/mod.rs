@@ -70,8 +70,8 @@ pub mod sort;
 
 pub use crate::layout::{RayDesc, RayHit, HIT_BYTES, RAY_BYTES, RAY_INVALID};
 pub use batch::RayBatch;
-pub use sort::RaySort;
 pub(crate) use slice::SliceCaster;
+pub use sort::RaySort;
 
 use crate::error::Result;
 

@@ -201,7 +201,7 @@ mod tests {
     fn spread_interleaves_every_sixth_bit() {
         assert_eq!(spread6(0b1011), 1 | 1 << 6 | 1 << 18);
         assert_eq!(spread6(1023).count_ones(), 10);
-        assert!(KEY_BITS < 64);
+        const { assert!(KEY_BITS < 64) };
     }
 
     #[test]

@@ -16,6 +16,7 @@ mod gpu_faults;
 mod gpu_reference;
 mod methods;
 mod rays;
+mod rays_sort;
 mod real_accuracy;
 mod safety;
 mod scale_sweep;

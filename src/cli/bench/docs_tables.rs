@@ -188,6 +188,13 @@ pub fn all() -> Vec<Region> {
         region("instancing_memory", "docs/instancing.md", INSTANCING, |_, v| instancing_docs::memory(&v[0]), INSTANCING_CMD),
         prose("rays_open3d", "docs/rays.md"),
         prose("rays_buffers", "docs/rays.md"),
+        region(
+            "rays_speed",
+            "docs/rays.md",
+            &["docs/rays.json"],
+            |_, v| Ok(super::rays_table::markdown(&v[0])),
+            "`tuvcast bench rays --repeat 3 --python target/peers/bin/python --out docs`",
+        ),
     ]
 }
 

@@ -109,11 +109,12 @@ pub fn two_count_rate(small: (u64, f64), large: (u64, f64)) -> Option<f64> {
 
 /// The share of rays whose triangle ids agree in two `_ids.npy` files.
 fn id_agreement(a: &Path, b: &Path) -> Result<f64> {
+    // 1-D, which `tuvcast::io::read_npy` (images) does not take.
     let read = |p: &Path| -> Result<Vec<u32>> {
-        match tuvcast::io::read_npy(p)?.data {
-            tuvcast::io::NpyData::U32(v) => Ok(v),
-            _ => bail!("{}: not uint32", p.display()),
-        }
+        let bytes = std::fs::read(p).with_context(|| p.display().to_string())?;
+        let npy = npyz::NpyFile::new(&bytes[..]).with_context(|| p.display().to_string())?;
+        npy.into_vec::<u32>()
+            .with_context(|| p.display().to_string())
     };
     let (x, y) = (read(a)?, read(b)?);
     if x.len() != y.len() {

@@ -70,6 +70,23 @@ pub fn write_glb(path: &Path, g: &tuvcast::Geometry, name: &str) -> Result<()> {
     std::fs::write(path, w.finish(doc)).with_context(|| path.display().to_string())
 }
 
+/// Whether `python` can run the peer scripts (embreex, numpy, trimesh); else why not.
+pub(super) fn peer_note(python: Option<&Path>) -> Option<String> {
+    let Some(p) = python else {
+        return Some("no --python given: Embree not timed".into());
+    };
+    let probe = Command::new(p)
+        .args(["-c", "import embreex, numpy, trimesh"])
+        .output();
+    match probe {
+        Ok(o) if o.status.success() => None,
+        _ => Some(format!(
+            "{} cannot import embreex, numpy and trimesh: Embree not timed",
+            p.display()
+        )),
+    }
+}
+
 /// Runs `cmd` to completion; its wall time in ms. A failure is an error with its stderr.
 pub(super) fn timed(mut cmd: Command) -> Result<f64> {
     let t = Instant::now();
@@ -195,21 +212,7 @@ pub fn run(a: &CliArgs) -> Result<()> {
     let triangles = write_sphere(&glb, a.triangles as usize)?;
     let exe = std::env::current_exe()?;
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/peers/embree_render.py");
-    let peer_note = match &a.python {
-        None => Some("no --python given: Embree not timed".to_string()),
-        Some(p) => {
-            let probe = Command::new(p)
-                .args(["-c", "import embreex, numpy, trimesh"])
-                .output();
-            match probe {
-                Ok(o) if o.status.success() => None,
-                _ => Some(format!(
-                    "{} cannot import embreex, numpy and trimesh: Embree not timed",
-                    p.display()
-                )),
-            }
-        }
-    };
+    let peer_note = peer_note(a.python.as_deref());
     if let Some(n) = &peer_note {
         eprintln!("bench cli: {n}");
     }
@@ -299,13 +302,8 @@ pub fn run(a: &CliArgs) -> Result<()> {
         "write_share_at_largest": write_share,
         "mask_agreement_at_largest": agreement,
     });
-    println!("{}", super::cli_table::markdown(&v));
-    if let Some(out) = &a.out {
-        std::fs::create_dir_all(out)?;
-        super::write_json(&out.join("cli.json"), &v)?;
-        println!("wrote {}", out.join("cli.json").display());
-    }
-    Ok(())
+    let table = super::cli_table::markdown(&v);
+    super::emit(&v, &table, a.out.as_deref(), "cli.json")
 }
 
 #[cfg(test)]

@@ -172,6 +172,17 @@ pub fn command_line() -> String {
         .join(" ")
 }
 
+/// Prints a suite's `table`, and with `out` writes `v` to `out/file` ([`write_json`]).
+pub fn emit(v: &serde_json::Value, table: &str, out: Option<&Path>, file: &str) -> Result<()> {
+    println!("{table}");
+    if let Some(out) = out {
+        std::fs::create_dir_all(out)?;
+        write_json(&out.join(file), v)?;
+        println!("wrote {}", out.join(file).display());
+    }
+    Ok(())
+}
+
 /// Writes `v` as pretty JSON to `path`, then re-renders the generated regions in the docs
 /// that read it, where `path` is one of their committed sources ([`docs_tables::refresh`]).
 pub fn write_json(path: &Path, v: &serde_json::Value) -> Result<()> {

@@ -21,7 +21,7 @@ use tuvcast::gpu::context::GpuContext;
 use tuvcast::procedural::SplitMix64;
 use tuvcast::{Accel, Geometry, GpuScene, Method, RayDesc, UploadOptions};
 
-use super::cli::{read_json, timed, write_glb};
+use super::cli::{peer_note, read_json, timed, write_glb};
 use super::median;
 
 #[derive(Args, Debug)]
@@ -82,23 +82,6 @@ fn write_rays(path: &Path, rays: &[RayDesc]) -> Result<()> {
         .collect();
     let bytes = tuvcast::io::encode_npy(&[rays.len(), 6], &flat)?;
     std::fs::write(path, bytes).with_context(|| path.display().to_string())
-}
-
-/// Whether `python` can run the peer; else why not.
-fn peer_note(python: Option<&Path>) -> Option<String> {
-    let Some(p) = python else {
-        return Some("no --python given: Embree not timed".into());
-    };
-    let probe = Command::new(p)
-        .args(["-c", "import embreex, numpy, trimesh"])
-        .output();
-    match probe {
-        Ok(o) if o.status.success() => None,
-        _ => Some(format!(
-            "{} cannot import embreex, numpy and trimesh: Embree not timed",
-            p.display()
-        )),
-    }
 }
 
 /// The rate in Mrays/s from two (rays, median ms) points: extra rays over extra time.
@@ -313,25 +296,18 @@ pub fn run(a: &RaysBenchArgs) -> Result<()> {
         "scenes": scenes,
         "embree_note": note,
     });
-    println!("{}", super::rays_table::markdown(&v));
-    if let Some(out) = &a.out {
-        std::fs::create_dir_all(out)?;
-        super::write_json(&out.join("rays.json"), &v)?;
-        println!("wrote {}", out.join("rays.json").display());
-    }
-    Ok(())
+    // The table from the JSON, as `bench tables` renders it from docs/rays.json.
+    super::emit(
+        &v,
+        &super::rays_table::markdown(&v),
+        a.out.as_deref(),
+        "rays.json",
+    )
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_rate_is_extra_rays_over_extra_time() {
-        let r = two_count_rate((500_000, 3000.0), (2_000_000, 6000.0)).unwrap();
-        assert!((r - 1.5e6 / 3000.0 / 1e3).abs() < 1e-12);
-        assert_eq!(two_count_rate((1, 10.0), (2, 10.0)), None);
-    }
 
     #[test]
     fn rays_start_in_the_box_with_unit_directions_and_repeat() {
@@ -345,5 +321,12 @@ mod tests {
             let d = glam::Vec3::from(r.dir);
             assert!((d.length() - 1.0).abs() < 1e-5);
         }
+    }
+
+    #[test]
+    fn a_two_count_rate_cancels_the_fixed_cost() {
+        let r = two_count_rate((500_000, 3000.0), (2_000_000, 6000.0)).unwrap();
+        assert!((r - 1.5e6 / 3000.0 / 1e3).abs() < 1e-12);
+        assert_eq!(two_count_rate((1, 10.0), (2, 10.0)), None);
     }
 }

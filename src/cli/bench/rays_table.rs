@@ -80,7 +80,7 @@ pub fn markdown(v: &Value) -> String {
     if let Some(n) = v["embree_note"].as_str() {
         s += &format!(" ({n}.)");
     }
-    s += "\n\n| scene | batch | rays | kernel in order (Mrays/s) | sorted (Mrays/s) | sorted speed-up | sort on the host (ms) | coherence (bits) | log2 n | `auto` |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n";
+    s += "\n\n| scene | batch | rays | kernel in order (Mrays/s) | sorted (Mrays/s) | sorted speed-up | host: keys, sort, gather (ms) | coherence (bits) | log2 n | `auto` |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n";
     let mut any = false;
     for sc in v["scenes"].as_array().into_iter().flatten() {
         for k in sc["kernel"].as_array().into_iter().flatten() {

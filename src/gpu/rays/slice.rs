@@ -32,8 +32,10 @@ impl SliceCaster {
         self.batch.scratch_bytes() + self.rays.bytes() + self.hits.bytes() + self.readback.bytes()
     }
 
-    /// Casts `rays`, reordered first as the options' [`RaySort`](super::RaySort) says
-    /// ([`sort::cast_order`]), and returns the hits in the caller's order.
+    /// Casts `rays` in host batches that fit one storage binding, submitting and waiting per
+    /// batch, with at most `tests_per_submit` ray–triangle tests per submission; reordered
+    /// first as the options' [`RaySort`](super::RaySort) says ([`sort::cast_order`]), the hits
+    /// returned in the caller's order.
     pub(crate) fn cast(
         &mut self,
         device: &wgpu::Device,
@@ -42,27 +44,9 @@ impl SliceCaster {
         rays: &[RayDesc],
         tests_per_submit: u64,
     ) -> Result<RayResults> {
-        let Some(order) = sort::cast_order(rays, self.batch.options().ray_sort) else {
-            return self.cast_in_order(device, queue, scene, rays, tests_per_submit);
-        };
-        let sorted = sort::gather(rays, &order);
-        let res = self.cast_in_order(device, queue, scene, &sorted, tests_per_submit)?;
-        Ok(RayResults {
-            hits: sort::scatter(&res.hits, &order),
-            invalid_rays: res.invalid_rays,
-        })
-    }
-
-    /// Casts `rays` in host batches that fit one storage binding, submitting and waiting per
-    /// batch, with at most `tests_per_submit` ray–triangle tests per submission.
-    fn cast_in_order(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        scene: &GpuScene,
-        rays: &[RayDesc],
-        tests_per_submit: u64,
-    ) -> Result<RayResults> {
+        let order = sort::cast_order(rays, self.batch.options().ray_sort);
+        let sorted = order.as_ref().map(|o| sort::gather(rays, o));
+        let rays = sorted.as_deref().unwrap_or(rays);
         let max_binding = device.limits().max_storage_buffer_binding_size;
         // Rays per host batch: one binding's worth, and at most 1 Mi rays (32 MiB per buffer).
         let per_batch = (max_binding / RAY_BYTES).clamp(1, 1 << 20) as usize;
@@ -106,6 +90,9 @@ impl SliceCaster {
             Ok(())
         })?;
         let invalid_rays = hits.iter().filter(|h| h.is_invalid()).count();
+        if let Some(o) = &order {
+            hits = sort::scatter(&hits, o);
+        }
         Ok(RayResults { hits, invalid_rays })
     }
 }

@@ -10,7 +10,7 @@ pub mod targets;
 
 pub use crate::gpu::plan::{Plan, BVH_TESTS_PER_RAY};
 pub use caster::RayCaster;
-pub use options::{BvhKernel, DepthKind, RayCasterOptions, RenderOptions};
+pub use options::{BvhKernel, DepthKind, RayCasterOptions, RaySort, RenderOptions};
 pub use targets::{
     create_instance_target, create_targets, Targets, BARY_FORMAT, DEPTH_FORMAT, IDS_FORMAT,
     INSTANCE_FORMAT,

@@ -33,8 +33,8 @@ pub struct RayCasterOptions {
     /// recorded while rays are left. Lower it only to test the rounds.
     pub two_level_round: u32,
     /// Whether ray batches cast from host slices ([`crate::Renderer::cast_rays`]) are
-    /// reordered before the upload (same answers; [`crate::gpu::rays::RaySort`]).
-    pub ray_sort: crate::gpu::rays::RaySort,
+    /// reordered before the upload (same answers; [`RaySort`]).
+    pub ray_sort: RaySort,
 }
 
 /// The BVH traversal kernels. All give bit-identical answers; they differ in speed. On Mesa 25
@@ -81,7 +81,7 @@ crate::builder::with_fields!(RayCasterOptions {
     with_bvh_kernel: bvh_kernel: BvhKernel,
     with_bvh_budget: bvh_budget: u32,
     with_two_level_round: two_level_round: u32,
-    with_ray_sort: ray_sort: crate::gpu::rays::RaySort,
+    with_ray_sort: ray_sort: RaySort,
 });
 
 impl RayCasterOptions {
@@ -120,8 +120,37 @@ impl Default for RayCasterOptions {
             bvh_kernel: BvhKernel::Quad,
             bvh_budget: crate::gpu::plan::DEFAULT_BVH_BUDGET,
             two_level_round: crate::gpu::budget::TWO_LEVEL_ROUND,
-            ray_sort: crate::gpu::rays::RaySort::Auto,
+            ray_sort: RaySort::Auto,
         }
+    }
+}
+
+/// Whether a host ray batch is reordered before it is cast (the answers are the same).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
+pub enum RaySort {
+    /// Sort when the batch's neighbours are less alike than sorting would make them (the
+    /// module docs' rule).
+    #[default]
+    Auto,
+    /// Always sort.
+    On,
+    /// Never sort: cast in the caller's order.
+    Off,
+}
+
+impl RaySort {
+    pub const ALL: &'static [RaySort] = &[RaySort::Auto, RaySort::On, RaySort::Off];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            RaySort::Auto => "auto",
+            RaySort::On => "on",
+            RaySort::Off => "off",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<RaySort> {
+        RaySort::ALL.iter().copied().find(|k| k.name() == s)
     }
 }
 

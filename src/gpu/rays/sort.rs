@@ -20,35 +20,7 @@
 use rayon::prelude::*;
 
 use super::RayDesc;
-
-/// Whether a host ray batch is reordered before it is cast (the answers are the same).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
-pub enum RaySort {
-    /// Sort when the batch's neighbours are less alike than sorting would make them (the
-    /// module docs' rule).
-    #[default]
-    Auto,
-    /// Always sort.
-    On,
-    /// Never sort: cast in the caller's order.
-    Off,
-}
-
-impl RaySort {
-    pub const ALL: &'static [RaySort] = &[RaySort::Auto, RaySort::On, RaySort::Off];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            RaySort::Auto => "auto",
-            RaySort::On => "on",
-            RaySort::Off => "off",
-        }
-    }
-
-    pub fn from_name(s: &str) -> Option<RaySort> {
-        RaySort::ALL.iter().copied().find(|k| k.name() == s)
-    }
-}
+pub use crate::gpu::pass::RaySort;
 
 /// Bits per coordinate of the Morton code: 6 coordinates × 10 bits + 3 octant bits = 63.
 const BITS: u32 = 10;

@@ -17,6 +17,7 @@ mod gpu_reference;
 mod methods;
 mod packet_frustum;
 mod rays;
+mod rays_sort;
 mod real_accuracy;
 mod safety;
 mod scale_sweep;

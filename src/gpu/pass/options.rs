@@ -36,6 +36,9 @@ pub struct RayCasterOptions {
     /// [`TWO_LEVEL_ROUND`](crate::gpu::budget::TWO_LEVEL_ROUND); see there): more rounds are
     /// recorded while rays are left. Lower it only to test the rounds.
     pub two_level_round: u32,
+    /// Whether ray batches cast from host slices ([`crate::Renderer::cast_rays`]) are
+    /// reordered before the upload (same answers; [`RaySort`]).
+    pub ray_sort: RaySort,
 }
 
 /// The BVH traversal kernels. All give bit-identical answers; they differ in speed. On Mesa 25
@@ -96,6 +99,7 @@ crate::builder::with_fields!(RayCasterOptions {
     with_bvh_budget: bvh_budget: u32,
     with_packet_side: packet_side: u32,
     with_two_level_round: two_level_round: u32,
+    with_ray_sort: ray_sort: RaySort,
 });
 
 impl RayCasterOptions {
@@ -141,7 +145,37 @@ impl Default for RayCasterOptions {
             bvh_budget: crate::gpu::plan::DEFAULT_BVH_BUDGET,
             packet_side: 4,
             two_level_round: crate::gpu::budget::TWO_LEVEL_ROUND,
+            ray_sort: RaySort::Auto,
         }
+    }
+}
+
+/// Whether a host ray batch is reordered before it is cast (the answers are the same).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
+pub enum RaySort {
+    /// Sort when the batch's neighbours are less alike than sorting would make them (the
+    /// module docs' rule).
+    #[default]
+    Auto,
+    /// Always sort.
+    On,
+    /// Never sort: cast in the caller's order.
+    Off,
+}
+
+impl RaySort {
+    pub const ALL: &'static [RaySort] = &[RaySort::Auto, RaySort::On, RaySort::Off];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            RaySort::Auto => "auto",
+            RaySort::On => "on",
+            RaySort::Off => "off",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<RaySort> {
+        RaySort::ALL.iter().copied().find(|k| k.name() == s)
     }
 }
 

@@ -66,10 +66,12 @@
 
 mod batch;
 mod slice;
+pub mod sort;
 
 pub use crate::layout::{RayDesc, RayHit, HIT_BYTES, RAY_BYTES, RAY_INVALID};
 pub use batch::RayBatch;
 pub(crate) use slice::SliceCaster;
+pub use sort::RaySort;
 
 use crate::error::Result;
 

@@ -2,7 +2,7 @@
 //! casts rays from a slice through a [`RayBatch`] and its own upload, hits and readback
 //! buffers.
 
-use super::{RayBatch, RayDesc, RayHit, RayResults, RAY_BYTES};
+use super::{sort, RayBatch, RayDesc, RayHit, RayResults, RAY_BYTES};
 use crate::error::Result;
 use crate::gpu::kit::{read_pod, scoped, Scratch};
 use crate::gpu::pass::RayCasterOptions;
@@ -33,7 +33,9 @@ impl SliceCaster {
     }
 
     /// Casts `rays` in host batches that fit one storage binding, submitting and waiting per
-    /// batch, with at most `tests_per_submit` ray–triangle tests per submission.
+    /// batch, with at most `tests_per_submit` ray–triangle tests per submission; reordered
+    /// first as the options' [`RaySort`](super::RaySort) says ([`sort::cast_order`]), the hits
+    /// returned in the caller's order.
     pub(crate) fn cast(
         &mut self,
         device: &wgpu::Device,
@@ -42,6 +44,9 @@ impl SliceCaster {
         rays: &[RayDesc],
         tests_per_submit: u64,
     ) -> Result<RayResults> {
+        let order = sort::cast_order(rays, self.batch.options().ray_sort);
+        let sorted = order.as_ref().map(|o| sort::gather(rays, o));
+        let rays = sorted.as_deref().unwrap_or(rays);
         let max_binding = device.limits().max_storage_buffer_binding_size;
         // Rays per host batch: one binding's worth, and at most 1 Mi rays (32 MiB per buffer).
         let per_batch = (max_binding / RAY_BYTES).clamp(1, 1 << 20) as usize;
@@ -85,6 +90,9 @@ impl SliceCaster {
             Ok(())
         })?;
         let invalid_rays = hits.iter().filter(|h| h.is_invalid()).count();
+        if let Some(o) = &order {
+            hits = sort::scatter(&hits, o);
+        }
         Ok(RayResults { hits, invalid_rays })
     }
 }

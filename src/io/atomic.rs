@@ -150,10 +150,23 @@ impl AtomicSet {
             }
             check_target(target)?;
         }
-        let written: Vec<Result<Pending>> = files
-            .into_par_iter()
-            .map(|(target, write)| write_temp(&target, write).map(|temp| Pending { target, temp }))
-            .collect();
+        let one = |(target, write): (PathBuf, F)| {
+            write_temp(&target, write).map(|temp| Pending { target, temp })
+        };
+        let written: Vec<Result<Pending>> = if std::env::var_os("EXP_RAYON").is_some() {
+            files.into_par_iter().map(one).collect()
+        } else {
+            std::thread::scope(|s| {
+                let handles: Vec<_> = files
+                    .into_iter()
+                    .map(|f| s.spawn(move || one(f)))
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+                    .collect()
+            })
+        };
         let written = written.into_iter().collect::<Result<Vec<_>>>()?;
         self.pending.extend(written);
         Ok(())

@@ -1,13 +1,14 @@
 //! A [`Frame`] as the standard files of a render folder: what each file holds, encoding them, and
 //! writing them all at once.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use super::exr::encode_exr;
 use super::files::*;
-use super::npy::{read_npy, NpyArray, NpyData};
-use super::png::{encode_png_luma16, encode_png_rgb16};
-use super::preview::{bary_preview, depth_preview, ids_preview};
+use super::npy::{read_npy, write_npy, NpyArray, NpyData};
+use super::png::write_png16;
+use super::preview::{bary_sample, id_sample, preview_rows, DepthRange};
 use super::render_files::write_render_files;
 use crate::error::{Error, Result};
 use crate::frame::{Frame, MISS_ID};
@@ -97,34 +98,79 @@ pub(super) fn check_lengths(
     )))
 }
 
-/// Encodes one of the [`STANDARD_FILES`] of `frame` (`meta` is used by `render.json` only).
+/// Encodes one of the [`STANDARD_FILES`] of `frame` (`meta` is used by `render.json` only):
+/// [`write_frame_file`] into memory.
 pub fn encode_frame_file(name: &str, frame: &Frame, meta: &serde_json::Value) -> Result<Vec<u8>> {
+    let mut buf = Vec::new();
+    write_frame_file(&mut buf, name, frame, meta)?;
+    Ok(buf)
+}
+
+/// Writes one of the [`STANDARD_FILES`] of `frame` to `w` (`meta` is used by `render.json`
+/// only). The NPY arrays go out from the frame's slices as they lie (no copy), the PNG
+/// previews row by row as they are drawn; only the EXR files are encoded into memory first
+/// (their offset table precedes the pixels). An error says only why (the caller names the file).
+pub fn write_frame_file(
+    w: &mut dyn Write,
+    name: &str,
+    frame: &Frame,
+    meta: &serde_json::Value,
+) -> Result<()> {
     check_frame(frame)?;
-    let (w, h) = (frame.width, frame.height);
+    let (width, height) = (frame.width, frame.height);
+    let hw = [height as usize, width as usize];
+    let cols = width as usize;
     match name {
-        T_NPY | Z_NPY | UV_NPY | IDS_NPY | MASK_NPY => {
-            frame_npy(name, frame).expect("an NPY file").encode()
-        }
-        DEPTH_EXR => encode_exr(w, h, &[("T", &frame.t), ("Z", &frame.z)]),
+        T_NPY => write_npy(w, &hw, &frame.t),
+        Z_NPY => write_npy(w, &hw, &frame.z),
+        UV_NPY => write_npy(w, &[hw[0], hw[1], 2], bytemuck::cast_slice::<_, f32>(&frame.uv)),
+        IDS_NPY => write_npy(w, &hw, &frame.ids),
+        MASK_NPY => write_npy(w, &hw, &frame.mask()),
+        DEPTH_EXR => write_bytes(
+            w,
+            &encode_exr(width, height, &[("T", &frame.t), ("Z", &frame.z)])?,
+        ),
         BARY_EXR => {
             let u: Vec<f32> = frame.uv.iter().map(|p| p[0]).collect();
             let v: Vec<f32> = frame.uv.iter().map(|p| p[1]).collect();
-            encode_exr(w, h, &[("U", &u), ("V", &v)])
+            write_bytes(w, &encode_exr(width, height, &[("U", &u), ("V", &v)])?)
         }
-        DEPTH_PNG => encode_png_luma16(w, h, &depth_preview(frame)),
-        BARY_PNG => encode_png_rgb16(w, h, &bary_preview(frame)),
-        IDS_PNG => encode_png_rgb16(w, h, &ids_preview(frame)),
+        DEPTH_PNG => {
+            let r = DepthRange::of(frame);
+            let rows = preview_rows(cols, |i| r.sample(frame, i));
+            write_png16(w, width, height, 1, rows)
+        }
+        BARY_PNG => write_png16(
+            w,
+            width,
+            height,
+            3,
+            preview_rows(cols, |i| bary_sample(frame, i)),
+        ),
+        IDS_PNG => write_png16(
+            w,
+            width,
+            height,
+            3,
+            preview_rows(cols, |i| id_sample(frame.ids[i])),
+        ),
         RENDER_JSON => {
             let mut s = serde_json::to_vec_pretty(meta)
                 .map_err(|e| Error::InvalidArgument(format!("cannot encode render.json: {e}")))?;
             s.push(b'\n');
-            Ok(s)
+            write_bytes(w, &s)
         }
         other => Err(Error::InvalidArgument(format!(
             "{other:?} is not a standard output file (one of {})",
             STANDARD_FILES.join(", ")
         ))),
     }
+}
+
+/// Writes encoded bytes; an error says only why (the caller names the file).
+fn write_bytes(w: &mut dyn Write, bytes: &[u8]) -> Result<()> {
+    w.write_all(bytes)
+        .map_err(|e| Error::InvalidArgument(format!("cannot write: {e}")))
 }
 
 /// Writes the chosen [`STANDARD_FILES`] of `frame` into `dir` (created if needed) as one
@@ -155,7 +201,7 @@ pub fn write_frame(dir: &Path, frame: &Frame, meta: &serde_json::Value) -> Resul
 mod tests {
     use super::*;
     use crate::io::atomic::file_names;
-    use crate::io::preview::{id_colour, DEPTH_PREVIEW_FAR};
+    use crate::io::preview::{bary_preview, depth_preview, id_colour, ids_preview, DEPTH_PREVIEW_FAR};
     use crate::io::{decode_exr, decode_npy, decode_png, read_exr, read_npy, read_png, NpyData};
     use std::fs;
 

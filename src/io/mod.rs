@@ -97,14 +97,18 @@ pub use files::{
     PRIMITIVE_TRIANGLE_IDS_NPY, RENDER_FILES, RENDER_JSON, SOURCE_ID_FILES, STANDARD_FILES, T_NPY,
     UV_NPY, Z_NPY,
 };
-pub use frame_files::{encode_frame_file, write_frame, write_frame_files};
+pub use frame_files::{encode_frame_file, write_frame, write_frame_file, write_frame_files};
 pub use npy::{decode_npy, encode_npy, read_npy, write_npy, NpyArray, NpyData, NpyElement};
 pub use outputs::{OutputGroup, Outputs, ALL_OUTPUTS, OUTPUT_GROUPS};
 pub use png::{
-    decode_png, encode_png_luma16, encode_png_rgb16, encode_png_rgb8, read_png, PngImage,
+    decode_png, encode_png_luma16, encode_png_rgb16, encode_png_rgb8, read_png, write_png16,
+    PngImage,
 };
 pub use preview::{
-    bary_preview, depth_preview, id_colour, id_preview, ids_preview, DEPTH_PREVIEW_FAR,
+    bary_preview, bary_sample, depth_preview, id_colour, id_preview, id_sample, ids_preview,
+    preview_rows, DepthRange, DEPTH_PREVIEW_FAR,
 };
 pub use render_files::{write_render, write_render_files};
-pub use source_id_files::{encode_source_id_file, source_id_columns, source_ids_npy};
+pub use source_id_files::{
+    encode_source_id_file, source_id_columns, source_ids_npy, write_source_id_file,
+};

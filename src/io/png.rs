@@ -1,5 +1,8 @@
-//! PNG images, 8- or 16-bit, written and read with the image crate.
+//! PNG images: the 16-bit previews streamed row by row with the png crate (no image-sized
+//! buffer: each row is drawn, byte-swapped to PNG's big-endian order and compressed as it
+//! comes), 8-bit images written and every PNG read with the image crate.
 
+use std::io::Write;
 use std::path::Path;
 
 use super::read::read_file;
@@ -7,49 +10,114 @@ use crate::error::{Error, Result};
 
 /// Encodes a 16-bit grey PNG (`data.len() == width * height`).
 pub fn encode_png_luma16(width: u32, height: u32, data: &[u16]) -> Result<Vec<u8>> {
-    encode::<image::Luma<u16>>(width, height, data)
+    encode_slice(width, height, 1, data)
 }
 
 /// Encodes a 16-bit RGB PNG from interleaved samples (`data.len() == 3 * width * height`).
 pub fn encode_png_rgb16(width: u32, height: u32, data: &[u16]) -> Result<Vec<u8>> {
-    encode::<image::Rgb<u16>>(width, height, data)
+    encode_slice(width, height, 3, data)
 }
 
-/// Encodes an 8-bit RGB PNG from interleaved samples (used for diff heat maps).
-pub fn encode_png_rgb8(width: u32, height: u32, data: &[u8]) -> Result<Vec<u8>> {
-    encode::<image::Rgb<u8>>(width, height, data)
-}
-
-/// Encodes interleaved samples of pixel type `P` with the image crate's PNG encoder.
-fn encode<P>(width: u32, height: u32, data: &[P::Subpixel]) -> Result<Vec<u8>>
-where
-    P: image::Pixel + image::PixelWithColorType,
-    [P::Subpixel]: image::EncodableLayout,
-{
-    let channels = usize::from(P::CHANNEL_COUNT);
-    let n = width as usize * height as usize * channels;
-    if width == 0 || height == 0 || data.len() != n {
+/// [`write_png16`] of samples already in memory, into a new buffer.
+fn encode_slice(width: u32, height: u32, channels: u8, data: &[u16]) -> Result<Vec<u8>> {
+    let row_len = width as usize * usize::from(channels);
+    let n = row_len * height as usize;
+    if data.len() != n {
         return Err(Error::InvalidArgument(format!(
             "PNG {width}×{height}×{channels} needs {n} samples, got {}",
             data.len()
         )));
     }
     let mut buf = Vec::new();
-    image::ImageBuffer::<P, &[P::Subpixel]>::from_raw(width, height, data)
-        .expect("length checked")
-        .write_with_encoder(fast_encoder(&mut buf))
-        .map_err(|e| Error::InvalidArgument(format!("cannot encode PNG: {e}")))?;
+    write_png16(&mut buf, width, height, channels, |y, row| {
+        row.copy_from_slice(&data[y * row_len..][..row_len])
+    })?;
     Ok(buf)
 }
 
-/// The PNG encoder of the previews: fast deflate (fdeflate) with adaptive filters, named here
-/// rather than left to the crate's default. On a 2048×1536 `bary.png` (this machine, one run)
-/// it took 67 ms for 7.8 MB; the default level took 802 ms for 3.2 MB, level 1 149 ms, and
-/// the fixed filters (Sub, Up, Paeth) were within 10 ms of adaptive. Previews are for people,
-/// so speed wins over size.
-fn fast_encoder<W: std::io::Write>(w: W) -> image::codecs::png::PngEncoder<W> {
-    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-    PngEncoder::new_with_quality(w, CompressionType::Fast, FilterType::Adaptive)
+/// Writes a 16-bit PNG of `channels` samples per pixel (1 grey, 3 RGB) to `w`, one row at a
+/// time: `row(y, samples)` fills row `y` (top-down) with its `width * channels` samples. Only
+/// one row of samples and one of bytes are held, so a preview costs no image-sized buffer
+/// (issue 13: the image crate copies the whole image to swap its bytes, then compresses it
+/// into memory before writing). The settings are [`PREVIEW_COMPRESSION`] and
+/// [`PREVIEW_FILTER`].
+pub fn write_png16(
+    w: &mut dyn Write,
+    width: u32,
+    height: u32,
+    channels: u8,
+    mut row: impl FnMut(usize, &mut [u16]),
+) -> Result<()> {
+    let colour = match channels {
+        1 => ::png::ColorType::Grayscale,
+        3 => ::png::ColorType::Rgb,
+        _ => {
+            return Err(Error::InvalidArgument(format!(
+                "a 16-bit PNG preview has 1 or 3 channels, not {channels}"
+            )))
+        }
+    };
+    if width == 0 || height == 0 {
+        return Err(Error::InvalidArgument(format!(
+            "PNG {width}×{height} has no pixels"
+        )));
+    }
+    let err = |e: ::png::EncodingError| Error::InvalidArgument(format!("cannot encode PNG: {e}"));
+    let mut enc = ::png::Encoder::new(w, width, height);
+    enc.set_color(colour);
+    enc.set_depth(::png::BitDepth::Sixteen);
+    enc.set_compression(PREVIEW_COMPRESSION);
+    enc.set_filter(PREVIEW_FILTER);
+    let mut writer = enc.write_header().map_err(err)?;
+    let mut stream = writer.stream_writer_with_size(IDAT_BYTES).map_err(err)?;
+    let row_len = width as usize * usize::from(channels);
+    let mut samples = vec![0u16; row_len];
+    let mut bytes = vec![0u8; 2 * row_len];
+    for y in 0..height as usize {
+        row(y, &mut samples);
+        for (b, s) in bytes.chunks_exact_mut(2).zip(&samples) {
+            b.copy_from_slice(&s.to_be_bytes());
+        }
+        stream
+            .write_all(&bytes)
+            .map_err(|e| Error::InvalidArgument(format!("cannot write PNG: {e}")))?;
+    }
+    stream.finish().map_err(err)?;
+    // The image end (IEND), with its error: a dropped writer would write it and drop the error.
+    writer.finish().map_err(err)
+}
+
+/// The previews' deflate: fdeflate, the fastest that still compresses. Measured on the
+/// 2048×1536 previews of the 1M sphere (`tuvcast bench cli`'s scene; this machine, best of 3):
+/// see docs/cli.md ("What to write").
+pub const PREVIEW_COMPRESSION: ::png::Compression = ::png::Compression::Fast;
+
+/// The previews' row filter (see [`PREVIEW_COMPRESSION`] for the measurement).
+pub const PREVIEW_FILTER: ::png::Filter = ::png::Filter::Adaptive;
+
+/// Bytes per IDAT chunk: large enough that the chunk headers and CRCs cost nothing, small
+/// enough that the chunk buffer is no image-sized allocation.
+const IDAT_BYTES: usize = 1 << 20;
+
+/// Encodes an 8-bit RGB PNG from interleaved samples (used for diff heat maps).
+pub fn encode_png_rgb8(width: u32, height: u32, data: &[u8]) -> Result<Vec<u8>> {
+    let n = width as usize * height as usize * 3;
+    if width == 0 || height == 0 || data.len() != n {
+        return Err(Error::InvalidArgument(format!(
+            "PNG {width}×{height}×3 needs {n} samples, got {}",
+            data.len()
+        )));
+    }
+    let mut buf = Vec::new();
+    image::ImageBuffer::<image::Rgb<u8>, &[u8]>::from_raw(width, height, data)
+        .expect("length checked")
+        .write_with_encoder(image::codecs::png::PngEncoder::new_with_quality(
+            &mut buf,
+            image::codecs::png::CompressionType::Fast,
+            image::codecs::png::FilterType::Adaptive,
+        ))
+        .map_err(|e| Error::InvalidArgument(format!("cannot encode PNG: {e}")))?;
+    Ok(buf)
 }
 
 /// A PNG image as 16-bit samples.

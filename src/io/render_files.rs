@@ -10,9 +10,8 @@ use std::path::{Path, PathBuf};
 
 use super::atomic::AtomicSet;
 use super::files::*;
-use super::frame_files::{check_frame, encode_frame_file};
-use super::npy::write_npy;
-use super::source_id_files::{check_ids, encode_source_id_file, source_id_columns};
+use super::frame_files::{check_frame, write_frame_file};
+use super::source_id_files::{check_ids, write_source_id_file};
 use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::ids::SourceIds;
@@ -20,50 +19,27 @@ use crate::ids::SourceIds;
 /// One file's writer: fills its temporary file.
 type Job<'a> = Box<dyn FnOnce(&mut dyn Write) -> Result<()> + Send + 'a>;
 
-/// The writer of file `name`. NPY arrays are written from the slices they live in (no copy);
-/// the other formats are encoded into memory first (their encoders want the whole image).
+/// The writer of file `name`: straight onto its temporary file ([`write_frame_file`],
+/// [`write_source_id_file`]), so the NPY arrays go out from the slices they live in and the
+/// previews row by row.
 fn job<'a>(
     name: &'static str,
     frame: &'a Frame,
     ids: Option<&'a SourceIds>,
     meta: &'a serde_json::Value,
 ) -> Result<Job<'a>> {
-    let hw = [frame.height as usize, frame.width as usize];
-    let slice_job = |data: &'a [u32]| -> Job<'a> { Box::new(move |w| write_npy(w, &hw, data)) };
-    Ok(match name {
-        T_NPY => Box::new(move |w| write_npy(w, &hw, &frame.t)),
-        Z_NPY => Box::new(move |w| write_npy(w, &hw, &frame.z)),
-        UV_NPY => Box::new(move |w| {
-            let flat: &[f32] = bytemuck::cast_slice(&frame.uv);
-            write_npy(w, &[hw[0], hw[1], 2], flat)
-        }),
-        IDS_NPY => slice_job(&frame.ids),
-        MASK_NPY => Box::new(move |w| write_npy(w, &hw, &frame.mask())),
-        _ if SOURCE_ID_FILES.contains(&name) => {
-            let ids = ids.ok_or_else(|| {
-                Error::InvalidArgument(format!(
-                    "{name} is drawn from the scene's source ids, which were not given"
-                ))
-            })?;
-            match source_id_columns(ids).into_iter().find(|(n, _)| *n == name) {
-                Some((_, data)) => slice_job(data),
-                None => Box::new(move |w| {
-                    let bytes = encode_source_id_file(name, frame.width, frame.height, ids)?;
-                    write_bytes(w, &bytes)
-                }),
-            }
-        }
-        _ => Box::new(move |w| {
-            let bytes = encode_frame_file(name, frame, meta)?;
-            write_bytes(w, &bytes)
-        }),
-    })
-}
-
-/// Writes encoded bytes; an error says only why (the caller names the file).
-fn write_bytes(w: &mut dyn Write, bytes: &[u8]) -> Result<()> {
-    w.write_all(bytes)
-        .map_err(|e| Error::InvalidArgument(format!("cannot write: {e}")))
+    if !SOURCE_ID_FILES.contains(&name) {
+        return Ok(Box::new(move |w| write_frame_file(w, name, frame, meta)));
+    }
+    let ids = ids.ok_or_else(|| {
+        Error::InvalidArgument(format!(
+            "{name} is drawn from the scene's source ids, which were not given"
+        ))
+    })?;
+    let (width, height) = (frame.width, frame.height);
+    Ok(Box::new(move |w| {
+        write_source_id_file(w, name, width, height, ids)
+    }))
 }
 
 /// The render file called `name` (its constant, for the `'static` name a [`Job`] keeps), or
@@ -128,6 +104,8 @@ mod tests {
     use super::*;
     use crate::frame::MISS_ID;
     use crate::io::atomic::file_names;
+    use crate::io::frame_files::encode_frame_file;
+    use crate::io::source_id_files::encode_source_id_file;
 
     /// A 5×3 frame with hits, misses, and source ids per pixel.
     fn sample() -> (Frame, SourceIds) {

@@ -3,11 +3,13 @@
 //! arrays, and the instance-segmentation preview ([`super::render_files`] writes them with
 //! the frame's standard files as one all-or-nothing set).
 
+use std::io::Write;
+
 use super::files::*;
 use super::frame_files::check_lengths;
-use super::npy::{NpyArray, NpyData};
-use super::png::encode_png_rgb16;
-use super::preview::id_preview;
+use super::npy::{write_npy, NpyArray, NpyData};
+use super::png::write_png16;
+use super::preview::{id_sample, preview_rows};
 use crate::error::{Error, Result};
 use crate::ids::SourceIds;
 
@@ -39,19 +41,35 @@ pub(super) fn check_ids(width: u32, height: u32, ids: &SourceIds) -> Result<()> 
     check_lengths("source-id", width, height, &lens)
 }
 
-/// Encodes one of the [`SOURCE_ID_FILES`] of a `width`×`height` image.
+/// Encodes one of the [`SOURCE_ID_FILES`] of a `width`×`height` image:
+/// [`write_source_id_file`] into memory.
 pub fn encode_source_id_file(
     name: &str,
     width: u32,
     height: u32,
     ids: &SourceIds,
 ) -> Result<Vec<u8>> {
+    let mut buf = Vec::new();
+    write_source_id_file(&mut buf, name, width, height, ids)?;
+    Ok(buf)
+}
+
+/// Writes one of the [`SOURCE_ID_FILES`] of a `width`×`height` image to `w`: the NPY arrays
+/// from the ids' slices as they lie, `instance.png` row by row.
+pub fn write_source_id_file(
+    w: &mut dyn Write,
+    name: &str,
+    width: u32,
+    height: u32,
+    ids: &SourceIds,
+) -> Result<()> {
     check_ids(width, height, ids)?;
     if name == INSTANCE_PNG {
-        return encode_png_rgb16(width, height, &id_preview(&ids.instance));
+        let rows = preview_rows(width as usize, |i| id_sample(ids.instance[i]));
+        return write_png16(w, width, height, 3, rows);
     }
-    match source_ids_npy(name, width, height, ids) {
-        Some(a) => a.encode(),
+    match source_id_columns(ids).into_iter().find(|(n, _)| *n == name) {
+        Some((_, data)) => write_npy(w, &[height as usize, width as usize], data),
         None => Err(Error::InvalidArgument(format!(
             "{name:?} is not a source-id file (one of {})",
             SOURCE_ID_FILES.join(", ")

@@ -12,9 +12,12 @@
 # process, not to the programs it starts. For the GPU tests:
 #   cargo test --test gpu --no-run     # prints "Executable tests/gpu/main.rs (PATH)"
 #   scripts/with-mesa26.sh PATH [FILTER]
-# A child process the program starts runs on the host's loader, where VK_ICD_FILENAMES still
-# names only the sid driver, which does not load on the host's older glibc: such a child finds
-# no adapter and fails; it never runs on another driver.
+# A child process the program starts directly would run on the host's loader, where
+# VK_ICD_FILENAMES still names only the sid driver, which does not load on the host's older
+# glibc: it would find no adapter and fail, never run on another driver. So the script exports
+# TUVCAST_SPAWN_THROUGH (itself): the tests start the CLI through it (tests/common/cli.rs), and
+# so does `tuvcast bench cli`, so those children run on Mesa 26 too. Run that way (nested), it
+# prints no banner and keeps the caller's working folder, as the child was asked to run.
 #
 # The packages come from the machine's own Debian mirror (the URI of its entry for its own
 # release in /etc/apt/sources.list(.d)), suite sid, through a private apt configuration under
@@ -23,8 +26,9 @@
 # the download fails), it says so on stderr and exits 3: it never runs the command on another
 # driver, and never passes silently.
 set -euo pipefail
-cd "$(dirname "$0")/.."
-dir="$PWD/target/mesa26"
+self="$(cd "$(dirname "$0")" && pwd)/$(basename "$0")"
+root="$(cd "$(dirname "$0")/.." && pwd)"
+dir="$root/target/mesa26"
 icd="$dir/lvp_icd.json"
 libdir="$dir/root/usr/lib/x86_64-linux-gnu"
 loader="$libdir/ld-linux-x86-64.so.2"
@@ -172,8 +176,10 @@ if [ -z "$bin" ] || [ ! -f "$bin" ] || [ "$(head -c 4 "$bin" | od -An -c | tr -d
     "the printed binary" >&2
   exit 2
 fi
+bin=$(realpath "$bin")
 shift
-echo "with-mesa26: $(cat "$dir/version.txt")" >&2
+[ "${TUVCAST_SPAWN_THROUGH:-}" = "$self" ] || echo "with-mesa26: $(cat "$dir/version.txt")" >&2
+export TUVCAST_SPAWN_THROUGH="$self"
 export VK_ICD_FILENAMES="$icd" VK_DRIVER_FILES="$icd"
 # The host's implicit layers (Mesa 25's device-select) are built for the host's libraries.
 export VK_LOADER_LAYERS_DISABLE='~implicit~'

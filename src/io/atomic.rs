@@ -138,7 +138,6 @@ impl AtomicSet {
         F: FnOnce(&mut dyn Write) -> std::result::Result<(), E> + Send,
         E: std::fmt::Display,
     {
-        use rayon::prelude::*;
         for (i, (target, _)) in files.iter().enumerate() {
             let twice = files[..i].iter().any(|(t, _)| t == target)
                 || self.pending.iter().any(|p| &p.target == target);
@@ -153,20 +152,17 @@ impl AtomicSet {
         let one = |(target, write): (PathBuf, F)| {
             write_temp(&target, write).map(|temp| Pending { target, temp })
         };
-        let written: Vec<Result<Pending>> = if std::env::var_os("EXP_RAYON").is_some() {
-            files.into_par_iter().map(one).collect()
-        } else {
-            std::thread::scope(|s| {
-                let handles: Vec<_> = files
-                    .into_iter()
-                    .map(|f| s.spawn(move || one(f)))
-                    .collect();
-                handles
-                    .into_iter()
-                    .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
-                    .collect()
-            })
-        };
+        // One thread per file, not rayon's one per core: a writer spends part of its time
+        // blocked in the kernel (the page-cache copy, the fsync), and a thread of its own lets
+        // another file's encoder use the core meanwhile (a 2048×1536 render folder on this
+        // 2-core machine: 612–667 ms against 707 ms on rayon's pool, medians of 5).
+        let written: Vec<Result<Pending>> = std::thread::scope(|s| {
+            let handles: Vec<_> = files.into_iter().map(|f| s.spawn(move || one(f))).collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+                .collect()
+        });
         let written = written.into_iter().collect::<Result<Vec<_>>>()?;
         self.pending.extend(written);
         Ok(())
@@ -225,8 +221,13 @@ impl AtomicSet {
             }
             done.push(p.target);
         }
-        // Backups are deleted as they drop.
-        drop(backups);
+        // Backups are deleted as they drop: in parallel, for the last link of each replaced
+        // file goes with its backup, and freeing its pages is most of what replacing a large
+        // set costs the kernel (a 2048×1536 render folder: ~170 ms of ~600, one at a time).
+        {
+            use rayon::prelude::*;
+            backups.into_par_iter().for_each(drop);
+        }
         sync_dirs(done.iter().map(|p| parent_dir(p)));
         Ok(done)
     }

@@ -123,7 +123,11 @@ pub fn write_frame_file(
     match name {
         T_NPY => write_npy(w, &hw, &frame.t),
         Z_NPY => write_npy(w, &hw, &frame.z),
-        UV_NPY => write_npy(w, &[hw[0], hw[1], 2], bytemuck::cast_slice::<_, f32>(&frame.uv)),
+        UV_NPY => write_npy(
+            w,
+            &[hw[0], hw[1], 2],
+            bytemuck::cast_slice::<_, f32>(&frame.uv),
+        ),
         IDS_NPY => write_npy(w, &hw, &frame.ids),
         MASK_NPY => write_npy(w, &hw, &frame.mask()),
         DEPTH_EXR => write_bytes(
@@ -201,7 +205,9 @@ pub fn write_frame(dir: &Path, frame: &Frame, meta: &serde_json::Value) -> Resul
 mod tests {
     use super::*;
     use crate::io::atomic::file_names;
-    use crate::io::preview::{bary_preview, depth_preview, id_colour, ids_preview, DEPTH_PREVIEW_FAR};
+    use crate::io::preview::{
+        bary_preview, depth_preview, id_colour, ids_preview, DEPTH_PREVIEW_FAR,
+    };
     use crate::io::{decode_exr, decode_npy, decode_png, read_exr, read_npy, read_png, NpyData};
     use std::fs;
 

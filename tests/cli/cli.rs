@@ -27,7 +27,7 @@ const STANDARD: &[&str] = &[
 ];
 
 fn tuvcast(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tuvcast"))
+    crate::common::cli::tuvcast()
         .args(args)
         .output()
         .expect("run tuvcast")

@@ -1,7 +1,7 @@
 //! End-to-end tests of `tuvcast diff` on folders written by `tuvcast::io::write_frame`.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use tuvcast::io::write_frame;
 use tuvcast::{Frame, MISS_ID};
@@ -26,7 +26,7 @@ fn write(dir: &Path, f: &Frame) {
 }
 
 fn tuvcast_diff(args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tuvcast"))
+    crate::common::cli::tuvcast()
         .arg("diff")
         .args(args)
         .output()

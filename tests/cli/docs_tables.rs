@@ -4,10 +4,10 @@
 //! needed: the renderers read JSON only.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn check(root: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tuvcast"))
+    crate::common::cli::tuvcast()
         .args(["bench", "tables", "--check", "--root"])
         .arg(root)
         .output()

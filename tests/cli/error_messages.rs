@@ -1,10 +1,8 @@
 //! The exact message of a missing file: the path and the OS error, each once, on one line
 //! (not "No such file or directory (os error 2): No such file or directory (os error 2)").
 
-use std::process::Command;
-
 fn stderr_of(args: &[&str]) -> (Option<i32>, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tuvcast"))
+    let out = crate::common::cli::tuvcast()
         .args(args)
         .current_dir(env!("CARGO_TARGET_TMPDIR"))
         .output()

@@ -4,6 +4,9 @@
 //! the CLI as a child process, so they are apart from the in-process library tests in
 //! `tests/cpu` and `tests/gpu`.
 
+#[path = "../common/mod.rs"]
+mod common;
+
 mod atomic_output;
 mod cli;
 mod cli_diff;

@@ -3,12 +3,12 @@
 //! bytes in every run.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use tuvcast::io::{Outputs, RENDER_FILES};
 
 fn tuvcast(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tuvcast"))
+    crate::common::cli::tuvcast()
         .args(args)
         .output()
         .expect("run tuvcast")

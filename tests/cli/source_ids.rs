@@ -8,7 +8,7 @@
 //! host-side function of the triangle id, the same in every accel mode by design.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use base64::Engine as _;
 use serde_json::{json, Value};
@@ -16,7 +16,7 @@ use tuvcast::io::{id_colour, read_png};
 use tuvcast::{LoadOptions, Scene, MISS_ID};
 
 fn tuvcast(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tuvcast"))
+    crate::common::cli::tuvcast()
         .env(
             "WGPU_ADAPTER_NAME",
             std::env::var("WGPU_ADAPTER_NAME").unwrap_or_else(|_| "llvmpipe".into()),

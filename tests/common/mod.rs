@@ -2,6 +2,7 @@
 //! items are expected.
 #![allow(dead_code)]
 
+pub mod cli;
 pub mod errors;
 pub mod gltf_count;
 pub mod golden;

@@ -130,7 +130,7 @@ fn degenerate_look_at_vectors_are_refused() {
 fn cli(args: &[&str]) -> (Option<i32>, String) {
     let out = tempfile::tempdir().unwrap();
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/triangle_asym.gltf");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_tuvcast"))
+    let o = crate::common::cli::tuvcast()
         .env(
             "WGPU_ADAPTER_NAME",
             std::env::var("WGPU_ADAPTER_NAME").unwrap_or_else(|_| "llvmpipe".into()),

@@ -508,7 +508,7 @@ fn cli_limit_options_refuse_with_exit_2_naming_the_limit() {
         (&["info", "--max-triangles", "12X"], "unknown suffix"),
     ];
     for (args, needle) in cases {
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_tuvcast"))
+        let o = crate::common::cli::tuvcast()
             .args(*args)
             .arg(&fan)
             .output()
@@ -520,7 +520,7 @@ fn cli_limit_options_refuse_with_exit_2_naming_the_limit() {
             "{args:?}: stderr lacks {needle:?}: {err}"
         );
     }
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_tuvcast"))
+    let o = crate::common::cli::tuvcast()
         .args(["info", "--max-triangles", "1M", "--max-buffer-bytes", "1G"])
         .args(["--max-drawn-triangles", "9"])
         .arg(&fan)

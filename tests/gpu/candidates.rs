@@ -7,6 +7,7 @@
 use glam::DVec3;
 use tuvcast::lab::candidates::Candidate;
 use tuvcast::lab::count::{Ray32, RayCounter};
+use tuvcast::lab::mirror::DeviceArith;
 use tuvcast::lab::stability::{self, Case};
 use tuvcast::shaders::Intersector;
 use tuvcast::{
@@ -14,7 +15,7 @@ use tuvcast::{
     Renderer, UploadOptions, MISS_ID,
 };
 
-use crate::scale_sweep::{exponents, render};
+use crate::scale_sweep::{exponents, render, scaled, H, W};
 
 fn context() -> GpuContext {
     GpuContext::new().unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"))
@@ -54,17 +55,57 @@ fn sweep(x: Intersector) -> Vec<(i32, (usize, usize, usize))> {
         .collect()
 }
 
+/// The pixels whose nearest triangle differs between the scene at 2^0 and at 2^k, as the CPU
+/// mirror of `x` says when it rounds as the device does (`arith`, from its FMA probe): every
+/// triangle against each scaled scene's own camera rays, as the sweep renders them.
+fn mirror_id_changes(x: Candidate, arith: DeviceArith, k: i32) -> usize {
+    let base = procedural::icosphere(3);
+    let ids = |k: i32| -> Vec<u32> {
+        let g = scaled(&base, k);
+        let cam = Camera::framing(&g.bounds(), W, H).unwrap();
+        let rays = crate::common::gpu::pixel_rays32(&cam);
+        let out = arith.count_cpu()(x.into(), &g, &rays, 0.0, f32::INFINITY);
+        out.iter().map(|o| o.id).collect()
+    };
+    let (a, b) = (ids(0), ids(k));
+    a.iter().zip(&b).filter(|(p, q)| p != q).count()
+}
+
 #[test]
 fn candidate_a_loses_t_bits_at_2_pow_minus_40_through_the_bvh_and_b_c_hold() {
     // A is mt without the power-of-two normalisation: t's numerator e2·(tv×e1) grows like
     // length³, ~2^-120 at 2^-40, where f32 is subnormal (below 2^-126 it keeps fewer bits).
+    // Its determinant and u, v numerators (~2^-80 · 2^-40) are near the subnormal range too.
+    // Where every product is rounded (Mesa 25, 22.3: `fma` rounds twice, the mirror is
+    // `Plain`), both products of each cross component lose the same low bits and only t
+    // changes. Where `fma` rounds once (Mesa 26: `NativeFma`), cross() keeps its first product
+    // unrounded and rounds the second to the subnormal grid, so near-zero u or v change sign
+    // at triangle edges and some pixels take the neighbour (or miss): the mirror that rounds
+    // as the device does predicts exactly how many, and the render must lose exactly those.
+    let arith = stability::device_arith(&context().device, &context().queue).unwrap();
     let a = sweep(Candidate::MtNoScale.into());
     for &(k, (ids, t, uv)) in &a {
         eprintln!("mt-noscale 2^{k}: id/mask {ids}, t {t}, uv {uv}");
         if k == -40 {
-            // Only t: the mask, ids and u, v are still exact there.
+            let want = mirror_id_changes(Candidate::MtNoScale, arith, k);
+            eprintln!(
+                "mt-noscale 2^-40: the {} mirror predicts {want} id/mask changes",
+                arith.name()
+            );
             assert!(t > 0, "A must lose t bits at 2^-40");
-            assert_eq!((ids, uv), (0, 0), "A at 2^-40");
+            assert_eq!(
+                ids,
+                want,
+                "A at 2^-40: id/mask changes, {} rounding",
+                arith.name()
+            );
+            if arith == DeviceArith::Plain {
+                assert_eq!(want, 0, "rounding every product, only t changes");
+            }
+            assert_eq!(
+                uv, 0,
+                "A at 2^-40: u, v bits of the pixels that keep their triangle"
+            );
         } else {
             assert_eq!((ids, t, uv), (0, 0, 0), "A at 2^{k}");
         }

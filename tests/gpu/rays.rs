@@ -535,7 +535,7 @@ fn cli_end_to_end() {
         )
         .unwrap();
         let out = dir.path().join(format!("hits{cols}.npy"));
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_tuvcast"))
+        let o = crate::common::cli::tuvcast()
             .arg("rays")
             .arg(&scene_path)
             .arg(&rays_path)
@@ -589,7 +589,7 @@ fn cli_end_to_end() {
     let bad = dir.path().join("bad.npy");
     std::fs::write(&bad, tuvcast::io::encode_npy(&[2, 5], &[0f32; 10]).unwrap()).unwrap();
     let out = dir.path().join("never.npy");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_tuvcast"))
+    let o = crate::common::cli::tuvcast()
         .args([
             "rays".as_ref(),
             scene_path.as_os_str(),

@@ -65,6 +65,24 @@ fn write_sphere(path: &Path, triangles: usize) -> Result<usize> {
     Ok(g.triangle_count())
 }
 
+/// A command that runs this tuvcast binary again, on the driver this process runs on: through
+/// the runner `TUVCAST_SPAWN_THROUGH` names where one is set (scripts/with-mesa26.sh, whose
+/// sid loader is then this process's executable, the binary its `argv[0]`), else this
+/// executable as it is. Never a child on another driver.
+fn tuvcast_command() -> Result<Command> {
+    match std::env::var_os("TUVCAST_SPAWN_THROUGH").filter(|r| !r.is_empty()) {
+        Some(runner) => {
+            let bin = std::env::args_os()
+                .next()
+                .context("no argv[0] to start tuvcast again")?;
+            let mut c = Command::new(runner);
+            c.arg(bin);
+            Ok(c)
+        }
+        None => Ok(Command::new(std::env::current_exe()?)),
+    }
+}
+
 /// Runs `cmd` to completion; its wall time in ms. A failure is an error with its stderr.
 fn timed(mut cmd: Command) -> Result<f64> {
     let t = Instant::now();
@@ -188,7 +206,6 @@ pub fn run(a: &CliArgs) -> Result<()> {
     std::fs::create_dir_all(&a.work).with_context(|| a.work.display().to_string())?;
     let glb = a.work.join("sphere.glb");
     let triangles = write_sphere(&glb, a.triangles as usize)?;
-    let exe = std::env::current_exe()?;
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/peers/embree_render.py");
     let peer_note = match &a.python {
         None => Some("no --python given: Embree not timed".to_string()),
@@ -219,13 +236,13 @@ pub fn run(a: &CliArgs) -> Result<()> {
         let camera = a.work.join(format!("camera_{w}x{h}.json"));
         let (ws, hs) = (w.to_string(), h.to_string());
         let render = || {
-            let mut c = Command::new(&exe);
+            let mut c = tuvcast_command()?;
             c.arg("render").arg(&glb).arg("-o").arg(&dir);
             c.args(["--width", &ws, "--height", &hs]);
             c.args(["--eye", "0,0.3,2.6", "--target", "0,0,0", "--vfov", "50"]);
             c.args(["--outputs", &a.outputs]);
             c.env("TUVCAST_TIMINGS", &timings);
-            c
+            Ok::<_, anyhow::Error>(c)
         };
         let peer = |py: &Path| {
             let mut c = Command::new(py);
@@ -235,7 +252,7 @@ pub fn run(a: &CliArgs) -> Result<()> {
         };
         let (mut case, mut peer_case) = (Case::default(), Case::default());
         for run in 0..=a.repeat {
-            let wall = timed(render())?;
+            let wall = timed(render()?)?;
             let meta = read_json(&dir.join("render.json"))?;
             if run == 0 {
                 // The peer casts exactly the rays of tuvcast's camera.

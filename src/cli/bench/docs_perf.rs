@@ -8,15 +8,15 @@ use serde_json::Value;
 
 use super::docs_reference::thousands;
 
-fn arr<'a>(v: &'a Value, k: &str) -> Result<&'a Vec<Value>> {
+pub(super) fn arr<'a>(v: &'a Value, k: &str) -> Result<&'a Vec<Value>> {
     v[k].as_array().with_context(|| format!("no {k} array"))
 }
 
-fn f(v: &Value, k: &str) -> f64 {
+pub(super) fn f(v: &Value, k: &str) -> f64 {
     v[k].as_f64().unwrap_or(f64::NAN)
 }
 
-fn s<'a>(v: &'a Value, k: &str) -> &'a str {
+pub(super) fn s<'a>(v: &'a Value, k: &str) -> &'a str {
     v[k].as_str().unwrap_or("?")
 }
 

@@ -11,7 +11,9 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde_json::Value;
 
-use super::{docs_crossover, docs_methods, docs_perf, docs_reference, instancing_docs, regions};
+use super::{
+    docs_crossover, docs_drivers, docs_methods, docs_perf, docs_reference, instancing_docs, regions,
+};
 
 /// A region's renderer: its name and the parsed JSON of its sources, in order.
 type Render = fn(&str, &[Value]) -> Result<String>;
@@ -163,6 +165,18 @@ pub fn all() -> Vec<Region> {
             &["docs/cli.json"],
             |_, v| Ok(super::cli_table::markdown(&v[0])),
             "`tuvcast bench cli --python target/peers/bin/python --out docs`",
+        ),
+        region(
+            "drivers_mesa25_mesa26",
+            "docs/drivers.md",
+            &[
+                "docs/drivers_accel_mesa25.json",
+                "docs/drivers_accel_mesa26.json",
+                "docs/cli.json",
+                "docs/cli_mesa26.json",
+            ],
+            docs_drivers::markdown,
+            "the commands under the table",
         ),
         prose("ci_exit_status", "docs/ci-diffing.md"),
         prose("ci_flags", "docs/ci-diffing.md"),

@@ -13,6 +13,7 @@ pub mod cli;
 pub mod cli_table;
 pub mod crossover;
 pub mod docs_crossover;
+pub mod docs_drivers;
 pub mod docs_methods;
 pub mod docs_perf;
 pub mod docs_reference;

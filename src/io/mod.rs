@@ -34,9 +34,9 @@
 //! | `instance.png`               | 16-bit RGB instance segmentation, see below              |
 //!
 //! [`write_render_files`] (what `tuvcast render` calls) writes any subset of them; [`Outputs`]
-//! names the subsets. Each file is encoded on its own thread (rayon) onto its own temporary
-//! file, NPY arrays straight from the frame's memory; the bytes do not depend on the order
-//! the encoders finish in.
+//! names the subsets. Each file is encoded on its own thread straight onto its own temporary
+//! file: NPY arrays from the frame's memory as it lies, PNG previews row by row as they are
+//! drawn (no image-sized temporary); the bytes do not depend on the order the encoders finish in.
 //!
 //! The `.npy` files are plain NumPy version-1 files, little-endian, C order: `np.load` reads
 //! them as they are. The EXR files are RLE-compressed (lossless) scan-line images.

@@ -75,36 +75,65 @@ fn mirror_id_changes(x: Candidate, arith: DeviceArith, k: i32) -> usize {
 fn candidate_a_loses_t_bits_at_2_pow_minus_40_through_the_bvh_and_b_c_hold() {
     // A is mt without the power-of-two normalisation: t's numerator e2·(tv×e1) grows like
     // length³, ~2^-120 at 2^-40, where f32 is subnormal (below 2^-126 it keeps fewer bits).
-    // Its determinant and u, v numerators (~2^-80 · 2^-40) are near the subnormal range too.
-    // Where every product is rounded (Mesa 25, 22.3: `fma` rounds twice, the mirror is
-    // `Plain`), both products of each cross component lose the same low bits and only t
-    // changes. Where `fma` rounds once (Mesa 26: `NativeFma`), cross() keeps its first product
-    // unrounded and rounds the second to the subnormal grid, so near-zero u or v change sign
-    // at triangle edges and some pixels take the neighbour (or miss): the mirror that rounds
-    // as the device does predicts exactly how many, and the render must lose exactly those.
-    let arith = stability::device_arith(&context().device, &context().queue).unwrap();
-    let a = sweep(Candidate::MtNoScale.into());
-    for &(k, (ids, t, uv)) in &a {
+    // Where the device keeps subnormals (Mesa 25, 22.3), only t changes there. Where it
+    // flushes subnormal results to zero (Mesa 26 lavapipe; WGSL allows it), that numerator
+    // becomes 0 on some pixels, t = 0 fails t > t_min, and the ray takes the sphere's back
+    // face or misses: ids change too. The mirror that rounds as the device does (its FMA probe
+    // chooses; on Mesa 26 it flushes, src/lab/mirror/arith.rs) must agree with the device's
+    // count pass bit for bit on these rays, and it says which of the two cases this is.
+    let arith = {
+        let ctx = context();
+        stability::device_arith(&ctx.device, &ctx.queue).unwrap()
+    };
+    let tiny = scaled(&procedural::icosphere(3), -40);
+    let cam = Camera::framing(&tiny.bounds(), W, H).unwrap();
+    let rays = crate::common::gpu::pixel_rays32(&cam);
+    let gpu_count = {
+        let ctx = context();
+        let s = GpuScene::upload_for(&ctx.device, &ctx.queue, &tiny, Method::Mt).unwrap();
+        let counter = RayCounter::new(&ctx.device, Candidate::MtNoScale).unwrap();
+        counter
+            .run(&ctx.device, &ctx.queue, &s, &rays, 0.0, f32::INFINITY)
+            .unwrap()
+    };
+    let cpu_count = arith.count_cpu()(
+        Candidate::MtNoScale.into(),
+        &tiny,
+        &rays,
+        0.0,
+        f32::INFINITY,
+    );
+    let same = gpu_count
+        .iter()
+        .zip(&cpu_count)
+        .filter(|(g, c)| g == c)
+        .count();
+    assert_eq!(
+        same,
+        rays.len(),
+        "A at 2^-40: the count pass against the {} mirror, bit for bit",
+        arith.name()
+    );
+    let predicted = mirror_id_changes(Candidate::MtNoScale, arith, -40);
+    for (k, (ids, t, uv)) in sweep(Candidate::MtNoScale.into()) {
         eprintln!("mt-noscale 2^{k}: id/mask {ids}, t {t}, uv {uv}");
         if k == -40 {
-            let want = mirror_id_changes(Candidate::MtNoScale, arith, k);
             eprintln!(
-                "mt-noscale 2^-40: the {} mirror predicts {want} id/mask changes",
+                "mt-noscale 2^-40: the {} mirror (all triangles) predicts {predicted} id changes",
                 arith.name()
             );
             assert!(t > 0, "A must lose t bits at 2^-40");
-            assert_eq!(
-                ids,
-                want,
-                "A at 2^-40: id/mask changes, {} rounding",
-                arith.name()
-            );
-            if arith == DeviceArith::Plain {
-                assert_eq!(want, 0, "rounding every product, only t changes");
+            if predicted == 0 {
+                assert_eq!(ids, 0, "A at 2^-40 keeps its ids where subnormals are kept");
+            } else {
+                assert!(
+                    ids > 0,
+                    "A at 2^-40 loses the flushed hits in the render too"
+                );
             }
             assert_eq!(
                 uv, 0,
-                "A at 2^-40: u, v bits of the pixels that keep their triangle"
+                "A at 2^-40: u, v of the pixels that keep their triangle"
             );
         } else {
             assert_eq!((ids, t, uv), (0, 0, 0), "A at 2^{k}");

@@ -71,20 +71,36 @@ impl Arith for Fused {
 /// against these formulas on 32,768 random vec3 pairs: cross and dot bit-identical on all of
 /// them, where [`Plain`] matches 40 % of the crosses and 69 % of the dots. Plain `a*b - c` is
 /// not contracted there (the FMA probe), so `sub_mul` and `diff_prod` stay as written.
+///
+/// That driver also flushes subnormal results to zero (WGSL allows it), which only shows
+/// where values fall below 2^-126: candidate A's t numerator on a scene scaled by 2^-40
+/// (tests/gpu/candidates.rs). There, on the count pass's 6,912 rays, these formulas with the dot's
+/// products and sums and the cross's components flushed match the device bit for bit (t, u, v, id, count), and the same
+/// formulas keeping subnormals differ on 164 rays; so those are flushed here.
 pub struct NativeFma;
+
+/// `x`, or a zero of its sign where it is subnormal (a flush-to-zero device's result).
+fn flush(x: f32) -> f32 {
+    if x.is_subnormal() {
+        0.0f32.copysign(x)
+    } else {
+        x
+    }
+}
 
 impl Arith for NativeFma {
     fn dot(a: Vec3, b: Vec3) -> f32 {
-        a.x * b.x + (a.y * b.y + a.z * b.z)
+        let (x, y, z) = (flush(a.x * b.x), flush(a.y * b.y), flush(a.z * b.z));
+        flush(x + flush(y + z))
     }
     fn cross(a: Vec3, b: Vec3) -> Vec3 {
-        Fused::cross(a, b)
+        Fused::cross(a, b).map(flush)
     }
     fn sub_mul(a: f32, s: f32, b: f32) -> f32 {
-        Plain::sub_mul(a, s, b)
+        flush(a - flush(s * b))
     }
     fn diff_prod(a: f32, b: f32, c: f32, d: f32) -> f32 {
-        Plain::diff_prod(a, b, c, d)
+        flush(flush(a * b) - flush(c * d))
     }
 }
 

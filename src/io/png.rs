@@ -87,13 +87,17 @@ pub fn write_png16(
     writer.finish().map_err(err)
 }
 
-/// The previews' deflate: fdeflate, the fastest that still compresses. Measured on the
-/// 2048×1536 previews of the 1M sphere (`tuvcast bench cli`'s scene; this machine, best of 3):
-/// see docs/cli.md ("What to write").
+/// The previews' deflate: fdeflate, the fastest that still compresses. On the 2048×1536
+/// `bary.png` of the 1M sphere (`tuvcast bench cli`'s scene, this machine, best of 3, the
+/// samples already drawn): 15–24 ms for 11.1–11.6 MB by filter, where storing them
+/// uncompressed takes 15–16 ms for 18.9 MB (the larger write costs more than it saves) and the
+/// image crate's encoder of old 32 ms for 11.1 MB.
 pub const PREVIEW_COMPRESSION: ::png::Compression = ::png::Compression::Fast;
 
-/// The previews' row filter (see [`PREVIEW_COMPRESSION`] for the measurement).
-pub const PREVIEW_FILTER: ::png::Filter = ::png::Filter::Adaptive;
+/// The previews' row filter: Up, the fastest of the measured ones with fdeflate (see
+/// [`PREVIEW_COMPRESSION`]): 14.9 ms for 11.62 MB, against Adaptive's 24.3 ms for 11.07 MB
+/// (Sub 16.6 ms, 11.48 MB; Paeth 24.2 ms, 11.06 MB; none 15.9 ms, 12.00 MB).
+pub const PREVIEW_FILTER: ::png::Filter = ::png::Filter::Up;
 
 /// Bytes per IDAT chunk: large enough that the chunk headers and CRCs cost nothing, small
 /// enough that the chunk buffer is no image-sized allocation.

@@ -104,8 +104,7 @@ mod tests {
     use super::*;
     use crate::frame::MISS_ID;
     use crate::io::atomic::file_names;
-    use crate::io::frame_files::encode_frame_file;
-    use crate::io::source_id_files::encode_source_id_file;
+    use crate::io::{encode_frame_file, encode_source_id_file};
 
     /// A 5×3 frame with hits, misses, and source ids per pixel.
     fn sample() -> (Frame, SourceIds) {

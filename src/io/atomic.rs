@@ -222,8 +222,9 @@ impl AtomicSet {
             done.push(p.target);
         }
         // Backups are deleted as they drop: in parallel, for the last link of each replaced
-        // file goes with its backup, and freeing its pages is most of what replacing a large
-        // set costs the kernel (a 2048×1536 render folder: ~170 ms of ~600, one at a time).
+        // file goes with its backup, and the kernel frees its pages then (writing a 2048×1536
+        // render folder over an earlier one took 594 ms against 421 ms into an empty folder,
+        // medians of 5, before this was parallel).
         {
             use rayon::prelude::*;
             backups.into_par_iter().for_each(drop);

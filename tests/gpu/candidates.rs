@@ -7,6 +7,7 @@
 use glam::DVec3;
 use tuvcast::lab::candidates::Candidate;
 use tuvcast::lab::count::{Ray32, RayCounter};
+use tuvcast::lab::mirror::DeviceArith;
 use tuvcast::lab::stability::{self, Case};
 use tuvcast::shaders::Intersector;
 use tuvcast::{
@@ -14,7 +15,7 @@ use tuvcast::{
     Renderer, UploadOptions, MISS_ID,
 };
 
-use crate::scale_sweep::{exponents, render};
+use crate::scale_sweep::{exponents, render, scaled, H, W};
 
 fn context() -> GpuContext {
     GpuContext::new().unwrap_or_else(|e| panic!("no GPU adapter (GPU tests fail, not skip): {e}"))
@@ -54,17 +55,86 @@ fn sweep(x: Intersector) -> Vec<(i32, (usize, usize, usize))> {
         .collect()
 }
 
+/// The pixels whose nearest triangle differs between the scene at 2^0 and at 2^k, as the CPU
+/// mirror of `x` says when it rounds as the device does (`arith`, from its FMA probe): every
+/// triangle against each scaled scene's own camera rays, as the sweep renders them.
+fn mirror_id_changes(x: Candidate, arith: DeviceArith, k: i32) -> usize {
+    let base = procedural::icosphere(3);
+    let ids = |k: i32| -> Vec<u32> {
+        let g = scaled(&base, k);
+        let cam = Camera::framing(&g.bounds(), W, H).unwrap();
+        let rays = crate::common::gpu::pixel_rays32(&cam);
+        let out = arith.count_cpu()(x.into(), &g, &rays, 0.0, f32::INFINITY);
+        out.iter().map(|o| o.id).collect()
+    };
+    let (a, b) = (ids(0), ids(k));
+    a.iter().zip(&b).filter(|(p, q)| p != q).count()
+}
+
 #[test]
 fn candidate_a_loses_t_bits_at_2_pow_minus_40_through_the_bvh_and_b_c_hold() {
     // A is mt without the power-of-two normalisation: t's numerator e2·(tv×e1) grows like
     // length³, ~2^-120 at 2^-40, where f32 is subnormal (below 2^-126 it keeps fewer bits).
-    let a = sweep(Candidate::MtNoScale.into());
-    for &(k, (ids, t, uv)) in &a {
+    // Where the device keeps subnormals (Mesa 25, 22.3), only t changes there. Where it
+    // flushes subnormal results to zero (Mesa 26 lavapipe; WGSL allows it), that numerator
+    // becomes 0 on some pixels, t = 0 fails t > t_min, and the ray takes the sphere's back
+    // face or misses: ids change too. The mirror that rounds as the device does (its FMA probe
+    // chooses; on Mesa 26 it flushes, src/lab/mirror/arith.rs) must agree with the device's
+    // count pass bit for bit on these rays, and it says which of the two cases this is.
+    let arith = {
+        let ctx = context();
+        stability::device_arith(&ctx.device, &ctx.queue).unwrap()
+    };
+    let tiny = scaled(&procedural::icosphere(3), -40);
+    let cam = Camera::framing(&tiny.bounds(), W, H).unwrap();
+    let rays = crate::common::gpu::pixel_rays32(&cam);
+    let gpu_count = {
+        let ctx = context();
+        let s = GpuScene::upload_for(&ctx.device, &ctx.queue, &tiny, Method::Mt).unwrap();
+        let counter = RayCounter::new(&ctx.device, Candidate::MtNoScale).unwrap();
+        counter
+            .run(&ctx.device, &ctx.queue, &s, &rays, 0.0, f32::INFINITY)
+            .unwrap()
+    };
+    let cpu_count = arith.count_cpu()(
+        Candidate::MtNoScale.into(),
+        &tiny,
+        &rays,
+        0.0,
+        f32::INFINITY,
+    );
+    let same = gpu_count
+        .iter()
+        .zip(&cpu_count)
+        .filter(|(g, c)| g == c)
+        .count();
+    assert_eq!(
+        same,
+        rays.len(),
+        "A at 2^-40: the count pass against the {} mirror, bit for bit",
+        arith.name()
+    );
+    let predicted = mirror_id_changes(Candidate::MtNoScale, arith, -40);
+    for (k, (ids, t, uv)) in sweep(Candidate::MtNoScale.into()) {
         eprintln!("mt-noscale 2^{k}: id/mask {ids}, t {t}, uv {uv}");
         if k == -40 {
-            // Only t: the mask, ids and u, v are still exact there.
+            eprintln!(
+                "mt-noscale 2^-40: the {} mirror (all triangles) predicts {predicted} id changes",
+                arith.name()
+            );
             assert!(t > 0, "A must lose t bits at 2^-40");
-            assert_eq!((ids, uv), (0, 0), "A at 2^-40");
+            if predicted == 0 {
+                assert_eq!(ids, 0, "A at 2^-40 keeps its ids where subnormals are kept");
+            } else {
+                assert!(
+                    ids > 0,
+                    "A at 2^-40 loses the flushed hits in the render too"
+                );
+            }
+            assert_eq!(
+                uv, 0,
+                "A at 2^-40: u, v of the pixels that keep their triangle"
+            );
         } else {
             assert_eq!((ids, t, uv), (0, 0, 0), "A at 2^{k}");
         }

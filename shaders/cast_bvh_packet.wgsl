@@ -232,12 +232,13 @@ fn packet_push(p: ptr<function, Packet>, i: u32, e: NodeEntry) {
     packet_stack_first[i] = (*p).far_first;
 }
 
-fn packet_resumes(p: ptr<function, Packet>, node: u32, i: u32) -> bool {
-    let r = packet_test(p, load_node(node), packet_stack_first[i]);
+fn packet_resumes(p: ptr<function, Packet>, node: u32, i: u32) -> WalkStep {
+    let n = load_node(node);
+    let r = packet_test(p, n, packet_stack_first[i]);
     if (r.e.hit) {
         (*p).first = r.first;
     }
-    return r.e.hit;
+    return walk_step_if(r.e.hit, node, n);
 }
 
 fn packet_leaf(p: ptr<function, Packet>, first: u32, end: u32) {
@@ -249,13 +250,10 @@ fn packet_leaf(p: ptr<function, Packet>, first: u32, end: u32) {
             return;
         }
         (*p).work = (*p).work + 1u + count - j0;
-        let tri = load_tri(k);
-        let a = load_pos(tri.x);
-        let b = load_pos(tri.y);
-        let c = load_pos(tri.z);
+        let v = load_tri_verts(k);
         for (var j = j0; j < count; j = j + 1u) {
             let l = packet_lanes[j];
-            let h = intersect(l.o, l.d, k, a, b, c);
+            let h = intersect(l.o, l.d, k, v.a, v.b, v.c);
             packet_lanes[j].best = lane_keep(l, h, k, true);
         }
     }

@@ -23,6 +23,8 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from glb_mesh import read_glb
+
 MISS = np.uint32(0xFFFFFFFF)
 
 
@@ -45,11 +47,7 @@ def main():
     a = ap.parse_args()
 
     t0 = time.perf_counter()
-    import trimesh
-
-    mesh = trimesh.load(a.scene, force="scene", process=False).to_geometry()
-    positions = np.ascontiguousarray(mesh.vertices, dtype=np.float32)
-    triangles = np.ascontiguousarray(mesh.faces, dtype=np.int32)
+    positions, triangles = read_glb(a.scene)
     rays = np.load(a.rays)
     if rays.dtype != np.float32 or rays.ndim != 2 or rays.shape[1] not in (6, 8):
         raise SystemExit(f"{a.rays}: rays must be float32 of shape (N, 6) or (N, 8)")

@@ -22,6 +22,8 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from glb_mesh import read_glb
+
 MISS = np.uint32(0xFFFFFFFF)
 
 
@@ -57,11 +59,7 @@ def main():
     a = ap.parse_args()
 
     t0 = time.perf_counter()
-    import trimesh
-
-    mesh = trimesh.load(a.scene, force="scene", process=False).to_geometry()
-    positions = np.ascontiguousarray(mesh.vertices, dtype=np.float32)
-    triangles = np.ascontiguousarray(mesh.faces, dtype=np.int32)
+    positions, triangles = read_glb(a.scene)
     cam = json.load(open(a.camera))
     t1 = time.perf_counter()
 

@@ -32,8 +32,9 @@ fi
 # so the test binaries are built first and each is run through it; they start the CLI through
 # it too (tests/common/cli.rs).
 if why=$(scripts/with-mesa26.sh --available 2>&1); then
+  # Only the test targets' executables: building the CLI tests also reports the tuvcast binary.
   bins=$(cargo test --locked --no-run --message-format=json --test gpu --test cli "$@" |
-    sed -n 's/.*"executable":"\([^"]*\)".*/\1/p')
+    grep '"kind":\["test"\]' | sed -n 's/.*"executable":"\([^"]*\)".*/\1/p')
   [ -n "$bins" ] || { echo "test.sh: no test binaries for the Mesa 26 run" >&2; exit 1; }
   for bin in $bins; do
     scripts/with-mesa26.sh "$bin"

@@ -39,28 +39,12 @@ import sys
 
 import numpy as np
 
+from peer_inputs import pixel_rays
+
 
 def run(cmd):
     print("+", " ".join(cmd), flush=True)
     subprocess.run(cmd, check=True)
-
-
-def pixel_rays(render_json):
-    """Origins and unit directions (f32, H*W x 3) of every pixel, row-major from the top."""
-    cam = render_json["camera"]
-    if cam["projection"] != "perspective":
-        sys.exit("only perspective cameras are supported")
-    w, h = render_json["image"]["width"], render_json["image"]["height"]
-    p = cam["params"]
-    c2w = np.array(cam["cam_to_world_opencv"], dtype=np.float64)
-    cols, rows = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
-    d = np.stack(
-        [(cols - p["cx"]) / p["fx"], (rows - p["cy"]) / p["fy"], np.ones_like(cols)], axis=-1
-    ).reshape(-1, 3)
-    d = d @ c2w[:3, :3].T
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    o = np.broadcast_to(c2w[:3, 3], d.shape)
-    return o.astype(np.float32), d.astype(np.float32)
 
 
 def embree_cast(positions, triangles, origins, dirs):

@@ -23,7 +23,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from glb_mesh import read_glb
+from peer_inputs import read_glb
 
 MISS = np.uint32(0xFFFFFFFF)
 

@@ -16,37 +16,14 @@ Set-up: python3 -m venv target/peers && target/peers/bin/pip install embreex num
 import argparse
 import json
 import os
-import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from glb_mesh import read_glb
+from peer_inputs import pixel_rays, read_glb
 
 MISS = np.uint32(0xFFFFFFFF)
-
-
-def pixel_rays(cam):
-    """Origins and unit directions (f32, H*W x 3), row-major from the top, by the README's
-    conventions: embree_instanced.py's rays, written element-wise (no matrix product: with
-    OpenBLAS on a busy 2-core machine its product took seconds at 2048x1536)."""
-    c = cam["camera"]
-    if c["projection"] != "perspective":
-        sys.exit("only perspective cameras are supported")
-    w, h = cam["image"]["width"], cam["image"]["height"]
-    p = c["params"]
-    c2w = np.array(c["cam_to_world_opencv"], dtype=np.float64)
-    x = ((np.arange(w, dtype=np.float64) - p["cx"]) / p["fx"])[None, :]
-    y = ((np.arange(h, dtype=np.float64) - p["cy"]) / p["fy"])[:, None]
-    d = np.empty((h, w, 3), np.float64)
-    for k in range(3):
-        d[..., k] = c2w[k, 0] * x + c2w[k, 1] * y + c2w[k, 2]
-    d /= np.sqrt((d * d).sum(axis=-1, keepdims=True))
-    d = d.reshape(-1, 3).astype(np.float32)
-    o = np.empty_like(d)
-    o[:] = c2w[:3, 3].astype(np.float32)
-    return o, d
 
 
 def main():

@@ -1,0 +1,90 @@
+"""Type stubs of the compiled module ``tuvcast._tuvcast`` (python/src/)."""
+
+from os import PathLike
+from typing import Dict, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = Union[npt.ArrayLike, np.ndarray]
+
+INVALID_ID: int
+"""``2**32 - 1``: the id of a miss (``geometry_ids``, ``primitive_ids``, ``instance_ids``)."""
+
+METHODS: Sequence[str]
+"""The intersection methods' names, for ``method=``."""
+
+class GpuError(RuntimeError):
+    """The GPU, its driver or its limits refused the work."""
+
+class Camera:
+    """A camera for ``RaycastingScene.render``: placement and projection."""
+
+    @staticmethod
+    def look_at(
+        eye: ArrayLike,
+        center: ArrayLike,
+        up: Optional[ArrayLike] = None,
+        fov_deg: float = 45.0,
+    ) -> "Camera":
+        """A pinhole at ``eye`` looking at ``center``, ``up`` up in the image (default
+        +Y), with a vertical field of view of ``fov_deg`` degrees."""
+    @staticmethod
+    def from_matrices(intrinsic_matrix: ArrayLike, extrinsic_matrix: ArrayLike) -> "Camera":
+        """A pinhole from Open3D's matrices (3x3 K, 4x4 world-to-camera), as
+        ``create_rays_pinhole`` takes them."""
+
+class NativeScene:
+    """The compiled base of ``tuvcast.RaycastingScene``."""
+
+    def __init__(self, method: str = "mt", accel: str = "auto") -> None: ...
+    def add_triangles(self, vertices: ArrayLike, triangles: ArrayLike) -> int:
+        """Adds a mesh: ``vertices`` (N, 3) float32, ``triangles`` (M, 3) uint32, int32 or
+        int64. Returns its geometry id."""
+    def add_gltf(self, path: Union[str, PathLike[str]], scene: Optional[int] = None) -> int:
+        """Adds glTF scene ``scene`` of the file (default: its default scene) as one
+        geometry. Returns its geometry id."""
+    def cast_rays(
+        self,
+        rays: ArrayLike,
+        method: Optional[str] = None,
+        accel: Optional[str] = None,
+    ) -> Dict[str, np.ndarray]:
+        """The nearest hit of each ray of ``rays`` (float32 ``(..., 6)`` or ``(..., 8)``):
+        ``t_hit``, ``geometry_ids``, ``primitive_ids``, ``primitive_uvs``,
+        ``primitive_normals``, ``instance_ids``."""
+    def render(
+        self,
+        camera: Camera,
+        width: int,
+        height: int,
+        method: Optional[str] = None,
+        accel: Optional[str] = None,
+    ) -> Dict[str, np.ndarray]:
+        """One view: ``t_hit``, ``z``, ``geometry_ids``, ``primitive_ids``,
+        ``instance_ids`` (``(height, width)``) and ``primitive_uvs``
+        (``(height, width, 2)``)."""
+    def adapter_name(self) -> str:
+        """The GPU adapter: "name (backend, driver info)"."""
+    @property
+    def geometry_count(self) -> int:
+        """How many ``add_*`` calls the scene has had."""
+    @property
+    def triangle_count(self) -> int:
+        """Triangles in the scene, each instance's counted."""
+
+def rays_from_matrices(
+    intrinsic_matrix: ArrayLike, extrinsic_matrix: ArrayLike, width_px: int, height_px: int
+) -> np.ndarray:
+    """Open3D's ``create_rays_pinhole`` (matrix form)."""
+
+def rays_from_fov(
+    fov_deg: float,
+    center: ArrayLike,
+    eye: ArrayLike,
+    up: ArrayLike,
+    width_px: int,
+    height_px: int,
+) -> np.ndarray:
+    """Open3D's ``create_rays_pinhole`` (horizontal fov form)."""
+

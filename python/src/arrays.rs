@@ -42,9 +42,10 @@ fn read<'py, T: Element + Copy, R>(
     f: impl FnOnce(&[T]) -> PyResult<R>,
 ) -> PyResult<R> {
     let ro = a.try_readonly()?;
+    // `as_slice` also takes Fortran order (memory order), so ask for C order first.
     let data: Cow<'_, [T]> = match ro.as_slice() {
-        Ok(s) => Cow::Borrowed(s),
-        Err(_) => Cow::Owned(ro.as_array().iter().copied().collect()),
+        Ok(s) if a.is_c_contiguous() => Cow::Borrowed(s),
+        _ => Cow::Owned(ro.as_array().iter().copied().collect()),
     };
     f(&data)
 }

@@ -3,9 +3,9 @@
 # it is missing (Mesa lavapipe from bookworm-backports, Debian's assimp-testmodels, Debian's
 # python3-numpy for the NPY compatibility test, gcc as the linker), says in one line what it
 # cannot install (Rust: see scripts/lib/prereq.sh; root or sudo), then runs the whole test suite
-# on lavapipe, the GPU tests again on Debian 12's stock Mesa 22.3, and the GPU and CLI tests on
-# Debian sid's Mesa 26 (each skipped with its reason where it cannot be had). Extra arguments go
-# to `cargo test`.
+# on lavapipe, the Python package's tests (scripts/lib/python.sh), the GPU tests again on
+# Debian 12's stock Mesa 22.3, and the GPU and CLI tests on Debian sid's Mesa 26 (each skipped
+# with its reason where it cannot be had). Extra arguments go to `cargo test`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/lib/prereq.sh
@@ -18,6 +18,10 @@ export TUVCAST_PYTHON
 # GPU tests fail (not skip) when no adapter is found; select lavapipe unless told otherwise.
 export WGPU_ADAPTER_NAME="${WGPU_ADAPTER_NAME:-llvmpipe}"
 cargo test --locked "$@"
+# The Python package (python/, docs/python.md): its wheel built and installed in a venv under
+# target/, its pytest suite run on lavapipe against the CLI just built (scripts/lib/python.sh).
+. scripts/lib/python.sh
+python_tests
 # The whole GPU suite again on Debian 12's stock Mesa 22.3 lavapipe, whose 65,535-loop-
 # iteration limit per invocation the chunked dispatches and the BVH's budget must survive.
 if why=$(scripts/with-stock-mesa.sh --available 2>&1); then

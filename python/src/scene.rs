@@ -128,9 +128,12 @@ impl NativeScene {
 
 #[pymethods]
 impl NativeScene {
+    /// `nthreads` is Open3D's, accepted so that its calls run unchanged, and unused: the
+    /// device schedules the work (lavapipe runs one thread per core).
     #[new]
-    #[pyo3(signature = (method="mt", accel="auto"))]
-    fn new(py: Python<'_>, method: &str, accel: &str) -> PyResult<NativeScene> {
+    #[pyo3(signature = (nthreads=0, *, method="mt", accel="auto"))]
+    fn new(py: Python<'_>, nthreads: i64, method: &str, accel: &str) -> PyResult<NativeScene> {
+        let _ = nthreads;
         let defaults = Choice {
             method: parse_method(method)?,
             accel: parse_accel(accel)?,
@@ -147,16 +150,16 @@ impl NativeScene {
         })
     }
 
-    /// Adds a triangle mesh: `vertices` (N, 3) float32, `triangles` (M, 3) uint32, int32 or
-    /// int64 indices into them. Returns its geometry id (0, 1, ... in the order of the `add_*`
+    /// Adds a triangle mesh: `vertex_positions` (N, 3) float32, `triangle_indices` (M, 3)
+    /// uint32, int32 or int64 indices into them. Returns its geometry id (0, 1, ... in the order of the `add_*`
     /// calls).
     fn add_triangles(
         &self,
         py: Python<'_>,
-        vertices: &Bound<'_, PyAny>,
-        triangles: &Bound<'_, PyAny>,
+        vertex_positions: &Bound<'_, PyAny>,
+        triangle_indices: &Bound<'_, PyAny>,
     ) -> PyResult<u32> {
-        let positions = with_f32_rows(vertices, "vertices", &[3], "(N, 3)", |lead, _, d| {
+        let positions = with_f32_rows(vertex_positions, "vertices", &[3], "(N, 3)", |lead, _, d| {
             if lead.len() != 1 {
                 return Err(value_error(format!(
                     "vertices must have shape (N, 3), got {:?}",
@@ -174,7 +177,7 @@ impl NativeScene {
                 .map(|c| glam::Vec3::new(c[0], c[1], c[2]))
                 .collect::<Vec<_>>())
         })?;
-        let tris = crate::arrays::triangles(triangles, "triangles", positions.len())?;
+        let tris = crate::arrays::triangles(triangle_indices, "triangles", positions.len())?;
         let mesh = Mesh {
             gltf_mesh: 0,
             primitive: 0,
@@ -210,14 +213,17 @@ impl NativeScene {
     /// `t_hit` (float32, in units of each ray's direction, `inf` on a miss), `geometry_ids`,
     /// `primitive_ids`, `instance_ids` (uint32, `INVALID_ID` on a miss), `primitive_uvs`
     /// (`(..., 2)`) and `primitive_normals` (`(..., 3)`).
-    #[pyo3(signature = (rays, method=None, accel=None))]
+    /// `nthreads` is Open3D's, accepted and unused (see the constructor).
+    #[pyo3(signature = (rays, nthreads=0, *, method=None, accel=None))]
     fn cast_rays<'py>(
         &self,
         py: Python<'py>,
         rays: &Bound<'py, PyAny>,
+        nthreads: i64,
         method: Option<&str>,
         accel: Option<&str>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let _ = nthreads;
         let choice = self.choice(method, accel)?;
         let (lead, rays) = queries::cast::rays(rays)?;
         let cols = self.with_state(py, |s| {
@@ -230,7 +236,7 @@ impl NativeScene {
     /// `(height, width)` arrays (row 0 at the top): `t_hit` (distance along the unit-length
     /// ray), `z` (camera-space depth), `geometry_ids`, `primitive_ids`, `instance_ids` and
     /// `primitive_uvs` (`(height, width, 2)`).
-    #[pyo3(signature = (camera, width, height, method=None, accel=None))]
+    #[pyo3(signature = (camera, width, height, *, method=None, accel=None))]
     fn render<'py>(
         &self,
         py: Python<'py>,

@@ -112,3 +112,37 @@ def test_add_gltf_scene_argument_picks_that_scene(cli, tmp_path):
         assert np.any(ref["ids"] != INVALID), f"scene {index}: no ray hits"
         np.testing.assert_array_equal(ans["t_hit"], ref["t"])
         np.testing.assert_array_equal(ans["primitive_ids"], ref["ids"])
+
+
+class _Tensor:
+    def __init__(self, a):
+        self._a = a
+
+    def numpy(self):
+        return self._a
+
+
+class _Mesh:
+    """The two attributes of an ``open3d.t.geometry.TriangleMesh`` that ``add_triangles``
+    reads (Open3D is not a test dependency)."""
+
+    def __init__(self, v, f):
+        self.vertex = type("V", (), {"positions": _Tensor(v)})()
+        self.triangle = type("T", (), {"indices": _Tensor(f.astype(np.int64))})()
+
+
+def test_open3d_call_forms_run_unchanged(two_spheres):
+    """Open3D's positional ``nthreads``, its mesh overload of ``add_triangles`` and its
+    keyword names give what the plain calls give."""
+    (v, f), _ = two_spheres[0][0], None
+    plain = tuvcast.RaycastingScene()
+    plain.add_triangles(v, f)
+    o3d_style = tuvcast.RaycastingScene(4)
+    assert o3d_style.add_triangles(_Mesh(v, f)) == 0
+    assert o3d_style.add_triangles(vertex_positions=v, triangle_indices=f) == 1
+    rays = aimed_rays(300, (-1, -1, -1), (1, 1, 1), seed=12)
+    a, b = plain.cast_rays(rays), o3d_style.cast_rays(rays, 4)
+    np.testing.assert_array_equal(a["t_hit"], b["t_hit"])
+    np.testing.assert_array_equal(a["primitive_ids"], b["primitive_ids"])
+    with pytest.raises(TypeError, match="TriangleMesh"):
+        o3d_style.add_triangles(v)

@@ -31,9 +31,10 @@ __all__ = ["RaycastingScene", "Camera", "GpuError", "INVALID_ID", "METHODS"]
 class RaycastingScene(_tuvcast.NativeScene):
     """A scene of triangle meshes on one GPU device, queried with Open3D's names.
 
-    ``RaycastingScene(method="mt", accel="auto")``: the intersection method and acceleration
-    every query uses unless its own ``method=`` or ``accel=`` says otherwise (names as the
-    CLI's ``--method`` and ``--accel``; ``tuvcast.METHODS`` lists the methods).
+    ``RaycastingScene(nthreads=0, *, method="mt", accel="auto")``: the intersection method
+    and acceleration every query uses unless its own ``method=`` or ``accel=`` says otherwise
+    (names as the CLI's ``--method`` and ``--accel``; ``tuvcast.METHODS`` lists the methods).
+    ``nthreads`` is Open3D's, accepted and unused: the device schedules the work.
 
     Geometry ids are the ``add_*`` calls' order (0, 1, ...); ``primitive_ids`` count triangles
     within each geometry; ``instance_ids`` number the placements across the scene (one per
@@ -41,6 +42,26 @@ class RaycastingScene(_tuvcast.NativeScene):
     """
 
     INVALID_ID = INVALID_ID
+
+    def add_triangles(self, vertex_positions: Any, triangle_indices: Any = None) -> int:
+        """Adds a triangle mesh; returns its geometry id (0, 1, ... in ``add_*`` order).
+
+        ``add_triangles(vertex_positions, triangle_indices)``: (N, 3) float32 and (M, 3)
+        uint32 (int32 and int64 too); or, as Open3D's second overload,
+        ``add_triangles(mesh)`` with an ``open3d.t.geometry.TriangleMesh`` (its
+        ``vertex.positions`` and ``triangle.indices``).
+        """
+        if triangle_indices is None:
+            mesh = vertex_positions
+            try:
+                vertex_positions = mesh.vertex.positions.numpy()
+                triangle_indices = mesh.triangle.indices.numpy()
+            except AttributeError:
+                raise TypeError(
+                    "add_triangles takes (vertex_positions, triangle_indices) or an "
+                    "open3d.t.geometry.TriangleMesh"
+                ) from None
+        return super().add_triangles(vertex_positions, triangle_indices)
 
     @staticmethod
     def create_rays_pinhole(*args: Any, **kwargs: Any) -> np.ndarray:

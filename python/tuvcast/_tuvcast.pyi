@@ -37,16 +37,19 @@ class Camera:
 class NativeScene:
     """The compiled base of ``tuvcast.RaycastingScene``."""
 
-    def __init__(self, method: str = "mt", accel: str = "auto") -> None: ...
-    def add_triangles(self, vertices: ArrayLike, triangles: ArrayLike) -> int:
-        """Adds a mesh: ``vertices`` (N, 3) float32, ``triangles`` (M, 3) uint32, int32 or
-        int64. Returns its geometry id."""
+    def __init__(self, nthreads: int = 0, *, method: str = "mt", accel: str = "auto") -> None:
+        """``nthreads`` is Open3D's, accepted and unused."""
+    def add_triangles(self, vertex_positions: ArrayLike, triangle_indices: ArrayLike) -> int:
+        """Adds a mesh: ``vertex_positions`` (N, 3) float32, ``triangle_indices`` (M, 3)
+        uint32, int32 or int64. Returns its geometry id."""
     def add_gltf(self, path: Union[str, PathLike[str]], scene: Optional[int] = None) -> int:
         """Adds glTF scene ``scene`` of the file (default: its default scene) as one
         geometry. Returns its geometry id."""
     def cast_rays(
         self,
         rays: ArrayLike,
+        nthreads: int = 0,
+        *,
         method: Optional[str] = None,
         accel: Optional[str] = None,
     ) -> Dict[str, np.ndarray]:
@@ -58,6 +61,7 @@ class NativeScene:
         camera: Camera,
         width: int,
         height: int,
+        *,
         method: Optional[str] = None,
         accel: Optional[str] = None,
     ) -> Dict[str, np.ndarray]:

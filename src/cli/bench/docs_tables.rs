@@ -62,6 +62,9 @@ impl Region {
 const PROSE: &[&str] = &["docs/tables.json"];
 const PROSE_CMD: &str = "reference text, edited in that file";
 const METHODS: &[&str] = &["docs/methods.json"];
+// Tables in the same form as the reference text, written by the Python package's scripts.
+const PY_OPEN3D: &[&str] = &["docs/python_open3d.json"];
+const PY_OPEN3D_CMD: &str = "`target/peers/bin/python scripts/peers/open3d_python.py --out docs`, with the tuvcast wheel installed there";
 const INSTANCING: &[&str] = &["docs/instancing.json"];
 const INSTANCING_CMD: &str = "`tuvcast bench instancing --repeat 11 --out docs`";
 const METHODS_CMD: &str = "`tuvcast bench methods --width 128 --height 96 --repeat 5 --real-dir tests/conformance --real-dir /usr/share/assimp/models/glTF2 --out docs`";
@@ -208,6 +211,16 @@ pub fn all() -> Vec<Region> {
             &["docs/rays.json"],
             |_, v| Ok(super::rays_table::markdown(&v[0])),
             "`tuvcast bench rays --repeat 3 --python target/peers/bin/python --out docs`",
+        ),
+        prose("python_open3d_methods", "docs/python.md"),
+        region("python_open3d_agreement", "docs/python.md", PY_OPEN3D, docs_reference::prose, PY_OPEN3D_CMD),
+        region("python_open3d_speed", "docs/python.md", PY_OPEN3D, docs_reference::prose, PY_OPEN3D_CMD),
+        region(
+            "python_ray_workers",
+            "docs/python.md",
+            &["docs/python_ray.json"],
+            docs_reference::prose,
+            "`python python/examples/ray_throughput.py assets/default.glb --out docs`, in a venv with the tuvcast wheel and ray",
         ),
     ]
 }

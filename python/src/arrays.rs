@@ -10,10 +10,7 @@
 use std::borrow::Cow;
 
 use numpy::ndarray::{ArrayD, IxDyn};
-use numpy::{
-    Element, PyArrayDyn, PyArrayMethods, PyUntypedArray,
-    PyUntypedArrayMethods,
-};
+use numpy::{Element, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use crate::errors::value_error;
@@ -112,13 +109,21 @@ pub fn triangles(
     let triples = |flat: Vec<u32>| flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
     if let Ok(t) = a.cast::<PyArrayDyn<u32>>() {
         return read(t, |d| {
-            let v: PyResult<Vec<u32>> = d.iter().enumerate().map(|(i, &x)| check(i, x as i64)).collect();
+            let v: PyResult<Vec<u32>> = d
+                .iter()
+                .enumerate()
+                .map(|(i, &x)| check(i, x as i64))
+                .collect();
             Ok(triples(v?))
         });
     }
     if let Ok(t) = a.cast::<PyArrayDyn<i32>>() {
         return read(t, |d| {
-            let v: PyResult<Vec<u32>> = d.iter().enumerate().map(|(i, &x)| check(i, x as i64)).collect();
+            let v: PyResult<Vec<u32>> = d
+                .iter()
+                .enumerate()
+                .map(|(i, &x)| check(i, x as i64))
+                .collect();
             Ok(triples(v?))
         });
     }

@@ -26,10 +26,7 @@ impl Choice {
 pub fn parse_method(s: &str) -> PyResult<Method> {
     Method::from_name(s).ok_or_else(|| {
         let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
-        value_error(format!(
-            "unknown method {s:?}: one of {}",
-            names.join(", ")
-        ))
+        value_error(format!("unknown method {s:?}: one of {}", names.join(", ")))
     })
 }
 

@@ -19,10 +19,10 @@ use tuvcast::{
 
 use crate::arrays::with_f32_rows;
 use crate::camera::Camera;
-use crate::queries;
 use crate::errors::{to_py, value_error};
 use crate::geometry_ids::Geometries;
 use crate::options::{parse_accel, parse_method, Choice};
+use crate::queries;
 
 /// A renderer and the scene uploaded with it, for one [`Choice`].
 pub struct Uploaded {
@@ -42,7 +42,6 @@ pub struct State {
     ctx: GpuContext,
     scene: Scene,
     geometries: Geometries,
-    defaults: Choice,
     uploaded: Option<Uploaded>,
 }
 
@@ -104,6 +103,10 @@ impl State {
 #[pyclass(module = "tuvcast._tuvcast", subclass)]
 pub struct NativeScene {
     state: Mutex<State>,
+    /// What a query runs with where its `method=` and `accel=` say nothing.
+    defaults: Choice,
+    /// The adapter's description, read once (so that reading it never waits for a query).
+    adapter: String,
 }
 
 impl NativeScene {
@@ -121,8 +124,7 @@ impl NativeScene {
 
     /// The choice for a query's `method=` and `accel=` arguments.
     pub fn choice(&self, method: Option<&str>, accel: Option<&str>) -> PyResult<Choice> {
-        let s = self.state.lock().unwrap_or_else(|p| p.into_inner());
-        s.defaults.with_names(method, accel)
+        self.defaults.with_names(method, accel)
     }
 }
 
@@ -139,14 +141,16 @@ impl NativeScene {
             accel: parse_accel(accel)?,
         };
         let ctx = py.detach(GpuContext::new).map_err(to_py)?;
+        let adapter = ctx.adapter_name();
         Ok(NativeScene {
             state: Mutex::new(State {
                 ctx,
                 scene: Scene::new(Vec::new(), Vec::new(), Vec::new()).map_err(to_py)?,
                 geometries: Geometries::default(),
-                defaults,
                 uploaded: None,
             }),
+            defaults,
+            adapter,
         })
     }
 
@@ -159,24 +163,30 @@ impl NativeScene {
         vertex_positions: &Bound<'_, PyAny>,
         triangle_indices: &Bound<'_, PyAny>,
     ) -> PyResult<u32> {
-        let positions = with_f32_rows(vertex_positions, "vertices", &[3], "(N, 3)", |lead, _, d| {
-            if lead.len() != 1 {
-                return Err(value_error(format!(
-                    "vertices must have shape (N, 3), got {:?}",
-                    [lead, &[3]].concat()
-                )));
-            }
-            if let Some(i) = d.iter().position(|x| !x.is_finite()) {
-                return Err(value_error(format!(
-                    "vertices: vertex {} is not finite: {:?}",
-                    i / 3,
-                    &d[i / 3 * 3..i / 3 * 3 + 3]
-                )));
-            }
-            Ok(d.chunks_exact(3)
-                .map(|c| glam::Vec3::new(c[0], c[1], c[2]))
-                .collect::<Vec<_>>())
-        })?;
+        let positions = with_f32_rows(
+            vertex_positions,
+            "vertices",
+            &[3],
+            "(N, 3)",
+            |lead, _, d| {
+                if lead.len() != 1 {
+                    return Err(value_error(format!(
+                        "vertices must have shape (N, 3), got {:?}",
+                        [lead, &[3]].concat()
+                    )));
+                }
+                if let Some(i) = d.iter().position(|x| !x.is_finite()) {
+                    return Err(value_error(format!(
+                        "vertices: vertex {} is not finite: {:?}",
+                        i / 3,
+                        &d[i / 3 * 3..i / 3 * 3 + 3]
+                    )));
+                }
+                Ok(d.chunks_exact(3)
+                    .map(|c| glam::Vec3::new(c[0], c[1], c[2]))
+                    .collect::<Vec<_>>())
+            },
+        )?;
         let tris = crate::arrays::triangles(triangle_indices, "triangles", positions.len())?;
         let mesh = Mesh {
             gltf_mesh: 0,
@@ -199,7 +209,12 @@ impl NativeScene {
     /// library's order (its `primitive_ids` are `tuvcast rays`' triangle ids for that file).
     /// Returns its geometry id.
     #[pyo3(signature = (path, scene=None))]
-    fn add_gltf(&self, py: Python<'_>, path: std::path::PathBuf, scene: Option<usize>) -> PyResult<u32> {
+    fn add_gltf(
+        &self,
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        scene: Option<usize>,
+    ) -> PyResult<u32> {
         self.with_state(py, |s| {
             let loaded =
                 tuvcast::load(&path, &LoadOptions::default().with_scene(scene)).map_err(to_py)?;
@@ -256,21 +271,18 @@ impl NativeScene {
 
     /// The GPU adapter this scene runs on: "name (backend, driver info)".
     fn adapter_name(&self) -> String {
-        let s = self.state.lock().unwrap_or_else(|p| p.into_inner());
-        s.ctx.adapter_name()
+        self.adapter.clone()
     }
 
     /// How many `add_*` calls the scene has had.
     #[getter]
-    fn geometry_count(&self) -> usize {
-        let s = self.state.lock().unwrap_or_else(|p| p.into_inner());
-        s.geometries.count()
+    fn geometry_count(&self, py: Python<'_>) -> PyResult<usize> {
+        self.with_state(py, |s| Ok(s.geometries.count()))
     }
 
     /// Triangles in the scene, each instance's counted.
     #[getter]
-    fn triangle_count(&self) -> usize {
-        let s = self.state.lock().unwrap_or_else(|p| p.into_inner());
-        s.scene.triangle_count()
+    fn triangle_count(&self, py: Python<'_>) -> PyResult<usize> {
+        self.with_state(py, |s| Ok(s.scene.triangle_count()))
     }
 }

@@ -9,9 +9,10 @@ rays aimed at the mesh, with directions of random lengths, and the pinhole rays 
 made by each library's own create_rays_pinhole) are cast by both. A ray agrees when both give
 the same primitive id and t_hit within 1e-5 relative (or both miss). Each ray on which they
 differ is settled by an f64 reference: Möller–Trumbore in float64 with no epsilon on the two
-triangles named (the ray and the vertices are f32 values, exact in f64), the nearer valid hit
-being right; its distance to the triangle's nearest edge (the smallest barycentric) says
-whether it lies at an edge. Speed: median of --repeat casts of the same 1M rays, side by side
+triangles named (the ray and the vertices are f32 values, exact in f64): where both are hit at
+the same point (t equal to 1e-6) both are right (coincident triangles, or neighbours across an
+edge), else the nearer valid hit is right; the distance of the hit to the triangle's nearest
+edge (the smallest barycentric) says whether it lies at an edge. Speed: median of --repeat casts of the same 1M rays, side by side
 in one run, after one untimed cast (each scene's BVH built and, for tuvcast, uploaded).
 
 Writes OUT/python_open3d.json (the tables of docs/python.md; `tuvcast bench tables` renders
@@ -89,8 +90,11 @@ def mt_f64(rays, tri):
 
 
 def settle(rays, v, f, ids_a, ids_b):
-    """For rays where a and b differ: (a right, b right, at an edge) counts by the f64
-    reference. A side that names no triangle is right where the other's f64 hit is invalid."""
+    """For rays where a and b differ, by the f64 reference: (tie, a right, b right, distance
+    to the nearest edge). A tie: both named triangles are hit at the same point (f64 t equal
+    to 1e-6 relative: back-to-back coincident triangles, or neighbours across an edge), so
+    both are right. Else the nearer valid f64 hit is right; a side that names no triangle is
+    right where the other's triangle is not hit in f64."""
     n = len(rays)
     t_of, edge_of = {}, {}
     for name, ids in (("a", ids_a), ("b", ids_b)):
@@ -103,10 +107,12 @@ def settle(rays, v, f, ids_a, ids_b):
             edge[has] = np.minimum(np.minimum(uu, ww), 1 - uu - ww)
         t_of[name], edge_of[name] = t, edge
     ta, tb = t_of["a"], t_of["b"]
-    a_right = ~np.isnan(ta) & ((ta <= tb) | np.isnan(tb))
-    b_right = ~np.isnan(tb) & ((tb <= ta) | np.isnan(ta))
+    with np.errstate(invalid="ignore"):
+        tie = np.isfinite(ta) & np.isfinite(tb) & (np.abs(ta - tb) <= 1e-6 * np.abs(tb))
+        a_right = ~tie & ~np.isnan(ta) & ((ta < tb) | np.isnan(tb))
+        b_right = ~tie & ~np.isnan(tb) & ((tb < ta) | np.isnan(ta))
     near = np.minimum(np.abs(edge_of["a"]), np.abs(edge_of["b"]))
-    return a_right, b_right, near
+    return tie, a_right, b_right, near
 
 
 def agree(a, b):
@@ -118,8 +124,8 @@ def agree(a, b):
     return same_id & (both_miss | close)
 
 
-def cast_both(tv, o3, rays):
-    a = tv.cast_rays(rays)
+def cast_both(tv, o3, rays, method="mt"):
+    a = tv.cast_rays(rays, method=method)
     b = {k: v.numpy() for k, v in o3.cast_rays(o3d.core.Tensor(rays)).items()}
     return a, b
 
@@ -138,6 +144,7 @@ def main():
     ap.add_argument("--rays", type=int, default=1_000_000)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--out", type=Path, default=None, help="folder for python_open3d.json (docs)")
+    ap.add_argument("--methods", default="mt,watertight", help="tuvcast's methods for the agreement table")
     a = ap.parse_args()
 
     meshes = [("UV sphere", uv_sphere(224, 224)), ("assets/default.glb", read_glb(ROOT / "assets/default.glb"))]
@@ -157,21 +164,26 @@ def main():
             o3d.core.Tensor(np.float32([0, 1, 0])), 640, 480,
         ).numpy()
         ray_err = float(np.max(np.abs(pin_tv - pin_o3) / np.maximum(np.abs(pin_o3), 1)))
-        for kind, rays in (
-            (f"{a.rays:,} aimed rays", aimed_rays(a.rays, v, seed=1)),
-            ("640×480 pinhole rays (fov form)", pin_tv.reshape(-1, 6)),
+        for kind, rays, method in (
+            (k, r, m)
+            for k, r in (
+                (f"{a.rays:,} aimed rays", aimed_rays(a.rays, v, seed=1)),
+                ("640×480 pinhole rays (fov form)", pin_tv.reshape(-1, 6)),
+            )
+            for m in a.methods.split(",")
         ):
-            ans_tv, ans_o3 = cast_both(tv, o3, rays)
+            ans_tv, ans_o3 = cast_both(tv, o3, rays, method)
             ok = agree(ans_tv, ans_o3)
             bad = ~ok
-            a_right, b_right, near = settle(
+            tie, a_right, b_right, near = settle(
                 rays[bad], v, f, ans_tv["primitive_ids"][bad], ans_o3["primitive_ids"][bad]
             )
             hits = (ans_tv["primitive_ids"] != INVALID).mean()
             agreement_rows.append([
-                name, f"{len(f):,}", kind, f"{100 * hits:.1f} %", f"{100 * ok.mean():.4f} %",
-                f"{int(bad.sum()):,}", f"{int((a_right & ~b_right).sum()):,}",
-                f"{int((b_right & ~a_right).sum()):,}", f"{int((a_right & b_right).sum()):,}",
+                name, f"{len(f):,}", kind, f"`{method}`", f"{100 * hits:.1f} %", f"{100 * ok.mean():.4f} %",
+                f"{100 * (ok.sum() + tie.sum()) / len(ok):.4f} %",
+                f"{int(bad.sum()):,}", f"{int(tie.sum()):,}", f"{int(a_right.sum()):,}",
+                f"{int(b_right.sum()):,}", f"{int((~tie & ~a_right & ~b_right).sum()):,}",
                 f"{int((near < 1e-4).sum()):,}",
             ])
         notes.append(f"{name}: the two libraries' fov-form pinhole rays differ by at most {ray_err:.1e} (relative)")
@@ -192,8 +204,8 @@ def main():
         "cpus": os.cpu_count(),
         "notes": notes,
         "python_open3d_agreement": {
-            "columns": ["mesh", "triangles", "rays", "hit", "agree", "differ", "tuvcast right", "Open3D right", "both right (tie)", "within 1e-4 of an edge (barycentric)"],
-            "align": ["---", "---:", "---", "---:", "---:", "---:", "---:", "---:", "---:", "---:"],
+            "columns": ["mesh", "triangles", "rays", "tuvcast method", "hit", "agree", "agree or same point", "differ", "same point (both right)", "tuvcast right", "Open3D right", "neither", "within 1e-4 of an edge (barycentric)"],
+            "align": ["---", "---:", "---", "---", "---:", "---:", "---:", "---:", "---:", "---:", "---:", "---:", "---:"],
             "rows": agreement_rows,
         },
         "python_open3d_speed": {

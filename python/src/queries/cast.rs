@@ -15,25 +15,38 @@ use crate::scene::Ready;
 /// refused: the library would report them as invalid rays (misses), which hides a bug in the
 /// caller's ray generation. A zero direction stays a miss, as in Open3D.
 pub fn rays(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<usize>, Vec<RayDesc>)> {
-    with_f32_rows(obj, "rays", &[6, 8], "(..., 6) or (..., 8)", |lead, cols, d| {
-        let mut out = Vec::with_capacity(d.len() / cols);
-        for (i, r) in d.chunks_exact(cols).enumerate() {
-            let (t_min, t_max) = if cols == 8 { (r[6], r[7]) } else { (0.0, f32::INFINITY) };
-            if !r[..6].iter().all(|x| x.is_finite()) || t_max.is_nan() || !(t_min < f32::INFINITY) {
-                return Err(value_error(format!(
-                    "rays: ray {i} is not finite: {r:?} (origin and direction must be \
+    with_f32_rows(
+        obj,
+        "rays",
+        &[6, 8],
+        "(..., 6) or (..., 8)",
+        |lead, cols, d| {
+            let mut out = Vec::with_capacity(d.len() / cols);
+            for (i, r) in d.chunks_exact(cols).enumerate() {
+                let (t_min, t_max) = if cols == 8 {
+                    (r[6], r[7])
+                } else {
+                    (0.0, f32::INFINITY)
+                };
+                if !r[..6].iter().all(|x| x.is_finite())
+                    || t_max.is_nan()
+                    || !(t_min < f32::INFINITY)
+                {
+                    return Err(value_error(format!(
+                        "rays: ray {i} is not finite: {r:?} (origin and direction must be \
                      finite, t_min finite or -inf, t_max not NaN)"
-                )));
+                    )));
+                }
+                out.push(RayDesc {
+                    origin: [r[0], r[1], r[2]],
+                    dir: [r[3], r[4], r[5]],
+                    t_min,
+                    t_max,
+                });
             }
-            out.push(RayDesc {
-                origin: [r[0], r[1], r[2]],
-                dir: [r[3], r[4], r[5]],
-                t_min,
-                t_max,
-            });
-        }
-        Ok((lead.to_vec(), out))
-    })
+            Ok((lead.to_vec(), out))
+        },
+    )
 }
 
 /// The nearest hit of each ray.

@@ -27,16 +27,28 @@ impl HitColumns {
         let d = PyDict::new(py);
         let lead = self.lead;
         d.set_item("t_hit", to_numpy(py, lead.clone(), self.t))?;
-        d.set_item("geometry_ids", to_numpy(py, lead.clone(), self.ids.geometry))?;
-        d.set_item("primitive_ids", to_numpy(py, lead.clone(), self.ids.primitive))?;
-        d.set_item("primitive_uvs", to_numpy(py, shape_with(&lead, &[2]), self.uv))?;
+        d.set_item(
+            "geometry_ids",
+            to_numpy(py, lead.clone(), self.ids.geometry),
+        )?;
+        d.set_item(
+            "primitive_ids",
+            to_numpy(py, lead.clone(), self.ids.primitive),
+        )?;
+        d.set_item(
+            "primitive_uvs",
+            to_numpy(py, shape_with(&lead, &[2]), self.uv),
+        )?;
         if !self.normals.is_empty() {
             d.set_item(
                 "primitive_normals",
                 to_numpy(py, shape_with(&lead, &[3]), self.normals),
             )?;
         }
-        d.set_item("instance_ids", to_numpy(py, lead.clone(), self.ids.instance))?;
+        d.set_item(
+            "instance_ids",
+            to_numpy(py, lead.clone(), self.ids.instance),
+        )?;
         for (name, column) in extra {
             d.set_item(name, to_numpy(py, lead.clone(), column))?;
         }

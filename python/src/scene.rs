@@ -100,6 +100,27 @@ impl State {
     }
 }
 
+/// [`GpuContext::new`], with wgpu's panic where `WGPU_ADAPTER_NAME` matches no adapter
+/// (`wgpu::util::initialize_adapter_from_env` expects a match) turned into the library's
+/// [`tuvcast::Error::NoAdapter`], so that Python sees `tuvcast.GpuError`, not a panic.
+fn new_context() -> PyResult<GpuContext> {
+    match std::panic::catch_unwind(GpuContext::new) {
+        Ok(made) => made.map_err(to_py),
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "adapter selection panicked".into());
+            let hint = match std::env::var("WGPU_ADAPTER_NAME") {
+                Ok(n) => format!("{what}; WGPU_ADAPTER_NAME={n}"),
+                Err(_) => what,
+            };
+            Err(to_py(tuvcast::Error::NoAdapter(hint)))
+        }
+    }
+}
+
 #[pyclass(module = "tuvcast._tuvcast", subclass)]
 pub struct NativeScene {
     state: Mutex<State>,
@@ -140,7 +161,7 @@ impl NativeScene {
             method: parse_method(method)?,
             accel: parse_accel(accel)?,
         };
-        let ctx = py.detach(GpuContext::new).map_err(to_py)?;
+        let ctx = py.detach(new_context)?;
         let adapter = ctx.adapter_name();
         Ok(NativeScene {
             state: Mutex::new(State {

@@ -140,3 +140,25 @@ def test_create_rays_pinhole_wrong_arguments_are_type_errors():
         tuvcast.RaycastingScene.create_rays_pinhole(np.eye(3), np.eye(4), 4)
     with pytest.raises(TypeError, match="unexpected argument 'fov'"):
         tuvcast.RaycastingScene.create_rays_pinhole(fov_deg=60, fov=3)
+
+
+def test_no_adapter_is_gpu_error():
+    """An adapter name that matches none: the library's NoAdapter error, as tuvcast.GpuError
+    (a RuntimeError), in a process of its own (the environment is read at device creation)."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import tuvcast\n"
+        "try:\n"
+        "    tuvcast.RaycastingScene()\n"
+        "except tuvcast.GpuError as e:\n"
+        "    assert isinstance(e, RuntimeError)\n"
+        "    print('GpuError:', e)\n"
+    )
+    env = dict(os.environ, WGPU_ADAPTER_NAME="no-such-adapter-anywhere")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "GpuError: no GPU adapter found" in out.stdout, out.stdout + out.stderr
+    assert "WGPU_ADAPTER_NAME=no-such-adapter-anywhere" in out.stdout

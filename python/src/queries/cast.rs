@@ -30,7 +30,8 @@ pub fn rays(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<usize>, Vec<RayDesc>)> {
                 };
                 if !r[..6].iter().all(|x| x.is_finite())
                     || t_max.is_nan()
-                    || !(t_min < f32::INFINITY)
+                    || t_min.is_nan()
+                    || t_min == f32::INFINITY
                 {
                     return Err(value_error(format!(
                         "rays: ray {i} is not finite: {r:?} (origin and direction must be \

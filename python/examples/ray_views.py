@@ -41,7 +41,7 @@ def orbit_views(n: int, center, radius: float, height: float, fov_deg: float = 4
 
 def render_views(scene: "tuvcast.RaycastingScene", views: list[dict], width: int, height: int) -> dict:
     """The views rendered and stacked: t, z, primitive ids and geometry ids, B x H x W."""
-    out = {"t": [], "z": [], "ids": [], "geometry_ids": []}
+    out: dict[str, list[np.ndarray]] = {"t": [], "z": [], "ids": [], "geometry_ids": []}
     for v in views:
         cam = tuvcast.Camera.look_at(v["eye"], v["center"], v["up"], v["fov_deg"])
         img = scene.render(cam, width, height)
@@ -90,7 +90,7 @@ def run(
     batches = [views[i : i + batch] for i in range(0, len(views), batch)]
     (out / "views.json").write_text(json.dumps({"width": width, "height": height, "batches": batches}))
     actors = [
-        ViewWorker.options(num_cpus=1, num_gpus=gpus_per_worker).remote(str(scene_path), method, accel)
+        ViewWorker.options(num_cpus=1, num_gpus=gpus_per_worker).remote(str(scene_path), method, accel)  # type: ignore[attr-defined]
         for _ in range(workers)
     ]
     adapters = ray.get([a.adapter.remote() for a in actors])

@@ -18,7 +18,7 @@ Open3D.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 
@@ -62,6 +62,18 @@ class RaycastingScene(_tuvcast.NativeScene):
                     "open3d.t.geometry.TriangleMesh"
                 ) from None
         return super().add_triangles(vertex_positions, triangle_indices)
+
+    @overload
+    @staticmethod
+    def create_rays_pinhole(
+        intrinsic_matrix: Any, extrinsic_matrix: Any, width_px: int, height_px: int
+    ) -> np.ndarray: ...
+
+    @overload
+    @staticmethod
+    def create_rays_pinhole(
+        fov_deg: float, center: Any, eye: Any, up: Any, width_px: int, height_px: int
+    ) -> np.ndarray: ...
 
     @staticmethod
     def create_rays_pinhole(*args: Any, **kwargs: Any) -> np.ndarray:

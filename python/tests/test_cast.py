@@ -146,3 +146,30 @@ def test_open3d_call_forms_run_unchanged(two_spheres):
     np.testing.assert_array_equal(a["primitive_ids"], b["primitive_ids"])
     with pytest.raises(TypeError, match="TriangleMesh"):
         o3d_style.add_triangles(v)
+
+
+def test_add_gltf_after_add_triangles_offsets_geometry_and_instance_ids(cli, tmp_path):
+    """A mesh far away, then assets/transforms.gltf (several nodes): the glTF's hits are the
+    CLI's on that file alone, with geometry id 1 and instance ids shifted by the one instance
+    before it."""
+    import json
+
+    from conftest import run_cli
+
+    path = ASSETS / "transforms.gltf"
+    info = json.loads(run_cli(cli, "info", path, "--json"))
+    lo, hi = np.array(info["bounds_min"]), np.array(info["bounds_max"])
+    far = (hi - lo).max() * 1000
+    scene = tuvcast.RaycastingScene()
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32) + np.float32(far)
+    assert scene.add_triangles(v, np.array([[0, 1, 2]], np.uint32)) == 0
+    assert scene.add_gltf(path) == 1
+    rays = aimed_rays(2000, lo, hi, seed=13)
+    ans = scene.cast_rays(rays)
+    ref = cli_rays(cli, tmp_path, path, rays)
+    hit = ref["ids"] != INVALID
+    assert hit.any() and len(np.unique(ref["instance_ids"][hit])) > 1
+    np.testing.assert_array_equal(ans["t_hit"], ref["t"])
+    np.testing.assert_array_equal(ans["primitive_ids"], ref["ids"])
+    np.testing.assert_array_equal(ans["geometry_ids"], np.where(hit, 1, INVALID))
+    np.testing.assert_array_equal(ans["instance_ids"], np.where(hit, ref["instance_ids"] + 1, INVALID))

@@ -8,8 +8,8 @@ Each batch writes ``batch_NNNNN_t.npy`` (float32, B x H x W: ray t), ``_z.npy`` 
 depth), ``_ids.npy`` (uint32: primitive ids) and ``_geometry_ids.npy``, and the run writes
 ``views.json`` (the cameras, by batch). On a cluster, start Ray there (``ray start`` on each
 machine, or a cluster launcher) and pass ``--address auto --gpus-per-worker 1``: each actor
-then claims one GPU, and Ray sets ``CUDA_VISIBLE_DEVICES`` for it; wgpu picks its adapter by
-``WGPU_ADAPTER_NAME`` / ``WGPU_BACKEND`` (see docs/python.md).
+then claims one GPU. wgpu picks the actor's adapter (``WGPU_ADAPTER_NAME``, ``WGPU_BACKEND``);
+with one GPU per machine that is the actor's GPU (several per machine: see docs/python.md).
 """
 
 from __future__ import annotations

@@ -40,13 +40,18 @@ fn lane_entry(l: Lane, n: BvhNode, live: bool) -> NodeEntry {
     return NodeEntry(live && bvh_overlaps(iv, l.t_min, l.best.hit.t), iv.x);
 }
 
+// Test `h` of lane `l` with t in world t: exact (a power of two; 1 over one BVH).
+fn lane_world(l: Lane, h: Isect) -> Isect {
+    var w = h;
+    w.t = h.t * l.t_scale;
+    return w;
+}
+
 // The BVH's acceptance rule for the test `h` of reordered triangle k against lane `l`: the hit
 // with the original id (`id_base` + the id map's: in two levels the flattened scene's id too)
 // where it beats the lane's nearest, else that one. The hit remembers the lane's instance.
 fn lane_keep(l: Lane, h: Isect, k: u32, live: bool) -> Traced {
-    // In world t: exact (a power of two; 1 over one BVH).
-    var w = h;
-    w.t = h.t * l.t_scale;
+    let w = lane_world(l, h);
     if (live && in_range(w, l.t_min, l.t_max)) {
         let id = l.id_base + tri_ids[k];
         if (closer(w.t, id, l.best.hit)) {

@@ -4,7 +4,14 @@
 // bvh_walk.wgsl (Lane, lane_entry, lane_test). Its whole state between dispatches is the next
 // node (`resume.next`) and the nearest hit so far, carried in the pass's output.
 //
-// Same answer as the stack walk, bit for bit: the nearest hit under `bvh_keep` does not depend
+// The leaf's per-triangle test is a hook, `fn visit(l: ptr<function, Lane>, k: u32) -> bool`,
+// that the entry point's module supplies (composition: one walk, many visitors): it tests
+// reordered triangle k against the lane and returns true to end the walk there (any hit). The
+// nearest-hit visitor (visit_nearest.wgsl) keeps `best`, which the box test bounds; the
+// all-hits visitors (hits_bvh.wgsl) leave `best` at t_max, so every box in range is entered.
+// A walk ended by its visitor returns BVH_DONE.
+//
+// Same answer as the stack walk, bit for bit (nearest-hit visitor): the nearest hit under `bvh_keep` does not depend
 // on the order triangles are tested in, a subtree is skipped under the same inclusive box test
 // against the nearest hit so far (a real hit, so no accepted hit is lost), and each node is
 // entered, each triangle tested, at most once per walk.
@@ -27,9 +34,13 @@ fn resume_walk(l: ptr<function, Lane>, ray: u32, start: u32, budget: u32) -> u32
     var end = 0u;
     loop {
         if (k < end) {
-            (*l).best = lane_test(*l, k, true);
+            let stop = visit(l, k);
             k = k + 1u;
             steps = steps + 1u;
+            if (stop) {
+                node = BVH_DONE;
+                break;
+            }
             continue;
         }
         if (node == BVH_DONE || steps >= budget) {

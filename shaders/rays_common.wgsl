@@ -1,8 +1,9 @@
 // Shared by the ray-batch entry points (cast_rays.wgsl over the triangle list, cast_rays_bvh.wgsl
-// over the BVH): the batch's structs and bindings, and the per-ray set-up and output.
+// over the BVH): the batch's structs and bindings and the per-ray output. Composed after
+// ray_setup.wgsl (the input rays and their set-up).
 //
-// KEEP IN SYNC with src/layout/rays.rs (checked by tests/cpu/shaders.rs): `RayParams`, `RayDesc` and `RayHit` mirror the host
-// structs field by field (32-byte rays and hits, 64-byte parameters).
+// KEEP IN SYNC with src/layout/rays.rs (checked by tests/cpu/shaders.rs): `RayParams` and `RayHit` mirror the host
+// structs field by field (32-byte hits, 32-byte parameters).
 //
 // Between dispatches (triangle chunks, or a BVH walk's continuation) a ray's nearest hit is
 // carried in the output buffer itself (t along the unit direction, u, v, id, in `flags` the
@@ -22,12 +23,6 @@ struct RayParams {
     _pad1: u32,
 }
 
-// origin.xyz, origin.w = t_min; dir.xyz (any length), dir.w = t_max. In units of |dir|.
-struct RayDesc {
-    origin: vec4<f32>,
-    dir: vec4<f32>,
-}
-
 // 32 bytes: t (units of the given direction; +inf on a miss), (u, v), triangle id (MISS_ID on
 // a miss), unit geometric normal normalize(cross(B - A, C - A)) ((0,0,0) on a miss), flags
 // (bit 0: the ray was invalid: zero or non-finite direction, non-finite origin, NaN t range).
@@ -44,47 +39,6 @@ const RAY_INVALID: u32 = 1u;
 
 @group(0) @binding(0) var<uniform> rparams: RayParams;
 @group(0) @binding(3) var<storage, read_write> out_hits: array<RayHit>;
-@group(0) @binding(5) var<storage, read> rays: array<RayDesc>;
-
-// Exponent all ones: +-inf or NaN. Bit tests, so fast-math assumptions cannot drop them.
-fn not_finite(x: f32) -> bool {
-    return (bitcast<u32>(x) & 0x7f800000u) == 0x7f800000u;
-}
-
-fn is_nan(x: f32) -> bool {
-    let b = bitcast<u32>(x);
-    return (b & 0x7f800000u) == 0x7f800000u && (b & 0x007fffffu) != 0u;
-}
-
-// A ray as the traversals see it: origin, unit direction and range along it, and the scale
-// (l * m = |dir|, kept as two factors so that t is divided back exactly as it was multiplied).
-struct RaySetup {
-    o: vec3<f32>,
-    dir: vec3<f32>,
-    t_min: f32,
-    t_max: f32,
-    l: f32,
-    m: f32,
-    bad: bool,
-}
-
-fn ray_setup(ray: RayDesc) -> RaySetup {
-    let o = ray.origin.xyz;
-    let d = ray.dir.xyz;
-    let bad = not_finite(o.x) || not_finite(o.y) || not_finite(o.z)
-        || not_finite(d.x) || not_finite(d.y) || not_finite(d.z)
-        || (d.x == 0.0 && d.y == 0.0 && d.z == 0.0)
-        || is_nan(ray.origin.w) || is_nan(ray.dir.w);
-    // Unit direction without overflow: scale by the largest component first. len = m * l.
-    let m = max(max(abs(d.x), abs(d.y)), abs(d.z));
-    let ds = d / m;
-    let l = length(ds);
-    let dir = ds / l;
-    // t along the unit direction = t along the given direction * len.
-    let t_min = ray.origin.w * l * m;
-    let t_max = ray.dir.w * l * m;
-    return RaySetup(o, dir, t_min, t_max, l, m, bad);
-}
 
 fn ray_miss(flags: u32) -> RayHit {
     return RayHit(bitcast<f32>(0x7f800000u), 0.0, 0.0, MISS_ID, vec3<f32>(0.0), flags);

@@ -5,6 +5,9 @@
 // node (`resume.next[ray]`), and while that node is inside an instance, the top-level leaf
 // (`resume.next[resume.head.rays + ray]`), from which the instance is found again.
 //
+// The leaf's test is bvh_resume.wgsl's `visit` hook, in the instance's space (the lane's `inst`
+// and `id_base` say which); a walk its visitor ends returns BVH_DONE from wherever it is.
+//
 // Same answer as the stack walk (the argument of bvh_resume.wgsl, per level), and the same
 // budget: one loop, one step per iteration (a node entered or skipped, a triangle tested, an
 // instance left), a leaf entered only when all its triangles fit.
@@ -25,9 +28,14 @@ fn resume_walk(l: ptr<function, Lane>, ray: u32, start: u32, budget: u32) -> u32
     var end = 0u;
     loop {
         if (k < end) {
-            (*l).best = lane_test(*l, k, true);
+            let stop = visit(l, k);
             k = k + 1u;
             steps = steps + 1u;
+            if (stop) {
+                node = BVH_DONE;
+                inside = false;
+                break;
+            }
             continue;
         }
         if (steps >= budget) {

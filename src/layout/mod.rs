@@ -7,6 +7,7 @@
 
 mod bvh;
 mod cast;
+mod hits;
 #[cfg(feature = "lab")]
 mod count;
 mod instance;
@@ -15,6 +16,7 @@ mod resume;
 
 pub use bvh::{BvhNode, BvhParams};
 pub use cast::{CastParams, Hit};
+pub use hits::{HitsCarry, HitsParams, ListHit, CARRY_BYTES, LIST_HIT_BYTES};
 #[cfg(feature = "lab")]
 pub use count::{CountOut, CountParams};
 pub use instance::{GpuInstance, INSTANCE_MIRRORED};
@@ -47,6 +49,9 @@ pub enum Module {
     TwoLevel,
     /// `shaders::compose(m, shaders::CAST_COUNT)` (cast_count.wgsl).
     Count,
+    /// `shaders::hits_module(m, HitsKind::Fill, Traversal::List)` (hits_common.wgsl,
+    /// hits_fill.wgsl).
+    Hits,
 }
 
 /// One host mirror of a WGSL struct: its name in the WGSL, its size, and its fields.
@@ -91,6 +96,9 @@ pub fn mirrors() -> Vec<Mirror> {
             Module::TwoLevel,
             instance::gpu_instance_fields(),
         ),
+        Mirror::of::<HitsParams>("HitsParams", Module::Hits, hits::hits_params_fields()),
+        Mirror::of::<HitsCarry>("HitsCarry", Module::Hits, hits::hits_carry_fields()),
+        Mirror::of::<ListHit>("ListHit", Module::Hits, hits::list_hit_fields()),
     ];
     #[cfg(feature = "lab")]
     v.extend([

@@ -29,10 +29,14 @@ pub const INSTANCES: u32 = 15;
 /// `bvh_bindings.wgsl`): three vertices per triangle need six bindings where the triangles
 /// need two.
 pub const MORE_POSITIONS: [u32; 4] = [16, 17, 18, 19];
+/// An all-hits query's per-ray state (`carry`, `read_write`, `hits_common.wgsl`).
+pub const QUERY_CARRY: u32 = 20;
+/// A list fill's per-ray segment offsets (`offsets`, `hits_fill.wgsl`).
+pub const LIST_OFFSETS: u32 = 21;
 
 /// Every binding of a cast module: the name its global has in every module, or `None` where
 /// each entry point names its own (parameters and output).
-pub const CAST: [(u32, Option<&str>); 20] = [
+pub const CAST: [(u32, Option<&str>); 22] = [
     (PARAMS, None),
     (POSITIONS, Some("positions")),
     (TRIANGLES, Some("triangles")),
@@ -53,6 +57,8 @@ pub const CAST: [(u32, Option<&str>); 20] = [
     (MORE_POSITIONS[1], Some("positions3")),
     (MORE_POSITIONS[2], Some("positions4")),
     (MORE_POSITIONS[3], Some("positions5")),
+    (QUERY_CARRY, Some("carry")),
+    (LIST_OFFSETS, Some("offsets")),
 ];
 
 /// The arm pass's bindings: the resume state, then the continuation's indirect arguments.
@@ -112,7 +118,7 @@ mod tests {
                 assert_eq!(name, want, "{label}: binding {binding}");
             }
             match *binding {
-                OUTPUT | RESUME => assert!(
+                OUTPUT | RESUME | QUERY_CARRY => assert!(
                     matches!(space, AddressSpace::Storage { access } if access.contains(StorageAccess::STORE)),
                     "{label}: {name} must be read_write storage"
                 ),
@@ -130,10 +136,12 @@ mod tests {
             assert!(has(b), "{label}: binding {b} missing");
         }
         let entry = label.split('+').next().unwrap();
-        let wants_rays = matches!(
-            entry,
-            "cast_rays" | "cast_rays_bvh" | "cast_rays_tlas" | "cast_count"
-        );
+        let query = entry.starts_with("hits_");
+        let wants_rays = query
+            || matches!(
+                entry,
+                "cast_rays" | "cast_rays_bvh" | "cast_rays_tlas" | "cast_count"
+            );
         assert_eq!(has(RAYS), wants_rays, "{label}: binding {RAYS}");
         let two_level = entry.contains("tlas");
         let wants_bvh = entry.contains("bvh") || two_level;
@@ -141,6 +149,9 @@ mod tests {
             assert_eq!(has(b), wants_bvh, "{label}: binding {b}");
         }
         assert_eq!(has(INSTANCES), two_level, "{label}: binding {INSTANCES}");
+        assert_eq!(has(QUERY_CARRY), query, "{label}: binding {QUERY_CARRY}");
+        let fill = entry.starts_with("hits_fill");
+        assert_eq!(has(LIST_OFFSETS), fill, "{label}: binding {LIST_OFFSETS}");
     }
 
     #[test]

@@ -90,7 +90,7 @@ pub fn bvh_resume_module(method: impl Into<Intersector>) -> String {
     compose_traced(
         method,
         Traversal::Bvh,
-        &format!("{BVH_RESUME}\n{CAST_BVH_RESUME}"),
+        &format!("{BVH_RESUME}\n{VISIT_NEAREST}\n{CAST_BVH_RESUME}"),
     )
 }
 
@@ -131,13 +131,13 @@ pub fn tlas_resume_module(method: impl Into<Intersector>) -> String {
     compose_traced(
         method,
         Traversal::TwoLevel,
-        &format!("{TLAS_RESUME}\n{CAST_BVH_RESUME}"),
+        &format!("{TLAS_RESUME}\n{VISIT_NEAREST}\n{CAST_BVH_RESUME}"),
     )
 }
 
 /// The ray-batch module over a two-level scene (entry points `cast_rays_bvh`, `resume_rays`).
 pub fn rays_tlas_module(method: impl Into<Intersector>) -> String {
-    let entry = format!("{TLAS_RESUME}\n{RAYS_COMMON}\n{CAST_RAYS_BVH}");
+    let entry = format!("{TLAS_RESUME}\n{VISIT_NEAREST}\n{RAY_SETUP}\n{RAYS_COMMON}\n{CAST_RAYS_BVH}");
     compose_traced(method, Traversal::TwoLevel, &entry)
 }
 
@@ -177,7 +177,7 @@ pub fn rays_module(method: impl Into<Intersector>) -> String {
     compose_traced(
         method,
         Traversal::List,
-        &format!("{RAYS_COMMON}\n{CAST_RAYS}"),
+        &format!("{RAY_SETUP}\n{RAYS_COMMON}\n{CAST_RAYS}"),
     )
 }
 
@@ -185,7 +185,7 @@ pub fn rays_module(method: impl Into<Intersector>) -> String {
 /// (bindings 6..=14), a budgeted first pass per ray block (`cast_rays_bvh`) and the
 /// continuation over the batch (`resume_rays`).
 pub fn rays_bvh_module(method: impl Into<Intersector>) -> String {
-    let entry = format!("{BVH_RESUME}\n{RAYS_COMMON}\n{CAST_RAYS_BVH}");
+    let entry = format!("{BVH_RESUME}\n{VISIT_NEAREST}\n{RAY_SETUP}\n{RAYS_COMMON}\n{CAST_RAYS_BVH}");
     compose_traced(method, Traversal::Bvh, &entry)
 }
 
@@ -221,10 +221,12 @@ pub fn modules_of(method: impl Into<Intersector>) -> Vec<(String, String)> {
         ("cast_tlas_resume", tlas_resume_module),
         ("cast_rays_tlas", rays_tlas_module),
     ];
-    per_method
+    let mut v: Vec<(String, String)> = per_method
         .iter()
         .map(|(entry, module)| (format!("{entry}+{}", x.name()), module(x)))
-        .collect()
+        .collect();
+    v.extend(super::hits::hits_modules_of(x));
+    v
 }
 
 /// Every composed module of the product with a label (`entry+method`, `entry` alone where no
@@ -270,7 +272,8 @@ mod tests {
     #[test]
     fn traversals_implement_one_trace_contract() {
         let parse = |t: Traversal| {
-            let src = compose_traced(Method::Mt97, t, &format!("{RAYS_COMMON}\n{CAST_RAYS}"));
+            let entry = format!("{RAY_SETUP}\n{RAYS_COMMON}\n{CAST_RAYS}");
+            let src = compose_traced(Method::Mt97, t, &entry);
             naga::front::wgsl::parse_str(&src)
                 .unwrap_or_else(|e| panic!("{t:?}: {}", e.emit_to_string(&src)))
         };

@@ -78,12 +78,15 @@
 //! | 14      | `resume` (`read_write`), the pass's resume state           | bvh_bindings.wgsl   |
 //! | 15      | `instances`, a two-level scene's instances                 | tlas_bindings.wgsl  |
 //! | 16..=19 | `positions2`..`positions5`, the BVH's further inline vertices | bvh_bindings.wgsl |
+//! | 20      | `carry` (`read_write`), an all-hits query's per-ray state     | hits_common.wgsl    |
+//! | 21      | `offsets`, a list fill's per-ray segments                    | hits_fill.wgsl      |
 //!
 //! `resolve` has its own: 0 parameters, 1 hits, 2/3/4 the depth, barycentric and id textures;
 //! `resume_arm` too: 0 the resume state, 1 the continuation's indirect arguments.
 
 pub mod binding_map;
 mod compose;
+mod hits;
 mod intersector;
 mod sources;
 
@@ -94,5 +97,6 @@ pub use compose::{
     rays_bvh_module, rays_module, rays_tlas_module, resolve_module, resume_arm_module, tlas_module,
     tlas_packet_module, tlas_quad_module, tlas_resume_module, Traversal,
 };
+pub use hits::{hits_entry, hits_module, HitsKind};
 pub use intersector::Intersector;
 pub use sources::*;

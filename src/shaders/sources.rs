@@ -24,7 +24,26 @@ pub const CAST_RAYS: &str = include_str!("../../shaders/cast_rays.wgsl");
 /// Ray-batch entry points over the BVH: the budgeted first pass (`cast_rays_bvh`) and its
 /// continuation (`resume_rays`). Composed after [`RAYS_COMMON`] and [`BVH_RESUME`].
 pub const CAST_RAYS_BVH: &str = include_str!("../../shaders/cast_rays_bvh.wgsl");
-/// The ray batches' structs, bindings and per-ray set-up and output, shared by both entries.
+/// The input rays (`RayDesc`, binding 5) and their set-up (`ray_setup`), shared by every
+/// ray-batch entry point.
+pub const RAY_SETUP: &str = include_str!("../../shaders/ray_setup.wgsl");
+/// The all-hits queries' structs, bindings and per-ray state (`HitsParams`, `HitsCarry`,
+/// `query_begin`); composed after [`RAY_SETUP`].
+pub const HITS_COMMON: &str = include_str!("../../shaders/hits_common.wgsl");
+/// The any-hit query's visitor and output.
+pub const HITS_ANY: &str = include_str!("../../shaders/hits_any.wgsl");
+/// The count query's visitor and output.
+pub const HITS_COUNT: &str = include_str!("../../shaders/hits_count.wgsl");
+/// The fill query's visitor and output (`ListHit`, the offsets).
+pub const HITS_FILL: &str = include_str!("../../shaders/hits_fill.wgsl");
+/// All-hits entry point over the triangle list (`hits_list`), in chunks.
+pub const HITS_LIST: &str = include_str!("../../shaders/hits_list.wgsl");
+/// All-hits entry point over a BVH (`hits_bvh`), and the all-hits `visit` hook of the
+/// stackless walk.
+pub const HITS_BVH: &str = include_str!("../../shaders/hits_bvh.wgsl");
+/// The nearest-hit `visit` hook of the stackless walk, for the nearest-hit continuations.
+pub const VISIT_NEAREST: &str = include_str!("../../shaders/visit_nearest.wgsl");
+/// The ray batches' structs, bindings and per-ray output, shared by both entries.
 pub const RAYS_COMMON: &str = include_str!("../../shaders/rays_common.wgsl");
 /// BVH continuation entry point over the image (`resume_bvh`): one ray per invocation.
 pub const CAST_BVH_RESUME: &str = include_str!("../../shaders/cast_bvh_resume.wgsl");

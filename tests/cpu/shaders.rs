@@ -115,6 +115,7 @@ fn host_mirrors_match_wgsl_layout() {
         Module::Rays,
         Module::Count,
         Module::TwoLevel,
+        Module::Hits,
     ] {
         let here: Vec<_> = mirrors.iter().filter(|x| x.module == module).collect();
         if here.is_empty() {
@@ -126,6 +127,10 @@ fn host_mirrors_match_wgsl_layout() {
             Module::Rays => shaders::rays_module(m),
             Module::Count => shaders::compose(m, shaders::CAST_COUNT),
             Module::TwoLevel => shaders::tlas_module(m),
+            Module::Hits => {
+                let (fill, list) = (shaders::HitsKind::Fill, shaders::Traversal::List);
+                shaders::hits_module(m, fill, list)
+            }
         };
         let parsed = parse(&format!("{module:?}"), &src);
         for mirror in here {

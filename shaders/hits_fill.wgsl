@@ -7,24 +7,27 @@
 // KEEP IN SYNC with src/layout/hits.rs (checked by tests/cpu/shaders.rs): `ListHit`.
 
 // t in units of the given direction, (u, v), the ORIGINAL triangle id (flattened over two
-// levels, as the nearest-hit path gives it).
+// levels, as the nearest-hit path gives it) and its instance id (instance_of.wgsl).
 struct ListHit {
     t: f32,
     u: f32,
     v: f32,
     id: u32,
+    instance: u32,
 }
 
 @group(0) @binding(3) var<storage, read_write> list: array<ListHit>;
 // u32 N + 1: ray r's segment is offsets[r] .. offsets[r + 1].
 @group(0) @binding(21) var<storage, read> offsets: array<u32>;
+// The scene's instance table (instance_of.wgsl).
+@group(0) @binding(22) var<storage, read> instance_first: array<u32>;
 
 fn found(w: Isect, id: u32, inst: u32) -> bool {
     let first = offsets[q_ray];
     let end = max(offsets[q_ray + 1u], first);
-    if (q_n < end - first) {
+    if (q_n < end - first && first + q_n < arrayLength(&list)) {
         let t = (w.t / q_setup.l) / q_setup.m;
-        list[first + q_n] = ListHit(t, w.u, w.v, id);
+        list[first + q_n] = ListHit(t, w.u, w.v, id, instance_of(id));
     }
     q_n = q_n + 1u;
     return false;

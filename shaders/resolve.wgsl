@@ -1,5 +1,6 @@
 // Entry point: writes the carried nearest hits of one tile to the caller's storage textures.
-// Composed after common.wgsl (src/shaders/mod.rs `resolve_module`); binds no scene buffers.
+// Composed after common.wgsl and instance_of.wgsl (src/shaders/mod.rs `resolve_module`);
+// binds no scene buffers.
 //
 // Misses: depth = +inf, bary = (0, 0), id = 0xffffffff. Textures are indexed (col, row) with
 // row 0 at the top, the same as the host arrays.
@@ -14,23 +15,6 @@
 // where the caller gave none: `params.instance_target` is 0 then).
 @group(0) @binding(5) var<storage, read> instance_first: array<u32>;
 @group(0) @binding(6) var instance_out: texture_storage_2d<r32uint, write>;
-
-// The instance drawing flattened triangle `id` < the total: the k with instance_first[k] <=
-// id < instance_first[k + 1] (unique: a k with equal neighbours draws nothing), by bisection,
-// which keeps instance_first[lo] <= id < instance_first[hi]: at most 32 halvings.
-fn instance_of(id: u32) -> u32 {
-    var lo = 0u;
-    var hi = arrayLength(&instance_first) - 1u;
-    while (hi - lo > 1u) {
-        let mid = lo + (hi - lo) / 2u;
-        if (instance_first[mid] <= id) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    return lo;
-}
 
 @compute @workgroup_size(8, 8, 1)
 fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {

@@ -10,6 +10,10 @@
 // triangles. Ties (an edge function exactly 0) count as inside for both neighbours, so an
 // edge or vertex ray may hit two or more triangles (a double hit), never none.
 //
+// The all-hits queries (src/gpu/rays/hits/) need each crossing once: their pipelines set the
+// override `ties_once`, and then a tie is decided for exactly one of the triangles that meet
+// there (`wt_owns`); every other pipeline keeps the default (false) and the double hits.
+//
 // After the hit, t must exceed pbrt-v4's conservative bound on its own rounding error
 // (`IntersectTriangle`, pbrt-v4 src/pbrt/shapes.h): a hit whose t might be ≤ 0 is refused,
 // which also keeps a ray that starts on a surface from hitting it.
@@ -17,6 +21,8 @@
 // KEEP IN SYNC with src/lab/mirror/watertight.rs `watertight` (the CPU mirror).
 
 const WT_EPS: f32 = 5.9604645e-8; // 2^-24, f32's unit roundoff
+
+override ties_once: bool = false;
 
 fn wt_gamma(n: f32) -> f32 {
     return (n * WT_EPS) / (1.0 - n * WT_EPS);
@@ -67,6 +73,9 @@ fn wt_finish(pa: vec3<f32>, pb: vec3<f32>, pc: vec3<f32>, uvw: vec3<f32>) -> Ise
     if (det == 0.0) {
         return r;
     }
+    if (ties_once && !wt_owns(pa, pb, pc, uvw, det)) {
+        return r;
+    }
     let tt = e0 * pa.z + e1 * pb.z + e2 * pc.z;
     if ((det < 0.0 && tt >= 0.0) || (det > 0.0 && tt <= 0.0)) {
         return r;
@@ -92,4 +101,25 @@ fn wt_finish(pa: vec3<f32>, pb: vec3<f32>, pc: vec3<f32>, uvw: vec3<f32>) -> Ise
     r.u = e1 * inv_det;
     r.v = e2 * inv_det;
     return r;
+}
+
+// Whether the ray (the origin of the sheared 2-D plane) belongs to edge p -> q of a triangle
+// with determinant sign `s`, where its edge function is exactly 0. The rule is a symbolic
+// perturbation of the point: it belongs where the point moved by (-1, +eps) lies inside, i.e.
+// where the edge, directed with the interior on its left (d = -s (q - p)), has d.y > 0, or
+// d.y == 0 and d.x > 0. The neighbour across a shared edge of a consistently oriented mesh
+// sees the same two sheared points in the other order, so exactly one of them owns the edge,
+// and exactly one triangle of a fan that covers a vertex owns the vertex (the perturbed point
+// lies in exactly one). The subtraction's sign is exact, so is the decision.
+fn wt_owned(p: vec3<f32>, q: vec3<f32>, s: f32) -> bool {
+    let d = -s * (q.xy - p.xy);
+    return d.y > 0.0 || (d.y == 0.0 && d.x > 0.0);
+}
+
+// Every edge whose function is exactly 0 (e.x: b -> c, e.y: c -> a, e.z: a -> b) is owned.
+fn wt_owns(pa: vec3<f32>, pb: vec3<f32>, pc: vec3<f32>, e: vec3<f32>, det: f32) -> bool {
+    let s = sign(det);
+    return (e.x != 0.0 || wt_owned(pb, pc, s))
+        && (e.y != 0.0 || wt_owned(pc, pa, s))
+        && (e.z != 0.0 || wt_owned(pa, pb, s));
 }

@@ -11,6 +11,7 @@ pub mod accuracy;
 pub mod candidates;
 pub mod count;
 pub mod glb_writer;
+pub mod hits;
 pub mod instanced;
 pub mod mirror;
 pub mod reference;

@@ -33,7 +33,7 @@ pub struct HitsCarry {
     pub flags: u32,
 }
 
-/// One hit of a list (count-then-fill). WGSL: `ListHit`, 16 bytes.
+/// One hit of a list (count-then-fill). WGSL: `ListHit`, 20 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct ListHit {
@@ -43,6 +43,8 @@ pub struct ListHit {
     pub v: f32,
     /// The original (flattened) triangle id.
     pub id: u32,
+    /// Its instance id (the scene's instance table).
+    pub instance: u32,
 }
 
 /// Bytes per [`HitsCarry`].
@@ -59,5 +61,5 @@ pub(super) fn hits_carry_fields() -> Vec<(&'static str, usize)> {
 }
 
 pub(super) fn list_hit_fields() -> Vec<(&'static str, usize)> {
-    super::fields!(ListHit: t, u, v, id)
+    super::fields!(ListHit: t, u, v, id, instance)
 }

@@ -33,10 +33,12 @@ pub const MORE_POSITIONS: [u32; 4] = [16, 17, 18, 19];
 pub const QUERY_CARRY: u32 = 20;
 /// A list fill's per-ray segment offsets (`offsets`, `hits_fill.wgsl`).
 pub const LIST_OFFSETS: u32 = 21;
+/// The scene's instance table for a list fill (`instance_first`, `hits_fill.wgsl`).
+pub const LIST_INSTANCES: u32 = 22;
 
 /// Every binding of a cast module: the name its global has in every module, or `None` where
 /// each entry point names its own (parameters and output).
-pub const CAST: [(u32, Option<&str>); 22] = [
+pub const CAST: [(u32, Option<&str>); 23] = [
     (PARAMS, None),
     (POSITIONS, Some("positions")),
     (TRIANGLES, Some("triangles")),
@@ -59,6 +61,7 @@ pub const CAST: [(u32, Option<&str>); 22] = [
     (MORE_POSITIONS[3], Some("positions5")),
     (QUERY_CARRY, Some("carry")),
     (LIST_OFFSETS, Some("offsets")),
+    (LIST_INSTANCES, Some("instance_first")),
 ];
 
 /// The arm pass's bindings: the resume state, then the continuation's indirect arguments.
@@ -152,6 +155,7 @@ mod tests {
         assert_eq!(has(QUERY_CARRY), query, "{label}: binding {QUERY_CARRY}");
         let fill = entry.starts_with("hits_fill");
         assert_eq!(has(LIST_OFFSETS), fill, "{label}: binding {LIST_OFFSETS}");
+        assert_eq!(has(LIST_INSTANCES), fill, "{label}: binding {LIST_INSTANCES}");
     }
 
     #[test]

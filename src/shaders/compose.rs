@@ -196,7 +196,7 @@ pub fn count_module(method: impl Into<Intersector>) -> String {
 
 /// The full WGSL of the resolve module.
 pub fn resolve_module() -> String {
-    format!("{COMMON}\n{RESOLVE}")
+    format!("{COMMON}\n{INSTANCE_OF}\n{RESOLVE}")
 }
 
 /// A per-method module builder, as listed by [`modules_of`].

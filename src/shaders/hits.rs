@@ -29,11 +29,12 @@ impl HitsKind {
         }
     }
 
-    fn visitor(self) -> &'static str {
+    /// The visitor's files (the fill also bisects the instance table).
+    fn visitor(self) -> &'static [&'static str] {
         match self {
-            HitsKind::Any => HITS_ANY,
-            HitsKind::Count => HITS_COUNT,
-            HitsKind::Fill => HITS_FILL,
+            HitsKind::Any => &[HITS_ANY],
+            HitsKind::Count => &[HITS_COUNT],
+            HitsKind::Fill => &[INSTANCE_OF, HITS_FILL],
         }
     }
 }
@@ -49,7 +50,7 @@ pub fn hits_entry(traversal: Traversal) -> &'static str {
 
 /// The full WGSL of query `kind` over `traversal` for `method`.
 pub fn hits_module(method: impl Into<Intersector>, kind: HitsKind, traversal: Traversal) -> String {
-    let query = [RAY_SETUP, HITS_COMMON, kind.visitor()];
+    let query = [&[RAY_SETUP, HITS_COMMON][..], kind.visitor()].concat();
     let parts: Vec<&str> = match traversal {
         Traversal::List => [&query[..], &[HITS_LIST]].concat(),
         Traversal::Bvh => [&[BVH_RESUME][..], &query, &[HITS_BVH]].concat(),

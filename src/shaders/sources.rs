@@ -55,6 +55,9 @@ pub const RESUME_STATE: &str = include_str!("../../shaders/resume_state.wgsl");
 pub const RESUME_ARM: &str = include_str!("../../shaders/resume_arm.wgsl");
 /// All-hits count entry point over explicit rays (`cast_count`), for the accuracy suite.
 pub const CAST_COUNT: &str = include_str!("../../shaders/cast_count.wgsl");
+/// The instance of a flattened triangle id by bisection of the bound instance table
+/// (`instance_of`), for the resolve and the list fill.
+pub const INSTANCE_OF: &str = include_str!("../../shaders/instance_of.wgsl");
 /// Resolve entry point (`resolve`): carried hits → the caller's storage textures.
 pub const RESOLVE: &str = include_str!("../../shaders/resolve.wgsl");
 /// Ray-query entry point (`cast_ray_query`): primary rays through the driver's acceleration

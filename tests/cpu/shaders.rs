@@ -11,14 +11,15 @@ fn parse(label: &str, src: &str) -> naga::Module {
 #[test]
 fn every_shader_module_validates() {
     let mut modules = tuvcast::shaders::all_modules();
-    // Fourteen per-method modules for each method (five of them two-level), then resolve,
-    // resume_arm and ray_query.
-    assert_eq!(modules.len(), 14 * tuvcast::Method::ALL.len() + 3);
-    // The lab's candidates for the default (shaders/lab/), fourteen modules each.
+    // Fourteen per-method modules for each method (five of them two-level) and nine all-hits
+    // queries (three kinds over the list, one and two levels), then resolve, resume_arm and
+    // ray_query.
+    assert_eq!(modules.len(), 23 * tuvcast::Method::ALL.len() + 3);
+    // The lab's candidates for the default (shaders/lab/), the same 23 modules each.
     let candidates = tuvcast::lab::candidates::all_modules();
     assert_eq!(
         candidates.len(),
-        14 * tuvcast::lab::candidates::Candidate::ALL.len()
+        23 * tuvcast::lab::candidates::Candidate::ALL.len()
     );
     modules.extend(candidates);
     let mut labels: Vec<&str> = modules.iter().map(|(l, _)| l.as_str()).collect();
@@ -43,6 +44,8 @@ fn every_shader_module_validates() {
             "cast_rays_tlas" => &["cast_rays_bvh", "resume_rays"],
             "resume_arm" => &["arm_resume"],
             "ray_query" => &["cast_ray_query"],
+            q if q.starts_with("hits_") && q.ends_with("_list") => &["hits_list"],
+            q if q.starts_with("hits_") => &["hits_bvh"],
             other => &[other],
         };
         let names: Vec<&str> = module

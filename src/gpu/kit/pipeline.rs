@@ -48,7 +48,9 @@ pub fn compute_pipeline_with(
     // per leaf whose slot indexes the instance buffer the same upload sizes, each instance's
     // root is its mesh's first node, and both levels' depths fit the two-level stack (twice
     // the one-level one); `set_instance_transforms` rewrites only arrays of unchanged sizes.
-    // The resolve's bisection reads only its own table, within arrayLength.
+    // The resolve's bisection reads only its own table, within arrayLength. The all-hits
+    // queries read their rays, carry and offsets below the counts their `prepare` checked,
+    // and the list fill writes a hit only inside its ray's segment and below arrayLength.
     // Together they cost about 2.5x in the brute-force loop on lavapipe.
     let module = unsafe {
         device.create_shader_module_trusted(desc, wgpu::ShaderRuntimeChecks::unchecked())

@@ -353,7 +353,7 @@ impl RayBatch {
 
 /// A caller's buffer must have `STORAGE` and hold `count` elements of `per` bytes within one
 /// binding.
-fn check_buffer(
+pub(super) fn check_buffer(
     device: &wgpu::Device,
     name: &str,
     buf: &wgpu::Buffer,

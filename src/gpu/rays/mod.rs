@@ -65,6 +65,7 @@
 //! [`GpuScene::upload_accel`]: crate::GpuScene::upload_accel
 
 mod batch;
+pub mod hits;
 mod slice;
 pub mod sort;
 

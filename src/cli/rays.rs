@@ -8,6 +8,13 @@
 //! those ids ([`tuvcast::ids::SourceIds`]), each `uint32 (N,)`, `4294967295` on a miss:
 //! `HITS_instance_ids.npy`, `HITS_mesh_ids.npy`, `HITS_primitive_ids.npy` and
 //! `HITS_primitive_triangle_ids.npy` (the render folder's names after the stem).
+//!
+//! Beyond the first hit ([`tuvcast::gpu::rays::hits`]): `--any` writes `uint8 (N,)`, 1 where
+//! anything lies in (t_min, t_max); `--count` writes `uint32 (N,)`, the crossings in range;
+//! `--list` writes `OUT.npy`, `uint32 (N + 1,)` offsets (ray r's hits are `offsets[r] ..
+//! offsets[r + 1]` of the flat arrays), and beside it `OUT_t.npy` `float32 (M,)`, `OUT_uv.npy`
+//! `float32 (M, 2)`, `OUT_ids.npy` `uint32 (M,)` (triangle ids) and `OUT_instance_ids.npy`
+//! `uint32 (M,)`, each ray's hits sorted by (t, id).
 
 use std::path::{Path, PathBuf};
 
@@ -15,7 +22,9 @@ use anyhow::{bail, Context as _, Result};
 use clap::Args;
 use tuvcast::ids::SourceIds;
 use tuvcast::io::{self, AtomicSet, NpyData};
-use tuvcast::{Accel, Method, RayCasterOptions, RayDesc, RaySort, Renderer, UploadOptions};
+use tuvcast::{
+    Accel, GpuScene, HitCaster, Method, RayCasterOptions, RayDesc, RaySort, Renderer, UploadOptions,
+};
 
 #[derive(Args, Debug, Clone)]
 pub struct RaysArgs {
@@ -48,6 +57,18 @@ pub struct RaysArgs {
     /// t_max for (N, 6) input, in units of each ray's direction.
     #[arg(long, default_value_t = f32::INFINITY)]
     pub t_max: f32,
+    /// Occlusion instead of the nearest hit: OUT is uint8 (N,), 1 where anything lies in
+    /// (t_min, t_max).
+    #[arg(long, group = "query")]
+    pub any: bool,
+    /// Count every crossing in (t_min, t_max): OUT is uint32 (N,).
+    #[arg(long, group = "query")]
+    pub count: bool,
+    /// List every crossing in (t_min, t_max), sorted by t: OUT is uint32 (N + 1,) offsets, with
+    /// <stem>_t.npy float32 (M,), <stem>_uv.npy float32 (M, 2), <stem>_ids.npy uint32 (M,) and
+    /// <stem>_instance_ids.npy uint32 (M,) beside it.
+    #[arg(long, group = "query")]
+    pub list: bool,
 }
 
 fn parse_sort(s: &str) -> Result<RaySort, String> {
@@ -108,6 +129,9 @@ pub fn run(a: &RaysArgs) -> Result<()> {
     )?
     .with_upload_options(UploadOptions::with_accel(a.accel));
     let gpu = renderer.upload_scene(&scene)?;
+    if a.any || a.count || a.list {
+        return run_query(a, &renderer, &gpu, &rays);
+    }
     let res = renderer.cast_rays(&gpu, &rays)?;
 
     let n = res.hits.len();
@@ -144,5 +168,40 @@ pub fn run(a: &RaysArgs) -> Result<()> {
             res.invalid_rays
         );
     }
+    Ok(())
+}
+
+/// `--any`, `--count` or `--list`: the all-hits queries, written together and atomically.
+fn run_query(a: &RaysArgs, renderer: &Renderer, gpu: &GpuScene, rays: &[RayDesc]) -> Result<()> {
+    let (d, q) = (renderer.device(), renderer.queue());
+    let mut caster = HitCaster::new(RayCasterOptions::default().with_method(a.method))?;
+    let n = rays.len();
+    let mut set = AtomicSet::new();
+    let summary = if a.any {
+        let any: Vec<u8> = caster.any(d, q, gpu, rays)?.into_iter().map(u8::from).collect();
+        set.add_bytes(&a.out, &io::encode_npy(&[n], &any)?)?;
+        let hit = any.iter().filter(|&&x| x == 1).count();
+        format!("rays: {n}, occluded: {hit}, clear: {}", n - hit)
+    } else if a.count {
+        let counts = caster.count(d, q, gpu, rays)?;
+        set.add_bytes(&a.out, &io::encode_npy(&[n], &counts)?)?;
+        let total: u64 = counts.iter().map(|&c| c as u64).sum();
+        format!("rays: {n}, crossings: {total}")
+    } else {
+        let list = caster.list(d, q, gpu, rays)?;
+        let m = list.t.len();
+        let uv: Vec<f32> = list.uv.iter().flatten().copied().collect();
+        set.add_bytes(&a.out, &io::encode_npy(&[n + 1], &list.offsets)?)?;
+        set.add_bytes(sibling_path(&a.out, "t.npy"), &io::encode_npy(&[m], &list.t)?)?;
+        set.add_bytes(sibling_path(&a.out, "uv.npy"), &io::encode_npy(&[m, 2], &uv)?)?;
+        set.add_bytes(ids_path(&a.out), &io::encode_npy(&[m], &list.ids)?)?;
+        let inst = sibling_path(&a.out, io::INSTANCE_IDS_NPY);
+        set.add_bytes(inst, &io::encode_npy(&[m], &list.instance_ids)?)?;
+        format!("rays: {n}, crossings: {m}")
+    };
+    set.commit()
+        .with_context(|| format!("writing {}", a.out.display()))?;
+    println!("{summary}");
+    println!("wrote {}", a.out.display());
     Ok(())
 }

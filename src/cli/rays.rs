@@ -178,7 +178,11 @@ fn run_query(a: &RaysArgs, renderer: &Renderer, gpu: &GpuScene, rays: &[RayDesc]
     let n = rays.len();
     let mut set = AtomicSet::new();
     let summary = if a.any {
-        let any: Vec<u8> = caster.any(d, q, gpu, rays)?.into_iter().map(u8::from).collect();
+        let any: Vec<u8> = caster
+            .any(d, q, gpu, rays)?
+            .into_iter()
+            .map(u8::from)
+            .collect();
         set.add_bytes(&a.out, &io::encode_npy(&[n], &any)?)?;
         let hit = any.iter().filter(|&&x| x == 1).count();
         format!("rays: {n}, occluded: {hit}, clear: {}", n - hit)
@@ -192,8 +196,14 @@ fn run_query(a: &RaysArgs, renderer: &Renderer, gpu: &GpuScene, rays: &[RayDesc]
         let m = list.t.len();
         let uv: Vec<f32> = list.uv.iter().flatten().copied().collect();
         set.add_bytes(&a.out, &io::encode_npy(&[n + 1], &list.offsets)?)?;
-        set.add_bytes(sibling_path(&a.out, "t.npy"), &io::encode_npy(&[m], &list.t)?)?;
-        set.add_bytes(sibling_path(&a.out, "uv.npy"), &io::encode_npy(&[m, 2], &uv)?)?;
+        set.add_bytes(
+            sibling_path(&a.out, "t.npy"),
+            &io::encode_npy(&[m], &list.t)?,
+        )?;
+        set.add_bytes(
+            sibling_path(&a.out, "uv.npy"),
+            &io::encode_npy(&[m, 2], &uv)?,
+        )?;
         set.add_bytes(ids_path(&a.out), &io::encode_npy(&[m], &list.ids)?)?;
         let inst = sibling_path(&a.out, io::INSTANCE_IDS_NPY);
         set.add_bytes(inst, &io::encode_npy(&[m], &list.instance_ids)?)?;

@@ -7,18 +7,18 @@
 
 mod bvh;
 mod cast;
-mod hits;
 #[cfg(feature = "lab")]
 mod count;
+mod hits;
 mod instance;
 mod rays;
 mod resume;
 
 pub use bvh::{BvhNode, BvhParams};
 pub use cast::{CastParams, Hit};
-pub use hits::{HitsCarry, HitsParams, ListHit, CARRY_BYTES, LIST_HIT_BYTES};
 #[cfg(feature = "lab")]
 pub use count::{CountOut, CountParams};
+pub use hits::{HitsCarry, HitsParams, ListHit, CARRY_BYTES, LIST_HIT_BYTES};
 pub use instance::{GpuInstance, INSTANCE_MIRRORED};
 pub use rays::{RayDesc, RayHit, RayParams, HIT_BYTES, RAY_BYTES, RAY_INVALID};
 pub use resume::{ResumeHead, RESUME_HEAD_BYTES};

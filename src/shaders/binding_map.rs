@@ -155,7 +155,11 @@ mod tests {
         assert_eq!(has(QUERY_CARRY), query, "{label}: binding {QUERY_CARRY}");
         let fill = entry.starts_with("hits_fill");
         assert_eq!(has(LIST_OFFSETS), fill, "{label}: binding {LIST_OFFSETS}");
-        assert_eq!(has(LIST_INSTANCES), fill, "{label}: binding {LIST_INSTANCES}");
+        assert_eq!(
+            has(LIST_INSTANCES),
+            fill,
+            "{label}: binding {LIST_INSTANCES}"
+        );
     }
 
     #[test]

@@ -137,7 +137,8 @@ pub fn tlas_resume_module(method: impl Into<Intersector>) -> String {
 
 /// The ray-batch module over a two-level scene (entry points `cast_rays_bvh`, `resume_rays`).
 pub fn rays_tlas_module(method: impl Into<Intersector>) -> String {
-    let entry = format!("{TLAS_RESUME}\n{VISIT_NEAREST}\n{RAY_SETUP}\n{RAYS_COMMON}\n{CAST_RAYS_BVH}");
+    let entry =
+        format!("{TLAS_RESUME}\n{VISIT_NEAREST}\n{RAY_SETUP}\n{RAYS_COMMON}\n{CAST_RAYS_BVH}");
     compose_traced(method, Traversal::TwoLevel, &entry)
 }
 
@@ -185,7 +186,8 @@ pub fn rays_module(method: impl Into<Intersector>) -> String {
 /// (bindings 6..=14), a budgeted first pass per ray block (`cast_rays_bvh`) and the
 /// continuation over the batch (`resume_rays`).
 pub fn rays_bvh_module(method: impl Into<Intersector>) -> String {
-    let entry = format!("{BVH_RESUME}\n{VISIT_NEAREST}\n{RAY_SETUP}\n{RAYS_COMMON}\n{CAST_RAYS_BVH}");
+    let entry =
+        format!("{BVH_RESUME}\n{VISIT_NEAREST}\n{RAY_SETUP}\n{RAYS_COMMON}\n{CAST_RAYS_BVH}");
     compose_traced(method, Traversal::Bvh, &entry)
 }
 

@@ -54,20 +54,64 @@ fn rays_any_count_and_list_write_their_documented_layouts_watertight_bvh() {
     // (N, 8): through the centre; beside the sphere; through the centre but t_max stops it
     // inside (one crossing); from inside (one crossing).
     let rays: Vec<f32> = vec![
-        -3.0, 0.1, 0.2, 1.0, 0.0, 0.0, 0.0, f32::INFINITY, //
-        -3.0, 2.0, 0.0, 1.0, 0.0, 0.0, 0.0, f32::INFINITY, //
-        -3.0, 0.1, 0.2, 1.0, 0.0, 0.0, 0.0, 3.0, //
-        0.0, 0.1, 0.2, 0.0, 0.0, 2.0, 0.0, f32::INFINITY,
+        -3.0,
+        0.1,
+        0.2,
+        1.0,
+        0.0,
+        0.0,
+        0.0,
+        f32::INFINITY, //
+        -3.0,
+        2.0,
+        0.0,
+        1.0,
+        0.0,
+        0.0,
+        0.0,
+        f32::INFINITY, //
+        -3.0,
+        0.1,
+        0.2,
+        1.0,
+        0.0,
+        0.0,
+        0.0,
+        3.0, //
+        0.0,
+        0.1,
+        0.2,
+        0.0,
+        0.0,
+        2.0,
+        0.0,
+        f32::INFINITY,
     ];
     let rays_path = dir.join("rays.npy");
     std::fs::write(&rays_path, tuvcast::io::encode_npy(&[4, 8], &rays).unwrap()).unwrap();
     let run = |flag: &str, out: &Path| {
         let o = tuvcast()
-            .args(["rays", scene.to_str().unwrap(), rays_path.to_str().unwrap(), flag])
-            .args(["-o", out.to_str().unwrap(), "--method", "watertight", "--accel", "bvh"])
+            .args([
+                "rays",
+                scene.to_str().unwrap(),
+                rays_path.to_str().unwrap(),
+                flag,
+            ])
+            .args([
+                "-o",
+                out.to_str().unwrap(),
+                "--method",
+                "watertight",
+                "--accel",
+                "bvh",
+            ])
             .output()
             .unwrap();
-        assert!(o.status.success(), "{flag}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            o.status.success(),
+            "{flag}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
     };
     let any = dir.join("any.npy");
     run("--any", &any);

@@ -72,7 +72,8 @@ fn random_rays(scene: &Scene, n: usize, seed: u64) -> Vec<RayDesc> {
     let mut f = || rng.next_f32();
     (0..n)
         .map(|i| {
-            let o = c + Vec3::new(f() - 0.5, f() - 0.5, f() - 0.5).normalize_or(Vec3::Z) * 3.0 * ext;
+            let o =
+                c + Vec3::new(f() - 0.5, f() - 0.5, f() - 0.5).normalize_or(Vec3::Z) * 3.0 * ext;
             let target = lo + (hi - lo) * Vec3::new(f(), f(), f());
             let len = 0.05 * 400f32.powf(f());
             let d = (target - o).normalize() * len;
@@ -115,7 +116,10 @@ fn count_list_and_any_match_the_f64_reference_watertight_on_list_bvh_and_two_lev
             let seg = list.offsets[i] as usize..list.offsets[i + 1] as usize;
             for k in seg.clone().skip(1) {
                 let (a, b) = ((list.t[k - 1], list.ids[k - 1]), (list.t[k], list.ids[k]));
-                assert!(a.0 < b.0 || (a.0 == b.0 && a.1 < b.1), "{accel:?} ray {i}: unsorted");
+                assert!(
+                    a.0 < b.0 || (a.0 == b.0 && a.1 < b.1),
+                    "{accel:?} ray {i}: unsorted"
+                );
             }
             let r64 = ray64(ray);
             let (t_min, t_max) = (ray.t_min as f64, ray.t_max as f64);
@@ -129,7 +133,12 @@ fn count_list_and_any_match_the_f64_reference_watertight_on_list_bvh_and_two_lev
             for (h, k) in want.iter().zip(seg) {
                 assert_eq!(h.id, list.ids[k], "{accel:?} ray {i}: id");
                 let t_err = (list.t[k] as f64 - h.t).abs() / h.t.abs().max(1e-30);
-                assert!(t_err <= 1e-5, "{accel:?} ray {i}: t {} vs {}", list.t[k], h.t);
+                assert!(
+                    t_err <= 1e-5,
+                    "{accel:?} ray {i}: t {} vs {}",
+                    list.t[k],
+                    h.t
+                );
                 let [u, v] = list.uv[k];
                 assert!((u as f64 - h.u).abs() <= 1e-4 && (v as f64 - h.v).abs() <= 1e-4);
                 let src = scene.triangle_source(h.id).unwrap();
@@ -138,7 +147,10 @@ fn count_list_and_any_match_the_f64_reference_watertight_on_list_bvh_and_two_lev
             compared += 1;
             crossings += want.len();
         }
-        assert!(compared > 500 && crossings > 300, "{accel:?}: {compared} rays, {crossings} hits");
+        assert!(
+            compared > 500 && crossings > 300,
+            "{accel:?}: {compared} rays, {crossings} hits"
+        );
     }
 }
 
@@ -156,8 +168,14 @@ fn a_walk_cut_into_many_dispatches_gives_the_same_count_and_list_bvh_and_two_lev
         let base = RayCasterOptions::default().with_method(m);
         let mut a = HitCaster::new(base).unwrap();
         let mut b = HitCaster::new(base.with_bvh_budget(MIN_BVH_BUDGET)).unwrap();
-        assert_eq!(a.list(d, q, &gpu, &rays).unwrap(), b.list(d, q, &gpu, &rays).unwrap());
-        assert_eq!(a.any(d, q, &gpu, &rays).unwrap(), b.any(d, q, &gpu, &rays).unwrap());
+        assert_eq!(
+            a.list(d, q, &gpu, &rays).unwrap(),
+            b.list(d, q, &gpu, &rays).unwrap()
+        );
+        assert_eq!(
+            a.any(d, q, &gpu, &rays).unwrap(),
+            b.any(d, q, &gpu, &rays).unwrap()
+        );
     }
 }
 
@@ -176,7 +194,10 @@ fn rays_through_vertices_and_edges_count_exactly_two_watertight_on_every_path() 
     for t in &g.triangles {
         let [a, b] = [g.positions[t[0] as usize], g.positions[t[1] as usize]];
         let mid = (a + b) * 0.5;
-        rays.push(RayDesc::new((mid * 2.0).to_array(), (mid * -2.0).to_array()));
+        rays.push(RayDesc::new(
+            (mid * 2.0).to_array(),
+            (mid * -2.0).to_array(),
+        ));
     }
     for m in [Method::Watertight, Method::WatertightNoF64] {
         for accel in PATHS {
@@ -186,7 +207,12 @@ fn rays_through_vertices_and_edges_count_exactly_two_watertight_on_every_path() 
             let bad: Vec<(usize, u32)> = (counts.iter().copied().enumerate())
                 .filter(|&(_, c)| c != 2)
                 .collect();
-            assert!(bad.is_empty(), "{m:?} {accel:?}: {} of {} rays: {bad:?}", bad.len(), rays.len());
+            assert!(
+                bad.is_empty(),
+                "{m:?} {accel:?}: {} of {} rays: {bad:?}",
+                bad.len(),
+                rays.len()
+            );
         }
     }
 }

@@ -13,7 +13,9 @@ use tuvcast::gpu::rays::hits::{geometry_is_closed, scene_is_closed};
 use tuvcast::lab::hits::{surface_distance, winding_number};
 use tuvcast::lab::instanced::{sphere_field, FieldSpec};
 use tuvcast::procedural::{icosphere, SplitMix64};
-use tuvcast::{occupancy, Accel, GpuScene, HitCaster, Method, OccupancyMethod, RayCasterOptions, UploadOptions};
+use tuvcast::{
+    occupancy, Accel, GpuScene, HitCaster, Method, OccupancyMethod, RayCasterOptions, UploadOptions,
+};
 
 use crate::common::gpu::renderer;
 
@@ -31,7 +33,13 @@ fn points(g: &tuvcast::Geometry, n: usize, seed: u64) -> Vec<[f32; 3]> {
         .collect()
 }
 
-fn run(scene: &tuvcast::Scene, accel: Accel, closed: bool, pts: &[[f32; 3]], nsamples: u32) -> tuvcast::Occupancy {
+fn run(
+    scene: &tuvcast::Scene,
+    accel: Accel,
+    closed: bool,
+    pts: &[[f32; 3]],
+    nsamples: u32,
+) -> tuvcast::Occupancy {
     let m = Method::Watertight;
     let r = renderer(m, accel);
     let opts = UploadOptions::with_accel(accel);
@@ -73,7 +81,10 @@ fn an_open_sphere_is_not_closed_and_votes_close_to_the_winding_number_bvh() {
     let mut g = icosphere(3);
     // A hole: the triangles around the +z pole.
     g.triangles.retain(|t| {
-        let z = t.iter().map(|&i| g.positions[i as usize].z).fold(f32::MIN, f32::max);
+        let z = t
+            .iter()
+            .map(|&i| g.positions[i as usize].z)
+            .fold(f32::MIN, f32::max);
         z < 0.95
     });
     g.mirrored.truncate(g.triangles.len());

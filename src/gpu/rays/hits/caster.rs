@@ -173,8 +173,15 @@ impl HitCaster {
         Ok(out)
     }
 
-    fn upload(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, rays: &[RayDesc]) -> wgpu::Buffer {
-        let rb = self.rays.ensure(device, rays.len().max(1) as u64 * RAY_BYTES);
+    fn upload(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        rays: &[RayDesc],
+    ) -> wgpu::Buffer {
+        let rb = self
+            .rays
+            .ensure(device, rays.len().max(1) as u64 * RAY_BYTES);
         queue.write_buffer(&rb, 0, bytemuck::cast_slice(rays));
         rb
     }
@@ -224,7 +231,10 @@ impl HitCaster {
 
 /// `rays` in host batches (first index, slice) that fit one storage binding, at most 1 Mi rays
 /// each.
-fn batches<'a>(device: &wgpu::Device, rays: &'a [RayDesc]) -> impl Iterator<Item = (usize, &'a [RayDesc])> {
+fn batches<'a>(
+    device: &wgpu::Device,
+    rays: &'a [RayDesc],
+) -> impl Iterator<Item = (usize, &'a [RayDesc])> {
     let max_binding = device.limits().max_storage_buffer_binding_size;
     let per = (max_binding / RAY_BYTES).clamp(1, 1 << 20) as usize;
     rays.chunks(per).enumerate().map(move |(i, c)| (i * per, c))

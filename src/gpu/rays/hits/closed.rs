@@ -61,12 +61,7 @@ mod tests {
     use super::*;
 
     fn tetra() -> Geometry {
-        let p = vec![
-            Vec3::ZERO,
-            Vec3::X,
-            Vec3::Y,
-            Vec3::Z,
-        ];
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z];
         Geometry::new(p, vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
     }
 

@@ -86,6 +86,7 @@ pub fn exclusive_scan(counts: &[u32]) -> Result<Vec<u32>> {
 /// contract of a list.
 pub fn sort_segments(offsets: &[u32], list: &mut [ListHit]) {
     for w in offsets.windows(2) {
-        list[w[0] as usize..w[1] as usize].sort_by(|a, b| a.t.total_cmp(&b.t).then(a.id.cmp(&b.id)));
+        list[w[0] as usize..w[1] as usize]
+            .sort_by(|a, b| a.t.total_cmp(&b.t).then(a.id.cmp(&b.id)));
     }
 }

@@ -7,13 +7,15 @@ use super::super::RAY_BYTES;
 use crate::error::{Error, Result};
 use crate::gpu::kit::bind::{entry, prefix, storage_entry, OUTPUT, RAYS};
 use crate::gpu::kit::params::{offset, slot_binding};
-use crate::gpu::kit::{compute_pipeline_with, pass_layout_entries, scoped, Output, ParamSlots, Scratch};
+use crate::gpu::kit::{
+    compute_pipeline_with, pass_layout_entries, scoped, Output, ParamSlots, Scratch,
+};
 use crate::gpu::pass::resume::{resume_entry, Resume, ResumeBinding};
 use crate::gpu::pass::RayCasterOptions;
 use crate::gpu::plan::{ray_steps, resume_dispatches, resume_ray_groups};
 use crate::gpu::scene::{GpuScene, Stamp};
-use crate::methods::Method;
 use crate::layout::{HitsParams, ResumeHead, CARRY_BYTES, LIST_HIT_BYTES};
+use crate::methods::Method;
 use crate::shaders::binding_map::{LIST_INSTANCES, LIST_OFFSETS, QUERY_CARRY};
 use crate::shaders::{self, HitsKind, Traversal};
 
@@ -140,7 +142,14 @@ impl HitQuery {
                 check_buffer(device, "output", b, count, FLAG_BYTES)?;
                 (b, count as u64 * FLAG_BYTES, None)
             }
-            (HitsKind::Fill, QueryOutput::List { offsets, list, total }) => {
+            (
+                HitsKind::Fill,
+                QueryOutput::List {
+                    offsets,
+                    list,
+                    total,
+                },
+            ) => {
                 check_buffer(device, "offsets", offsets, count + 1, 4)?;
                 check_buffer(device, "list", list, total.max(1), LIST_HIT_BYTES)?;
                 (list, total.max(1) as u64 * LIST_HIT_BYTES, Some(offsets))
@@ -249,7 +258,12 @@ impl HitQuery {
     }
 
     /// The list's plan: per block of rays, one dispatch per triangle chunk.
-    fn list_plan(&self, scene: &GpuScene, count: u32, max_groups: u32) -> (Vec<HitsParams>, Vec<Step>) {
+    fn list_plan(
+        &self,
+        scene: &GpuScene,
+        count: u32,
+        max_groups: u32,
+    ) -> (Vec<HitsParams>, Vec<Step>) {
         let o = &self.opts;
         let plan = ray_steps(
             count,
@@ -271,7 +285,10 @@ impl HitQuery {
                 ..Default::default()
             })
             .collect();
-        let steps = (0..).zip(&plan).map(|(i, s)| Step::Cast(i, s.groups, 1)).collect();
+        let steps = (0..)
+            .zip(&plan)
+            .map(|(i, s)| Step::Cast(i, s.groups, 1))
+            .collect();
         (slots, steps)
     }
 
@@ -378,5 +395,12 @@ fn query_pipeline(
         Method::Watertight | Method::WatertightNoF64 => &[("ties_once", 1.0)],
         _ => &[],
     };
-    compute_pipeline_with(device, "tuvcast query", &source, entry_point, &entries, ties)
+    compute_pipeline_with(
+        device,
+        "tuvcast query",
+        &source,
+        entry_point,
+        &entries,
+        ties,
+    )
 }

@@ -23,12 +23,12 @@ fn visit(l: ptr<function, Lane>, k: u32) -> bool {
 
 @compute @workgroup_size(64, 1, 1)
 fn hits_bvh(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let r = gid.y * qparams.groups_x * 64u + gid.x;
-    if (r >= qparams.ray_count) {
+    let r = gid.y * resume.head.groups_x * 64u + gid.x;
+    if (r >= rparams.ray_count) {
         return;
     }
     var node = 0u;
-    if (qparams.first_chunk == 0u) {
+    if (rparams.first_chunk == 0u) {
         node = resume.next[r];
         if (node == BVH_DONE) {
             return;

@@ -9,24 +9,10 @@
 // `HitsCarry` (binding 20, a buffer of its own) and, over a BVH, its next node in the resume
 // state (binding 14).
 //
-// KEEP IN SYNC with src/layout/hits.rs (checked by tests/cpu/shaders.rs): `HitsParams`,
-// `HitsCarry`.
-
-struct HitsParams {
-    // The list's block of rays (a BVH dispatch covers the whole batch: ray_first is 0).
-    ray_first: u32,
-    ray_count: u32,
-    // The list's chunk of triangles.
-    tri_first: u32,
-    tri_count: u32,
-    // 1 on the first dispatch of a ray: start from no hits (and, over a BVH, at the root).
-    first_chunk: u32,
-    // 1 on the list's last chunk: write the query's output.
-    last_chunk: u32,
-    // A BVH dispatch's grid width in workgroups: ray r = gid.y * groups_x * 64 + gid.x.
-    groups_x: u32,
-    _pad0: u32,
-}
+// Dispatch parameters: ray_setup.wgsl's `RayParams` (over a BVH every dispatch covers the
+// whole batch, on the continuation's grid, `resume.head.groups_x` wide).
+//
+// KEEP IN SYNC with src/layout/hits.rs (checked by tests/cpu/shaders.rs): `HitsCarry`.
 
 // Hits so far (any: 0 or 1; count: the count; fill: the cursor into the ray's segment), and
 // the flags below.
@@ -40,7 +26,6 @@ const CARRY_INVALID: u32 = 1u;
 // The visitor ended the walk (any hit): later chunks skip the ray.
 const CARRY_STOPPED: u32 = 2u;
 
-@group(0) @binding(0) var<uniform> qparams: HitsParams;
 @group(0) @binding(20) var<storage, read_write> carry: array<HitsCarry>;
 
 // The ray being walked, its set-up and its hits so far, for `found` (private, so the walk's
@@ -55,7 +40,7 @@ fn query_begin(r: u32, s: RaySetup) -> HitsCarry {
     q_ray = r;
     q_setup = s;
     var c = HitsCarry(0u, 0u);
-    if (qparams.first_chunk == 0u) {
+    if (rparams.first_chunk == 0u) {
         c = carry[r];
     }
     if (s.bad) {

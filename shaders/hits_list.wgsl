@@ -7,15 +7,15 @@
 
 @compute @workgroup_size(64, 1, 1)
 fn hits_list(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (gid.x >= qparams.ray_count) {
+    if (gid.x >= rparams.ray_count) {
         return;
     }
-    let r = qparams.ray_first + gid.x;
+    let r = rparams.ray_first + gid.x;
     let s = ray_setup(rays[r]);
     var c = query_begin(r, s);
     if (c.flags == 0u) {
-        let end = qparams.tri_first + qparams.tri_count;
-        for (var i = qparams.tri_first; i < end; i = i + 1u) {
+        let end = rparams.tri_first + rparams.tri_count;
+        for (var i = rparams.tri_first; i < end; i = i + 1u) {
             let tri = load_tri(i);
             let h = intersect(s.o, s.dir, i, load_pos(tri.x), load_pos(tri.y), load_pos(tri.z));
             if (in_range(h, s.t_min, s.t_max) && found(h, i, 0u)) {
@@ -26,7 +26,7 @@ fn hits_list(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     c.n = q_n;
     carry[r] = c;
-    if (qparams.last_chunk == 1u) {
+    if (rparams.last_chunk == 1u) {
         query_finish(r);
     }
 }

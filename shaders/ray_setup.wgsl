@@ -1,9 +1,27 @@
-// The per-ray set-up shared by every ray-batch entry point (the nearest hit, rays_common.wgsl;
-// the all-hits queries, hits_common.wgsl): the input ray struct, its binding, and the unit
-// direction and range the traversals see.
+// Shared by every ray-batch entry point (the nearest hit, rays_common.wgsl; the all-hits
+// queries, hits_common.wgsl): one dispatch's parameters (a block of rays × a chunk of
+// triangles), the input ray struct and its binding, and the unit direction and range the
+// traversals see.
 //
-// KEEP IN SYNC with src/layout/rays.rs (checked by tests/cpu/shaders.rs): `RayDesc` mirrors
-// the host struct field by field (32 bytes).
+// KEEP IN SYNC with src/layout/rays.rs (checked by tests/cpu/shaders.rs): `RayParams` and
+// `RayDesc` mirror the host structs field by field (32 bytes each).
+
+struct RayParams {
+    ray_first: u32,
+    ray_count: u32,
+    tri_first: u32,
+    tri_count: u32,
+    // 1 on a ray's first dispatch: start from "no hit" (the queries: no hits, and over a BVH
+    // at the root) instead of reading what earlier ones carried.
+    first_chunk: u32,
+    // 1 on the last chunk: write the final values (the normal, the miss values, the query's
+    // output).
+    last_chunk: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+@group(0) @binding(0) var<uniform> rparams: RayParams;
 
 // origin.xyz, origin.w = t_min; dir.xyz (any length), dir.w = t_max. In units of |dir|.
 struct RayDesc {

@@ -2,26 +2,13 @@
 // over the BVH): the batch's structs and bindings and the per-ray output. Composed after
 // ray_setup.wgsl (the input rays and their set-up).
 //
-// KEEP IN SYNC with src/layout/rays.rs (checked by tests/cpu/shaders.rs): `RayParams` and `RayHit` mirror the host
-// structs field by field (32-byte hits, 32-byte parameters).
+// KEEP IN SYNC with src/layout/rays.rs (checked by tests/cpu/shaders.rs): `RayHit` mirrors the
+// host struct field by field (32 bytes).
 //
 // Between dispatches (triangle chunks, or a BVH walk's continuation) a ray's nearest hit is
 // carried in the output buffer itself (t along the unit direction, u, v, id, in `flags` the
 // traversal's slot of the hit and in n.x the bits of its instance slot); the dispatch that
 // finishes the ray writes the final values.
-
-struct RayParams {
-    ray_first: u32,
-    ray_count: u32,
-    tri_first: u32,
-    tri_count: u32,
-    // 1 on the first chunk: start from "no hit" instead of reading `hits`.
-    first_chunk: u32,
-    // 1 on the last chunk: write the normal and the final miss values.
-    last_chunk: u32,
-    _pad0: u32,
-    _pad1: u32,
-}
 
 // 32 bytes: t (units of the given direction; +inf on a miss), (u, v), triangle id (MISS_ID on
 // a miss), unit geometric normal normalize(cross(B - A, C - A)) ((0,0,0) on a miss), flags
@@ -37,7 +24,6 @@ struct RayHit {
 
 const RAY_INVALID: u32 = 1u;
 
-@group(0) @binding(0) var<uniform> rparams: RayParams;
 @group(0) @binding(3) var<storage, read_write> out_hits: array<RayHit>;
 
 fn ray_miss(flags: u32) -> RayHit {

@@ -18,7 +18,7 @@ pub use bvh::{BvhNode, BvhParams};
 pub use cast::{CastParams, Hit};
 #[cfg(feature = "lab")]
 pub use count::{CountOut, CountParams};
-pub use hits::{HitsCarry, HitsParams, ListHit, CARRY_BYTES, LIST_HIT_BYTES};
+pub use hits::{HitsCarry, ListHit, CARRY_BYTES, LIST_HIT_BYTES};
 pub use instance::{GpuInstance, INSTANCE_MIRRORED};
 pub use rays::{RayDesc, RayHit, RayParams, HIT_BYTES, RAY_BYTES, RAY_INVALID};
 pub use resume::{ResumeHead, RESUME_HEAD_BYTES};
@@ -96,7 +96,6 @@ pub fn mirrors() -> Vec<Mirror> {
             Module::TwoLevel,
             instance::gpu_instance_fields(),
         ),
-        Mirror::of::<HitsParams>("HitsParams", Module::Hits, hits::hits_params_fields()),
         Mirror::of::<HitsCarry>("HitsCarry", Module::Hits, hits::hits_carry_fields()),
         Mirror::of::<ListHit>("ListHit", Module::Hits, hits::list_hit_fields()),
     ];

@@ -27,7 +27,7 @@ pub const CAST_RAYS_BVH: &str = include_str!("../../shaders/cast_rays_bvh.wgsl")
 /// The input rays (`RayDesc`, binding 5) and their set-up (`ray_setup`), shared by every
 /// ray-batch entry point.
 pub const RAY_SETUP: &str = include_str!("../../shaders/ray_setup.wgsl");
-/// The all-hits queries' structs, bindings and per-ray state (`HitsParams`, `HitsCarry`,
+/// The all-hits queries' structs, bindings and per-ray state (`HitsCarry`,
 /// `query_begin`); composed after [`RAY_SETUP`].
 pub const HITS_COMMON: &str = include_str!("../../shaders/hits_common.wgsl");
 /// The any-hit query's visitor and output.

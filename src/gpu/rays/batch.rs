@@ -7,7 +7,7 @@ use crate::gpu::kit::params::{offset, slot_binding};
 use crate::gpu::kit::{compute_pipeline, pass_layout_entries, scoped, Output, ParamSlots};
 use crate::gpu::pass::resume::{resume_entry, Resume, ResumeBinding};
 use crate::gpu::pass::RayCasterOptions;
-use crate::gpu::plan::{ray_steps, resume_dispatches, resume_ray_groups, walk_budget};
+use crate::gpu::plan::{ray_steps, resume_dispatches, resume_ray_groups, walk_budget, RayStep};
 use crate::gpu::scene::{GpuScene, Stamp};
 use crate::layout::{RayParams, ResumeHead};
 use crate::shaders;
@@ -160,18 +160,7 @@ impl RayBatch {
             o.max_tests_per_dispatch,
             max_groups,
         );
-        let mut slots: Vec<RayParams> = plan
-            .iter()
-            .map(|s| RayParams {
-                ray_first: s.ray_first,
-                ray_count: s.ray_count,
-                tri_first: s.chunk.first,
-                tri_count: s.chunk.count,
-                first_chunk: u32::from(s.first_chunk),
-                last_chunk: u32::from(s.last_chunk),
-                _pad: [0; 2],
-            })
-            .collect();
+        let mut slots: Vec<RayParams> = plan.iter().map(ray_params).collect();
         let mut steps: Vec<Step> = (0..)
             .zip(&plan)
             .map(|(i, s)| Step::Cast(i, s.groups))
@@ -348,6 +337,19 @@ impl RayBatch {
             }
         }
         Ok(())
+    }
+}
+
+/// One planned dispatch's parameters (shared with the all-hits queries' list path).
+pub(super) fn ray_params(s: &RayStep) -> RayParams {
+    RayParams {
+        ray_first: s.ray_first,
+        ray_count: s.ray_count,
+        tri_first: s.chunk.first,
+        tri_count: s.chunk.count,
+        first_chunk: u32::from(s.first_chunk),
+        last_chunk: u32::from(s.last_chunk),
+        _pad: [0; 2],
     }
 }
 

@@ -2,7 +2,7 @@
 //! over the caller's buffers, recorded into the caller's encoder (semantics and layouts:
 //! [`super`]).
 
-use super::super::batch::check_buffer;
+use super::super::batch::{check_buffer, ray_params};
 use super::super::RAY_BYTES;
 use crate::error::{Error, Result};
 use crate::gpu::kit::bind::{entry, prefix, storage_entry, OUTPUT, RAYS};
@@ -14,7 +14,7 @@ use crate::gpu::pass::resume::{resume_entry, Resume, ResumeBinding};
 use crate::gpu::pass::RayCasterOptions;
 use crate::gpu::plan::{ray_steps, resume_dispatches, resume_ray_groups};
 use crate::gpu::scene::{GpuScene, Stamp};
-use crate::layout::{HitsParams, ResumeHead, CARRY_BYTES, LIST_HIT_BYTES};
+use crate::layout::{RayParams, ResumeHead, CARRY_BYTES, LIST_HIT_BYTES};
 use crate::methods::Method;
 use crate::shaders::binding_map::{LIST_INSTANCES, LIST_OFFSETS, QUERY_CARRY};
 use crate::shaders::{self, HitsKind, Traversal};
@@ -192,11 +192,10 @@ impl HitQuery {
             (slots, steps, true, None)
         } else {
             let [gx, gy] = resume_ray_groups(count, max_groups);
-            let at = |first_chunk| HitsParams {
+            let at = |first_chunk| RayParams {
                 ray_count: count,
                 tri_count: scene.triangle_count,
                 first_chunk,
-                groups_x: gx,
                 ..Default::default()
             };
             let o = &self.opts;
@@ -227,7 +226,7 @@ impl HitQuery {
         let params = self.params.write(device, queue, &slots);
         let carry = self.carry.ensure(device, count as u64 * CARRY_BYTES);
         let mut entries = vec![
-            entry(0, slot_binding::<HitsParams>(&params)),
+            entry(0, slot_binding::<RayParams>(&params)),
             entry(OUTPUT, prefix(out, out_bytes)),
             entry(RAYS, prefix(rays, count as u64 * RAY_BYTES)),
             entry(QUERY_CARRY, prefix(&carry, count as u64 * CARRY_BYTES)),
@@ -263,7 +262,7 @@ impl HitQuery {
         scene: &GpuScene,
         count: u32,
         max_groups: u32,
-    ) -> (Vec<HitsParams>, Vec<Step>) {
+    ) -> (Vec<RayParams>, Vec<Step>) {
         let o = &self.opts;
         let plan = ray_steps(
             count,
@@ -273,18 +272,7 @@ impl HitQuery {
             o.max_tests_per_dispatch,
             max_groups,
         );
-        let slots = plan
-            .iter()
-            .map(|s| HitsParams {
-                ray_first: s.ray_first,
-                ray_count: s.ray_count,
-                tri_first: s.chunk.first,
-                tri_count: s.chunk.count,
-                first_chunk: u32::from(s.first_chunk),
-                last_chunk: u32::from(s.last_chunk),
-                ..Default::default()
-            })
-            .collect();
+        let slots = plan.iter().map(ray_params).collect();
         let steps = (0..)
             .zip(&plan)
             .map(|(i, s)| Step::Cast(i, s.groups, 1))
@@ -380,7 +368,7 @@ fn query_pipeline(
     kind: HitsKind,
     traversal: Traversal,
 ) -> wgpu::ComputePipeline {
-    let params = std::mem::size_of::<HitsParams>() as u64;
+    let params = std::mem::size_of::<RayParams>() as u64;
     let bvh = traversal != Traversal::List;
     let mut entries = pass_layout_entries(params, Output::HitsAndRays, bvh);
     entries.push(storage_entry(QUERY_CARRY, false));

@@ -18,6 +18,8 @@ pub mod docs_methods;
 pub mod docs_perf;
 pub mod docs_reference;
 pub mod docs_tables;
+pub mod hits;
+pub mod hits_table;
 pub mod instancing;
 pub mod instancing_docs;
 pub mod instancing_memory;
@@ -91,6 +93,10 @@ pub enum Suite {
     /// a numpy + Embree script (--python), plus the kernel's rate from GPU timestamps; writes
     /// docs/rays.json and the "Speed" tables in docs/rays.md.
     Rays(rays_suite::RaysBenchArgs),
+    /// The all-hits queries (any hit, count, list, occupancy) against Open3D's
+    /// RaycastingScene (--python, scripts/peers/open3d_hits.py): answers and speed side by
+    /// side; writes docs/hits.json and the tables in docs/rays.md.
+    Hits(hits::HitsBenchArgs),
 }
 
 /// The view every suite renders, and how often.
@@ -120,6 +126,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         Some(Suite::Instancing(x)) => instancing::run(x),
         Some(Suite::Cli(x)) => cli::run(x),
         Some(Suite::Rays(x)) => rays_suite::run(x),
+        Some(Suite::Hits(x)) => hits::run(x),
     }
 }
 

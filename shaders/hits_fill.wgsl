@@ -1,20 +1,9 @@
 // The fill query of count-then-fill (hits_common.wgsl): each accepted hit of ray r written at
 // offsets[r] + k, k its visiting order (carried between dispatches as the cursor). The
-// segments are put in (t, id) order afterwards (hits_sort.wgsl). A hit past the ray's segment
+// segments are put in (t, id) order afterwards (hits_sort.wgsl). Composed after
+// list_hit.wgsl and instance_of.wgsl. A hit past the ray's segment
 // (offsets that do not come from this scene's counts) is not written, only counted, so the
 // pass never writes outside the caller's segment.
-//
-// KEEP IN SYNC with src/layout/hits.rs (checked by tests/cpu/shaders.rs): `ListHit`.
-
-// t in units of the given direction, (u, v), the ORIGINAL triangle id (flattened over two
-// levels, as the nearest-hit path gives it) and its instance id (instance_of.wgsl).
-struct ListHit {
-    t: f32,
-    u: f32,
-    v: f32,
-    id: u32,
-    instance: u32,
-}
 
 @group(0) @binding(3) var<storage, read_write> list: array<ListHit>;
 // u32 N + 1: ray r's segment is offsets[r] .. offsets[r + 1].

@@ -40,3 +40,20 @@ pub(super) fn hits_carry_fields() -> Vec<(&'static str, usize)> {
 pub(super) fn list_hit_fields() -> Vec<(&'static str, usize)> {
     super::fields!(ListHit: t, u, v, id, instance)
 }
+
+/// One round of the list sort. WGSL: `SortParams`, 16 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
+pub struct SortParams {
+    /// Hits in the list.
+    pub hits: u32,
+    /// Rays (segments).
+    pub rays: u32,
+    /// Which pairs the round compares (0 or 1).
+    pub parity: u32,
+    pub _pad: u32,
+}
+
+pub(super) fn sort_params_fields() -> Vec<(&'static str, usize)> {
+    super::fields!(SortParams: hits, rays, parity)
+}

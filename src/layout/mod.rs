@@ -18,7 +18,7 @@ pub use bvh::{BvhNode, BvhParams};
 pub use cast::{CastParams, Hit};
 #[cfg(feature = "lab")]
 pub use count::{CountOut, CountParams};
-pub use hits::{HitsCarry, ListHit, CARRY_BYTES, LIST_HIT_BYTES};
+pub use hits::{HitsCarry, ListHit, SortParams, CARRY_BYTES, LIST_HIT_BYTES};
 pub use instance::{GpuInstance, INSTANCE_MIRRORED};
 pub use rays::{RayDesc, RayHit, RayParams, HIT_BYTES, RAY_BYTES, RAY_INVALID};
 pub use resume::{ResumeHead, RESUME_HEAD_BYTES};
@@ -52,6 +52,8 @@ pub enum Module {
     /// `shaders::hits_module(m, HitsKind::Fill, Traversal::List)` (hits_common.wgsl,
     /// hits_fill.wgsl).
     Hits,
+    /// `shaders::hits_sort_module()` (hits_sort.wgsl).
+    HitsSort,
 }
 
 /// One host mirror of a WGSL struct: its name in the WGSL, its size, and its fields.
@@ -98,6 +100,7 @@ pub fn mirrors() -> Vec<Mirror> {
         ),
         Mirror::of::<HitsCarry>("HitsCarry", Module::Hits, hits::hits_carry_fields()),
         Mirror::of::<ListHit>("ListHit", Module::Hits, hits::list_hit_fields()),
+        Mirror::of::<SortParams>("SortParams", Module::HitsSort, hits::sort_params_fields()),
     ];
     #[cfg(feature = "lab")]
     v.extend([

@@ -67,6 +67,9 @@ pub const CAST: [(u32, Option<&str>); 23] = [
 /// The arm pass's bindings: the resume state, then the continuation's indirect arguments.
 pub const RESUME_ARM: [(u32, &str); 2] = [(0, "resume"), (1, "resume_args")];
 
+/// The list sort's bindings: parameters, the list, the offsets.
+pub const HITS_SORT: [(u32, &str); 3] = [(0, "sparams"), (1, "list"), (2, "offsets")];
+
 /// The resolve pass's bindings: parameters, the carried hits, the three textures, the scene's
 /// instance table and the instance texture.
 pub const RESOLVE: [(u32, &str); 7] = [
@@ -169,11 +172,11 @@ mod tests {
             let got = bindings(label, src);
             match label.as_str() {
                 // The two passes with their own small maps.
-                "resolve" | "resume_arm" => {
-                    let want: &[(u32, &str)] = if label == "resolve" {
-                        &RESOLVE
-                    } else {
-                        &RESUME_ARM
+                "resolve" | "resume_arm" | "hits_sort" => {
+                    let want: &[(u32, &str)] = match label.as_str() {
+                        "resolve" => &RESOLVE,
+                        "resume_arm" => &RESUME_ARM,
+                        _ => &HITS_SORT,
                     };
                     let names: Vec<(u32, &str)> =
                         got.iter().map(|(b, n, _)| (*b, n.as_str())).collect();

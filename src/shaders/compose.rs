@@ -238,6 +238,7 @@ pub fn all_modules() -> Vec<(String, String)> {
     let mut v: Vec<(String, String)> = Method::ALL.iter().flat_map(|m| modules_of(*m)).collect();
     v.push(("resolve".into(), resolve_module()));
     v.push(("resume_arm".into(), resume_arm_module()));
+    v.push(("hits_sort".into(), super::hits::hits_sort_module()));
     v.push(("ray_query".into(), RAY_QUERY.to_string()));
     v
 }

@@ -34,7 +34,7 @@ impl HitsKind {
         match self {
             HitsKind::Any => &[HITS_ANY],
             HitsKind::Count => &[HITS_COUNT],
-            HitsKind::Fill => &[INSTANCE_OF, HITS_FILL],
+            HitsKind::Fill => &[LIST_HIT, INSTANCE_OF, HITS_FILL],
         }
     }
 }
@@ -57,6 +57,11 @@ pub fn hits_module(method: impl Into<Intersector>, kind: HitsKind, traversal: Tr
         Traversal::TwoLevel => [&[TLAS_RESUME][..], &query, &[HITS_BVH]].concat(),
     };
     compose_traced(method, traversal, &parts.join("\n"))
+}
+
+/// The list sort's module (entry point `sort_round`), self-contained: no method, no scene.
+pub fn hits_sort_module() -> String {
+    format!("{LIST_HIT}\n{HITS_SORT}")
 }
 
 /// Every query module of `method`, labelled `hits_<kind>_<list|bvh|tlas>+<method>`, for the

@@ -97,6 +97,6 @@ pub use compose::{
     rays_bvh_module, rays_module, rays_tlas_module, resolve_module, resume_arm_module, tlas_module,
     tlas_packet_module, tlas_quad_module, tlas_resume_module, Traversal,
 };
-pub use hits::{hits_entry, hits_module, HitsKind};
+pub use hits::{hits_entry, hits_module, hits_sort_module, HitsKind};
 pub use intersector::Intersector;
 pub use sources::*;

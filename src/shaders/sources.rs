@@ -34,7 +34,12 @@ pub const HITS_COMMON: &str = include_str!("../../shaders/hits_common.wgsl");
 pub const HITS_ANY: &str = include_str!("../../shaders/hits_any.wgsl");
 /// The count query's visitor and output.
 pub const HITS_COUNT: &str = include_str!("../../shaders/hits_count.wgsl");
-/// The fill query's visitor and output (`ListHit`, the offsets).
+/// One hit of a list (`ListHit`), for the fill and the sort.
+pub const LIST_HIT: &str = include_str!("../../shaders/list_hit.wgsl");
+/// Entry point (`sort_round`): one odd-even transposition round over every ray's segment of a
+/// hit list. Composed after [`LIST_HIT`].
+pub const HITS_SORT: &str = include_str!("../../shaders/hits_sort.wgsl");
+/// The fill query's visitor and output (the list, the offsets).
 pub const HITS_FILL: &str = include_str!("../../shaders/hits_fill.wgsl");
 /// All-hits entry point over the triangle list (`hits_list`), in chunks.
 pub const HITS_LIST: &str = include_str!("../../shaders/hits_list.wgsl");

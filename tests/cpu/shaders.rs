@@ -12,9 +12,9 @@ fn parse(label: &str, src: &str) -> naga::Module {
 fn every_shader_module_validates() {
     let mut modules = tuvcast::shaders::all_modules();
     // Fourteen per-method modules for each method (five of them two-level) and nine all-hits
-    // queries (three kinds over the list, one and two levels), then resolve, resume_arm and
-    // ray_query.
-    assert_eq!(modules.len(), 23 * tuvcast::Method::ALL.len() + 3);
+    // queries (three kinds over the list, one and two levels), then resolve, resume_arm,
+    // hits_sort and ray_query.
+    assert_eq!(modules.len(), 23 * tuvcast::Method::ALL.len() + 4);
     // The lab's candidates for the default (shaders/lab/), the same 23 modules each.
     let candidates = tuvcast::lab::candidates::all_modules();
     assert_eq!(
@@ -43,6 +43,7 @@ fn every_shader_module_validates() {
             "cast_tlas_resume" => &["resume_bvh"],
             "cast_rays_tlas" => &["cast_rays_bvh", "resume_rays"],
             "resume_arm" => &["arm_resume"],
+            "hits_sort" => &["sort_round"],
             "ray_query" => &["cast_ray_query"],
             q if q.starts_with("hits_") && q.ends_with("_list") => &["hits_list"],
             q if q.starts_with("hits_") => &["hits_bvh"],
@@ -119,6 +120,7 @@ fn host_mirrors_match_wgsl_layout() {
         Module::Count,
         Module::TwoLevel,
         Module::Hits,
+        Module::HitsSort,
     ] {
         let here: Vec<_> = mirrors.iter().filter(|x| x.module == module).collect();
         if here.is_empty() {
@@ -134,6 +136,7 @@ fn host_mirrors_match_wgsl_layout() {
                 let (fill, list) = (shaders::HitsKind::Fill, shaders::Traversal::List);
                 shaders::hits_module(m, fill, list)
             }
+            Module::HitsSort => shaders::hits_sort_module(),
         };
         let parsed = parse(&format!("{module:?}"), &src);
         for mirror in here {

@@ -3,7 +3,7 @@
 //! output and readback buffers, in host batches that fit one storage binding.
 
 use super::query::{HitQuery, QueryOutput, FLAG_BYTES};
-use super::{exclusive_scan, sort_segments, HitsKind, ListHit};
+use super::{exclusive_scan, HitsKind, ListHit};
 use crate::error::Result;
 use crate::gpu::kit::{read_pod, scoped, Scratch};
 use crate::gpu::pass::RayCasterOptions;
@@ -98,7 +98,7 @@ impl HitCaster {
     }
 
     /// Every hit in (t_min, t_max) of every ray, sorted per ray by (t, id): count, scan,
-    /// fill (exact memory).
+    /// fill (exact memory), sort (on the GPU).
     pub fn list(
         &mut self,
         device: &wgpu::Device,
@@ -117,6 +117,7 @@ impl HitCaster {
                     .map(|o| o - offsets[b])
                     .collect();
                 let total = *off.last().unwrap();
+                let longest = counts[b..b + part.len()].iter().copied().max().unwrap_or(0);
                 let rb = self.upload(device, queue, part);
                 let ob = self.offsets.ensure(device, off.len() as u64 * 4);
                 queue.write_buffer(&ob, 0, bytemuck::cast_slice(&off));
@@ -127,6 +128,7 @@ impl HitCaster {
                     offsets: &ob,
                     list: &lb,
                     total,
+                    longest,
                 };
                 q.prepare(device, queue, scene, &rb, part.len() as u32, output)?;
                 let back = self.readback.ensure(device, bytes);
@@ -135,7 +137,6 @@ impl HitCaster {
             }
             Ok(())
         })?;
-        sort_segments(&offsets, &mut hits);
         Ok(HitList {
             t: hits.iter().map(|h| h.t).collect(),
             uv: hits.iter().map(|h| [h.u, h.v]).collect(),

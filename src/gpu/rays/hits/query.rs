@@ -5,7 +5,7 @@
 use super::super::batch::{check_buffer, ray_params};
 use super::super::RAY_BYTES;
 use crate::error::{Error, Result};
-use crate::gpu::kit::bind::{entry, prefix, storage_entry, OUTPUT, RAYS};
+use crate::gpu::kit::bind::{entry, params_entry, prefix, storage_entry, OUTPUT, RAYS};
 use crate::gpu::kit::params::{offset, slot_binding};
 use crate::gpu::kit::{
     compute_pipeline_with, pass_layout_entries, scoped, Output, ParamSlots, Scratch,
@@ -14,7 +14,7 @@ use crate::gpu::pass::resume::{resume_entry, Resume, ResumeBinding};
 use crate::gpu::pass::RayCasterOptions;
 use crate::gpu::plan::{ray_steps, resume_dispatches, resume_ray_groups};
 use crate::gpu::scene::{GpuScene, Stamp};
-use crate::layout::{RayParams, ResumeHead, CARRY_BYTES, LIST_HIT_BYTES};
+use crate::layout::{RayParams, ResumeHead, SortParams, CARRY_BYTES, LIST_HIT_BYTES};
 use crate::methods::Method;
 use crate::shaders::binding_map::{LIST_INSTANCES, LIST_OFFSETS, QUERY_CARRY};
 use crate::shaders::{self, HitsKind, Traversal};
@@ -31,10 +31,14 @@ enum Step {
     Arm,
     /// The BVH continuation over the whole batch, indirect, with this param slot.
     Resume(u32),
+    /// One round of the list sort: (sort param slot, workgroups x, y).
+    Sort(u32, u32, u32),
 }
 
 struct Prepared {
     bind_group: Option<wgpu::BindGroup>,
+    /// The fill's sort rounds' bind group.
+    sort: Option<wgpu::BindGroup>,
     steps: Vec<Step>,
     resume: Option<ResumeBinding>,
     scene: Stamp,
@@ -51,10 +55,13 @@ pub enum QueryOutput<'a> {
     /// `offsets[r] .. offsets[r + 1]`, the exclusive scan of the counts,
     /// [`super::exclusive_scan`]), `list` room for `total` = `offsets[count]`
     /// [`ListHit`](crate::layout::ListHit)s (20 bytes each). Both usage `STORAGE`.
+    /// `longest` is the largest count: the sort records that many rounds (fewer leave the
+    /// longer segments unsorted).
     List {
         offsets: &'a wgpu::Buffer,
         list: &'a wgpu::Buffer,
         total: u32,
+        longest: u32,
     },
 }
 
@@ -71,6 +78,8 @@ pub struct HitQuery {
     list: wgpu::ComputePipeline,
     bvh: wgpu::ComputePipeline,
     two_level: Option<wgpu::ComputePipeline>,
+    /// The fill's sort rounds (hits_sort.wgsl) and their parameters.
+    sort: Option<(wgpu::ComputePipeline, ParamSlots)>,
     params: ParamSlots,
     carry: Scratch,
     resume: Resume,
@@ -83,13 +92,20 @@ impl HitQuery {
         opts.validate()?;
         let m = opts.method;
         let what = || format!("creating the {} {} query pipelines", m.name(), kind.name());
-        let (list, bvh, resume) = scoped(device, wgpu::ErrorFilter::Validation, what, || {
-            Ok((
-                query_pipeline(device, opts, kind, Traversal::List),
-                query_pipeline(device, opts, kind, Traversal::Bvh),
-                Resume::new(device),
-            ))
-        })?;
+        let (list, bvh, resume, sort) =
+            scoped(device, wgpu::ErrorFilter::Validation, what, || {
+                Ok((
+                    query_pipeline(device, opts, kind, Traversal::List),
+                    query_pipeline(device, opts, kind, Traversal::Bvh),
+                    Resume::new(device),
+                    (kind == HitsKind::Fill).then(|| {
+                        (
+                            sort_pipeline(device),
+                            ParamSlots::new("tuvcast sort params"),
+                        )
+                    }),
+                ))
+            })?;
         use wgpu::BufferUsages as U;
         Ok(HitQuery {
             opts,
@@ -97,6 +113,7 @@ impl HitQuery {
             list,
             bvh,
             two_level: None,
+            sort,
             params: ParamSlots::new("tuvcast query params"),
             carry: Scratch::new("tuvcast query carry", U::STORAGE),
             resume,
@@ -148,11 +165,13 @@ impl HitQuery {
                     offsets,
                     list,
                     total,
+                    longest,
                 },
             ) => {
                 check_buffer(device, "offsets", offsets, count + 1, 4)?;
                 check_buffer(device, "list", list, total.max(1), LIST_HIT_BYTES)?;
-                (list, total.max(1) as u64 * LIST_HIT_BYTES, Some(offsets))
+                let bytes = total.max(1) as u64 * LIST_HIT_BYTES;
+                (list, bytes, Some((offsets, total, longest)))
             }
             (k, _) => {
                 return Err(Error::InvalidArgument(format!(
@@ -171,6 +190,7 @@ impl HitQuery {
         if count == 0 {
             self.prepared = Some(Prepared {
                 bind_group: None,
+                sort: None,
                 steps: Vec::new(),
                 resume: None,
                 scene: scene.stamp(),
@@ -187,7 +207,7 @@ impl HitQuery {
             })?);
         }
         let max_groups = device.limits().max_compute_workgroups_per_dimension;
-        let (slots, steps, complete, resume) = if traversal == Traversal::List {
+        let (slots, mut steps, complete, resume) = if traversal == Traversal::List {
             let (slots, steps) = self.list_plan(scene, count, max_groups);
             (slots, steps, true, None)
         } else {
@@ -231,7 +251,7 @@ impl HitQuery {
             entry(RAYS, prefix(rays, count as u64 * RAY_BYTES)),
             entry(QUERY_CARRY, prefix(&carry, count as u64 * CARRY_BYTES)),
         ];
-        if let Some(o) = offsets {
+        if let Some((o, _, _)) = offsets {
             entries.push(entry(LIST_OFFSETS, prefix(o, (count as u64 + 1) * 4)));
             let table = scene.instance_first.as_entire_binding();
             entries.push(entry(LIST_INSTANCES, table));
@@ -245,8 +265,32 @@ impl HitQuery {
             layout: &self.pipeline(traversal).get_bind_group_layout(0),
             entries: &entries,
         });
+        let sort = match (offsets, &mut self.sort) {
+            (Some((o, total, longest)), Some((pipeline, slots))) if total > 1 => {
+                let at = |parity| SortParams {
+                    hits: total,
+                    rays: count,
+                    parity,
+                    _pad: 0,
+                };
+                let params = slots.write(device, queue, &[at(0), at(1)]);
+                let [gx, gy] = resume_ray_groups(total, max_groups);
+                steps.extend((0..longest).map(|k| Step::Sort(k % 2, gx, gy)));
+                Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("tuvcast sort"),
+                    layout: &pipeline.get_bind_group_layout(0),
+                    entries: &[
+                        entry(0, slot_binding::<SortParams>(&params)),
+                        entry(1, prefix(out, out_bytes)),
+                        entry(2, prefix(o, (count as u64 + 1) * 4)),
+                    ],
+                }))
+            }
+            _ => None,
+        };
         self.prepared = Some(Prepared {
             bind_group: Some(bind_group),
+            sort,
             steps,
             resume,
             scene: scene.stamp(),
@@ -343,6 +387,14 @@ impl HitQuery {
                     pass.set_bind_group(0, bind_group, &[offset(slot)]);
                     pass.dispatch_workgroups(gx, gy, 1);
                 }
+                (Step::Sort(slot, gx, gy), _) => {
+                    let (Some((pipeline, _)), Some(bg)) = (&self.sort, &p.sort) else {
+                        continue;
+                    };
+                    pass.set_pipeline(pipeline);
+                    pass.set_bind_group(0, bg, &[offset(slot)]);
+                    pass.dispatch_workgroups(gx, gy, 1);
+                }
                 (Step::Arm, Some(r)) => self.resume.arm(&mut pass, r),
                 (Step::Resume(slot), Some(_)) => {
                     pass.set_pipeline(pipeline);
@@ -358,6 +410,17 @@ impl HitQuery {
         }
         Ok(())
     }
+}
+
+/// The list sort's pipeline (hits_sort.wgsl): params, the list, the offsets.
+fn sort_pipeline(device: &wgpu::Device) -> wgpu::ComputePipeline {
+    let entries = [
+        params_entry(std::mem::size_of::<SortParams>() as u64),
+        storage_entry(1, false),
+        storage_entry(2, true),
+    ];
+    let source = shaders::hits_sort_module();
+    compute_pipeline_with(device, "tuvcast sort", &source, "sort_round", &entries, &[])
 }
 
 /// `kind`'s pipeline over `traversal`: the cast layout (rays, output, BVH where walked) plus

@@ -29,10 +29,16 @@ pub const INSTANCES: u32 = 15;
 /// `bvh_bindings.wgsl`): three vertices per triangle need six bindings where the triangles
 /// need two.
 pub const MORE_POSITIONS: [u32; 4] = [16, 17, 18, 19];
+/// An all-hits query's per-ray state (`carry`, `read_write`, `hits_common.wgsl`).
+pub const QUERY_CARRY: u32 = 20;
+/// A list fill's per-ray segment offsets (`offsets`, `hits_fill.wgsl`).
+pub const LIST_OFFSETS: u32 = 21;
+/// The scene's instance table for a list fill (`instance_first`, `hits_fill.wgsl`).
+pub const LIST_INSTANCES: u32 = 22;
 
 /// Every binding of a cast module: the name its global has in every module, or `None` where
 /// each entry point names its own (parameters and output).
-pub const CAST: [(u32, Option<&str>); 20] = [
+pub const CAST: [(u32, Option<&str>); 23] = [
     (PARAMS, None),
     (POSITIONS, Some("positions")),
     (TRIANGLES, Some("triangles")),
@@ -53,10 +59,16 @@ pub const CAST: [(u32, Option<&str>); 20] = [
     (MORE_POSITIONS[1], Some("positions3")),
     (MORE_POSITIONS[2], Some("positions4")),
     (MORE_POSITIONS[3], Some("positions5")),
+    (QUERY_CARRY, Some("carry")),
+    (LIST_OFFSETS, Some("offsets")),
+    (LIST_INSTANCES, Some("instance_first")),
 ];
 
 /// The arm pass's bindings: the resume state, then the continuation's indirect arguments.
 pub const RESUME_ARM: [(u32, &str); 2] = [(0, "resume"), (1, "resume_args")];
+
+/// The list sort's bindings: parameters, the list, the offsets.
+pub const HITS_SORT: [(u32, &str); 3] = [(0, "sparams"), (1, "list"), (2, "offsets")];
 
 /// The resolve pass's bindings: parameters, the carried hits, the three textures, the scene's
 /// instance table and the instance texture.
@@ -112,7 +124,7 @@ mod tests {
                 assert_eq!(name, want, "{label}: binding {binding}");
             }
             match *binding {
-                OUTPUT | RESUME => assert!(
+                OUTPUT | RESUME | QUERY_CARRY => assert!(
                     matches!(space, AddressSpace::Storage { access } if access.contains(StorageAccess::STORE)),
                     "{label}: {name} must be read_write storage"
                 ),
@@ -130,10 +142,12 @@ mod tests {
             assert!(has(b), "{label}: binding {b} missing");
         }
         let entry = label.split('+').next().unwrap();
-        let wants_rays = matches!(
-            entry,
-            "cast_rays" | "cast_rays_bvh" | "cast_rays_tlas" | "cast_count"
-        );
+        let query = entry.starts_with("hits_");
+        let wants_rays = query
+            || matches!(
+                entry,
+                "cast_rays" | "cast_rays_bvh" | "cast_rays_tlas" | "cast_count"
+            );
         assert_eq!(has(RAYS), wants_rays, "{label}: binding {RAYS}");
         let two_level = entry.contains("tlas");
         let wants_bvh = entry.contains("bvh") || two_level;
@@ -141,6 +155,14 @@ mod tests {
             assert_eq!(has(b), wants_bvh, "{label}: binding {b}");
         }
         assert_eq!(has(INSTANCES), two_level, "{label}: binding {INSTANCES}");
+        assert_eq!(has(QUERY_CARRY), query, "{label}: binding {QUERY_CARRY}");
+        let fill = entry.starts_with("hits_fill");
+        assert_eq!(has(LIST_OFFSETS), fill, "{label}: binding {LIST_OFFSETS}");
+        assert_eq!(
+            has(LIST_INSTANCES),
+            fill,
+            "{label}: binding {LIST_INSTANCES}"
+        );
     }
 
     #[test]
@@ -150,11 +172,11 @@ mod tests {
             let got = bindings(label, src);
             match label.as_str() {
                 // The two passes with their own small maps.
-                "resolve" | "resume_arm" => {
-                    let want: &[(u32, &str)] = if label == "resolve" {
-                        &RESOLVE
-                    } else {
-                        &RESUME_ARM
+                "resolve" | "resume_arm" | "hits_sort" => {
+                    let want: &[(u32, &str)] = match label.as_str() {
+                        "resolve" => &RESOLVE,
+                        "resume_arm" => &RESUME_ARM,
+                        _ => &HITS_SORT,
                     };
                     let names: Vec<(u32, &str)> =
                         got.iter().map(|(b, n, _)| (*b, n.as_str())).collect();

@@ -10,6 +10,7 @@ pub mod context;
 pub mod kit;
 pub mod pass;
 pub mod plan;
+pub mod points;
 pub mod rays;
 pub mod renderer;
 pub mod scene;

@@ -10,6 +10,7 @@ mod cast;
 #[cfg(feature = "lab")]
 mod count;
 mod instance;
+mod points;
 mod rays;
 mod resume;
 
@@ -18,6 +19,7 @@ pub use cast::{CastParams, Hit};
 #[cfg(feature = "lab")]
 pub use count::{CountOut, CountParams};
 pub use instance::{GpuInstance, INSTANCE_MIRRORED};
+pub use points::{PointIn, PointInstance, PointOut, PointParams, POINT_IN_BYTES, POINT_OUT_BYTES};
 pub use rays::{RayDesc, RayHit, RayParams, HIT_BYTES, RAY_BYTES, RAY_INVALID};
 pub use resume::{ResumeHead, RESUME_HEAD_BYTES};
 
@@ -47,6 +49,8 @@ pub enum Module {
     TwoLevel,
     /// `shaders::compose(m, shaders::CAST_COUNT)` (cast_count.wgsl).
     Count,
+    /// `shaders::points_bvh_module()` (point_common.wgsl).
+    Points,
 }
 
 /// One host mirror of a WGSL struct: its name in the WGSL, its size, and its fields.
@@ -90,6 +94,14 @@ pub fn mirrors() -> Vec<Mirror> {
             "TlInstance",
             Module::TwoLevel,
             instance::gpu_instance_fields(),
+        ),
+        Mirror::of::<PointParams>("PointParams", Module::Points, points::point_params_fields()),
+        Mirror::of::<PointIn>("PointIn", Module::Points, points::point_in_fields()),
+        Mirror::of::<PointOut>("PointOut", Module::Points, points::point_out_fields()),
+        Mirror::of::<PointInstance>(
+            "PointInstance",
+            Module::Points,
+            points::point_instance_fields(),
         ),
     ];
     #[cfg(feature = "lab")]

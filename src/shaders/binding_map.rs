@@ -70,6 +70,22 @@ pub const RESOLVE: [(u32, &str); 7] = [
     (6, "instance_out"),
 ];
 
+/// The point queries' own bindings (src/gpu/points/, `point_common.wgsl`), past the cast map's:
+/// the pseudo-normals, the scene's instance table and the two-level instances' world
+/// transforms. The point modules also bind 0 (`pparams`), 3 (`point_out`) and 5 (`points`).
+pub const PSEUDO_NORMALS: u32 = 20;
+pub const POINT_INSTANCE_TABLE: u32 = 21;
+pub const INSTANCE_WORLD: u32 = 22;
+/// Every binding of a point module beyond the scene's (1, 2, 4 and, over a BVH, 6..=19).
+pub const POINTS: [(u32, &str); 6] = [
+    (PARAMS, "pparams"),
+    (OUTPUT, "point_out"),
+    (RAYS, "points"),
+    (PSEUDO_NORMALS, "pseudo_normals"),
+    (POINT_INSTANCE_TABLE, "point_instances"),
+    (INSTANCE_WORLD, "inst_world"),
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -175,5 +191,28 @@ mod tests {
         );
         let caught = std::panic::catch_unwind(|| bindings("twice", &src));
         assert!(caught.is_err());
+    }
+    #[test]
+    fn point_modules_follow_the_binding_map() {
+        for (label, src) in crate::shaders::point_modules() {
+            let got = bindings(&label, &src);
+            let bvh = label.contains("bvh");
+            for (b, name, _) in &got {
+                let own = POINTS.iter().find(|(pb, _)| pb == b);
+                let cast = CAST.iter().find(|(cb, _)| cb == b);
+                match (own, cast) {
+                    (Some((_, want)), _) => assert_eq!(name, want, "{label}: {b}"),
+                    (None, Some((_, Some(want)))) => assert_eq!(name, want, "{label}: {b}"),
+                    _ => panic!("{label}: binding {b} ({name}) is not in the map"),
+                }
+            }
+            let has = |b: u32| got.iter().any(|g| g.0 == b);
+            for (b, _) in POINTS {
+                assert!(has(b), "{label}: binding {b} missing");
+            }
+            for b in (BVH_FIRST..=INSTANCES).chain(MORE_POSITIONS) {
+                assert_eq!(has(b), bvh, "{label}: binding {b}");
+            }
+        }
     }
 }

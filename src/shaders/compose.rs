@@ -238,6 +238,32 @@ pub fn all_modules() -> Vec<(String, String)> {
     v
 }
 
+/// The point-query module over the triangle list (entry point `cast_points`): no method, the
+/// scene's bindings and the point files (src/gpu/points/).
+pub fn points_module() -> String {
+    format!("{COMMON}\n{SCENE_BINDINGS}\n{POINT_CLOSEST}\n{POINT_COMMON}\n{CAST_POINTS}")
+}
+
+/// The point-query module over one or two BVH levels (entry points `cast_points_bvh` and
+/// `resume_points`). Composed with the default method only because the BVH and two-level
+/// bindings' files come with a lane's ray tests, which it never calls.
+pub fn points_bvh_module() -> String {
+    let parts = [
+        &BVH_COMMON[..],
+        &[TLAS_BINDINGS, POINT_CLOSEST, POINT_COMMON, CAST_POINTS_BVH],
+    ]
+    .concat();
+    compose_parts(Method::Mt, &parts)
+}
+
+/// The point-query modules with their labels, validated by tests/cpu/shaders.rs.
+pub fn point_modules() -> Vec<(String, String)> {
+    vec![
+        ("cast_points".into(), points_module()),
+        ("cast_points_bvh".into(), points_bvh_module()),
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

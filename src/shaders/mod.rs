@@ -91,8 +91,9 @@ pub use crate::methods::Method;
 pub use compose::{
     all_modules, bvh_module, bvh_packet_module, bvh_quad_module, bvh_resume_module,
     bvh_subgroup_module, cast_module, compose, compose_traced, count_module, modules_of,
-    rays_bvh_module, rays_module, rays_tlas_module, resolve_module, resume_arm_module, tlas_module,
-    tlas_packet_module, tlas_quad_module, tlas_resume_module, Traversal,
+    point_modules, points_bvh_module, points_module, rays_bvh_module, rays_module,
+    rays_tlas_module, resolve_module, resume_arm_module, tlas_module, tlas_packet_module,
+    tlas_quad_module, tlas_resume_module, Traversal,
 };
 pub use intersector::Intersector;
 pub use sources::*;

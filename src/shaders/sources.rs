@@ -91,3 +91,14 @@ pub const BALDWIN_WEBER: &str = include_str!("../../shaders/baldwin_weber.wgsl")
 pub const HAVEL_HEROUT: &str = include_str!("../../shaders/havel_herout.wgsl");
 /// Möller–Trumbore in f64.
 pub const MT_F64: &str = include_str!("../../shaders/mt_f64.wgsl");
+
+/// The point queries' geometry: Ericson's closest point on a triangle, the point-box bound and
+/// the candidate order (src/gpu/points/).
+pub const POINT_CLOSEST: &str = include_str!("../../shaders/point_closest.wgsl");
+/// The point queries' parameters, bindings 0, 3, 5 and 20..=22, carry and output.
+pub const POINT_COMMON: &str = include_str!("../../shaders/point_common.wgsl");
+/// Point-query entry point over the triangle list (`cast_points`), in triangle chunks.
+pub const CAST_POINTS: &str = include_str!("../../shaders/cast_points.wgsl");
+/// Point-query entry points over one or two BVH levels: the budgeted near-first first pass
+/// (`cast_points_bvh`) and the stackless continuation (`resume_points`).
+pub const CAST_POINTS_BVH: &str = include_str!("../../shaders/cast_points_bvh.wgsl");

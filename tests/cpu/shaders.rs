@@ -115,6 +115,7 @@ fn host_mirrors_match_wgsl_layout() {
         Module::Rays,
         Module::Count,
         Module::TwoLevel,
+        Module::Points,
     ] {
         let here: Vec<_> = mirrors.iter().filter(|x| x.module == module).collect();
         if here.is_empty() {
@@ -126,6 +127,7 @@ fn host_mirrors_match_wgsl_layout() {
             Module::Rays => shaders::rays_module(m),
             Module::Count => shaders::compose(m, shaders::CAST_COUNT),
             Module::TwoLevel => shaders::tlas_module(m),
+            Module::Points => shaders::points_bvh_module(),
         };
         let parsed = parse(&format!("{module:?}"), &src);
         for mirror in here {
@@ -170,4 +172,24 @@ fn packet_block_bound_matches_the_host() {
         "the override's default is the host's"
     );
     assert_eq!(tuvcast::gpu::pass::PACKET_SIDES.iter().max(), Some(&side));
+}
+
+/// The point-query modules (src/gpu/points/) validate, with the entry points the host asks
+/// for.
+#[test]
+fn point_modules_validate() {
+    for (label, src) in tuvcast::shaders::point_modules() {
+        let module = parse(&label, &src);
+        Validator::new(ValidationFlags::all(), Capabilities::all())
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("{label}: {}", e.emit_to_string(&src)));
+        let names: Vec<&str> = (module.entry_points.iter())
+            .map(|e| e.name.as_str())
+            .collect();
+        let want: &[&str] = match label.as_str() {
+            "cast_points" => &["cast_points"],
+            _ => &["cast_points_bvh", "resume_points"],
+        };
+        assert_eq!(names, want, "{label}");
+    }
 }

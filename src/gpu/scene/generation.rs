@@ -42,6 +42,11 @@ pub(crate) struct Stamp {
 }
 
 impl Stamp {
+    /// Whether `other` names the same scene at the same generation.
+    pub fn same_as(&self, other: &Stamp) -> bool {
+        Arc::ptr_eq(&self.cell, &other.cell) && self.at == other.at
+    }
+
     /// [`Error::InvalidArgument`] where the scene was updated since `pass`'s `prepare`.
     pub fn check(&self, pass: &str) -> Result<()> {
         let now = self.cell.load(Ordering::Acquire);

@@ -465,6 +465,12 @@ impl GpuScene {
         }
     }
 
+    /// The host's two levels, where the scene has them (the point queries' instance
+    /// transforms, src/gpu/points/).
+    pub(crate) fn two_level_host(&self) -> Option<&TwoLevel> {
+        self.two_level.as_deref()
+    }
+
     /// Whether the scene is two-level (its passes run the two-level kernels).
     pub fn is_two_level(&self) -> bool {
         self.two_level.is_some()

@@ -13,5 +13,6 @@ pub mod count;
 pub mod glb_writer;
 pub mod instanced;
 pub mod mirror;
+pub mod point_reference;
 pub mod reference;
 pub mod stability;

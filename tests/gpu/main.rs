@@ -16,6 +16,7 @@ mod gpu_faults;
 mod gpu_reference;
 mod methods;
 mod packet_frustum;
+mod points;
 mod rays;
 mod rays_sort;
 mod real_accuracy;

@@ -70,10 +70,17 @@ impl PointScene {
         signed: bool,
     ) -> Result<PointScene> {
         let n = scene.triangle_count();
-        if n != gpu.triangle_count() as usize {
+        // The flattened triangles the GpuScene's ids run over (two levels hold each mesh once).
+        let flat = match gpu.two_level_host() {
+            Some(two) => (two.instances().iter())
+                .map(|i| i.first_id as usize + two.meshes()[i.mesh].geometry.triangle_count())
+                .max()
+                .unwrap_or(0),
+            None => gpu.triangle_count() as usize,
+        };
+        if n != flat {
             return Err(Error::InvalidArgument(format!(
-                "PointScene: the scene has {n} triangles but the GpuScene {}",
-                gpu.triangle_count()
+                "PointScene: the scene has {n} triangles but the GpuScene {flat}"
             )));
         }
         let b = scene.bounds();
@@ -126,7 +133,7 @@ impl PointScene {
             instances,
             coord_scale,
             inv_scale: inv_power_of_two(coord_scale),
-            triangles: n as u32,
+            triangles: gpu.triangle_count(),
             stamp: gpu.stamp(),
         })
     }

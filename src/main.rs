@@ -31,6 +31,8 @@ enum Command {
     Diff(cli::diff::DiffArgs),
     /// Cast a batch of rays from an .npy file; write t, uv, normals and triangle ids as .npy.
     Rays(cli::rays::RaysArgs),
+    /// Per-point queries from an .npy file: distance, signed distance, closest point (docs/query.md).
+    Query(cli::query::QueryArgs),
 }
 
 fn main() -> ExitCode {
@@ -44,6 +46,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => cli::bench::run(a).map(|_| 0),
         Command::Diff(a) => cli::diff::run(a),
         Command::Rays(a) => cli::rays::run(a).map(|_| 0),
+        Command::Query(a) => cli::query::run(a).map(|_| 0),
     };
     match result {
         Ok(code) => ExitCode::from(code as u8),

@@ -5,6 +5,7 @@ pub mod camera_args;
 pub mod diff;
 pub mod info;
 pub mod limit_args;
+pub mod query;
 pub mod rays;
 pub mod render;
 

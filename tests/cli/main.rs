@@ -13,4 +13,5 @@ mod cli_diff;
 mod docs_tables;
 mod error_messages;
 mod outputs;
+mod query;
 mod source_ids;

@@ -209,6 +209,13 @@ pub fn all() -> Vec<Region> {
             |_, v| Ok(super::rays_table::markdown(&v[0])),
             "`tuvcast bench rays --repeat 3 --python target/peers/bin/python --out docs`",
         ),
+        region(
+            "points_open3d",
+            "docs/query.md",
+            &["docs/points.json"],
+            |_, v| Ok(super::points_table::markdown(&v[0])),
+            "`tuvcast bench points --repeat 3 --python target/peers/bin/python --out docs`",
+        ),
     ]
 }
 

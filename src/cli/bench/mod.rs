@@ -27,6 +27,8 @@ pub mod instancing_update;
 pub mod kernel;
 pub mod methods;
 pub mod peer_scene;
+pub mod points_suite;
+pub mod points_table;
 pub mod rayquery;
 pub mod rays_kernel;
 pub mod rays_suite;
@@ -91,6 +93,9 @@ pub enum Suite {
     /// a numpy + Embree script (--python), plus the kernel's rate from GPU timestamps; writes
     /// docs/rays.json and the "Speed" tables in docs/rays.md.
     Rays(rays_suite::RaysBenchArgs),
+    /// Distance and signed distance of points against Open3D's RaycastingScene (--python):
+    /// answers and speed side by side; writes docs/points.json and the table in docs/query.md.
+    Points(points_suite::PointsBenchArgs),
 }
 
 /// The view every suite renders, and how often.
@@ -120,6 +125,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         Some(Suite::Instancing(x)) => instancing::run(x),
         Some(Suite::Cli(x)) => cli::run(x),
         Some(Suite::Rays(x)) => rays_suite::run(x),
+        Some(Suite::Points(x)) => points_suite::run(x),
     }
 }
 

@@ -202,6 +202,7 @@ pub fn all() -> Vec<Region> {
         region("instancing_memory", "docs/instancing.md", INSTANCING, |_, v| instancing_docs::memory(&v[0]), INSTANCING_CMD),
         prose("rays_open3d", "docs/rays.md"),
         prose("rays_buffers", "docs/rays.md"),
+        prose("query_layouts", "docs/query.md"),
         region(
             "rays_speed",
             "docs/rays.md",

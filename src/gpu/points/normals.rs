@@ -105,7 +105,8 @@ mod tests {
     #[test]
     fn icosphere_pseudo_normals_point_outward() {
         let g = procedural::icosphere(2);
-        let pn = pseudo_normals(&g, &[0..g.triangle_count()]);
+        let all = 0..g.triangle_count();
+        let pn = pseudo_normals(&g, std::slice::from_ref(&all));
         for id in 0..g.triangle_count() {
             let t = g.triangle(id);
             let f = Vec3::from_slice(&pn[id * 7][..3]);

@@ -14,5 +14,6 @@ pub mod glb_writer;
 pub mod hits;
 pub mod instanced;
 pub mod mirror;
+pub mod point_reference;
 pub mod reference;
 pub mod stability;

@@ -11,6 +11,7 @@ mod cast;
 mod count;
 mod hits;
 mod instance;
+mod points;
 mod rays;
 mod resume;
 
@@ -20,6 +21,7 @@ pub use cast::{CastParams, Hit};
 pub use count::{CountOut, CountParams};
 pub use hits::{HitsCarry, ListHit, SortParams, CARRY_BYTES, LIST_HIT_BYTES};
 pub use instance::{GpuInstance, INSTANCE_MIRRORED};
+pub use points::{PointIn, PointInstance, PointOut, PointParams, POINT_IN_BYTES, POINT_OUT_BYTES};
 pub use rays::{RayDesc, RayHit, RayParams, HIT_BYTES, RAY_BYTES, RAY_INVALID};
 pub use resume::{ResumeHead, RESUME_HEAD_BYTES};
 
@@ -54,6 +56,8 @@ pub enum Module {
     Hits,
     /// `shaders::hits_sort_module()` (hits_sort.wgsl).
     HitsSort,
+    /// `shaders::points_bvh_module()` (point_common.wgsl).
+    Points,
 }
 
 /// One host mirror of a WGSL struct: its name in the WGSL, its size, and its fields.
@@ -101,6 +105,14 @@ pub fn mirrors() -> Vec<Mirror> {
         Mirror::of::<HitsCarry>("HitsCarry", Module::Hits, hits::hits_carry_fields()),
         Mirror::of::<ListHit>("ListHit", Module::Hits, hits::list_hit_fields()),
         Mirror::of::<SortParams>("SortParams", Module::HitsSort, hits::sort_params_fields()),
+        Mirror::of::<PointParams>("PointParams", Module::Points, points::point_params_fields()),
+        Mirror::of::<PointIn>("PointIn", Module::Points, points::point_in_fields()),
+        Mirror::of::<PointOut>("PointOut", Module::Points, points::point_out_fields()),
+        Mirror::of::<PointInstance>(
+            "PointInstance",
+            Module::Points,
+            points::point_instance_fields(),
+        ),
     ];
     #[cfg(feature = "lab")]
     v.extend([

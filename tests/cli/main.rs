@@ -14,4 +14,5 @@ mod docs_tables;
 mod error_messages;
 mod outputs;
 mod rays_queries;
+mod query;
 mod source_ids;

@@ -18,6 +18,7 @@ mod hits;
 mod methods;
 mod occupancy;
 mod packet_frustum;
+mod points;
 mod rays;
 mod rays_sort;
 mod real_accuracy;

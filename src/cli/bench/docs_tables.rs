@@ -205,6 +205,7 @@ pub fn all() -> Vec<Region> {
         region("instancing_memory", "docs/instancing.md", INSTANCING, |_, v| instancing_docs::memory(&v[0]), INSTANCING_CMD),
         prose("rays_open3d", "docs/rays.md"),
         prose("rays_buffers", "docs/rays.md"),
+        prose("query_layouts", "docs/query.md"),
         region(
             "rays_speed",
             "docs/rays.md",
@@ -221,6 +222,12 @@ pub fn all() -> Vec<Region> {
             &["docs/python_ray.json"],
             docs_reference::prose,
             "`python python/examples/ray_throughput.py assets/default.glb --out docs`, in a venv with the tuvcast wheel and ray",
+        region(
+            "points_open3d",
+            "docs/query.md",
+            &["docs/points.json"],
+            |_, v| Ok(super::points_table::markdown(&v[0])),
+            "`tuvcast bench points --repeat 3 --python target/peers/bin/python --out docs`",
         ),
     ]
 }

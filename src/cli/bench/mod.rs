@@ -29,6 +29,8 @@ pub mod instancing_update;
 pub mod kernel;
 pub mod methods;
 pub mod peer_scene;
+pub mod points_suite;
+pub mod points_table;
 pub mod rayquery;
 pub mod rays_kernel;
 pub mod rays_suite;
@@ -97,6 +99,9 @@ pub enum Suite {
     /// RaycastingScene (--python, scripts/peers/open3d_hits.py): answers and speed side by
     /// side; writes docs/hits.json and the tables in docs/rays.md.
     Hits(hits::HitsBenchArgs),
+    /// Distance and signed distance of points against Open3D's RaycastingScene (--python):
+    /// answers and speed side by side; writes docs/points.json and the table in docs/query.md.
+    Points(points_suite::PointsBenchArgs),
 }
 
 /// The view every suite renders, and how often.
@@ -127,6 +132,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         Some(Suite::Cli(x)) => cli::run(x),
         Some(Suite::Rays(x)) => rays_suite::run(x),
         Some(Suite::Hits(x)) => hits::run(x),
+        Some(Suite::Points(x)) => points_suite::run(x),
     }
 }
 

@@ -41,6 +41,10 @@ impl Resume {
             "arm_resume",
             &[storage_entry(0, false), storage_entry(1, false)],
         );
+        Self::with_arm(device, arm)
+    }
+
+    fn with_arm(device: &wgpu::Device, arm: wgpu::ComputePipeline) -> Resume {
         use wgpu::BufferUsages as U;
         Resume {
             arm,
@@ -58,6 +62,12 @@ impl Resume {
                 U::MAP_READ | U::COPY_DST,
             ),
         }
+    }
+
+    /// A new state for another view or batch: its own state and arguments buffers, the arm
+    /// pipeline shared with `self` (no second compile).
+    pub fn sibling(&self, device: &wgpu::Device) -> Resume {
+        Self::with_arm(device, self.arm.clone())
     }
 
     /// Bytes of the per-view state held, for leak checks (the 16-byte arguments buffer is

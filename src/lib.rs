@@ -33,6 +33,7 @@ pub mod camera;
 pub mod diff;
 pub mod error;
 pub mod frame;
+pub mod frame_stack;
 pub mod gltf;
 pub mod gpu;
 pub mod ids;
@@ -50,6 +51,7 @@ pub use bounds::Bounds;
 pub use camera::{look_at, Camera, Projection, Ray, RayGen};
 pub use error::{Error, Result};
 pub use frame::{Frame, MISS_ID};
+pub use frame_stack::FrameStack;
 // `self::` because the name `gltf` alone also means the glTF crate this module builds on.
 pub use self::gltf::{load, load_slice, Limits, LoadOptions};
 pub use gpu::context::{GpuContext, GpuFaults};

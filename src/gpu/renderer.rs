@@ -9,13 +9,15 @@ use crate::frame::{Frame, MISS_ID};
 use crate::gpu::context::GpuContext;
 use crate::gpu::kit::{create, read_rows, scoped, wait};
 use crate::gpu::pass::{
-    create_targets, DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets,
+    create_layered_targets, DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets,
 };
 use crate::gpu::rays::{RayDesc, RayResults, SliceCaster};
 use crate::gpu::scene::{GpuScene, UploadOptions};
 
 pub use crate::gpu::kit::padded_row_bytes;
 use crate::scene::Geometry;
+
+mod many;
 
 /// Bounds on one submission's work, so no single submission runs for seconds on lavapipe.
 pub const DEFAULT_TESTS_PER_SUBMIT: u64 = 1 << 29;
@@ -24,7 +26,8 @@ pub const DEFAULT_TESTS_PER_SUBMIT: u64 = 1 << 29;
 /// and readback and more again for the host-side frame and its encoded files.
 pub const DEFAULT_MAX_IMAGE_PIXELS: u64 = 1 << 26;
 
-/// Timings and counts of the last [`Renderer::render`].
+/// Timings and counts of the last [`Renderer::render`] (or [`Renderer::render_many`]: summed
+/// over its views and batches).
 #[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct RenderStats {
     /// Wall time from the first submission to the end of the readback, in ms.
@@ -39,9 +42,12 @@ pub struct RenderStats {
     pub continuation_rounds: usize,
 }
 
+/// The renderer's own targets: `layers` layers of `width × height` (one per view of a batch,
+/// [`Renderer::render_many`]), and one readback buffer per target holding every layer.
 struct TargetSet {
     width: u32,
     height: u32,
+    layers: u32,
     textures: [wgpu::Texture; 3],
     readback: [wgpu::Buffer; 3],
 }
@@ -56,6 +62,8 @@ pub struct Renderer {
     targets: Option<TargetSet>,
     tests_per_submit: u64,
     max_image_pixels: u64,
+    /// At most this many views in one batch of [`Renderer::render_many`].
+    max_views_per_batch: u32,
     stats: RenderStats,
     /// The ray-batch pipeline and buffers, created on the first [`Renderer::cast_rays`].
     rays: Option<SliceCaster>,
@@ -82,6 +90,7 @@ impl Renderer {
             targets: None,
             tests_per_submit: DEFAULT_TESTS_PER_SUBMIT,
             max_image_pixels: DEFAULT_MAX_IMAGE_PIXELS,
+            max_views_per_batch: u32::MAX,
             stats: RenderStats::default(),
             rays: None,
         }
@@ -181,6 +190,36 @@ impl Renderer {
                     .into(),
             ));
         }
+        self.check_image(w, h)?;
+        self.ensure_targets(w, h, 1)?;
+        let device = &self.ctx.device;
+        let queue = &self.ctx.queue;
+        let set = self.targets.as_ref().unwrap();
+        let targets = Targets::new(&set.textures[0], &set.textures[1], &set.textures[2]);
+        let caster = &mut self.caster;
+        let tests_per_submit = self.tests_per_submit;
+        let start = Instant::now();
+        let what = || "rendering".to_string();
+        let stats = scoped(device, wgpu::ErrorFilter::Validation, what, || {
+            caster.prepare(device, queue, scene, camera, &targets, opts)?;
+            submit_views(device, queue, caster, tests_per_submit, |enc| {
+                copy_out(enc, set, 1)
+            })
+        })?;
+        let gpu_wall_ms = start.elapsed().as_secs_f64() * 1e3;
+        let mut frames = read_frames(device, set, std::slice::from_ref(camera))?;
+        self.ctx.faults.check()?;
+        self.stats = RenderStats {
+            wall_ms: start.elapsed().as_secs_f64() * 1e3,
+            gpu_wall_ms,
+            ..stats
+        };
+        Ok(frames.pop().unwrap())
+    }
+
+    /// The checks of a `w × h` view before anything is allocated: the device (faults), each
+    /// side within `max_texture_dimension_2d`, the pixels within the bound.
+    fn check_image(&self, w: u32, h: u32) -> Result<()> {
         self.ctx.faults.check()?;
         let max_dim = self.ctx.device.limits().max_texture_dimension_2d;
         if w == 0 || h == 0 || w > max_dim || h > max_dim {
@@ -197,68 +236,7 @@ impl Renderer {
                 limit: self.max_image_pixels,
             });
         }
-        self.ensure_targets(w, h)?;
-        let device = &self.ctx.device;
-        let queue = &self.ctx.queue;
-        let set = self.targets.as_ref().unwrap();
-        let targets = Targets::new(&set.textures[0], &set.textures[1], &set.textures[2]);
-        let caster = &mut self.caster;
-        let tests_per_submit = self.tests_per_submit;
-        let start = Instant::now();
-        let what = || "rendering".to_string();
-        let (plan, ranges, rounds) = scoped(device, wgpu::ErrorFilter::Validation, what, || {
-            let plan = caster
-                .prepare(device, queue, scene, camera, &targets, opts)?
-                .clone();
-            let ranges = plan.split(tests_per_submit);
-            let encoder = || {
-                device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("tuvcast"),
-                })
-            };
-            let complete = caster.is_complete();
-            for (i, r) in ranges.iter().enumerate() {
-                let mut enc = encoder();
-                caster.encode_range(&mut enc, r.clone(), None)?;
-                if i + 1 == ranges.len() {
-                    if complete {
-                        copy_out(&mut enc, set);
-                    } else {
-                        caster.copy_pending(&mut enc);
-                    }
-                }
-                queue.submit([enc.finish()]);
-                wait(device)?;
-            }
-            // More rounds of the continuation while rays are left (`RayCaster::is_complete`).
-            let mut rounds = 0;
-            if !complete {
-                while caster.read_pending(device)? {
-                    rounds += 1;
-                    let mut enc = encoder();
-                    caster.encode_continuation(&mut enc)?;
-                    caster.copy_pending(&mut enc);
-                    queue.submit([enc.finish()]);
-                }
-                let mut enc = encoder();
-                copy_out(&mut enc, set);
-                queue.submit([enc.finish()]);
-                wait(device)?;
-            }
-            Ok((plan, ranges, rounds))
-        })?;
-        let gpu_wall_ms = start.elapsed().as_secs_f64() * 1e3;
-        let frame = read_frame(device, set, camera)?;
-        self.ctx.faults.check()?;
-        self.stats = RenderStats {
-            wall_ms: start.elapsed().as_secs_f64() * 1e3,
-            gpu_wall_ms,
-            dispatches: plan.dispatch_count(),
-            submissions: ranges.len(),
-            tests: plan.total_tests(),
-            continuation_rounds: rounds,
-        };
-        Ok(frame)
+        Ok(())
     }
 
     /// Casts arbitrary rays and reads their nearest hits back, one [`RayHit`] per ray, in order
@@ -285,11 +263,13 @@ impl Renderer {
         self.rays.as_ref().map_or(0, |r| r.scratch_bytes())
     }
 
-    fn ensure_targets(&mut self, width: u32, height: u32) -> Result<()> {
+    /// Targets and readback buffers for `layers` views of `width × height` (reused when the
+    /// last ones had that shape).
+    fn ensure_targets(&mut self, width: u32, height: u32, layers: u32) -> Result<()> {
         if self
             .targets
             .as_ref()
-            .is_some_and(|t| t.width == width && t.height == height)
+            .is_some_and(|t| (t.width, t.height, t.layers) == (width, height, layers))
         {
             return Ok(());
         }
@@ -297,21 +277,25 @@ impl Renderer {
         self.targets = None;
         let device = &self.ctx.device;
         let what = || {
-            format!("out of memory allocating the {width}x{height} targets and readback buffers")
+            format!(
+                "out of memory allocating the {width}x{height}x{layers} targets and readback buffers"
+            )
         };
         let set = scoped(device, wgpu::ErrorFilter::OutOfMemory, what, || {
-            let textures = create_targets(device, width, height, wgpu::TextureUsages::COPY_SRC);
+            let usage = wgpu::TextureUsages::COPY_SRC;
+            let textures = create_layered_targets(device, width, height, layers, usage);
             let readback = [4u32, 8, 4].map(|bpp| {
                 create(
                     device,
                     "tuvcast readback",
-                    padded_row_bytes(width, bpp) as u64 * height as u64,
+                    padded_row_bytes(width, bpp) as u64 * height as u64 * layers as u64,
                     wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                 )
             });
             Ok(TargetSet {
                 width,
                 height,
+                layers,
                 textures,
                 readback,
             })
@@ -321,7 +305,8 @@ impl Renderer {
     }
 }
 
-fn copy_out(enc: &mut wgpu::CommandEncoder, set: &TargetSet) {
+/// Records the copy of the first `layers` layers of the targets into the readback buffers.
+fn copy_out(enc: &mut wgpu::CommandEncoder, set: &TargetSet, layers: u32) {
     for ((tex, buf), bpp) in set.textures.iter().zip(&set.readback).zip([4u32, 8, 4]) {
         enc.copy_texture_to_buffer(
             tex.as_image_copy(),
@@ -336,28 +321,103 @@ fn copy_out(enc: &mut wgpu::CommandEncoder, set: &TargetSet) {
             wgpu::Extent3d {
                 width: set.width,
                 height: set.height,
-                depth_or_array_layers: 1,
+                depth_or_array_layers: layers,
             },
         );
     }
 }
 
-fn read_frame(device: &wgpu::Device, set: &TargetSet, camera: &Camera) -> Result<Frame> {
+/// One frame per camera, read from the first `cameras.len()` layers of the readback buffers
+/// (layers lie one after the other, so they read as one image of that many times the rows).
+fn read_frames(device: &wgpu::Device, set: &TargetSet, cameras: &[Camera]) -> Result<Vec<Frame>> {
     let (w, h) = (set.width, set.height);
-    let t: Vec<f32> = bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[0], w, h, 4)?);
+    let rows = h * cameras.len() as u32;
+    let t: Vec<f32> =
+        bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[0], w, rows, 4)?);
     let uv: Vec<[f32; 2]> =
-        bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[1], w, h, 8)?);
+        bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[1], w, rows, 8)?);
     let ids: Vec<u32> =
-        bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[2], w, h, 4)?);
-    let z = camera_z(camera, &t, &ids);
-    Ok(Frame {
-        width: w,
-        height: h,
-        t,
-        z,
-        uv,
-        ids,
-    })
+        bytemuck::pod_collect_to_vec(&read_rows(device, &set.readback[2], w, rows, 4)?);
+    let n = w as usize * h as usize;
+    let frames = cameras.iter().enumerate().map(|(k, camera)| {
+        let r = k * n..(k + 1) * n;
+        let (t, ids) = (t[r.clone()].to_vec(), ids[r.clone()].to_vec());
+        Frame {
+            width: w,
+            height: h,
+            z: camera_z(camera, &t, &ids),
+            t,
+            uv: uv[r].to_vec(),
+            ids,
+        }
+    });
+    Ok(frames.collect())
+}
+
+/// Submits every prepared view of `caster`, as few submissions as `tests_per_submit` allows
+/// (each waited for, so none runs for seconds on lavapipe), then `copy` in the last. A view
+/// whose plan leaves rays to more continuation rounds (`RayCaster::is_complete`) gets them,
+/// view by view, before the copy. Returns the counts of [`RenderStats`] (times zero).
+fn submit_views(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    caster: &RayCaster,
+    tests_per_submit: u64,
+    copy: impl Fn(&mut wgpu::CommandEncoder),
+) -> Result<RenderStats> {
+    let encoder = || {
+        device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("tuvcast"),
+        })
+    };
+    let mut stats = RenderStats::default();
+    let submit = |enc: wgpu::CommandEncoder, stats: &mut RenderStats| {
+        queue.submit([enc.finish()]);
+        stats.submissions += 1;
+        wait(device)
+    };
+    let views: Vec<_> = (0..caster.view_count())
+        .filter_map(|k| caster.view(k))
+        .collect();
+    let (mut enc, mut acc) = (encoder(), 0u64);
+    for v in &views {
+        let plan = v.plan().expect("a prepared view has a plan");
+        stats.dispatches += plan.dispatch_count();
+        stats.tests += plan.total_tests();
+        for r in plan.split(tests_per_submit) {
+            let tests: u64 = plan.dispatches()[r.clone()].iter().map(|d| d.tests).sum();
+            if acc > 0 && acc + tests > tests_per_submit {
+                submit(std::mem::replace(&mut enc, encoder()), &mut stats)?;
+                acc = 0;
+            }
+            v.encode_range(&mut enc, r, None)?;
+            acc += tests;
+        }
+        if !v.is_complete() {
+            v.copy_pending(&mut enc);
+        }
+    }
+    if views.iter().all(|v| v.is_complete()) {
+        copy(&mut enc);
+        submit(enc, &mut stats)?;
+        return Ok(stats);
+    }
+    submit(enc, &mut stats)?;
+    // More rounds of the continuation while rays are left (`RayCaster::is_complete`).
+    for v in views.iter().filter(|v| !v.is_complete()) {
+        while v.read_pending(device)? {
+            stats.continuation_rounds += 1;
+            let mut enc = encoder();
+            v.encode_continuation(&mut enc)?;
+            v.copy_pending(&mut enc);
+            queue.submit([enc.finish()]);
+            stats.submissions += 1;
+        }
+    }
+    let mut enc = encoder();
+    copy(&mut enc);
+    submit(enc, &mut stats)?;
+    Ok(stats)
 }
 
 /// Camera-space z from ray distance t, in f64 with the camera's exact ray directions.

@@ -25,3 +25,4 @@ mod stability;
 mod two_level;
 mod two_level_api;
 mod two_level_big;
+mod views;

@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod camera_args;
+pub mod cameras_file;
 pub mod diff;
 pub mod info;
 pub mod limit_args;

@@ -7,9 +7,12 @@ use anyhow::Result;
 use clap::Args;
 use serde_json::json;
 use tuvcast::io::Outputs;
-use tuvcast::{Accel, Camera, Method, Projection, RayCasterOptions, RenderOptions, Renderer};
+use tuvcast::{
+    Accel, Camera, FrameStack, Method, Projection, RayCasterOptions, RenderOptions, Renderer,
+};
 
 use super::camera_args::CameraArgs;
+use super::cameras_file::read_cameras;
 use super::limit_args::{parse_count, LimitArgs};
 
 #[derive(Args, Debug)]
@@ -24,6 +27,13 @@ pub struct RenderArgs {
     pub scene_index: Option<usize>,
     #[command(flatten)]
     pub camera: CameraArgs,
+    /// Render many views in one call: a JSON list of cameras, each an object with the camera
+    /// options' keys (width, height, eye, target, up, vfov, intrinsics, ortho, camera) or
+    /// cam_to_world (4x4 row-major); what an entry leaves out comes from the options. Writes
+    /// the arrays stacked (N x H x W) and the EXR and PNG files per view (view_000_depth.exr,
+    /// ...). See docs/views.md.
+    #[arg(long, value_name = "FILE")]
+    pub cameras: Option<PathBuf>,
     /// Ray/triangle intersection method.
     #[arg(long, default_value = "mt", value_parser = parse_method)]
     pub method: Method,
@@ -76,7 +86,11 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     let t0 = Instant::now();
     let limits = a.limits.limits();
     let (scene, name) = super::load_scene_with(a.scene.as_deref(), a.scene_index, limits)?;
-    let camera = a.camera.resolve(&scene)?;
+    let cameras = match &a.cameras {
+        Some(path) => read_cameras(path, &scene, &a.camera)?,
+        None => vec![a.camera.resolve(&scene)?],
+    };
+    let camera = &cameras[0];
     let max_pixels = a
         .max_image_pixels
         .unwrap_or(tuvcast::DEFAULT_MAX_IMAGE_PIXELS);
@@ -105,7 +119,19 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     let opts = RenderOptions::default()
         .with_t_min(a.t_min)
         .with_t_max(a.t_max);
-    let frame = renderer.render(&gpu, &camera, &opts)?;
+    // One view is a stack of one, its frame moved in (no copy).
+    let stack = match &a.cameras {
+        Some(_) => renderer.render_many(&gpu, &cameras, &opts)?,
+        None => {
+            let all = renderer.render(&gpu, camera, &opts)?;
+            FrameStack {
+                views: 1,
+                height: all.height,
+                all,
+            }
+        }
+    };
+    let frame = &stack.all;
     let stats = renderer.last_stats().clone();
 
     // The source ids cost a pass over the scene's instances per pixel: only when a file
@@ -124,9 +150,8 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         "tuvcast_version": env!("CARGO_PKG_VERSION"),
         "scene": name.display().to_string(),
         "scene_index": a.scene_index,
-        "image": { "width": frame.width, "height": frame.height },
+        "image": { "width": frame.width, "height": stack.height },
         "conventions": conventions(),
-        "camera": camera_json(&camera),
         "method": a.method.name(),
         "accel": gpu.accel().name(),
         "accel_requested": a.accel.name(),
@@ -155,8 +180,16 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         "render_stats": stats,
         "instances": tuvcast::ids::instance_map(&scene),
         "outputs": a.outputs.group_names(),
-        "files": a.outputs.files(),
+        "files": files_written(a.outputs.files(), a.cameras.as_ref().map(|_| stack.views)),
     });
+    match &a.cameras {
+        Some(path) => {
+            meta["views"] = json!(stack.views);
+            meta["cameras_file"] = json!(path.display().to_string());
+            meta["cameras"] = cameras.iter().map(camera_json).collect();
+        }
+        None => meta["camera"] = camera_json(camera),
+    }
     let write_start = ms(t2);
     meta["timings_ms"] = json!({
         "load_and_camera": load_ms,
@@ -170,20 +203,19 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     // render.json cannot hold the time it takes to write itself: the whole write (every
     // file, render.json included) goes to stderr and, for `bench cli`, to TUVCAST_TIMINGS.
     let t3 = Instant::now();
-    let files = tuvcast::io::write_render_files(
-        &a.out,
-        &frame,
-        source_ids.as_ref(),
-        a.outputs.files(),
-        &meta,
-    )?;
+    let (out, ids, names) = (&a.out, source_ids.as_ref(), a.outputs.files());
+    let files = match &a.cameras {
+        Some(_) => tuvcast::io::write_view_files(out, &stack, ids, names, &meta)?,
+        None => tuvcast::io::write_render_files(out, frame, ids, names, &meta)?,
+    };
     let write_ms = ms(t3);
     report_timings(&meta["timings_ms"], write_ms, ms(t0))?;
     eprintln!(
-        "tuvcast: {} triangles, {}x{} px, {} hit, {:.1} ms on {}; wrote {} files to {} in {write_ms:.1} ms",
+        "tuvcast: {} triangles, {} x {}x{} px, {} hit, {:.1} ms on {}; wrote {} files to {} in {write_ms:.1} ms",
         scene.triangle_count(),
+        stack.views,
         frame.width,
-        frame.height,
+        stack.height,
         frame.hit_count(),
         stats.wall_ms,
         renderer.adapter_name(),
@@ -212,6 +244,22 @@ fn report_timings(timings: &serde_json::Value, write_ms: f64, total_ms: f64) -> 
     t["total_in_process"] = json!(total_ms);
     std::fs::write(&path, serde_json::to_vec_pretty(&t)?)?;
     Ok(())
+}
+
+/// The names of the files written: `names`, and for many views each image once per view.
+fn files_written(names: &[&str], views: Option<u32>) -> Vec<String> {
+    let Some(n) = views else {
+        return names.iter().map(|s| s.to_string()).collect();
+    };
+    let per = |name: &&str| -> Vec<String> {
+        match tuvcast::io::is_per_view(name) {
+            true => (0..n)
+                .map(|k| tuvcast::io::view_file_name(k, name))
+                .collect(),
+            false => vec![name.to_string()],
+        }
+    };
+    names.iter().flat_map(per).collect()
 }
 
 fn ms(t: Instant) -> f64 {

@@ -74,7 +74,8 @@
 //! [`files`] names the files and says what each means to a reader; [`outputs`] groups them
 //! under the names `tuvcast render --outputs` takes; [`frame_files`] encodes a frame as those
 //! files; [`source_id_files`] encodes the source ids; [`render_files`] writes a chosen set of
-//! them in parallel ([`write_render_files`], [`write_render`]); [`npy`], [`exr`] and [`png`] write and read the formats (with npyz, exr
+//! them in parallel ([`write_render_files`], [`write_render`]); [`view_files`] writes a
+//! many-view folder (stacked arrays, images per view: [`write_view_files`]); [`npy`], [`exr`] and [`png`] write and read the formats (with npyz, exr
 //! and image); [`preview`] draws the PNG previews; [`atomic`] writes files all-or-nothing.
 
 pub mod atomic;
@@ -88,6 +89,7 @@ pub mod preview;
 mod read;
 pub mod render_files;
 pub mod source_id_files;
+pub mod view_files;
 
 pub use atomic::{write_atomic, AtomicSet};
 pub use exr::{decode_exr, encode_exr, read_exr, ExrImage};
@@ -112,3 +114,4 @@ pub use render_files::{write_render, write_render_files};
 pub use source_id_files::{
     encode_source_id_file, source_id_columns, source_ids_npy, write_source_id_file,
 };
+pub use view_files::{is_per_view, view_file_name, write_view_files};

@@ -44,7 +44,7 @@ fn job<'a>(
 
 /// The render file called `name` (its constant, for the `'static` name a [`Job`] keeps), or
 /// the error of a name that is none.
-fn known(name: &str) -> Result<&'static str> {
+pub(super) fn known(name: &str) -> Result<&'static str> {
     RENDER_FILES
         .into_iter()
         .find(|&f| f == name)

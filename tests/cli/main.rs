@@ -14,3 +14,4 @@ mod docs_tables;
 mod error_messages;
 mod outputs;
 mod source_ids;
+mod views;

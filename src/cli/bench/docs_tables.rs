@@ -209,6 +209,13 @@ pub fn all() -> Vec<Region> {
             |_, v| Ok(super::rays_table::markdown(&v[0])),
             "`tuvcast bench rays --repeat 3 --python target/peers/bin/python --out docs`",
         ),
+        region(
+            "views_speed",
+            "docs/views.md",
+            &["docs/views.json"],
+            |_, v| Ok(super::views_table::markdown(&v[0])),
+            "`tuvcast bench views --out docs`, release build",
+        ),
     ]
 }
 

@@ -34,6 +34,8 @@ pub mod rays_table;
 pub mod real;
 pub mod regions;
 pub mod tables;
+pub mod views;
+pub mod views_table;
 
 use std::ffi::OsString;
 use std::path::Path;
@@ -91,6 +93,10 @@ pub enum Suite {
     /// a numpy + Embree script (--python), plus the kernel's rate from GPU timestamps; writes
     /// docs/rays.json and the "Speed" tables in docs/rays.md.
     Rays(rays_suite::RaysBenchArgs),
+    /// Many views of one scene: `Renderer::render_many` against N single renders (with and
+    /// without an upload each), on a real scene and a 1M-triangle sphere; writes
+    /// docs/views.json and the table in docs/views.md.
+    Views(views::ViewsArgs),
 }
 
 /// The view every suite renders, and how often.
@@ -120,6 +126,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         Some(Suite::Instancing(x)) => instancing::run(x),
         Some(Suite::Cli(x)) => cli::run(x),
         Some(Suite::Rays(x)) => rays_suite::run(x),
+        Some(Suite::Views(x)) => views::run(x),
     }
 }
 

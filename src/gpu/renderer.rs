@@ -183,14 +183,7 @@ impl Renderer {
         opts: &RenderOptions,
     ) -> Result<Frame> {
         let (w, h) = (camera.width(), camera.height());
-        if opts.depth != DepthKind::RayT {
-            return Err(Error::InvalidArgument(
-                "Renderer::render reads ray t back and computes z itself (Frame::z): \
-                 RenderOptions::depth must be DepthKind::RayT"
-                    .into(),
-            ));
-        }
-        self.check_image(w, h)?;
+        self.check_image(w, h, opts, "render")?;
         self.ensure_targets(w, h, 1)?;
         let device = &self.ctx.device;
         let queue = &self.ctx.queue;
@@ -219,7 +212,14 @@ impl Renderer {
 
     /// The checks of a `w × h` view before anything is allocated: the device (faults), each
     /// side within `max_texture_dimension_2d`, the pixels within the bound.
-    fn check_image(&self, w: u32, h: u32) -> Result<()> {
+    /// `who` (`render` or `render_many`) names the call in the depth kind's refusal.
+    fn check_image(&self, w: u32, h: u32, opts: &RenderOptions, who: &str) -> Result<()> {
+        if opts.depth != DepthKind::RayT {
+            return Err(Error::InvalidArgument(format!(
+                "Renderer::{who} reads ray t back and computes z itself (Frame::z): \
+                 RenderOptions::depth must be DepthKind::RayT"
+            )));
+        }
         self.ctx.faults.check()?;
         let max_dim = self.ctx.device.limits().max_texture_dimension_2d;
         if w == 0 || h == 0 || w > max_dim || h > max_dim {

@@ -156,7 +156,7 @@ fn embedded_views_fill_each_layer_as_a_single_view_fills_its_targets() {
     let layered = create_layered_targets(dev, W, H, n, usage);
     let inst_layers = create_layered_targets(dev, W, H, n, usage);
     let [d, b, i] = &layered;
-    let targets = tuvcast::gpu::pass::LayeredTargets::new(d, b, i).with_instance(&inst_layers[2]);
+    let targets = Targets::new(d, b, i).with_instance(&inst_layers[2]);
     let mut caster = RayCaster::new(dev, RayCasterOptions::default()).unwrap();
     let opts = RenderOptions::default();
     caster
@@ -251,7 +251,7 @@ fn mixed_sizes_no_cameras_and_too_few_layers_are_refused() {
 
     let ctx = r.context();
     let t = create_layered_targets(&ctx.device, W, H, 2, wgpu::TextureUsages::empty());
-    let targets = tuvcast::gpu::pass::LayeredTargets::new(&t[0], &t[1], &t[2]);
+    let targets = Targets::new(&t[0], &t[1], &t[2]);
     let mut caster = RayCaster::new(&ctx.device, RayCasterOptions::default()).unwrap();
     let three = &cams[..3];
     let e =

@@ -11,7 +11,7 @@
 //! the budget) before the resolves.
 //!
 //! Many views at once: [`RayCaster::prepare_views`] prepares one view per camera into the
-//! layers of [`LayeredTargets`], each with its own parameters and carried hits but the
+//! layers of [`Targets`] ([`Targets::validate_layers`]), each with its own parameters and carried hits but the
 //! caster's one set of pipelines, and [`RayCaster::encode_views`] records them all into one
 //! encoder. Each view runs exactly the dispatches a single [`RayCaster::prepare`] of its
 //! camera plans, so its layer holds the same bits as that single view's targets.
@@ -20,7 +20,7 @@ use std::ops::Range;
 
 use super::options::{RayCasterOptions, RenderOptions};
 use super::pipelines::Pipelines;
-use super::targets::{LayeredTargets, Targets};
+use super::targets::Targets;
 use super::view::{hits_bytes, View, ViewPass};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
@@ -116,7 +116,7 @@ impl RayCaster {
         queue: &wgpu::Queue,
         scene: &GpuScene,
         cameras: &[Camera],
-        targets: &LayeredTargets,
+        targets: &Targets,
         opts: &RenderOptions,
     ) -> Result<()> {
         if cameras.is_empty() {
@@ -126,7 +126,7 @@ impl RayCaster {
         }
         let n = u32::try_from(cameras.len())
             .map_err(|_| Error::InvalidArgument("too many cameras".into()))?;
-        let size = targets.validate(n)?;
+        let size = targets.validate_layers(n)?;
         for (k, c) in cameras.iter().enumerate() {
             check_camera(c, size, Some(k))?;
         }

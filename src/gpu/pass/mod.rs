@@ -14,7 +14,7 @@ pub use crate::gpu::plan::{Plan, BVH_TESTS_PER_RAY};
 pub use caster::RayCaster;
 pub use options::{BvhKernel, DepthKind, RayCasterOptions, RaySort, RenderOptions, PACKET_SIDES};
 pub use targets::{
-    create_instance_target, create_layered_targets, create_targets, LayeredTargets, Targets,
-    BARY_FORMAT, DEPTH_FORMAT, IDS_FORMAT, INSTANCE_FORMAT,
+    create_instance_target, create_layered_targets, create_targets, Targets, BARY_FORMAT,
+    DEPTH_FORMAT, IDS_FORMAT, INSTANCE_FORMAT,
 };
 pub use view::ViewPass;

@@ -1,6 +1,6 @@
 //! The caller's output textures: their formats, the checks [`Targets::validate`] makes, and
 //! [`create_targets`] for callers that want three that pass them; the same for many views at
-//! once in texture layers ([`LayeredTargets`], [`create_layered_targets`]).
+//! once in texture layers ([`Targets::validate_layers`], [`create_layered_targets`]).
 
 use super::pipelines::TargetViews;
 use crate::error::{Error, Result};
@@ -56,57 +56,24 @@ impl<'a> Targets<'a> {
         check(self.named(), Layers::One)
     }
 
-    fn named(&self) -> Vec<(&'static str, &'a wgpu::Texture, wgpu::TextureFormat)> {
-        named(self.depth, self.bary, self.ids, self.instance)
+    fn named(&self) -> Named<'a> {
+        let optional = self.instance.map(|t| ("instance", t, INSTANCE_FORMAT));
+        [
+            ("depth", self.depth, DEPTH_FORMAT),
+            ("bary", self.bary, BARY_FORMAT),
+            ("ids", self.ids, IDS_FORMAT),
+        ]
+        .into_iter()
+        .chain(optional)
+        .collect()
     }
 
-    /// Default views of the textures, for the resolve.
-    pub(crate) fn views(&self) -> TargetViews {
-        let v = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
-        TargetViews {
-            views: [self.depth, self.bary, self.ids].map(v),
-            instance: self.instance.map(v),
-        }
-    }
-}
-
-/// The caller's output textures for many views at once
-/// ([`RayCaster::prepare_views`](super::RayCaster::prepare_views)): the rules of [`Targets`],
-/// except that each texture is a 2-D array with at least one layer per view, and view `k`
-/// writes layer `k`. [`create_layered_targets`] makes three that pass.
-pub struct LayeredTargets<'a> {
-    pub depth: &'a wgpu::Texture,
-    pub bary: &'a wgpu::Texture,
-    pub ids: &'a wgpu::Texture,
-    pub instance: Option<&'a wgpu::Texture>,
-}
-
-impl<'a> LayeredTargets<'a> {
-    /// The three required targets, no instance target.
-    pub fn new(
-        depth: &'a wgpu::Texture,
-        bary: &'a wgpu::Texture,
-        ids: &'a wgpu::Texture,
-    ) -> LayeredTargets<'a> {
-        LayeredTargets {
-            depth,
-            bary,
-            ids,
-            instance: None,
-        }
-    }
-
-    /// These targets with an instance-id target (as many layers).
-    pub fn with_instance(mut self, instance: &'a wgpu::Texture) -> LayeredTargets<'a> {
-        self.instance = Some(instance);
-        self
-    }
-
-    /// Checks formats, usages, sizes and that each texture has at least `views` layers;
-    /// returns (width, height) of one layer.
-    pub fn validate(&self, views: u32) -> Result<(u32, u32)> {
-        let named = named(self.depth, self.bary, self.ids, self.instance);
-        check(named, Layers::AtLeast(views))
+    /// [`Targets::validate`] for many views at once
+    /// ([`RayCaster::prepare_views`](super::RayCaster::prepare_views)): each texture a 2-D
+    /// array of at least `views` layers, view `k` writing layer `k`
+    /// ([`create_layered_targets`] makes three that pass); returns the size of one layer.
+    pub fn validate_layers(&self, views: u32) -> Result<(u32, u32)> {
+        check(self.named(), Layers::AtLeast(views))
     }
 
     /// Single-layer 2-D views of layer `k`, for the resolve of view `k`.
@@ -124,6 +91,15 @@ impl<'a> LayeredTargets<'a> {
             instance: self.instance.map(v),
         }
     }
+
+    /// Default views of the textures, for the resolve.
+    pub(crate) fn views(&self) -> TargetViews {
+        let v = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
+        TargetViews {
+            views: [self.depth, self.bary, self.ids].map(v),
+            instance: self.instance.map(v),
+        }
+    }
 }
 
 /// How many layers [`check`] asks each target for.
@@ -135,24 +111,7 @@ enum Layers {
 
 type Named<'a> = Vec<(&'static str, &'a wgpu::Texture, wgpu::TextureFormat)>;
 
-fn named<'a>(
-    depth: &'a wgpu::Texture,
-    bary: &'a wgpu::Texture,
-    ids: &'a wgpu::Texture,
-    instance: Option<&'a wgpu::Texture>,
-) -> Named<'a> {
-    let optional = instance.map(|t| ("instance", t, INSTANCE_FORMAT));
-    [
-        ("depth", depth, DEPTH_FORMAT),
-        ("bary", bary, BARY_FORMAT),
-        ("ids", ids, IDS_FORMAT),
-    ]
-    .into_iter()
-    .chain(optional)
-    .collect()
-}
-
-/// The checks of [`Targets::validate`] and [`LayeredTargets::validate`]; returns the size.
+/// The checks of [`Targets::validate`] and [`Targets::validate_layers`]; returns the size.
 fn check(named: Named<'_>, layers: Layers) -> Result<(u32, u32)> {
     let mut size = None;
     for (name, tex, fmt) in named {
@@ -223,8 +182,8 @@ pub fn create_targets(
     .map(|(label, format)| target(device, label, format, [width, height, 1], extra))
 }
 
-/// Creates three textures that satisfy [`LayeredTargets`] for `layers` views, with `extra`
-/// usages added.
+/// Creates three textures that satisfy [`Targets::validate_layers`] for `layers` views, with
+/// `extra` usages added (an instance target of as many layers: the third of another call).
 pub fn create_layered_targets(
     device: &wgpu::Device,
     width: u32,

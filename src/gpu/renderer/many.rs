@@ -12,7 +12,7 @@ use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::frame_stack::FrameStack;
 use crate::gpu::kit::{padded_row_bytes, scoped};
-use crate::gpu::pass::{DepthKind, LayeredTargets, RenderOptions};
+use crate::gpu::pass::{RenderOptions, Targets};
 use crate::gpu::scene::GpuScene;
 
 impl Renderer {
@@ -68,14 +68,7 @@ impl Renderer {
                 c.height()
             )));
         }
-        if opts.depth != DepthKind::RayT {
-            return Err(Error::InvalidArgument(
-                "Renderer::render_many reads ray t back and computes z itself (Frame::z): \
-                 RenderOptions::depth must be DepthKind::RayT"
-                    .into(),
-            ));
-        }
-        self.check_image(w, h)?;
+        self.check_image(w, h, opts, "render_many")?;
         let batch = self.views_per_batch(w, h) as usize;
         let start = Instant::now();
         let mut stats = RenderStats::default();
@@ -89,7 +82,7 @@ impl Renderer {
             let queue = &self.ctx.queue;
             let set = self.targets.as_ref().unwrap();
             let [depth, bary, ids] = &set.textures;
-            let targets = LayeredTargets::new(depth, bary, ids);
+            let targets = Targets::new(depth, bary, ids);
             let caster = &mut self.caster;
             let tests_per_submit = self.tests_per_submit;
             let what = || format!("rendering views {}..", b * batch);

@@ -63,11 +63,14 @@ pub fn ring(bounds: &Bounds, n: u32, w: u32, h: u32) -> Result<Vec<Camera>> {
         .collect()
 }
 
+/// How a case uploads its scene (the upload is part of what the three ways time).
+type Upload = Box<dyn Fn(&Renderer) -> tuvcast::Result<GpuScene>>;
+
 /// A scene the three ways upload.
 struct Case {
     name: String,
     triangles: usize,
-    upload: Box<dyn Fn(&Renderer) -> tuvcast::Result<GpuScene>>,
+    upload: Upload,
     bounds: Bounds,
 }
 

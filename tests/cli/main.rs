@@ -16,3 +16,4 @@ mod outputs;
 mod rays_queries;
 mod query;
 mod source_ids;
+mod views;

@@ -222,12 +222,20 @@ pub fn all() -> Vec<Region> {
             &["docs/python_ray.json"],
             docs_reference::prose,
             "`python python/examples/ray_throughput.py assets/default.glb --out docs`, in a venv with the tuvcast wheel and ray",
+        ),
         region(
             "points_open3d",
             "docs/query.md",
             &["docs/points.json"],
             |_, v| Ok(super::points_table::markdown(&v[0])),
             "`tuvcast bench points --repeat 3 --python target/peers/bin/python --out docs`",
+        ),
+        region(
+            "views_speed",
+            "docs/views.md",
+            &["docs/views.json"],
+            |_, v| Ok(super::views_table::markdown(&v[0])),
+            "`tuvcast bench views --out docs`, release build",
         ),
     ]
 }

@@ -38,6 +38,8 @@ pub mod rays_table;
 pub mod real;
 pub mod regions;
 pub mod tables;
+pub mod views;
+pub mod views_table;
 
 use std::ffi::OsString;
 use std::path::Path;
@@ -102,6 +104,10 @@ pub enum Suite {
     /// Distance and signed distance of points against Open3D's RaycastingScene (--python):
     /// answers and speed side by side; writes docs/points.json and the table in docs/query.md.
     Points(points_suite::PointsBenchArgs),
+    /// Many views of one scene: `Renderer::render_many` against N single renders (with and
+    /// without an upload each), on a real scene and a 1M-triangle sphere; writes
+    /// docs/views.json and the table in docs/views.md.
+    Views(views::ViewsArgs),
 }
 
 /// The view every suite renders, and how often.
@@ -133,6 +139,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
         Some(Suite::Rays(x)) => rays_suite::run(x),
         Some(Suite::Hits(x)) => hits::run(x),
         Some(Suite::Points(x)) => points_suite::run(x),
+        Some(Suite::Views(x)) => views::run(x),
     }
 }
 

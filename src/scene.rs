@@ -122,7 +122,7 @@ pub struct TriangleSource {
 /// the loader uses too) checks that every instance names one of the meshes and every
 /// mesh's triangles index its own positions. To edit a scene, take it apart with
 /// [`Scene::into_parts`] and build it again.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Scene {
     meshes: Vec<Mesh>,
     instances: Vec<Instance>,
@@ -134,6 +134,21 @@ pub struct Scene {
     first_triangle: Vec<u64>,
     /// The file the scene was loaded from, for error messages.
     source: Option<std::path::PathBuf>,
+}
+
+/// The empty scene. Written out because a derived one would leave `first_triangle` without
+/// its closing total (every scene has one entry more than it has instances).
+impl Default for Scene {
+    fn default() -> Scene {
+        Scene {
+            meshes: Vec::new(),
+            instances: Vec::new(),
+            cameras: Vec::new(),
+            node_names: Vec::new(),
+            first_triangle: vec![0],
+            source: None,
+        }
+    }
 }
 
 /// The flattened, world-space triangle list that acceleration and the GPU consume.

@@ -22,6 +22,8 @@ mod instancing;
 mod limits;
 mod nodes;
 
+// Only the lab's instanced scenes compose node transforms outside the loader.
+#[cfg(feature = "lab")]
 pub(crate) use nodes::trs;
 mod primitives;
 mod unread;

@@ -123,6 +123,7 @@ impl GpuContext {
         // machine only prints EGL errors.
         desc.backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY);
         let instance = wgpu::Instance::new(desc);
+        check_adapter_name(&instance).await?;
         let adapter = wgpu::util::initialize_adapter_from_env_or_default(&instance, None)
             .await
             .map_err(|e| {
@@ -169,4 +170,31 @@ pub fn adapter_description(adapter: &wgpu::Adapter) -> String {
         format!("{} {}", i.driver, i.driver_info)
     };
     format!("{} ({:?}, {})", i.name, i.backend, driver.trim())
+}
+
+/// wgpu's `initialize_adapter_from_env` panics where `WGPU_ADAPTER_NAME` matches no adapter;
+/// this is its test (the lowercased name contains the lowercased variable, over every backend)
+/// made first, so that case is an error naming the adapters there are.
+async fn check_adapter_name(instance: &wgpu::Instance) -> Result<()> {
+    let Ok(want) = std::env::var("WGPU_ADAPTER_NAME") else {
+        return Ok(());
+    };
+    let names: Vec<String> = (instance.enumerate_adapters(wgpu::Backends::all()).await)
+        .iter()
+        .map(|a| a.get_info().name)
+        .collect();
+    if names
+        .iter()
+        .any(|n| n.to_lowercase().contains(&want.to_lowercase()))
+    {
+        return Ok(());
+    }
+    let have = if names.is_empty() {
+        "none".to_string()
+    } else {
+        names.join(", ")
+    };
+    Err(Error::NoAdapter(format!(
+        "WGPU_ADAPTER_NAME={want} matches no adapter (adapters found: {have})"
+    )))
 }

@@ -39,3 +39,27 @@ fn a_missing_file_names_the_path_and_the_os_error_once() {
         );
     }
 }
+
+/// wgpu's own adapter pick panics where `WGPU_ADAPTER_NAME` matches nothing; tuvcast checks the
+/// name first, so the user gets an error naming the adapters there are, exit code 2, and no
+/// output directory.
+#[test]
+fn an_adapter_name_that_matches_no_adapter_is_an_error_not_a_panic() {
+    let out = crate::common::cli::tuvcast()
+        .args(["render", "-o", "adapter_name_never_written"])
+        .env("WGPU_ADAPTER_NAME", "no-such-adapter-anywhere")
+        .current_dir(env!("CARGO_TARGET_TMPDIR"))
+        .output()
+        .expect("run tuvcast");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(
+            "WGPU_ADAPTER_NAME=no-such-adapter-anywhere matches no adapter (adapters found: "
+        ),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("adapter_name_never_written");
+    assert!(!dir.exists(), "{}", dir.display());
+}

@@ -13,7 +13,7 @@ mod cli_diff;
 mod docs_tables;
 mod error_messages;
 mod outputs;
-mod rays_queries;
 mod query;
+mod rays_queries;
 mod source_ids;
 mod views;

@@ -239,3 +239,26 @@ fn a_lost_device_gives_errors_not_panics() {
         .expect("upload on a lost device must fail");
     assert!(matches!(e, Error::Gpu(_)), "{e}");
 }
+
+/// `Scene::default()` (what a glTF file with no scene loads as) holds the closing total of its
+/// triangle-id table like every other scene, so it uploads, and renders as all misses, on every
+/// accel mode; a derived Default once left the table empty and the upload panicked.
+#[test]
+fn the_default_empty_scene_uploads_and_renders_all_misses_on_every_accel() {
+    use tuvcast::accel::Accel;
+    let scene = tuvcast::Scene::default();
+    assert_eq!(scene.first_triangle(0), 0);
+    for accel in [Accel::None, Accel::Bvh, Accel::TwoLevel, Accel::Auto] {
+        let mut r = default_renderer();
+        let mut upload = tuvcast::UploadOptions::default();
+        upload.accel = accel;
+        r.set_upload_options(upload);
+        let gpu = r
+            .upload_scene(&scene)
+            .unwrap_or_else(|e| panic!("{accel:?}: {e}"));
+        let frame = r
+            .render(&gpu, &camera(8, 6), &RenderOptions::default())
+            .unwrap();
+        assert_eq!(frame.hit_count(), 0, "{accel:?}");
+    }
+}

@@ -426,3 +426,31 @@ fn points_empty_scene_and_bad_points() {
         );
     }
 }
+
+/// Points at and near the centre of an 81,920-triangle sphere: every triangle is nearly as
+/// far as the nearest, so no box can be pruned and the walk takes more steps than Mesa 22.3's
+/// 65,535 loop iterations allow one invocation. With the default budget the first pass stops
+/// and the continuation finishes: the same bits as the chunked list (which tests the same f32
+/// world triangles), and the f64 brute force's distance.
+#[test]
+fn points_bvh_walk_past_the_loop_limit_matches_the_list() {
+    let ctx = ctx();
+    let g = icosphere(6);
+    let scene = scene_of(&g, &[DMat4::IDENTITY]);
+    // The centre itself: every face plane is within 1e-3 of the nearest, no box is pruned.
+    let mut points: Vec<[f32; 3]> = random_points(24, 9, 0.05);
+    points.push([0.0; 3]);
+    let o = RayCasterOptions::default();
+    let bvh = query(&ctx, &scene, Accel::Bvh, o, &points);
+    let list = query(&ctx, &scene, Accel::None, o, &points);
+    assert_eq!(bvh, list);
+    for (p, r) in points.iter().zip(&bvh) {
+        let want = nearest(&g, Vec3::from_array(*p).as_dvec3()).unwrap().dist;
+        assert!(
+            (r.dist as f64 - want).abs() <= FLAT_TOL * (1.0 + want),
+            "{p:?}: {} vs {want}",
+            r.dist
+        );
+        assert!(r.signed_dist < 0.0, "{p:?}: inside");
+    }
+}

@@ -54,6 +54,7 @@ pub use frame::{Frame, MISS_ID};
 pub use self::gltf::{load, load_slice, Limits, LoadOptions};
 pub use gpu::context::{GpuContext, GpuFaults};
 pub use gpu::pass::{BvhKernel, DepthKind, RayCaster, RayCasterOptions, RenderOptions, Targets};
+pub use gpu::points::{PointIn, PointOut, PointQuery, PointScene, SignMode};
 pub use gpu::rays::{RayBatch, RayResults, RaySort};
 pub use gpu::renderer::{RenderStats, Renderer, DEFAULT_MAX_IMAGE_PIXELS};
 pub use gpu::scene::{GpuScene, UploadOptions};

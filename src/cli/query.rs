@@ -11,8 +11,12 @@ use std::path::PathBuf;
 use anyhow::{bail, Context as _, Result};
 use clap::{ArgGroup, Args};
 use tuvcast::gpu::points::{PointQuery, PointScene, SignMode};
+use tuvcast::gpu::rays::hits::scene_is_closed;
 use tuvcast::io::{self, AtomicSet, NpyData};
-use tuvcast::{Accel, GpuContext, GpuScene, Method, RayCasterOptions, UploadOptions};
+use tuvcast::{
+    occupancy, Accel, GpuContext, GpuScene, HitCaster, Method, Occupancy, OccupancyMethod,
+    RayCasterOptions, UploadOptions,
+};
 
 #[derive(Args, Debug, Clone)]
 #[command(group(ArgGroup::new("what").required(true).args(["occupancy", "distance", "signed_distance", "closest"])))]
@@ -47,14 +51,15 @@ pub struct QueryArgs {
     /// Acceleration, as for `tuvcast render` (none, bvh or flat, two-level, auto).
     #[arg(long, default_value = "auto", value_parser = super::render::parse_accel)]
     pub accel: Accel,
+    /// Rays per point for occupancy where the scene is not closed (odd): the majority of their
+    /// crossing parities. A closed scene takes one ray's parity, which is exact.
+    #[arg(long, default_value_t = 5)]
+    pub nsamples: u32,
 }
 
 fn parse_sign(s: &str) -> Result<SignMode, String> {
     SignMode::from_name(s).ok_or_else(|| format!("unknown sign {s:?}: pseudo-normal or occupancy"))
 }
-
-/// What the occupancy arms answer until crossing parity (`occupancy(...)`) is wired in.
-const NO_OCCUPANCY: &str = "occupancy (crossing parity) is not built in this binary yet";
 
 /// Reads an (N, 3) float32 array of finite points.
 pub fn read_points(path: &std::path::Path) -> Result<Vec<[f32; 3]>> {
@@ -88,17 +93,49 @@ pub fn run(a: &QueryArgs) -> Result<()> {
     if a.out.extension().and_then(|e| e.to_str()) != Some("npy") {
         bail!("--out must name a .npy file, got {}", a.out.display());
     }
-    if a.occupancy || (a.signed_distance && a.sign == SignMode::Occupancy) {
-        bail!("{NO_OCCUPANCY}: use --signed-distance with --sign pseudo-normal");
+    if a.nsamples % 2 == 0 {
+        bail!(
+            "--nsamples must be odd (a vote without ties), got {}",
+            a.nsamples
+        );
     }
     let points = read_points(&a.points)?;
     let (scene, _) = super::load_scene(Some(&a.scene), a.scene_index)?;
     let ctx = GpuContext::new()?;
     let up = UploadOptions::with_accel(a.accel);
-    let gpu = GpuScene::upload_scene(&ctx.device, &ctx.queue, &scene, &up, Method::default())?;
-    let ps = PointScene::new(&ctx.device, &ctx.queue, &scene, &gpu, a.signed_distance)?;
-    let mut q = PointQuery::new(&ctx.device, RayCasterOptions::default())?;
-    let res = q.run(&ctx.device, &ctx.queue, &gpu, &ps, &points)?;
+    // Crossing parity needs each crossing counted once: the watertight method (docs/rays.md).
+    // It precomputes nothing per triangle, so the point query pays nothing for it.
+    let method = Method::Watertight;
+    let gpu = GpuScene::upload_scene(&ctx.device, &ctx.queue, &scene, &up, method)?;
+    let parity = a.occupancy || (a.signed_distance && a.sign == SignMode::Occupancy);
+    let inside = if parity {
+        let mut hc = HitCaster::new(RayCasterOptions::default().with_method(method))?;
+        let closed = scene_is_closed(&scene);
+        Some(occupancy(
+            &mut hc,
+            &ctx.device,
+            &ctx.queue,
+            &gpu,
+            closed,
+            &points,
+            a.nsamples,
+        )?)
+    } else {
+        None
+    };
+    if let (true, Some(occ)) = (a.occupancy, &inside) {
+        return write_occupancy(a, occ, gpu.accel().name());
+    }
+    let pseudo = a.signed_distance && a.sign == SignMode::PseudoNormal;
+    let ps = PointScene::new(&ctx.device, &ctx.queue, &scene, &gpu, pseudo)?;
+    let mut q = PointQuery::new(&ctx.device, RayCasterOptions::default().with_method(method))?;
+    let mut res = q.run(&ctx.device, &ctx.queue, &gpu, &ps, &points)?;
+    if let Some(occ) = &inside {
+        // The sign from crossing parity: negative inside.
+        for (r, &i) in res.iter_mut().zip(&occ.inside) {
+            r.signed_dist = if i == 1 { -r.dist } else { r.dist };
+        }
+    }
 
     let n = res.len();
     let ids: Vec<u32> = res.iter().map(|r| r.id).collect();
@@ -126,6 +163,27 @@ pub fn run(a: &QueryArgs) -> Result<()> {
         gpu.accel().name(),
         a.out.display(),
         ids_out.display()
+    );
+    Ok(())
+}
+
+/// `--occupancy`: OUT.npy, uint8 (N,), alone (there is no closest triangle to name).
+fn write_occupancy(a: &QueryArgs, occ: &Occupancy, accel: &str) -> Result<()> {
+    let n = occ.inside.len();
+    let mut set = AtomicSet::new();
+    set.add_bytes(&a.out, &io::encode_npy(&[n], &occ.inside)?)?;
+    set.commit()
+        .with_context(|| format!("writing {}", a.out.display()))?;
+    let how = match occ.method {
+        OccupancyMethod::Parity => "crossing parity (the scene is closed)".to_string(),
+        OccupancyMethod::Vote { nsamples } => {
+            format!("a vote of {nsamples} rays' parities (the scene is not closed)")
+        }
+    };
+    println!(
+        "points: {n}, accel: {accel}, inside: {}; by {how}; wrote {}",
+        occ.inside.iter().filter(|&&i| i == 1).count(),
+        a.out.display()
     );
     Ok(())
 }

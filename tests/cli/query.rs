@@ -1,7 +1,7 @@
 //! `tuvcast query` end to end: the three built modes' files and shapes on the bundled scene
 //! (distances consistent with the closest points written: the same query), and the refusals
-//! (bad shape, dtype, non-finite points, `--occupancy` before it is wired in), each with exit
-//! code 2, the file named, and nothing written.
+//! (bad shape, dtype, non-finite points, an even `--nsamples`), each with exit code 2, the file
+//! named, and nothing written; `--occupancy` and the parity sign agree with each other.
 
 use std::path::{Path, PathBuf};
 
@@ -98,7 +98,7 @@ fn query_refuses_bad_points_and_writes_nothing() {
         (
             "ok.npy",
             tuvcast::io::encode_npy(&[1, 3], &[0f32; 3]).unwrap(),
-            "not built in this binary yet",
+            "--nsamples must be odd",
         ),
     ];
     for (name, bytes, want) in cases {
@@ -117,6 +117,8 @@ fn query_refuses_bad_points_and_writes_nothing() {
             mode,
             "-o",
             &o.display().to_string(),
+            "--nsamples",
+            if name == "ok.npy" { "4" } else { "5" },
         ]);
         assert_eq!(r.status.code(), Some(2), "{name}");
         let err = String::from_utf8_lossy(&r.stderr);
@@ -125,5 +127,77 @@ fn query_refuses_bad_points_and_writes_nothing() {
             assert!(err.contains(name), "{name}: the file is named: {err}");
         }
         assert!(!o.exists(), "{name}: nothing written");
+    }
+}
+
+/// `--occupancy` writes uint8 (N,) of 0/1, says how it decided, puts a point far outside
+/// outside, and agrees point by point with `--signed-distance --sign occupancy` (the same
+/// parity pass gives that sign), on every accel mode.
+#[test]
+fn query_occupancy_writes_u8_and_matches_the_parity_sign_on_every_accel() {
+    let dir = tmp("query_occupancy");
+    let mut pts: Vec<f32> = vec![1.0e3, 1.0e3, 1.0e3];
+    for i in 0..64 {
+        let f = i as f32 / 64.0;
+        pts.extend([f * 2.0 - 1.0, (f * 7.0).sin(), (f * 5.0).cos() * 0.5]);
+    }
+    let n = pts.len() / 3;
+    let p = dir.join("points.npy");
+    std::fs::write(&p, tuvcast::io::encode_npy(&[n, 3], &pts).unwrap()).unwrap();
+    let ps = p.display().to_string();
+    for accel in ["none", "flat", "two-level"] {
+        let o = dir.join(format!("occ_{accel}.npy"));
+        let r = run(&[
+            "query",
+            &scene(),
+            &ps,
+            "--occupancy",
+            "-o",
+            &o.display().to_string(),
+            "--accel",
+            accel,
+        ]);
+        let out = String::from_utf8_lossy(&r.stdout);
+        assert!(
+            r.status.success(),
+            "{accel}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        assert!(
+            out.contains("crossing parity") || out.contains("a vote of 5 rays"),
+            "{out}"
+        );
+        let (shape, inside) = npy::<u8>(&o);
+        assert_eq!(shape, vec![n], "{accel}");
+        assert!(inside.iter().all(|&i| i <= 1), "{accel}");
+        assert_eq!(inside[0], 0, "{accel}: a point 1000 sizes away is outside");
+        let s = dir.join(format!("sd_{accel}.npy"));
+        let r = run(&[
+            "query",
+            &scene(),
+            &ps,
+            "--signed-distance",
+            "--sign",
+            "occupancy",
+            "-o",
+            &s.display().to_string(),
+            "--accel",
+            accel,
+        ]);
+        assert!(
+            r.status.success(),
+            "{accel}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        let (_, sd) = f32s(&s);
+        for i in 0..n {
+            assert_eq!(
+                sd[i] < 0.0,
+                inside[i] == 1,
+                "{accel}: point {i}: {} vs {}",
+                sd[i],
+                inside[i]
+            );
+        }
     }
 }

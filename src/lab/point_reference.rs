@@ -112,20 +112,8 @@ pub fn nearest(g: &Geometry, p: DVec3) -> Option<NearestF64> {
     best.map(|b| NearestF64 { second, ..b })
 }
 
-/// The generalised winding number of `g` at `p`: the sum of the triangles' signed solid
-/// angles over 4π (Van Oosterom & Strackee's formula). 1 inside a closed, outward-wound mesh,
-/// 0 outside; fractional where the mesh is open.
-pub fn winding_number(g: &Geometry, p: DVec3) -> f64 {
-    let mut sum = 0.0;
-    for id in 0..g.triangle_count() {
-        let [a, b, c] = g.triangle(id).map(|v| v.as_dvec3() - p);
-        let (la, lb, lc) = (a.length(), b.length(), c.length());
-        let num = a.dot(b.cross(c));
-        let den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
-        sum += 2.0 * num.atan2(den);
-    }
-    sum / (4.0 * std::f64::consts::PI)
-}
+/// The generalised winding number (one definition, with the occupancy references).
+pub use super::hits::winding_number;
 
 #[cfg(test)]
 mod tests {

@@ -32,7 +32,13 @@ struct BvhParams {
     // `instance_count` instances; 0 over one BVH.
     tlas_nodes: u32,
     instance_count: u32,
+    // The wide nodes (wide_bindings.wgsl, bindings 20 and 21): how many, and per binding;
+    // wide_count 0 where there are none.
+    wide_count: u32,
+    wide_split: u32,
     _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 @group(0) @binding(6) var<uniform> bvh: BvhParams;

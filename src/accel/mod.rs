@@ -15,6 +15,9 @@ pub mod policy;
 pub mod ray_box;
 pub mod two_level;
 pub mod validate;
+pub mod wide;
+pub mod wide_check;
+pub mod wide_walk;
 
 use glam::Vec3;
 
@@ -27,6 +30,9 @@ pub use policy::{Accel, AUTO_BVH_MIN_TRIANGLES};
 pub use ray_box::RayBox;
 pub use two_level::{TlInstance, TlMesh, TwoLevel};
 pub use validate::{BvhError, CheckedBvh};
+pub use wide::{WideBvh, WideChild, WideNode};
+pub use wide_check::WideError;
+pub use wide_walk::WIDE_STACK;
 
 /// WGSL declarations mirroring this module: the node struct, the constants and the ray/box
 /// test (`bvh_ray`, `bvh_interval`, `bvh_overlaps`). Prepend to a shader that traverses.

@@ -21,7 +21,14 @@ pub struct BvhParams {
     pub tlas_nodes: u32,
     /// Two levels: the instances the top level holds.
     pub instance_count: u32,
-    pub _pad: u32,
+    /// Wide nodes (`BvhKernel::Wide`); 0 where there are none (the wide kernel then leaves
+    /// every ray to the continuation).
+    pub wide_count: u32,
+    /// Wide nodes per binding (split over two, like the nodes over three).
+    pub wide_split: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
 }
 
 /// One BVH node, exactly as stored in the GPU buffer (layout and meaning: [`crate::accel::bvh`]).
@@ -76,7 +83,7 @@ impl BvhNode {
 }
 
 pub(super) fn bvh_params_fields() -> Vec<(&'static str, usize)> {
-    super::fields!(BvhParams: scene_scale, node_count, node_split, tri_split, vert_split, tlas_nodes, instance_count)
+    super::fields!(BvhParams: scene_scale, node_count, node_split, tri_split, vert_split, tlas_nodes, instance_count, wide_count, wide_split)
 }
 
 pub(super) fn bvh_node_fields() -> Vec<(&'static str, usize)> {

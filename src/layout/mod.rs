@@ -12,6 +12,7 @@ mod count;
 mod instance;
 mod rays;
 mod resume;
+mod wide;
 
 pub use bvh::{BvhNode, BvhParams};
 pub use cast::{CastParams, Hit};
@@ -20,6 +21,7 @@ pub use count::{CountOut, CountParams};
 pub use instance::{GpuInstance, INSTANCE_MIRRORED};
 pub use rays::{RayDesc, RayHit, RayParams, HIT_BYTES, RAY_BYTES, RAY_INVALID};
 pub use resume::{ResumeHead, RESUME_HEAD_BYTES};
+pub use wide::WideNode;
 
 /// (WGSL field name, host byte offset) of each field of `$t`, in declaration order. `wgsl as
 /// host` names a host field that the WGSL calls differently. Padding fields (a leading `_`)
@@ -41,6 +43,8 @@ pub enum Module {
     Resolve,
     /// `shaders::bvh_module(m)` (bvh.wgsl, bvh_bindings.wgsl).
     Bvh,
+    /// `shaders::bvh_wide_module(m)` (wide_bindings.wgsl).
+    Wide,
     /// `shaders::rays_module(m)` (rays_common.wgsl).
     Rays,
     /// `shaders::tlas_module(m)` (tlas_bindings.wgsl).
@@ -86,6 +90,7 @@ pub fn mirrors() -> Vec<Mirror> {
         Mirror::of::<BvhParams>("BvhParams", Module::Bvh, bvh::bvh_params_fields()),
         Mirror::of::<BvhNode>("BvhNode", Module::Bvh, bvh::bvh_node_fields()),
         Mirror::of::<ResumeHead>("ResumeHead", Module::Bvh, resume::resume_head_fields()),
+        Mirror::of::<WideNode>("WideNode", Module::Wide, wide::wide_node_fields()),
         Mirror::of::<GpuInstance>(
             "TlInstance",
             Module::TwoLevel,

@@ -29,10 +29,13 @@ pub const INSTANCES: u32 = 15;
 /// `bvh_bindings.wgsl`): three vertices per triangle need six bindings where the triangles
 /// need two.
 pub const MORE_POSITIONS: [u32; 4] = [16, 17, 18, 19];
+/// The 4-wide quantized nodes (`wide_nodes`, `wide_nodes1`, `wide_bindings.wgsl`), split over
+/// two bindings; every BVH pass binds them, only the wide kernel declares them.
+pub const WIDE_NODES: [u32; 2] = [20, 21];
 
 /// Every binding of a cast module: the name its global has in every module, or `None` where
 /// each entry point names its own (parameters and output).
-pub const CAST: [(u32, Option<&str>); 20] = [
+pub const CAST: [(u32, Option<&str>); 22] = [
     (PARAMS, None),
     (POSITIONS, Some("positions")),
     (TRIANGLES, Some("triangles")),
@@ -53,6 +56,8 @@ pub const CAST: [(u32, Option<&str>); 20] = [
     (MORE_POSITIONS[1], Some("positions3")),
     (MORE_POSITIONS[2], Some("positions4")),
     (MORE_POSITIONS[3], Some("positions5")),
+    (WIDE_NODES[0], Some("wide_nodes")),
+    (WIDE_NODES[1], Some("wide_nodes1")),
 ];
 
 /// The arm pass's bindings: the resume state, then the continuation's indirect arguments.
@@ -141,6 +146,9 @@ mod tests {
             assert_eq!(has(b), wants_bvh, "{label}: binding {b}");
         }
         assert_eq!(has(INSTANCES), two_level, "{label}: binding {INSTANCES}");
+        for b in WIDE_NODES {
+            assert_eq!(has(b), entry.contains("wide"), "{label}: binding {b}");
+        }
     }
 
     #[test]

@@ -171,6 +171,14 @@ pub fn bvh_packet_module(method: impl Into<Intersector>) -> String {
     )
 }
 
+/// The 4-wide BVH cast module (entry point `cast_bvh_wide`): one ray per invocation over the
+/// quantized wide nodes (`wide_walk.wgsl`, bindings 20 and 21), with the BVH's shared pieces
+/// (the leaves, the lane, the resume state) and none of the binary walk.
+pub fn bvh_wide_module(method: impl Into<Intersector>) -> String {
+    let parts = [WIDE_BINDINGS, WIDE_WALK, CAST_BVH_WIDE];
+    compose_parts(method, &[&BVH_COMMON[..], &parts].concat())
+}
+
 /// The full WGSL of the ray-batch module for `method`: `cast_rays.wgsl` over
 /// [`Traversal::List`], in chunks of triangles.
 pub fn rays_module(method: impl Into<Intersector>) -> String {
@@ -205,7 +213,7 @@ type ModuleFn = fn(Intersector) -> String;
 /// Every per-method module of `method` with a label (`entry+name`), for validation tests.
 pub fn modules_of(method: impl Into<Intersector>) -> Vec<(String, String)> {
     let x = method.into();
-    let per_method: [(&str, ModuleFn); 14] = [
+    let per_method: [(&str, ModuleFn); 15] = [
         ("cast_brute", cast_module),
         ("cast_count", count_module),
         ("cast_bvh", bvh_module),
@@ -213,6 +221,7 @@ pub fn modules_of(method: impl Into<Intersector>) -> Vec<(String, String)> {
         ("cast_bvh_subgroup", bvh_subgroup_module),
         ("cast_bvh_quad", bvh_quad_module),
         ("cast_bvh_packet", bvh_packet_module),
+        ("cast_bvh_wide", bvh_wide_module),
         ("cast_rays", rays_module),
         ("cast_rays_bvh", rays_bvh_module),
         ("cast_tlas", tlas_module),

@@ -58,7 +58,9 @@
 //! walks one ray; the primary-ray kernels `cast_bvh_subgroup.wgsl` (a subgroup's rays) and
 //! `cast_bvh_quad.wgsl` (a 2x2 quad) and `cast_bvh_packet.wgsl` (a block of up to 4x4, with
 //! first-active-ray and frustum culling) bring their own packets to the same walk
-//! (`bvh_walk_local.wgsl` holds the child choice of the packets held by one invocation). Every
+//! (`bvh_walk_local.wgsl` holds the child choice of the packets held by one invocation); the
+//! 4-wide kernel `cast_bvh_wide.wgsl` walks the quantized wide nodes instead
+//! (`wide_walk.wgsl`: one ray, four boxes per fetch), with the same leaves and continuation. Every
 //! traversal gives bit-identical answers: same `intersect`, same acceptance rule, and a
 //! conservative box test.
 //!
@@ -78,6 +80,7 @@
 //! | 14      | `resume` (`read_write`), the pass's resume state           | bvh_bindings.wgsl   |
 //! | 15      | `instances`, a two-level scene's instances                 | tlas_bindings.wgsl  |
 //! | 16..=19 | `positions2`..`positions5`, the BVH's further inline vertices | bvh_bindings.wgsl |
+//! | 20, 21  | `wide_nodes`, `wide_nodes1`, the 4-wide quantized nodes    | wide_bindings.wgsl  |
 //!
 //! `resolve` has its own: 0 parameters, 1 hits, 2/3/4 the depth, barycentric and id textures;
 //! `resume_arm` too: 0 the resume state, 1 the continuation's indirect arguments.
@@ -90,7 +93,7 @@ mod sources;
 pub use crate::methods::Method;
 pub use compose::{
     all_modules, bvh_module, bvh_packet_module, bvh_quad_module, bvh_resume_module,
-    bvh_subgroup_module, cast_module, compose, compose_traced, count_module, modules_of,
+    bvh_subgroup_module, bvh_wide_module, cast_module, compose, compose_traced, count_module, modules_of,
     rays_bvh_module, rays_module, rays_tlas_module, resolve_module, resume_arm_module, tlas_module,
     tlas_packet_module, tlas_quad_module, tlas_resume_module, Traversal,
 };

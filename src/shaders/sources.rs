@@ -18,6 +18,9 @@ pub const CAST_BVH_QUAD: &str = include_str!("../../shaders/cast_bvh_quad.wgsl")
 /// BVH cast entry point with a block of up to 4x4 rays per invocation, first-active-ray and
 /// frustum culling (`cast_bvh_packet`; the side is its override `PACKET_SIDE`).
 pub const CAST_BVH_PACKET: &str = include_str!("../../shaders/cast_bvh_packet.wgsl");
+/// BVH cast entry point over the 4-wide quantized nodes, one ray per invocation
+/// (`cast_bvh_wide`).
+pub const CAST_BVH_WIDE: &str = include_str!("../../shaders/cast_bvh_wide.wgsl");
 /// Ray-batch entry point over the triangle list (`cast_rays`): arbitrary rays from a storage
 /// buffer, `trace()` each, in triangle chunks. Composed after [`RAYS_COMMON`].
 pub const CAST_RAYS: &str = include_str!("../../shaders/cast_rays.wgsl");
@@ -70,6 +73,11 @@ pub const BVH_WALK: &str = include_str!("../../shaders/bvh_walk.wgsl");
 /// The walk's child choice for a packet held by one invocation (`packet_takes`,
 /// `packet_prefers`), for [`TRACE_BVH`] and [`CAST_BVH_QUAD`].
 pub const BVH_WALK_LOCAL: &str = include_str!("../../shaders/bvh_walk_local.wgsl");
+/// The 4-wide quantized nodes' struct, bindings 20 and 21 and dequantized boxes
+/// (`load_wide`, `wide_box`).
+pub const WIDE_BINDINGS: &str = include_str!("../../shaders/wide_bindings.wgsl");
+/// The budgeted walk of one ray over the 4-wide nodes (`wide_walk`).
+pub const WIDE_WALK: &str = include_str!("../../shaders/wide_walk.wgsl");
 /// The BVH node layout and the ray/box test ([`crate::accel::BVH_WGSL`]).
 pub const BVH_NODES: &str = crate::accel::BVH_WGSL;
 

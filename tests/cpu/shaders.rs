@@ -115,6 +115,7 @@ fn host_mirrors_match_wgsl_layout() {
         Module::Rays,
         Module::Count,
         Module::TwoLevel,
+        Module::Wide,
     ] {
         let here: Vec<_> = mirrors.iter().filter(|x| x.module == module).collect();
         if here.is_empty() {
@@ -126,6 +127,7 @@ fn host_mirrors_match_wgsl_layout() {
             Module::Rays => shaders::rays_module(m),
             Module::Count => shaders::compose(m, shaders::CAST_COUNT),
             Module::TwoLevel => shaders::tlas_module(m),
+            Module::Wide => shaders::bvh_wide_module(m),
         };
         let parsed = parse(&format!("{module:?}"), &src);
         for mirror in here {

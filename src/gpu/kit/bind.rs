@@ -13,6 +13,7 @@
 //! | 14      | the pass's resume state (src/gpu/plan.rs, the budget)      | read_write |
 //! | 15      | a two-level scene's instances (a dummy over one BVH)       | read       |
 //! | 16..=19 | the BVH's inline vertices past the second binding          | read       |
+//! | 20, 21  | the BVH's 4-wide quantized nodes (read by the wide kernel) | read       |
 //!
 //! The resolve pass has its own small map: 0 params, 1 hits (read), 2/3/4 the depth, bary and
 //! ids storage textures, 5 the scene's instance table, 6 the instance texture.
@@ -23,7 +24,7 @@ use crate::layout::BvhParams;
 // them: the host binds what the WGSL declares, by construction.
 pub use crate::shaders::binding_map::{
     BVH_FIRST, BVH_LAST, ESCAPES, INSTANCES, MORE_POSITIONS, OUTPUT, PARAMS, POSITIONS, RAYS,
-    RESUME, TRIANGLES, TRI_DATA,
+    RESUME, TRIANGLES, TRI_DATA, WIDE_NODES,
 };
 
 /// What a pass binds beyond the scene (bindings 1, 2, 4 and, for a BVH, 6..=12).
@@ -77,9 +78,9 @@ pub fn texture_entry(binding: u32, format: wgpu::TextureFormat) -> wgpu::BindGro
     }
 }
 
-/// Layout entries 6..=19: the `BvhParams` uniform, then read-only storage (id map, three node
+/// Layout entries 6..=21: the `BvhParams` uniform, then read-only storage (id map, three node
 /// bindings, the second triangle and position bindings, the escape indices), the resume
-/// state (read_write), the instances and the inline vertices' further bindings.
+/// state (read_write), the instances, the inline vertices' further bindings and the wide nodes.
 pub fn bvh_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
     let mut v = vec![wgpu::BindGroupLayoutEntry {
         binding: BVH_FIRST,
@@ -96,6 +97,7 @@ pub fn bvh_layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
     v.push(storage_entry(RESUME, false));
     v.push(storage_entry(INSTANCES, true));
     v.extend(MORE_POSITIONS.map(|b| storage_entry(b, true)));
+    v.extend(WIDE_NODES.map(|b| storage_entry(b, true)));
     v
 }
 

@@ -477,6 +477,11 @@ fn bvh_pipeline(
             "cast_bvh_packet",
         ),
         BvhKernel::Plain => ("tuvcast cast bvh", shaders::bvh_module(m), "cast_bvh"),
+        BvhKernel::Wide => (
+            "tuvcast cast bvh wide",
+            shaders::bvh_wide_module(m),
+            "cast_bvh_wide",
+        ),
     };
     let entries = pass_layout_entries(PARAMS_BYTES, Output::Hits, true);
     let c = packet_constants(opts);
@@ -495,11 +500,12 @@ fn packet_constants(opts: &RayCasterOptions) -> Vec<(&'static str, f64)> {
 }
 
 /// The kernel a scene's first pass runs: the configured one, or for two levels the quad or
-/// the packet where configured and else the one-ray kernel (there is no two-level subgroup
-/// kernel).
+/// the packet where configured, the quad for the wide kernel (two levels have no wide nodes)
+/// and else the one-ray kernel (there is no two-level subgroup kernel).
 fn two_level_kernel(k: BvhKernel, two_level: bool) -> BvhKernel {
     match k {
         BvhKernel::Subgroup if two_level => BvhKernel::Plain,
+        BvhKernel::Wide if two_level => BvhKernel::Quad,
         k => k,
     }
 }

@@ -20,7 +20,8 @@ pub struct RayCasterOptions {
     /// Which BVH traversal kernel casts primary rays (same answers, bit for bit). The pass
     /// casts with whatever the scene holds: a BVH scene ([`crate::GpuScene::upload_accel`])
     /// through this kernel, a plain one through the brute-force chunks, a two-level one through
-    /// this kernel's two-level form (`Subgroup` has none: the one-ray kernel then).
+    /// this kernel's two-level form (`Subgroup` has none: the one-ray kernel then; `Wide` has
+    /// none: the quad's then).
     pub bvh_kernel: BvhKernel,
     /// Loop iterations one BVH invocation may take per dispatch, in
     /// [`MIN_BVH_BUDGET`](crate::gpu::plan::MIN_BVH_BUDGET)..=[`MAX_BVH_BUDGET`](crate::gpu::plan::MAX_BVH_BUDGET)
@@ -57,6 +58,10 @@ pub enum BvhKernel {
     /// A block of up to 4x4 pixels per invocation ([`RayCasterOptions::packet_side`]) sharing
     /// one traversal, with first-active-ray and frustum culling (`cast_bvh_packet`).
     Packet,
+    /// One ray per invocation over the 4-wide quantized nodes (`cast_bvh_wide`; four boxes
+    /// per 64-byte fetch, half the depth: src/accel/wide.rs). Two-level scenes have no wide
+    /// nodes: they run the quad's two-level kernel.
+    Wide,
 }
 
 /// The block sides [`RayCasterOptions::packet_side`] may take.
@@ -68,6 +73,7 @@ impl BvhKernel {
         BvhKernel::Subgroup,
         BvhKernel::Quad,
         BvhKernel::Packet,
+        BvhKernel::Wide,
     ];
     pub fn name(self) -> &'static str {
         match self {
@@ -75,6 +81,7 @@ impl BvhKernel {
             BvhKernel::Subgroup => "subgroup",
             BvhKernel::Quad => "quad",
             BvhKernel::Packet => "packet",
+            BvhKernel::Wide => "wide",
         }
     }
     /// Pixels (x, y) one workgroup (8x8 invocations) covers, with blocks of `packet_side`.

@@ -15,6 +15,7 @@
 //! | reordered triangles    | 16 B    | 2        | 16,777,216 triangles               |
 //! | inline vertices        | 16 B    | 6        | 50,331,648 vertices (3 a triangle) |
 //! | id map                 | 4 B     | 1        | 33,554,432 ids                     |
+//! | wide nodes             | 64 B    | 2        | 4,194,304 wide nodes               |
 //!
 //! The vertices are stored inline in leaf order, one array per corner of the reordered
 //! triangles ([`pack_leaf_order`]), each split over two bindings like the triangles: a leaf's
@@ -23,18 +24,25 @@
 //! on a closed mesh, 48 on a triangle soup), so on closed meshes the BVH scene's GPU bytes
 //! grow by most of a half to nearly double (`tuvcast info` gives the figures).
 //!
+//! The 4-wide quantized nodes ([`WideBvh`], for `BvhKernel::Wide`) are uploaded beside the
+//! binary ones, which the stackless continuation walks: about one wide node per three binary
+//! inner nodes, 64 bytes each. A tree that cannot be collapsed ([`WideBvh::new`] gives `None`)
+//! uploads one unused node and `wide_count` 0: the wide kernel then leaves every ray to the
+//! continuation.
+//!
 //! With the default build (leaves of at most 4 triangles) a mesh has about 0.6–0.8 nodes per
 //! triangle, so on lavapipe the BVH path renders scenes up to about 16M triangles; beyond what
 //! fits, [`GpuScene::upload_accel`](super::GpuScene::upload_accel) fails with [`Error::DeviceLimit`] giving the sizes.
 
 use std::mem::size_of;
 
-use crate::accel::{escapes, BuildStats, Bvh, CheckedBvh};
+use crate::accel::wide::wide_node_count;
+use crate::accel::{escapes, BuildStats, Bvh, CheckedBvh, WideBvh};
 use crate::error::{Error, Result};
-use crate::gpu::kit::bind::{entry, BVH_FIRST, INSTANCES, MORE_POSITIONS};
+use crate::gpu::kit::bind::{entry, BVH_FIRST, INSTANCES, MORE_POSITIONS, WIDE_NODES};
 use crate::gpu::kit::buffers::binding_max;
 use crate::gpu::kit::{create, scoped, upload_bytes};
-use crate::layout::{BvhNode, BvhParams, GpuInstance};
+use crate::layout::{BvhNode, BvhParams, GpuInstance, WideNode};
 use crate::methods::Method;
 use crate::scene::Geometry;
 
@@ -44,6 +52,9 @@ use super::pack::{pack_leaf_order, validate, TRIANGLE_BYTES, VERTEX_BYTES};
 pub const NODE_BINDINGS: u64 = 3;
 pub const TRIANGLE_BINDINGS: u64 = 2;
 pub const VERTEX_BINDINGS: u64 = 6;
+pub const WIDE_BINDINGS: u64 = 2;
+/// Bytes of one wide node.
+pub const WIDE_NODE_BYTES: u64 = size_of::<WideNode>() as u64;
 
 /// What the BVH of a [`GpuScene`](super::GpuScene) is, for reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
@@ -53,6 +64,11 @@ pub struct BvhInfo {
     pub build_ms: f64,
     pub leaf_count: usize,
     pub sah_cost: f64,
+    /// Wide nodes uploaded for `BvhKernel::Wide` (0: the tree could not be collapsed, or two
+    /// levels, which have none).
+    pub wide_nodes: usize,
+    /// Host time of the collapse into wide nodes, in ms (on top of `build_ms`).
+    pub wide_ms: f64,
 }
 
 impl BvhInfo {
@@ -63,6 +79,8 @@ impl BvhInfo {
             build_ms: s.build_time.as_secs_f64() * 1e3,
             leaf_count: s.leaf_count,
             sah_cost: s.sah_cost,
+            wide_nodes: 0,
+            wide_ms: 0.0,
         }
     }
 }
@@ -82,13 +100,16 @@ pub(crate) struct BvhBuffers {
     pub escapes: wgpu::Buffer,
     /// Two levels: the instances by slot (binding 15); one level: a dummy no module reads.
     pub instances: wgpu::Buffer,
+    /// The wide nodes' two bindings (20, 21; the second aliases the first where one holds
+    /// them all).
+    pub wide: Vec<wgpu::Buffer>,
     /// What `params` holds (two levels rewrite its scale with the instances).
     pub params_value: BvhParams,
     pub info: BvhInfo,
 }
 
 impl BvhBuffers {
-    /// Bind-group entries 6..=13 and 15..=19 (`bvh_bindings.wgsl`, `tlas_bindings.wgsl`; 14,
+    /// Bind-group entries 6..=13, 15..=19 and the wide nodes' (`bvh_bindings.wgsl`, `tlas_bindings.wgsl`; 14,
     /// the resume state, is the pass's).
     pub fn bind_entries(&self) -> Vec<wgpu::BindGroupEntry<'_>> {
         let bufs = [
@@ -109,18 +130,23 @@ impl BvhBuffers {
             (MORE_POSITIONS.iter().zip(&self.positions_more[1..]))
                 .map(|(&binding, b)| entry(binding, b.as_entire_binding())),
         );
+        v.extend(
+            (WIDE_NODES.iter().zip(&self.wide))
+                .map(|(&binding, b)| entry(binding, b.as_entire_binding())),
+        );
         v
     }
 }
 
 /// GPU bytes of a BVH scene, all in: the inline vertices (three per triangle), reordered
-/// triangles, nodes, their escape indices and the id map (add the method's own,
+/// triangles, nodes, their escape indices, the wide nodes and the id map (add the method's own,
 /// [`Method::extra_bytes_per_triangle`]).
 pub fn bvh_gpu_bytes(bvh: &Bvh) -> u64 {
     bvh.triangle_count() as u64 * (LEAF_VERTEX_BYTES + TRIANGLE_BYTES)
         + std::mem::size_of_val(bvh.nodes()) as u64
         + ESCAPE_BYTES * bvh.nodes().len() as u64
         + 4 * bvh.original_ids().len() as u64
+        + WIDE_NODE_BYTES * wide_node_count(bvh.nodes()) as u64
 }
 
 /// Bytes per triangle of a BVH scene's inline vertices: three `vec4<f32>` ([`pack_leaf_order`]).
@@ -173,6 +199,8 @@ pub(super) struct WalkArrays {
     pub escapes: Vec<u32>,
     pub method_data: Vec<[f32; 4]>,
     pub instances: Vec<GpuInstance>,
+    /// The wide nodes (empty: none, one unused node is bound and `wide_count` is 0).
+    pub wide: Vec<WideNode>,
     pub scene_scale: f32,
     pub tlas_nodes: u32,
     pub info: BvhInfo,
@@ -205,6 +233,11 @@ pub(super) fn upload(
         Vec::new()
     };
     let (corners, triangles) = pack_leaf_order(checked, &mirrored, 0);
+    let started = std::time::Instant::now();
+    let wide = WideBvh::new(checked).map_or_else(Vec::new, |w| w.nodes().to_vec());
+    let mut info = BvhInfo::new(bvh.stats());
+    info.wide_ms = started.elapsed().as_secs_f64() * 1e3;
+    info.wide_nodes = wide.len();
     let arrays = WalkArrays {
         corners,
         triangles,
@@ -213,9 +246,10 @@ pub(super) fn upload(
         escapes: escapes(bvh.nodes()),
         method_data,
         instances: Vec::new(),
+        wide,
         scene_scale: bvh.scene_scale(),
         tlas_nodes: 0,
-        info: BvhInfo::new(bvh.stats()),
+        info,
     };
     upload_arrays(device, queue, &arrays, method)
 }
@@ -242,6 +276,8 @@ pub(super) fn upload_arrays(
     // Each corner's array over a third of the vertex bindings.
     let (vert_split, _) = split("corners", nt, VERTEX_BYTES, VERTEX_BINDINGS / 3, limit)?;
     let (_, _) = split("id map", nt, 4, 1, limit)?;
+    let nw = a.wide.len() as u64;
+    let (wide_split, _) = split("wide nodes", nw, WIDE_NODE_BYTES, WIDE_BINDINGS, limit)?;
     let ni = a.instances.len() as u64;
     let (_, _) = split("instances", ni, INSTANCE_BYTES, 1, limit)?;
     // The top level is rewritten in place (`set_instance_transforms`): it must lie in the
@@ -268,7 +304,8 @@ pub(super) fn upload_arrays(
     let total = nv * VERTEX_BYTES
         + nt * (TRIANGLE_BYTES + 4)
         + nn * (32 + ESCAPE_BYTES)
-        + ni * INSTANCE_BYTES;
+        + ni * INSTANCE_BYTES
+        + nw * WIDE_NODE_BYTES;
     let what = || format!("out of memory allocating {total} bytes of BVH scene buffers");
     scoped(device, wgpu::ErrorFilter::OutOfMemory, what, || {
         let corner = |j: usize| {
@@ -317,6 +354,16 @@ pub(super) fn upload_arrays(
             &a.instances
         };
         let instances = upload("tuvcast instances", bytemuck::cast_slice(inst));
+        let no_wide = [WideNode::default()];
+        let wide_nodes: &[WideNode] = if a.wide.is_empty() { &no_wide } else { &a.wide };
+        let wide = parts(
+            device,
+            queue,
+            "tuvcast bvh wide nodes",
+            bytemuck::cast_slice(wide_nodes),
+            (wide_split * WIDE_NODE_BYTES) as usize,
+            WIDE_BINDINGS as usize,
+        );
         let params = BvhParams {
             scene_scale: a.scene_scale,
             node_count: nn as u32,
@@ -325,7 +372,9 @@ pub(super) fn upload_arrays(
             vert_split: vert_split as u32,
             tlas_nodes: a.tlas_nodes,
             instance_count: ni as u32,
-            _pad: 0,
+            wide_count: nw as u32,
+            wide_split: wide_split as u32,
+            ..BvhParams::default()
         };
         let params_buf = create(
             device,
@@ -347,6 +396,7 @@ pub(super) fn upload_arrays(
                 positions_more,
                 escapes,
                 instances,
+                wide,
                 info: a.info,
             },
         })

@@ -439,11 +439,13 @@ impl GpuScene {
         self.vertex_count
     }
     /// Bytes the scene's data occupies on the GPU (not counting buffer slack), all in: the
-    /// method's per-triangle data, with a BVH its nodes, their escape indices and id map, and in
+    /// method's per-triangle data, with a BVH its nodes, their escape indices, wide nodes and id map, and in
     /// two levels the instances (held triangles and vertices: each mesh once).
     pub fn gpu_bytes(&self) -> u64 {
         let bvh = self.bvh_info().map_or(0, |b| {
-            b.node_count as u64 * (32 + bvh::ESCAPE_BYTES) + self.triangle_count as u64 * 4
+            b.node_count as u64 * (32 + bvh::ESCAPE_BYTES)
+                + self.triangle_count as u64 * 4
+                + b.wide_nodes as u64 * bvh::WIDE_NODE_BYTES
         });
         let instances = self
             .two_level

@@ -75,6 +75,8 @@ fn arrays(two: &TwoLevel, method: Method) -> Result<WalkArrays> {
         instances: two.gpu_instances(&offs.iter().map(|o| o.0).collect::<Vec<_>>()),
         scene_scale: two.top_scale(),
         tlas_nodes: two.top().len() as u32,
+        // No wide kernel over two levels (the caster runs the quad's there).
+        wide: Vec::new(),
         info: BvhInfo::default(),
     };
     for (m, &(node0, tri0)) in two.meshes().iter().zip(&offs) {
@@ -116,6 +118,7 @@ fn arrays(two: &TwoLevel, method: Method) -> Result<WalkArrays> {
         build_ms,
         leaf_count: a.nodes.iter().filter(|n| n.is_leaf()).count(),
         sah_cost: 0.0,
+        ..BvhInfo::default()
     };
     Ok(a)
 }

@@ -1,0 +1,136 @@
+// The wide walk: one ray over the 4-wide quantized BVH (src/accel/wide.rs), mirrored step for
+// step on the CPU by src/accel/wide_walk.rs. Composed after bvh_lane.wgsl (the Lane, its
+// entry test and leaf) and wide_bindings.wgsl (the nodes and their dequantized boxes).
+//
+// A stack of (child, entry distance): at a wide node the four boxes are tested (one 16-word
+// fetch for four boxes, where the binary walk loads 8 words a box), the children the ray can
+// accept a hit in are ordered near first, the nearest is entered and the others pushed far
+// first; a popped child is skipped when its entry distance is beyond the nearest hit.
+//
+// Same answers as the plain triangle list, bit for bit: the leaves are the binary BVH's (same
+// triangles, same `lane_leaf`, same acceptance rule), and each dequantized box contains its
+// binary box, so the monotone widened slab test (src/accel/ray_box.rs) enters it wherever the
+// binary walk would enter any node below it: every triangle that could be accepted is tested.
+//
+// Bounds (the module is created without naga's checks): every wide node is entered at most
+// once (a tree, indices increasing, checked: src/accel/wide_check.rs), so the walk enters at
+// most 4 * wide_count + 1 children and pops at most 3 * wide_count entries: the loop runs at
+// most 8 * wide_count + 2 times. The stack holds at most three pending siblings per wide
+// level above the child being walked, and the deepest leaf is at most BVH_MAX_STACK wide
+// levels down (at most the binary depth, which the host checks): WIDE_STACK entries. A leaf
+// holds at most 64 triangles (checked).
+//
+// The budget (Mesa 22.3 ends every loop of an invocation after 65,535 back-edges in all; see
+// bvh_walk.wgsl for the SIMD group argument, which carries over): the walk counts one step
+// per iteration of its loop (a pop, with the child it enters, or the child entered directly)
+// and one per triangle of a leaf (`lane_leaf`'s loop); the four children are tested by
+// straight-line code, not a loop. It stops, unfinished, at the first iteration that finds
+// `budget` steps taken, so an invocation takes at most budget + 1 + 64 steps, within the
+// binary walk's overshoot (src/gpu/budget.rs `WALK_OVERSHOOT`), and the host's `walk_budget`
+// keeps a group under the limit as it does for the binary kernels. An unfinished ray keeps its
+// nearest hit so far and the binary stackless continuation (bvh_resume.wgsl) finishes it from
+// the root. With no wide nodes (`wide_count` 0: a tree the host could not collapse) every ray
+// is left to the continuation.
+
+// Three pending siblings per wide level.
+const WIDE_STACK: u32 = 3u * BVH_MAX_STACK;
+const WIDE_FAR: f32 = 0x1p+127f;
+
+// Pending children: reference (node index or first triangle), kind byte and entry distance.
+struct WideStack {
+    refs: array<u32, WIDE_STACK>,
+    kinds: array<u32, WIDE_STACK>,
+    ts: array<f32, WIDE_STACK>,
+    sp: u32,
+}
+
+// Slot j of a node as the ray sees it.
+struct WideCand {
+    hit: bool,
+    t: f32,
+    j: u32,
+}
+
+fn wide_cand(l: Lane, n: WideNode, j: u32) -> WideCand {
+    let e = lane_entry(l, wide_box(n, j), wide_kind(n, j) != WIDE_EMPTY);
+    return WideCand(e.hit, select(WIDE_FAR, e.t, e.hit), j);
+}
+
+// Orders a before b: hit children first, nearer first among them.
+fn wide_order(a: ptr<function, WideCand>, b: ptr<function, WideCand>) {
+    let x = *a;
+    let y = *b;
+    if (y.hit && (!x.hit || y.t < x.t)) {
+        *a = y;
+        *b = x;
+    }
+}
+
+fn wide_push(s: ptr<function, WideStack>, n: WideNode, c: WideCand) {
+    if (c.hit) {
+        let i = (*s).sp;
+        (*s).refs[i] = n.child[c.j];
+        (*s).kinds[i] = wide_kind(n, c.j);
+        (*s).ts[i] = c.t;
+        (*s).sp = i + 1u;
+    }
+}
+
+// The walk of lane `l` within `budget` steps (the bound above); whether it finished.
+fn wide_walk(l: ptr<function, Lane>, budget: u32) -> bool {
+    if (bvh.wide_count == 0u) {
+        return false;
+    }
+    var s: WideStack;
+    s.sp = 0u;
+    var cur = 0u;
+    var kind = WIDE_INNER;
+    var have = true;
+    var steps = 0u;
+    let bound = 8u * bvh.wide_count + 2u;
+    for (var it = 0u; it < bound; it = it + 1u) {
+        if (steps >= budget) {
+            return false;
+        }
+        steps = steps + 1u;
+        if (!have) {
+            if (s.sp == 0u) {
+                return true;
+            }
+            s.sp = s.sp - 1u;
+            // `>`: a tie at the nearest distance (a smaller id) must still be seen.
+            if (s.ts[s.sp] > (*l).best.hit.t) {
+                continue;
+            }
+            cur = s.refs[s.sp];
+            kind = s.kinds[s.sp];
+        }
+        have = false;
+        if (kind != WIDE_INNER) {
+            (*l).best = lane_leaf(*l, cur, cur + kind, true);
+            steps = steps + kind;
+            continue;
+        }
+        let n = load_wide(cur);
+        var c0 = wide_cand(*l, n, 0u);
+        var c1 = wide_cand(*l, n, 1u);
+        var c2 = wide_cand(*l, n, 2u);
+        var c3 = wide_cand(*l, n, 3u);
+        // A sorting network of four.
+        wide_order(&c0, &c1);
+        wide_order(&c2, &c3);
+        wide_order(&c0, &c2);
+        wide_order(&c1, &c3);
+        wide_order(&c1, &c2);
+        if (c0.hit) {
+            cur = n.child[c0.j];
+            kind = wide_kind(n, c0.j);
+            have = true;
+        }
+        wide_push(&s, n, c3);
+        wide_push(&s, n, c2);
+        wide_push(&s, n, c1);
+    }
+    // Only a tree with more entries than the bound gets here; the collapse makes none.
+    return true;
+}

@@ -1,7 +1,9 @@
 //! BVH build invariants, and bit-for-bit agreement of BVH traversal with the brute-force loop.
 
 use glam::{DVec3, Vec3};
-use tuvcast::accel::{brute_force, BuildConfig, Bvh, BvhNode, Hit, TraversalStats, MAX_STACK};
+use tuvcast::accel::{
+    brute_force, BuildConfig, Bvh, BvhNode, CheckedBvh, Hit, TraversalStats, WideBvh, MAX_STACK,
+};
 use tuvcast::{look_at, Camera, Geometry, Projection};
 
 // ---------------------------------------------------------------------------------------------
@@ -354,8 +356,9 @@ struct Agreement {
     stats: TraversalStats,
 }
 
-/// Casts every ray both ways and asserts identical answers. A tie is counted where another
-/// triangle than the winner reports exactly the same `t`.
+/// Casts every ray by brute force, through the BVH and through its 4-wide collapse
+/// (`WideBvh`, the CPU form of the wide kernel's walk) and asserts identical answers. A tie is
+/// counted where another triangle than the winner reports exactly the same `t`.
 fn agree(g: &Geometry, bvh: &Bvh, rays: &[(Vec3, Vec3)], t_min: f32, t_max: f32) -> Agreement {
     let mut out = Agreement {
         rays: 0,
@@ -363,12 +366,21 @@ fn agree(g: &Geometry, bvh: &Bvh, rays: &[(Vec3, Vec3)], t_min: f32, t_max: f32)
         ties: 0,
         stats: TraversalStats::default(),
     };
+    let checked = CheckedBvh::new(bvh, g).unwrap();
+    let wide = WideBvh::new(&checked).expect("every test scene collapses");
+    wide.check(&checked).unwrap();
+    let mut wide_stats = TraversalStats::default();
     for &(o, d) in rays {
         let want = brute_force(g, o, d, t_min, t_max, mt);
         let got = bvh.intersect_counted(&g.positions, o, d, t_min, t_max, mt, &mut out.stats);
         assert!(
             same(want, got),
             "ray o={o:?} d={d:?} [{t_min}, {t_max}]: brute force {want:?}, BVH {got:?}"
+        );
+        let w = wide.intersect_counted(bvh, &g.positions, o, d, t_min, t_max, mt, &mut wide_stats);
+        assert!(
+            same(want, w),
+            "ray o={o:?} d={d:?} [{t_min}, {t_max}]: brute force {want:?}, wide {w:?}"
         );
         out.rays += 1;
         if let Some(h) = want {

@@ -26,7 +26,11 @@ pub enum WideError {
     #[error("the wide BVH has no nodes")]
     NoNodes,
     #[error("wide node {node}'s child {child} is outside the {nodes} nodes")]
-    ChildOutOfRange { node: usize, child: u32, nodes: usize },
+    ChildOutOfRange {
+        node: usize,
+        child: u32,
+        nodes: usize,
+    },
     #[error("wide node {node}'s child {child} does not come after it")]
     ChildNotForward { node: usize, child: u32 },
     #[error("wide node {node} is reached twice")]
@@ -171,7 +175,7 @@ impl Walk<'_, '_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::accel::{Bvh, BuildConfig};
+    use crate::accel::{BuildConfig, Bvh};
     use crate::procedural;
 
     fn with_wide(f: impl Fn(&CheckedBvh<'_>, &mut WideBvh)) {
@@ -279,6 +283,40 @@ mod tests {
                 let w = WideBvh::new(&checked).unwrap();
                 assert_eq!(w.check(&checked), Ok(()));
                 assert!(w.depth() <= bvh.depth().max(1));
+            }
+        }
+    }
+
+    /// Scaled by 2^k, the collapse gives the same planes and kinds, origins scaled by 2^k and
+    /// every exponent moved by k: the same boxes, scaled exactly.
+    #[test]
+    fn quantization_is_scale_invariant() {
+        let base = procedural::random_soup(2000, 9, 0.3);
+        let nodes_at = |k: i32| {
+            let s = 2f32.powi(k);
+            let g = crate::scene::Geometry::new(
+                base.positions.iter().map(|p| *p * s).collect(),
+                base.triangles.clone(),
+            );
+            let bvh = Bvh::build(&g, &BuildConfig::default()).unwrap();
+            let checked = CheckedBvh::new(&bvh, &g).unwrap();
+            WideBvh::new(&checked).unwrap().nodes().to_vec()
+        };
+        let n0 = nodes_at(0);
+        for k in [-40, -7, 1, 13, 40] {
+            let nk = nodes_at(k);
+            assert_eq!(nk.len(), n0.len());
+            for (a, b) in n0.iter().zip(&nk) {
+                assert_eq!(
+                    (a.lo, a.hi_x, a.hi_yz, a.kinds, a.child),
+                    (b.lo, b.hi_x, b.hi_yz, b.kinds, b.child)
+                );
+                for axis in 0..3 {
+                    let e = |n: &crate::accel::WideNode| ((n.exps >> (8 * axis)) & 0xFF) as i32;
+                    assert_eq!(e(b), e(a) + k, "k = {k}");
+                    let o = |n: &crate::accel::WideNode| f32::from_bits(n.origin[axis]);
+                    assert_eq!(o(b), o(a) * 2f32.powi(k));
+                }
             }
         }
     }

@@ -74,7 +74,9 @@ impl WideBvh {
                     let n = &self.nodes()[i as usize];
                     let mut hits: Vec<(WideChild, f32)> = Vec::with_capacity(WIDE);
                     for j in 0..WIDE {
-                        let Some(child) = wide_child(n, j) else { continue };
+                        let Some(child) = wide_child(n, j) else {
+                            continue;
+                        };
                         stats.boxes_tested += 1;
                         let (lo, hi) = wide_box(n, j);
                         let (tn, tf) = ray.interval(lo, hi);

@@ -93,9 +93,9 @@ mod sources;
 pub use crate::methods::Method;
 pub use compose::{
     all_modules, bvh_module, bvh_packet_module, bvh_quad_module, bvh_resume_module,
-    bvh_subgroup_module, bvh_wide_module, cast_module, compose, compose_traced, count_module, modules_of,
-    rays_bvh_module, rays_module, rays_tlas_module, resolve_module, resume_arm_module, tlas_module,
-    tlas_packet_module, tlas_quad_module, tlas_resume_module, Traversal,
+    bvh_subgroup_module, bvh_wide_module, cast_module, compose, compose_traced, count_module,
+    modules_of, rays_bvh_module, rays_module, rays_tlas_module, resolve_module, resume_arm_module,
+    tlas_module, tlas_packet_module, tlas_quad_module, tlas_resume_module, Traversal,
 };
 pub use intersector::Intersector;
 pub use sources::*;

@@ -136,3 +136,29 @@ fn wgsl_constants_match_rust() {
     assert_eq!(f("BVH_PAD_REL"), ray_box::PAD_REL.to_bits());
     assert_eq!(f("BVH_GAMMA3_2"), ray_box::GAMMA3_2.to_bits());
 }
+
+/// The wide walk's constants (shaders/wide_bindings.wgsl, wide_walk.wgsl) are the host's: the
+/// kind codes the collapse writes and the stack its bound is proven for.
+#[test]
+fn wide_constants_match_rust() {
+    use tuvcast::accel::{wide, WIDE_STACK};
+    let src = tuvcast::shaders::bvh_wide_module(tuvcast::Method::Mt);
+    let m = naga::front::wgsl::parse_str(&src).unwrap();
+    let lit = |name: &str| {
+        let (_, c) = (m.constants.iter())
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("{name} missing"));
+        m.global_expressions[c.init].clone()
+    };
+    assert!(
+        matches!(lit("WIDE_INNER"), Expression::Literal(Literal::U32(v)) if v == wide::WIDE_INNER)
+    );
+    assert!(
+        matches!(lit("WIDE_EMPTY"), Expression::Literal(Literal::U32(v)) if v == wide::WIDE_EMPTY)
+    );
+    assert!(
+        matches!(lit("WIDE_STACK"), Expression::Literal(Literal::U32(v)) if v as usize == WIDE_STACK),
+        "{:?}",
+        lit("WIDE_STACK")
+    );
+}

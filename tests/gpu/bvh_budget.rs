@@ -281,7 +281,11 @@ fn wide_first_pass_finishes_without_the_continuation() {
     use tuvcast::gpu::plan::Kernel;
     use tuvcast::{RayCaster, Targets};
     let geom = procedural::uv_sphere_about(3_000);
-    let r = renderer(Accel::Bvh, BvhKernel::Wide, tuvcast::gpu::plan::DEFAULT_BVH_BUDGET);
+    let r = renderer(
+        Accel::Bvh,
+        BvhKernel::Wide,
+        tuvcast::gpu::plan::DEFAULT_BVH_BUDGET,
+    );
     let (d, q) = (r.device(), r.queue());
     let scene = r.upload(&geom).unwrap();
     assert_eq!(scene.accel(), Accel::Bvh);
@@ -303,5 +307,8 @@ fn wide_first_pass_finishes_without_the_continuation() {
     caster.encode_range(&mut enc, 0..arm + 1, None).unwrap();
     caster.copy_pending(&mut enc);
     q.submit([enc.finish()]);
-    assert!(!caster.read_pending(d).unwrap(), "the wide first pass left rays unfinished");
+    assert!(
+        !caster.read_pending(d).unwrap(),
+        "the wide first pass left rays unfinished"
+    );
 }

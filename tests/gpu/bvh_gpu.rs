@@ -65,7 +65,11 @@ fn check(label: &str, geom: &Geometry, camera: &Camera, opts: &RenderOptions) ->
                 (BvhKernel::Wide, 4),
             ]
         } else {
-            &[(BvhKernel::Quad, 4), (BvhKernel::Packet, 4), (BvhKernel::Wide, 4)]
+            &[
+                (BvhKernel::Quad, 4),
+                (BvhKernel::Packet, 4),
+                (BvhKernel::Wide, 4),
+            ]
         };
         for &(kernel, side) in kernels {
             let mut bvh = Renderer::new(

@@ -1,6 +1,22 @@
-// The wide walk: one ray over the 4-wide quantized BVH (src/accel/wide.rs), mirrored step for
-// step on the CPU by src/accel/wide_walk.rs. Composed after bvh_lane.wgsl (the Lane, its
-// entry test and leaf) and wide_bindings.wgsl (the nodes and their dequantized boxes).
+// The wide walk over the 4-wide quantized BVH (src/accel/wide.rs), mirrored step for step on
+// the CPU by src/accel/wide_walk.rs (for one ray). Composed after bvh_lane.wgsl (the Lane,
+// its entry test and leaf) and wide_bindings.wgsl (the nodes and their dequantized boxes); the
+// kernel brings the packet of rays the walk serves (wide_lane.wgsl: one ray;
+// cast_bvh_wide_quad.wgsl: a 2x2 quad):
+//
+//   struct WidePacket                 (or an alias) the rays and their nearest hits
+//   fn wide_sees(p: ptr<function, WidePacket>, b: BvhNode, live: bool) -> NodeEntry
+//       the packet's view of a child's box: whether any of its rays can accept a hit in it,
+//       and the smallest entry distance among those (`live`: false for an unused slot);
+//   fn wide_keeps(p: ptr<function, WidePacket>, t: f32) -> bool
+//       whether a child pushed with entry distance t may still hold a hit for one of the rays
+//       (t at most the largest of their nearest distances: a ray that did not overlap the
+//       box at push time cannot later, its nearest hit only comes closer);
+//   fn wide_leaf(p: ptr<function, WidePacket>, first: u32, end: u32)
+//       tests reordered triangles first..end against the packet's rays;
+//   const WIDE_POP_STEPS, WIDE_NODE_STEPS, WIDE_LEAF_STEPS: u32
+//       the loop iterations (back-edges) the packet's own loops take in a `wide_keeps`, in
+//       the four `wide_sees` of a node, and per triangle of `wide_leaf` (the budget below).
 //
 // A stack of (child, entry distance): at a wide node the four boxes are tested (one 16-word
 // fetch for four boxes, where the binary walk loads 8 words a box), the children the ray can
@@ -8,9 +24,10 @@
 // first; a popped child is skipped when its entry distance is beyond the nearest hit.
 //
 // Same answers as the plain triangle list, bit for bit: the leaves are the binary BVH's (same
-// triangles, same `lane_leaf`, same acceptance rule), and each dequantized box contains its
+// triangles, same `intersect`, same acceptance rule), and each dequantized box contains its
 // binary box, so the monotone widened slab test (src/accel/ray_box.rs) enters it wherever the
 // binary walk would enter any node below it: every triangle that could be accepted is tested.
+// A packet's rays visit a superset of the children each one's own walk would.
 //
 // Bounds (the module is created without naga's checks): every wide node is entered at most
 // once (a tree, indices increasing, checked: src/accel/wide_check.rs), so the walk enters at
@@ -22,12 +39,15 @@
 //
 // The budget (Mesa 22.3 ends every loop of an invocation after 65,535 back-edges in all; see
 // bvh_walk.wgsl for the SIMD group argument, which carries over): the walk counts one step
-// per iteration of its loop (a pop, with the child it enters, or the child entered directly)
-// and one per triangle of a leaf (`lane_leaf`'s loop); the four children are tested by
-// straight-line code, not a loop. It stops, unfinished, at the first iteration that finds
-// `budget` steps taken, so an invocation takes at most budget + 1 + 64 steps, within the
-// binary walk's overshoot (src/gpu/budget.rs `WALK_OVERSHOOT`), and the host's `walk_budget`
-// keeps a group under the limit as it does for the binary kernels. An unfinished ray keeps its
+// per iteration of its loop (a pop, with the child it enters, or the child entered directly),
+// plus the packet's own loop iterations: WIDE_POP_STEPS for a pop, WIDE_NODE_STEPS for a
+// node's four box tests (themselves straight-line code, not a loop) and WIDE_LEAF_STEPS per
+// triangle of a leaf (at most WIDE_MAX_LEAF). One iteration so takes at most WIDE_ITER_STEPS.
+// The walk stops, unfinished, at the first iteration that finds `budget - WIDE_SLACK` steps
+// taken, so an invocation takes at most budget + WALK_OVERSHOOT_STEPS steps, the binary
+// walk's overshoot (src/gpu/budget.rs `WALK_OVERSHOOT`; tests/cpu/bvh_wgsl.rs checks the
+// constants), and the host's `walk_budget` keeps a group under the limit as it does for the
+// binary kernels. An unfinished ray keeps its
 // nearest hit so far and the binary stackless continuation (bvh_resume.wgsl) finishes it from
 // the root. With no wide nodes (`wide_count` 0: a tree the host could not collapse) every ray
 // is left to the continuation.
@@ -35,6 +55,14 @@
 // Three pending siblings per wide level.
 const WIDE_STACK: u32 = 3u * BVH_MAX_STACK;
 const WIDE_FAR: f32 = 0x1p+127f;
+// The largest leaf (src/accel/config.rs MAX_LEAF_LIMIT) and the steps a binary walk may take
+// past its budget (src/gpu/budget.rs WALK_OVERSHOOT).
+const WIDE_MAX_LEAF: u32 = 64u;
+const WALK_OVERSHOOT_STEPS: u32 = 97u;
+// The most steps one iteration of the walk takes, and how far before its budget the walk
+// stops so that it overshoots no more than the binary walk.
+const WIDE_ITER_STEPS: u32 = 1u + WIDE_POP_STEPS + max(WIDE_NODE_STEPS, WIDE_MAX_LEAF * WIDE_LEAF_STEPS);
+const WIDE_SLACK: u32 = max(WIDE_ITER_STEPS, WALK_OVERSHOOT_STEPS) - WALK_OVERSHOOT_STEPS;
 
 // Pending children: reference (node index or first triangle), kind byte and entry distance.
 struct WideStack {
@@ -51,8 +79,8 @@ struct WideCand {
     j: u32,
 }
 
-fn wide_cand(l: Lane, n: WideNode, j: u32) -> WideCand {
-    let e = lane_entry(l, wide_box(n, j), wide_kind(n, j) != WIDE_EMPTY);
+fn wide_cand(p: ptr<function, WidePacket>, n: WideNode, j: u32) -> WideCand {
+    let e = wide_sees(p, wide_box(n, j), wide_kind(n, j) != WIDE_EMPTY);
     return WideCand(e.hit, select(WIDE_FAR, e.t, e.hit), j);
 }
 
@@ -76,8 +104,8 @@ fn wide_push(s: ptr<function, WideStack>, n: WideNode, c: WideCand) {
     }
 }
 
-// The walk of lane `l` within `budget` steps (the bound above); whether it finished.
-fn wide_walk(l: ptr<function, Lane>, budget: u32) -> bool {
+// The walk of packet `p` within `budget` steps (the bound above); whether it finished.
+fn wide_walk(p: ptr<function, WidePacket>, budget: u32) -> bool {
     if (bvh.wide_count == 0u) {
         return false;
     }
@@ -89,7 +117,7 @@ fn wide_walk(l: ptr<function, Lane>, budget: u32) -> bool {
     var steps = 0u;
     let bound = 8u * bvh.wide_count + 2u;
     for (var it = 0u; it < bound; it = it + 1u) {
-        if (steps >= budget) {
+        if (steps + WIDE_SLACK >= budget) {
             return false;
         }
         steps = steps + 1u;
@@ -98,8 +126,8 @@ fn wide_walk(l: ptr<function, Lane>, budget: u32) -> bool {
                 return true;
             }
             s.sp = s.sp - 1u;
-            // `>`: a tie at the nearest distance (a smaller id) must still be seen.
-            if (s.ts[s.sp] > (*l).best.hit.t) {
+            steps = steps + WIDE_POP_STEPS;
+            if (!wide_keeps(p, s.ts[s.sp])) {
                 continue;
             }
             cur = s.refs[s.sp];
@@ -107,15 +135,16 @@ fn wide_walk(l: ptr<function, Lane>, budget: u32) -> bool {
         }
         have = false;
         if (kind != WIDE_INNER) {
-            (*l).best = lane_leaf(*l, cur, cur + kind, true);
-            steps = steps + kind;
+            wide_leaf(p, cur, cur + kind);
+            steps = steps + kind * WIDE_LEAF_STEPS;
             continue;
         }
         let n = load_wide(cur);
-        var c0 = wide_cand(*l, n, 0u);
-        var c1 = wide_cand(*l, n, 1u);
-        var c2 = wide_cand(*l, n, 2u);
-        var c3 = wide_cand(*l, n, 3u);
+        steps = steps + WIDE_NODE_STEPS;
+        var c0 = wide_cand(p, n, 0u);
+        var c1 = wide_cand(p, n, 1u);
+        var c2 = wide_cand(p, n, 2u);
+        var c3 = wide_cand(p, n, 3u);
         // A sorting network of four.
         wide_order(&c0, &c1);
         wide_order(&c2, &c3);

@@ -175,7 +175,14 @@ pub fn bvh_packet_module(method: impl Into<Intersector>) -> String {
 /// quantized wide nodes (`wide_walk.wgsl`, bindings 20 and 21), with the BVH's shared pieces
 /// (the leaves, the lane, the resume state) and none of the binary walk.
 pub fn bvh_wide_module(method: impl Into<Intersector>) -> String {
-    let parts = [WIDE_BINDINGS, WIDE_WALK, CAST_BVH_WIDE];
+    let parts = [WIDE_BINDINGS, WIDE_WALK, WIDE_LANE, CAST_BVH_WIDE];
+    compose_parts(method, &[&BVH_COMMON[..], &parts].concat())
+}
+
+/// [`bvh_wide_module`] with a 2x2 quad of rays per invocation sharing the wide walk (entry
+/// point `cast_bvh_wide_quad`, its own packet for `wide_walk.wgsl`).
+pub fn bvh_wide_quad_module(method: impl Into<Intersector>) -> String {
+    let parts = [WIDE_BINDINGS, WIDE_WALK, CAST_BVH_WIDE_QUAD];
     compose_parts(method, &[&BVH_COMMON[..], &parts].concat())
 }
 
@@ -213,7 +220,7 @@ type ModuleFn = fn(Intersector) -> String;
 /// Every per-method module of `method` with a label (`entry+name`), for validation tests.
 pub fn modules_of(method: impl Into<Intersector>) -> Vec<(String, String)> {
     let x = method.into();
-    let per_method: [(&str, ModuleFn); 15] = [
+    let per_method: [(&str, ModuleFn); 16] = [
         ("cast_brute", cast_module),
         ("cast_count", count_module),
         ("cast_bvh", bvh_module),
@@ -222,6 +229,7 @@ pub fn modules_of(method: impl Into<Intersector>) -> Vec<(String, String)> {
         ("cast_bvh_quad", bvh_quad_module),
         ("cast_bvh_packet", bvh_packet_module),
         ("cast_bvh_wide", bvh_wide_module),
+        ("cast_bvh_wide_quad", bvh_wide_quad_module),
         ("cast_rays", rays_module),
         ("cast_rays_bvh", rays_bvh_module),
         ("cast_tlas", tlas_module),

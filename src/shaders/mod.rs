@@ -59,8 +59,10 @@
 //! `cast_bvh_quad.wgsl` (a 2x2 quad) and `cast_bvh_packet.wgsl` (a block of up to 4x4, with
 //! first-active-ray and frustum culling) bring their own packets to the same walk
 //! (`bvh_walk_local.wgsl` holds the child choice of the packets held by one invocation); the
-//! 4-wide kernel `cast_bvh_wide.wgsl` walks the quantized wide nodes instead
-//! (`wide_walk.wgsl`: one ray, four boxes per fetch), with the same leaves and continuation. Every
+//! 4-wide kernels `cast_bvh_wide.wgsl` (one ray, `wide_lane.wgsl`) and
+//! `cast_bvh_wide_quad.wgsl` (a 2x2 quad) walk the quantized wide nodes instead
+//! (`wide_walk.wgsl`, generic over its own packet: four boxes per fetch), with the same leaves
+//! and continuation. Every
 //! traversal gives bit-identical answers: same `intersect`, same acceptance rule, and a
 //! conservative box test.
 //!
@@ -93,9 +95,10 @@ mod sources;
 pub use crate::methods::Method;
 pub use compose::{
     all_modules, bvh_module, bvh_packet_module, bvh_quad_module, bvh_resume_module,
-    bvh_subgroup_module, bvh_wide_module, cast_module, compose, compose_traced, count_module,
-    modules_of, rays_bvh_module, rays_module, rays_tlas_module, resolve_module, resume_arm_module,
-    tlas_module, tlas_packet_module, tlas_quad_module, tlas_resume_module, Traversal,
+    bvh_subgroup_module, bvh_wide_module, bvh_wide_quad_module, cast_module, compose,
+    compose_traced, count_module, modules_of, rays_bvh_module, rays_module, rays_tlas_module,
+    resolve_module, resume_arm_module, tlas_module, tlas_packet_module, tlas_quad_module,
+    tlas_resume_module, Traversal,
 };
 pub use intersector::Intersector;
 pub use sources::*;

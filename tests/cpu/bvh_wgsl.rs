@@ -156,6 +156,14 @@ fn wide_constants_match_rust() {
     assert!(
         matches!(lit("WIDE_EMPTY"), Expression::Literal(Literal::U32(v)) if v == wide::WIDE_EMPTY)
     );
+    let limit = tuvcast::accel::config::MAX_LEAF_LIMIT;
+    assert!(
+        matches!(lit("WIDE_MAX_LEAF"), Expression::Literal(Literal::U32(v)) if v as usize == limit)
+    );
+    let over = tuvcast::gpu::budget::WALK_OVERSHOOT;
+    assert!(
+        matches!(lit("WALK_OVERSHOOT_STEPS"), Expression::Literal(Literal::U32(v)) if v == over)
+    );
     assert!(
         matches!(lit("WIDE_STACK"), Expression::Literal(Literal::U32(v)) if v as usize == WIDE_STACK),
         "{:?}",

@@ -11,14 +11,14 @@ fn parse(label: &str, src: &str) -> naga::Module {
 #[test]
 fn every_shader_module_validates() {
     let mut modules = tuvcast::shaders::all_modules();
-    // Fifteen per-method modules for each method (five of them two-level), then resolve,
+    // Sixteen per-method modules for each method (five of them two-level), then resolve,
     // resume_arm and ray_query.
-    assert_eq!(modules.len(), 15 * tuvcast::Method::ALL.len() + 3);
-    // The lab's candidates for the default (shaders/lab/), fifteen modules each.
+    assert_eq!(modules.len(), 16 * tuvcast::Method::ALL.len() + 3);
+    // The lab's candidates for the default (shaders/lab/), sixteen modules each.
     let candidates = tuvcast::lab::candidates::all_modules();
     assert_eq!(
         candidates.len(),
-        15 * tuvcast::lab::candidates::Candidate::ALL.len()
+        16 * tuvcast::lab::candidates::Candidate::ALL.len()
     );
     modules.extend(candidates);
     let mut labels: Vec<&str> = modules.iter().map(|(l, _)| l.as_str()).collect();

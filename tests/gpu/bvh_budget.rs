@@ -270,45 +270,48 @@ fn packet_sides_other_than_1_2_4_are_refused() {
     }
 }
 
-/// The wide kernel's first pass (`cast_bvh_wide`, Accel::Bvh) walks the 4-wide nodes itself:
-/// with the default budget it finishes every ray of a 3,000-triangle sphere, so the arm
-/// dispatch after the first-pass dispatches arms no continuation (a wide array the kernel could
-/// not use would leave every ray to the continuation, with the same answers, and arm it). The
-/// scene carries its wide nodes.
+/// The wide kernels' first pass (`cast_bvh_wide`, `cast_bvh_wide_quad`, Accel::Bvh) walks the
+/// 4-wide nodes itself: with the default budget it finishes every ray of a 3,000-triangle
+/// sphere, so the arm dispatch after the first-pass dispatches arms no continuation (a wide
+/// array the kernel could not use would leave every ray to the continuation, with the same
+/// answers, and arm it). The scene carries its wide nodes.
 #[test]
-fn wide_first_pass_finishes_without_the_continuation() {
+fn wide_kernels_first_pass_finishes_without_the_continuation() {
     use tuvcast::gpu::pass::create_targets;
     use tuvcast::gpu::plan::Kernel;
     use tuvcast::{RayCaster, Targets};
     let geom = procedural::uv_sphere_about(3_000);
-    let r = renderer(
-        Accel::Bvh,
-        BvhKernel::Wide,
-        tuvcast::gpu::plan::DEFAULT_BVH_BUDGET,
-    );
+    let budget = tuvcast::gpu::plan::DEFAULT_BVH_BUDGET;
+    let r = renderer(Accel::Bvh, BvhKernel::Wide, budget);
     let (d, q) = (r.device(), r.queue());
     let scene = r.upload(&geom).unwrap();
     assert_eq!(scene.accel(), Accel::Bvh);
     let wide = scene.bvh_info().unwrap().wide_nodes;
     assert!(wide > 100, "{wide} wide nodes");
-    let opts = RayCasterOptions::default().with_bvh_kernel(BvhKernel::Wide);
-    let mut caster = RayCaster::new(d, opts).unwrap();
-    let cam = cam_sphere();
-    let t = create_targets(d, W, H, wgpu::TextureUsages::empty());
-    let targets = Targets::new(&t[0], &t[1], &t[2]);
-    let plan = caster
-        .prepare(d, q, &scene, &cam, &targets, &RenderOptions::default())
-        .unwrap();
-    let arm = (plan.dispatches().iter())
-        .position(|x| x.kernel != Kernel::Bvh)
-        .unwrap();
-    assert!(arm > 0 && plan.dispatches()[arm].kernel == Kernel::Arm);
-    let mut enc = d.create_command_encoder(&Default::default());
-    caster.encode_range(&mut enc, 0..arm + 1, None).unwrap();
-    caster.copy_pending(&mut enc);
-    q.submit([enc.finish()]);
-    assert!(
-        !caster.read_pending(d).unwrap(),
-        "the wide first pass left rays unfinished"
-    );
+    for kernel in [BvhKernel::Wide, BvhKernel::WideQuad] {
+        let opts = RayCasterOptions::default().with_bvh_kernel(kernel);
+        let mut caster = RayCaster::new(d, opts).unwrap();
+        let t = create_targets(d, W, H, wgpu::TextureUsages::empty());
+        let targets = Targets::new(&t[0], &t[1], &t[2]);
+        let plan = caster
+            .prepare(
+                d,
+                q,
+                &scene,
+                &cam_sphere(),
+                &targets,
+                &RenderOptions::default(),
+            )
+            .unwrap();
+        let arm = (plan.dispatches().iter())
+            .position(|x| x.kernel != Kernel::Bvh)
+            .unwrap();
+        assert!(arm > 0 && plan.dispatches()[arm].kernel == Kernel::Arm);
+        let mut enc = d.create_command_encoder(&Default::default());
+        caster.encode_range(&mut enc, 0..arm + 1, None).unwrap();
+        caster.copy_pending(&mut enc);
+        q.submit([enc.finish()]);
+        let pending = caster.read_pending(d).unwrap();
+        assert!(!pending, "{kernel:?}: the first pass left rays unfinished");
+    }
 }

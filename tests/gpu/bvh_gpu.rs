@@ -53,7 +53,7 @@ fn check(label: &str, geom: &Geometry, camera: &Camera, opts: &RenderOptions) ->
         assert_eq!(sp.accel(), Accel::None);
         let a = plain.render(&sp, camera, opts).unwrap();
         // Every kernel (the packet at each block side) on two methods (one with per-triangle
-        // data), the quad, the 4x4 packet and the wide kernel on all methods, to bound the run time.
+        // data), the quad, the 4x4 packet and the wide kernels on all methods, to bound the run time.
         let kernels: &[(BvhKernel, u32)] = if matches!(m, Method::Mt97 | Method::BaldwinWeber) {
             &[
                 (BvhKernel::Plain, 4),
@@ -63,12 +63,14 @@ fn check(label: &str, geom: &Geometry, camera: &Camera, opts: &RenderOptions) ->
                 (BvhKernel::Packet, 2),
                 (BvhKernel::Packet, 1),
                 (BvhKernel::Wide, 4),
+                (BvhKernel::WideQuad, 4),
             ]
         } else {
             &[
                 (BvhKernel::Quad, 4),
                 (BvhKernel::Packet, 4),
                 (BvhKernel::Wide, 4),
+                (BvhKernel::WideQuad, 4),
             ]
         };
         for &(kernel, side) in kernels {

@@ -166,32 +166,31 @@ fn packet_kernel_matches_the_list_from_2_pow_minus_40_to_2_pow_40() {
     }
 }
 
-/// The 4-wide kernel's quantized boxes at every scale: through `BvhKernel::Wide` the
-/// icosphere scaled by 2^k gives the k = 0 frame with t scaled by 2^k, bit for bit, and at
-/// k = 0 the plain list's frame. A grid step with a fixed magnitude (instead of a power of two
-/// taken from each node's extent) would round the boxes differently at some scale, and an
-/// inward-rounded plane would drop a hit.
+/// The 4-wide kernels' quantized boxes at every scale: through `BvhKernel::Wide` and
+/// `BvhKernel::WideQuad` the icosphere scaled by 2^k gives the k = 0 frame with t scaled by
+/// 2^k, bit for bit, and at k = 0 the plain list's frame. A grid step with a fixed magnitude
+/// (instead of a power of two taken from each node's extent) would round the boxes differently
+/// at some scale, and an inward-rounded plane would drop a hit.
 #[test]
-fn wide_kernel_is_scale_invariant_from_2_pow_minus_40_to_2_pow_40() {
+fn wide_kernels_are_scale_invariant_from_2_pow_minus_40_to_2_pow_40() {
     let m = Method::default();
     let base = procedural::icosphere(3);
-    let mut wide = Renderer::new(
-        RayCasterOptions::default()
-            .with_method(m)
-            .with_bvh_kernel(BvhKernel::Wide),
-    )
-    .unwrap()
-    .with_upload_options(UploadOptions::with_accel(Accel::Bvh));
-    let f0 = render(&mut wide, &base, 0, Accel::Bvh);
     let mut list = renderer(m, Accel::None);
-    assert_scaled(
-        "wide vs list",
-        &render(&mut list, &base, 0, Accel::None),
-        &f0,
-        0,
-    );
-    assert!(f0.hit_count() > W as usize * H as usize / 8);
-    for k in exponents() {
-        assert_scaled("wide", &f0, &render(&mut wide, &base, k, Accel::Bvh), k);
+    let listed = render(&mut list, &base, 0, Accel::None);
+    for kernel in [BvhKernel::Wide, BvhKernel::WideQuad] {
+        let mut wide = Renderer::new(
+            RayCasterOptions::default()
+                .with_method(m)
+                .with_bvh_kernel(kernel),
+        )
+        .unwrap()
+        .with_upload_options(UploadOptions::with_accel(Accel::Bvh));
+        let label = format!("{kernel:?}");
+        let f0 = render(&mut wide, &base, 0, Accel::Bvh);
+        assert_scaled(&format!("{label} vs list"), &listed, &f0, 0);
+        assert!(f0.hit_count() > W as usize * H as usize / 8);
+        for k in exponents() {
+            assert_scaled(&label, &f0, &render(&mut wide, &base, k, Accel::Bvh), k);
+        }
     }
 }

@@ -44,7 +44,7 @@ pub struct AccelArgs {
     /// SAH bins per axis.
     #[arg(long, default_value_t = 16)]
     pub bins: usize,
-    /// BVH kernels to time, side by side (plain, subgroup, quad, packet, wide); answers must agree bit
+    /// BVH kernels to time, side by side (plain, subgroup, quad, packet, wide, wide-quad); answers must agree bit
     /// for bit.
     #[arg(long, value_delimiter = ',', default_value = "quad", value_parser = parse_kernel)]
     pub kernels: Vec<BvhKernel>,
@@ -64,8 +64,9 @@ pub struct AccelArgs {
 }
 
 fn parse_kernel(s: &str) -> Result<BvhKernel, String> {
-    BvhKernel::from_name(s)
-        .ok_or_else(|| format!("unknown BVH kernel {s:?}: plain, subgroup, quad, packet or wide"))
+    BvhKernel::from_name(s).ok_or_else(|| {
+        format!("unknown BVH kernel {s:?}: plain, subgroup, quad, packet, wide or wide-quad")
+    })
 }
 
 /// Median times of a scene's renders (render + readback), in ms.

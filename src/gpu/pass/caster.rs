@@ -482,6 +482,11 @@ fn bvh_pipeline(
             shaders::bvh_wide_module(m),
             "cast_bvh_wide",
         ),
+        BvhKernel::WideQuad => (
+            "tuvcast cast bvh wide quad",
+            shaders::bvh_wide_quad_module(m),
+            "cast_bvh_wide_quad",
+        ),
     };
     let entries = pass_layout_entries(PARAMS_BYTES, Output::Hits, true);
     let c = packet_constants(opts);
@@ -505,7 +510,7 @@ fn packet_constants(opts: &RayCasterOptions) -> Vec<(&'static str, f64)> {
 fn two_level_kernel(k: BvhKernel, two_level: bool) -> BvhKernel {
     match k {
         BvhKernel::Subgroup if two_level => BvhKernel::Plain,
-        BvhKernel::Wide if two_level => BvhKernel::Quad,
+        BvhKernel::Wide | BvhKernel::WideQuad if two_level => BvhKernel::Quad,
         k => k,
     }
 }

@@ -20,8 +20,8 @@ pub struct RayCasterOptions {
     /// Which BVH traversal kernel casts primary rays (same answers, bit for bit). The pass
     /// casts with whatever the scene holds: a BVH scene ([`crate::GpuScene::upload_accel`])
     /// through this kernel, a plain one through the brute-force chunks, a two-level one through
-    /// this kernel's two-level form (`Subgroup` has none: the one-ray kernel then; `Wide` has
-    /// none: the quad's then).
+    /// this kernel's two-level form (`Subgroup` has none: the one-ray kernel then; `Wide` and
+    /// `WideQuad` have none: the quad's then).
     pub bvh_kernel: BvhKernel,
     /// Loop iterations one BVH invocation may take per dispatch, in
     /// [`MIN_BVH_BUDGET`](crate::gpu::plan::MIN_BVH_BUDGET)..=[`MAX_BVH_BUDGET`](crate::gpu::plan::MAX_BVH_BUDGET)
@@ -62,6 +62,10 @@ pub enum BvhKernel {
     /// per 64-byte fetch, half the depth: src/accel/wide.rs). Two-level scenes have no wide
     /// nodes: they run the quad's two-level kernel.
     Wide,
+    /// A 2x2 pixel quad per invocation sharing one walk over the 4-wide quantized nodes
+    /// (`cast_bvh_wide_quad`): `Wide`'s layout with `Quad`'s sharing. Two-level scenes run
+    /// the quad's two-level kernel.
+    WideQuad,
 }
 
 /// The block sides [`RayCasterOptions::packet_side`] may take.
@@ -74,6 +78,7 @@ impl BvhKernel {
         BvhKernel::Quad,
         BvhKernel::Packet,
         BvhKernel::Wide,
+        BvhKernel::WideQuad,
     ];
     pub fn name(self) -> &'static str {
         match self {
@@ -82,12 +87,13 @@ impl BvhKernel {
             BvhKernel::Quad => "quad",
             BvhKernel::Packet => "packet",
             BvhKernel::Wide => "wide",
+            BvhKernel::WideQuad => "wide-quad",
         }
     }
     /// Pixels (x, y) one workgroup (8x8 invocations) covers, with blocks of `packet_side`.
     pub fn group_pixels(self, packet_side: u32) -> [u32; 2] {
         match self {
-            BvhKernel::Quad => [16, 16],
+            BvhKernel::Quad | BvhKernel::WideQuad => [16, 16],
             BvhKernel::Packet => [8 * packet_side, 8 * packet_side],
             _ => [8, 8],
         }

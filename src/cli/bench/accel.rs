@@ -46,7 +46,7 @@ pub struct AccelArgs {
     pub bins: usize,
     /// BVH kernels to time, side by side (plain, subgroup, quad, packet, wide, wide-quad); answers must agree bit
     /// for bit.
-    #[arg(long, value_delimiter = ',', default_value = "quad", value_parser = parse_kernel)]
+    #[arg(long, value_delimiter = ',', default_value = "wide-quad", value_parser = parse_kernel)]
     pub kernels: Vec<BvhKernel>,
     /// Block side of the `packet` kernel (1, 2 or 4).
     #[arg(long, default_value_t = RayCasterOptions::default().packet_side)]

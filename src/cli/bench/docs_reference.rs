@@ -5,7 +5,7 @@
 
 use anyhow::{Context, Result};
 use serde_json::Value;
-use tuvcast::gpu::scene::{NODE_BINDINGS, TRIANGLE_BINDINGS, VERTEX_BINDINGS};
+use tuvcast::gpu::scene::{NODE_BINDINGS, TRIANGLE_BINDINGS, VERTEX_BINDINGS, WIDE_BINDINGS};
 use tuvcast::gpu::scene::{TRIANGLE_BYTES, VERTEX_BYTES};
 use tuvcast::shaders::binding_map::CAST;
 use tuvcast::Method;
@@ -87,7 +87,8 @@ pub fn bvh_bindings(_: &str, _: &[Value]) -> Result<String> {
     };
     let node = std::mem::size_of::<tuvcast::accel::BvhNode>() as u64;
     let data = 16 * 3u64;
-    let arrays: [(&str, u64, u64, &[&str], &str); 5] = [
+    let wide = std::mem::size_of::<tuvcast::accel::WideNode>() as u64;
+    let arrays: [(&str, u64, u64, &[&str], &str); 6] = [
         (
             "nodes",
             node,
@@ -115,6 +116,13 @@ pub fn bvh_bindings(_: &str, _: &[Value]) -> Result<String> {
                 "positions5",
             ],
             "vertices",
+        ),
+        (
+            "4-wide quantized nodes (`wide` kernels)",
+            wide,
+            WIDE_BINDINGS,
+            &["wide_nodes", "wide_nodes1"],
+            "wide nodes",
         ),
         ("id map", 4, 1, &["tri_ids"], "triangles"),
         (

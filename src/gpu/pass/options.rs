@@ -43,8 +43,9 @@ pub struct RayCasterOptions {
 }
 
 /// The BVH traversal kernels. All give bit-identical answers; they differ in speed. On Mesa 25
-/// lavapipe the 2x2 quad is the fastest (1.3–1.7x the plain kernel per CPU second), and the
-/// subgroup-shared traversal measured no faster than the plain one (docs/accel.md).
+/// and Mesa 26 lavapipe the 2x2 quad over the 4-wide quantized nodes (`WideQuad`, the default)
+/// measured the fastest on spheres and soups of 1k to 1M triangles, ahead of the binary quad;
+/// the subgroup-shared traversal measured no faster than the plain one (docs/accel.md).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum BvhKernel {
     /// One ray per invocation, its own stack (`cast_bvh`): the reference traversal.
@@ -53,7 +54,6 @@ pub enum BvhKernel {
     /// `Features::SUBGROUP`.
     Subgroup,
     /// A 2x2 pixel quad per invocation, the four rays sharing one traversal (`cast_bvh_quad`).
-    #[default]
     Quad,
     /// A block of up to 4x4 pixels per invocation ([`RayCasterOptions::packet_side`]) sharing
     /// one traversal, with first-active-ray and frustum culling (`cast_bvh_packet`).
@@ -64,7 +64,8 @@ pub enum BvhKernel {
     Wide,
     /// A 2x2 pixel quad per invocation sharing one walk over the 4-wide quantized nodes
     /// (`cast_bvh_wide_quad`): `Wide`'s layout with `Quad`'s sharing. Two-level scenes run
-    /// the quad's two-level kernel.
+    /// the quad's two-level kernel. The default.
+    #[default]
     WideQuad,
 }
 
@@ -154,7 +155,7 @@ impl Default for RayCasterOptions {
             max_chunk: 32_768,
             max_tests_per_dispatch: 1 << 28,
             max_bvh_pixels_per_dispatch: 1 << 18,
-            bvh_kernel: BvhKernel::Quad,
+            bvh_kernel: BvhKernel::WideQuad,
             bvh_budget: crate::gpu::plan::DEFAULT_BVH_BUDGET,
             packet_side: 4,
             two_level_round: crate::gpu::budget::TWO_LEVEL_ROUND,

@@ -9,6 +9,7 @@ pub mod two_level;
 
 pub use bvh::{
     bvh_gpu_bytes, BvhInfo, LEAF_VERTEX_BYTES, NODE_BINDINGS, TRIANGLE_BINDINGS, VERTEX_BINDINGS,
+    WIDE_BINDINGS,
 };
 pub(crate) use generation::Stamp;
 pub use pack::{pack, Packed, TRIANGLE_BYTES, VERTEX_BYTES};

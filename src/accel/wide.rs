@@ -250,7 +250,7 @@ fn area(n: &BvhNode) -> f64 {
 fn quantize(parent: &BvhNode, children: &[Option<&BvhNode>; WIDE]) -> Option<WideNode> {
     let mut n = WideNode::default();
     let mut his = [0u32; 3];
-    for a in 0..3 {
+    for (a, his_a) in his.iter_mut().enumerate() {
         let (o, top) = (parent.aabb_min[a], parent.aabb_max[a]);
         n.origin[a] = o.to_bits();
         let extent = top as f64 - o as f64;
@@ -265,7 +265,7 @@ fn quantize(parent: &BvhNode, children: &[Option<&BvhNode>; WIDE]) -> Option<Wid
         n.exps |= ((e + 127) as u32) << (8 * a);
         for (j, (lo, hi)) in planes.iter().enumerate() {
             n.lo[a] |= lo << (8 * j);
-            his[a] |= hi << (8 * j);
+            *his_a |= hi << (8 * j);
         }
     }
     n.hi_x = his[0];

@@ -1,22 +1,20 @@
 // The wide walk over the 4-wide quantized BVH (src/accel/wide.rs), mirrored step for step on
-// the CPU by src/accel/wide_walk.rs (for one ray). Composed after bvh_lane.wgsl (the Lane,
-// its entry test and leaf) and wide_bindings.wgsl (the nodes and their dequantized boxes); the
-// kernel brings the packet of rays the walk serves (wide_lane.wgsl: one ray;
-// cast_bvh_wide_quad.wgsl: a 2x2 quad):
+// the CPU by src/accel/wide_walk.rs (for one ray): a `walk_packet` in place of bvh_walk.wgsl's,
+// over the same ray packets, so the binary kernels' packets and entry points run it unchanged
+// (trace_bvh.wgsl + cast_bvh.wgsl: one ray; cast_bvh_quad.wgsl: a 2x2 quad; src/shaders/mod.rs
+// `bvh_wide_module`, `bvh_wide_quad_module`). Composed after bvh_lane.wgsl and
+// wide_bindings.wgsl (the nodes and their dequantized boxes), with walk_inner.wgsl (the
+// packets' `WalkStep`). Of the packet interface (bvh_walk.wgsl) it calls `packet_enters` (on a
+// dequantized box, handed over as a BvhNode), `packet_takes` and `packet_leaf`; the packet's
+// wide file (wide_lane.wgsl, wide_quad.wgsl) adds
 //
-//   struct WidePacket                 (or an alias) the rays and their nearest hits
-//   fn wide_sees(p: ptr<function, WidePacket>, b: BvhNode, live: bool) -> NodeEntry
-//       the packet's view of a child's box: whether any of its rays can accept a hit in it,
-//       and the smallest entry distance among those (`live`: false for an unused slot);
-//   fn wide_keeps(p: ptr<function, WidePacket>, t: f32) -> bool
+//   fn wide_keeps(p: ptr<function, Packet>, t: f32) -> bool
 //       whether a child pushed with entry distance t may still hold a hit for one of the rays
 //       (t at most the largest of their nearest distances: a ray that did not overlap the
 //       box at push time cannot later, its nearest hit only comes closer);
-//   fn wide_leaf(p: ptr<function, WidePacket>, first: u32, end: u32)
-//       tests reordered triangles first..end against the packet's rays;
 //   const WIDE_POP_STEPS, WIDE_NODE_STEPS, WIDE_LEAF_STEPS: u32
 //       the loop iterations (back-edges) the packet's own loops take in a `wide_keeps`, in
-//       the four `wide_sees` of a node, and per triangle of `wide_leaf` (the budget below).
+//       the four `packet_enters` of a node, and per triangle of `packet_leaf` (the budget).
 //
 // A stack of (child, entry distance): at a wide node the four boxes are tested (one 16-word
 // fetch for four boxes, where the binary walk loads 8 words a box), the children the ray can
@@ -54,6 +52,8 @@
 
 // Three pending siblings per wide level.
 const WIDE_STACK: u32 = 3u * BVH_MAX_STACK;
+// The binary walk's stack size, which the packets size their per-entry stores by (unused here).
+const WALK_STACK: u32 = BVH_MAX_STACK;
 const WIDE_FAR: f32 = 0x1p+127f;
 // The largest leaf (src/accel/config.rs MAX_LEAF_LIMIT) and the steps a binary walk may take
 // past its budget (src/gpu/budget.rs WALK_OVERSHOOT).
@@ -79,9 +79,10 @@ struct WideCand {
     j: u32,
 }
 
-fn wide_cand(p: ptr<function, WidePacket>, n: WideNode, j: u32) -> WideCand {
-    let e = wide_sees(p, wide_box(n, j), wide_kind(n, j) != WIDE_EMPTY);
-    return WideCand(e.hit, select(WIDE_FAR, e.t, e.hit), j);
+fn wide_cand(p: ptr<function, Packet>, n: WideNode, j: u32) -> WideCand {
+    let e = packet_enters(p, wide_box(n, j));
+    let hit = packet_takes(e) && wide_kind(n, j) != WIDE_EMPTY;
+    return WideCand(hit, select(WIDE_FAR, e.t, hit), j);
 }
 
 // Orders a before b: hit children first, nearer first among them.
@@ -105,7 +106,7 @@ fn wide_push(s: ptr<function, WideStack>, n: WideNode, c: WideCand) {
 }
 
 // The walk of packet `p` within `budget` steps (the bound above); whether it finished.
-fn wide_walk(p: ptr<function, WidePacket>, budget: u32) -> bool {
+fn walk_packet(p: ptr<function, Packet>, budget: u32) -> bool {
     if (bvh.wide_count == 0u) {
         return false;
     }
@@ -135,7 +136,7 @@ fn wide_walk(p: ptr<function, WidePacket>, budget: u32) -> bool {
         }
         have = false;
         if (kind != WIDE_INNER) {
-            wide_leaf(p, cur, cur + kind);
+            packet_leaf(p, cur, cur + kind);
             steps = steps + kind * WIDE_LEAF_STEPS;
             continue;
         }

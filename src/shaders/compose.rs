@@ -171,19 +171,23 @@ pub fn bvh_packet_module(method: impl Into<Intersector>) -> String {
     )
 }
 
-/// The 4-wide BVH cast module (entry point `cast_bvh_wide`): one ray per invocation over the
-/// quantized wide nodes (`wide_walk.wgsl`, bindings 20 and 21), with the BVH's shared pieces
-/// (the leaves, the lane, the resume state) and none of the binary walk.
+/// The 4-wide BVH cast module (entry point `cast_bvh`): `cast_bvh.wgsl` and the one-ray packet
+/// of `trace_bvh.wgsl`, walked by `wide_walk.wgsl` over the quantized wide nodes (bindings 20
+/// and 21) instead of `bvh_walk.wgsl`.
 pub fn bvh_wide_module(method: impl Into<Intersector>) -> String {
-    let parts = [WIDE_BINDINGS, WIDE_WALK, WIDE_LANE, CAST_BVH_WIDE];
-    compose_parts(method, &[&BVH_COMMON[..], &parts].concat())
+    wide_walk(method, &[WIDE_LANE, BVH_WALK_LOCAL, TRACE_BVH, CAST_BVH])
 }
 
-/// [`bvh_wide_module`] with a 2x2 quad of rays per invocation sharing the wide walk (entry
-/// point `cast_bvh_wide_quad`, its own packet for `wide_walk.wgsl`).
+/// The 4-wide BVH cast module with the 2x2 quad (entry point `cast_bvh_quad`): the quad's
+/// packet, walked by `wide_walk.wgsl` over the quantized wide nodes.
 pub fn bvh_wide_quad_module(method: impl Into<Intersector>) -> String {
-    let parts = [WIDE_BINDINGS, WIDE_WALK, CAST_BVH_WIDE_QUAD];
-    compose_parts(method, &[&BVH_COMMON[..], &parts].concat())
+    wide_walk(method, &[WIDE_QUAD, BVH_WALK_LOCAL, CAST_BVH_QUAD])
+}
+
+/// The BVH pieces, the wide nodes and walk, then `rest` (a packet, its wide hooks and an entry).
+fn wide_walk(method: impl Into<Intersector>, rest: &[&str]) -> String {
+    let walk = [WIDE_BINDINGS, WIDE_WALK, WALK_INNER];
+    compose_parts(method, &[&BVH_COMMON[..], &walk, rest].concat())
 }
 
 /// The full WGSL of the ray-batch module for `method`: `cast_rays.wgsl` over

@@ -59,9 +59,8 @@
 //! `cast_bvh_quad.wgsl` (a 2x2 quad) and `cast_bvh_packet.wgsl` (a block of up to 4x4, with
 //! first-active-ray and frustum culling) bring their own packets to the same walk
 //! (`bvh_walk_local.wgsl` holds the child choice of the packets held by one invocation); the
-//! 4-wide kernels `cast_bvh_wide.wgsl` (one ray, `wide_lane.wgsl`) and
-//! `cast_bvh_wide_quad.wgsl` (a 2x2 quad) walk the quantized wide nodes instead
-//! (`wide_walk.wgsl`, generic over its own packet: four boxes per fetch), with the same leaves
+//! 4-wide kernels run the one-ray and the quad packets through `wide_walk.wgsl` instead: a
+//! `walk_packet` over the quantized wide nodes (four boxes per fetch), with the same leaves
 //! and continuation. Every
 //! traversal gives bit-identical answers: same `intersect`, same acceptance rule, and a
 //! conservative box test.

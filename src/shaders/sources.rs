@@ -18,12 +18,6 @@ pub const CAST_BVH_QUAD: &str = include_str!("../../shaders/cast_bvh_quad.wgsl")
 /// BVH cast entry point with a block of up to 4x4 rays per invocation, first-active-ray and
 /// frustum culling (`cast_bvh_packet`; the side is its override `PACKET_SIDE`).
 pub const CAST_BVH_PACKET: &str = include_str!("../../shaders/cast_bvh_packet.wgsl");
-/// BVH cast entry point over the 4-wide quantized nodes, one ray per invocation
-/// (`cast_bvh_wide`).
-pub const CAST_BVH_WIDE: &str = include_str!("../../shaders/cast_bvh_wide.wgsl");
-/// BVH cast entry point over the 4-wide quantized nodes, a 2x2 quad of rays per invocation
-/// sharing one wide walk (`cast_bvh_wide_quad`).
-pub const CAST_BVH_WIDE_QUAD: &str = include_str!("../../shaders/cast_bvh_wide_quad.wgsl");
 /// Ray-batch entry point over the triangle list (`cast_rays`): arbitrary rays from a storage
 /// buffer, `trace()` each, in triangle chunks. Composed after [`RAYS_COMMON`].
 pub const CAST_RAYS: &str = include_str!("../../shaders/cast_rays.wgsl");
@@ -79,10 +73,12 @@ pub const BVH_WALK_LOCAL: &str = include_str!("../../shaders/bvh_walk_local.wgsl
 /// The 4-wide quantized nodes' struct, bindings 20 and 21 and dequantized boxes
 /// (`load_wide`, `wide_box`).
 pub const WIDE_BINDINGS: &str = include_str!("../../shaders/wide_bindings.wgsl");
-/// The budgeted walk over the 4-wide nodes, generic over a ray packet (`wide_walk`).
+/// The budgeted walk over the 4-wide nodes: a `walk_packet` over the binary walk's packets.
 pub const WIDE_WALK: &str = include_str!("../../shaders/wide_walk.wgsl");
-/// The wide walk's one-ray packet, for [`CAST_BVH_WIDE`].
+/// The wide walk's hooks for the one-ray packet of [`TRACE_BVH`].
 pub const WIDE_LANE: &str = include_str!("../../shaders/wide_lane.wgsl");
+/// The wide walk's hooks for the quad packet of [`CAST_BVH_QUAD`].
+pub const WIDE_QUAD: &str = include_str!("../../shaders/wide_quad.wgsl");
 /// The BVH node layout and the ray/box test ([`crate::accel::BVH_WGSL`]).
 pub const BVH_NODES: &str = crate::accel::BVH_WGSL;
 

@@ -37,6 +37,9 @@ fn every_shader_module_validates() {
             "cast_rays_bvh" => &["cast_rays_bvh", "resume_rays"],
             // The two-level modules reuse the one-level entry points over their traversal.
             "cast_tlas" => &["cast_bvh"],
+            // So do the wide ones, over the wide walk.
+            "cast_bvh_wide" => &["cast_bvh"],
+            "cast_bvh_wide_quad" => &["cast_bvh_quad"],
             "cast_tlas_quad" => &["cast_bvh_quad"],
             "cast_tlas_packet" => &["cast_bvh_packet"],
             "cast_tlas_resume" => &["resume_bvh"],

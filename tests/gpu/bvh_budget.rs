@@ -270,7 +270,7 @@ fn packet_sides_other_than_1_2_4_are_refused() {
     }
 }
 
-/// The wide kernels' first pass (`cast_bvh_wide`, `cast_bvh_wide_quad`, Accel::Bvh) walks the
+/// The wide kernels' first pass (`Wide`, `WideQuad`: `wide_walk.wgsl`, Accel::Bvh) walks the
 /// 4-wide nodes itself: with the default budget it finishes every ray of a 3,000-triangle
 /// sphere, so the arm dispatch after the first-pass dispatches arms no continuation (a wide
 /// array the kernel could not use would leave every ray to the continuation, with the same

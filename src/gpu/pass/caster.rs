@@ -480,12 +480,12 @@ fn bvh_pipeline(
         BvhKernel::Wide => (
             "tuvcast cast bvh wide",
             shaders::bvh_wide_module(m),
-            "cast_bvh_wide",
+            "cast_bvh",
         ),
         BvhKernel::WideQuad => (
             "tuvcast cast bvh wide quad",
             shaders::bvh_wide_quad_module(m),
-            "cast_bvh_wide_quad",
+            "cast_bvh_quad",
         ),
     };
     let entries = pass_layout_entries(PARAMS_BYTES, Output::Hits, true);

@@ -58,12 +58,12 @@ pub enum BvhKernel {
     /// A block of up to 4x4 pixels per invocation ([`RayCasterOptions::packet_side`]) sharing
     /// one traversal, with first-active-ray and frustum culling (`cast_bvh_packet`).
     Packet,
-    /// One ray per invocation over the 4-wide quantized nodes (`cast_bvh_wide`; four boxes
+    /// One ray per invocation over the 4-wide quantized nodes (`cast_bvh` over `wide_walk.wgsl`; four boxes
     /// per 64-byte fetch, half the depth: src/accel/wide.rs). Two-level scenes have no wide
     /// nodes: they run the quad's two-level kernel.
     Wide,
     /// A 2x2 pixel quad per invocation sharing one walk over the 4-wide quantized nodes
-    /// (`cast_bvh_wide_quad`): `Wide`'s layout with `Quad`'s sharing. Two-level scenes run
+    /// (`cast_bvh_quad` over `wide_walk.wgsl`): `Wide`'s layout with `Quad`'s sharing. Two-level scenes run
     /// the quad's two-level kernel. The default.
     #[default]
     WideQuad,

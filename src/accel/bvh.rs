@@ -244,24 +244,17 @@ impl Bvh {
             stats.nodes_visited += 1;
             let n = &nodes[node];
             if n.is_leaf() {
-                let first = n.index as usize;
-                for k in first..first + n.count as usize {
-                    stats.triangles_tested += 1;
-                    let [a, b, c] = self.triangles[k];
-                    let tri = [
-                        positions[a as usize],
-                        positions[b as usize],
-                        positions[c as usize],
-                    ];
-                    if let Some((t, u, v)) = test(&tri, origin, dir) {
-                        let id = self.original_ids[k];
-                        // The range is the ray's; `beats` orders against the best so far
-                        // (`t_best` only culls boxes, inclusively, so that ties are visited).
-                        if in_range(t, t_min, t_max) && Hit::beats(t, id, best.as_ref()) {
-                            best = Some(Hit { t, u, v, id });
-                            t_best = t;
-                        }
-                    }
+                let leaf = n.index as usize..(n.index + n.count) as usize;
+                let ray = LeafRay {
+                    positions,
+                    origin,
+                    dir,
+                    t_min,
+                    t_max,
+                };
+                if let Some(h) = self.test_leaf(&ray, leaf, &test, best, stats) {
+                    best = Some(h);
+                    t_best = h.t;
                 }
             } else {
                 let (a, b) = (node + 1, n.index as usize);
@@ -297,5 +290,42 @@ impl Bvh {
                 }
             }
         }
+    }
+}
+
+/// One ray of a CPU walk with its accepted range, as a leaf test takes it.
+pub(super) struct LeafRay<'a> {
+    pub positions: &'a [Vec3],
+    pub origin: Vec3,
+    pub dir: Vec3,
+    pub t_min: f32,
+    pub t_max: f32,
+}
+
+impl Bvh {
+    /// Reordered triangles `leaf` against `ray`: the new nearest hit where one beats `best`
+    /// (the range is the ray's; `beats` orders against the best so far, so that ties are
+    /// decided by the original id), else `None`. Shared by the binary and the wide CPU walks.
+    pub(super) fn test_leaf(
+        &self,
+        ray: &LeafRay<'_>,
+        leaf: std::ops::Range<usize>,
+        test: &impl TriangleTest,
+        mut best: Option<Hit>,
+        stats: &mut TraversalStats,
+    ) -> Option<Hit> {
+        let mut found = None;
+        for k in leaf {
+            stats.triangles_tested += 1;
+            let tri = self.triangles[k].map(|i| ray.positions[i as usize]);
+            if let Some((t, u, v)) = test(&tri, ray.origin, ray.dir) {
+                let id = self.original_ids[k];
+                if in_range(t, ray.t_min, ray.t_max) && Hit::beats(t, id, best.as_ref()) {
+                    best = Some(Hit { t, u, v, id });
+                    found = best;
+                }
+            }
+        }
+        found
     }
 }

@@ -7,32 +7,37 @@
 
 use glam::Vec3;
 
-use super::bvh::{Bvh, TraversalStats, MAX_STACK};
+use super::bvh::{Bvh, LeafRay, TraversalStats, MAX_STACK};
 use super::ray_box::{overlaps, RayBox};
 use super::wide::{wide_box, wide_child, WideBvh, WideChild, WIDE};
-use super::{in_range, Hit, TriangleTest};
+use super::{Hit, TriangleTest};
 
 /// Entries of the wide walk's stack: at most three pending siblings per wide level
 /// (mirrored as `WIDE_STACK` in the WGSL).
 pub const WIDE_STACK: usize = 3 * MAX_STACK;
 
 impl WideBvh {
-    /// The nearest hit with `t_min < t < t_max`, ties to the lower original id, walking this
-    /// wide tree over `bvh`'s triangles (the BVH it was collapsed from); adds the work to
-    /// `stats` (a wide node entered counts one node and its children's boxes).
-    #[allow(clippy::too_many_arguments)]
+    /// The nearest hit with `t_min < t < t_max` of the ray `(origin, dir)`, ties to the lower
+    /// original id, walking this wide tree over `bvh`'s triangles (the BVH it was collapsed
+    /// from); adds the work to `stats` (a wide node entered counts one node and its children's
+    /// boxes).
     pub fn intersect_counted(
         &self,
         bvh: &Bvh,
         positions: &[Vec3],
-        origin: Vec3,
-        dir: Vec3,
-        t_min: f32,
-        t_max: f32,
+        (origin, dir): (Vec3, Vec3),
+        (t_min, t_max): (f32, f32),
         test: impl TriangleTest,
         stats: &mut TraversalStats,
     ) -> Option<Hit> {
         let ray = RayBox::new(origin, dir, bvh.scene_scale());
+        let leaf_ray = LeafRay {
+            positions,
+            origin,
+            dir,
+            t_min,
+            t_max,
+        };
         let mut best: Option<Hit> = None;
         let mut t_best = t_max;
         let mut stack = [(WideChild::Inner(0), 0f32); WIDE_STACK];
@@ -57,17 +62,10 @@ impl WideBvh {
             stats.nodes_visited += 1;
             match c {
                 WideChild::Leaf { first, count } => {
-                    for k in first as usize..(first + count) as usize {
-                        stats.triangles_tested += 1;
-                        let [a, b, c] = bvh.triangles()[k];
-                        let tri = [a, b, c].map(|i| positions[i as usize]);
-                        if let Some((t, u, v)) = test(&tri, origin, dir) {
-                            let id = bvh.original_ids()[k];
-                            if in_range(t, t_min, t_max) && Hit::beats(t, id, best.as_ref()) {
-                                best = Some(Hit { t, u, v, id });
-                                t_best = t;
-                            }
-                        }
+                    let leaf = first as usize..(first + count) as usize;
+                    if let Some(h) = bvh.test_leaf(&leaf_ray, leaf, &test, best, stats) {
+                        best = Some(h);
+                        t_best = h.t;
                     }
                 }
                 WideChild::Inner(i) => {

@@ -377,7 +377,14 @@ fn agree(g: &Geometry, bvh: &Bvh, rays: &[(Vec3, Vec3)], t_min: f32, t_max: f32)
             same(want, got),
             "ray o={o:?} d={d:?} [{t_min}, {t_max}]: brute force {want:?}, BVH {got:?}"
         );
-        let w = wide.intersect_counted(bvh, &g.positions, o, d, t_min, t_max, mt, &mut wide_stats);
+        let w = wide.intersect_counted(
+            bvh,
+            &g.positions,
+            (o, d),
+            (t_min, t_max),
+            mt,
+            &mut wide_stats,
+        );
         assert!(
             same(want, w),
             "ray o={o:?} d={d:?} [{t_min}, {t_max}]: brute force {want:?}, wide {w:?}"

@@ -86,6 +86,8 @@ struct Row {
     kernel: &'static str,
     pixels: u64,
     build_ms: f64,
+    /// Host time of the collapse into 4-wide nodes (part of the upload; BvhInfo::wide_ms).
+    wide_ms: f64,
     nodes: usize,
     depth: u32,
     median_wall_ms: f64,
@@ -237,6 +239,7 @@ impl Row {
             kernel,
             pixels,
             build_ms: 0.0,
+            wide_ms: 0.0,
             nodes: 0,
             depth: 0,
             median_wall_ms: t.wall,
@@ -399,6 +402,7 @@ pub fn run(x: &AccelArgs) -> Result<()> {
                 tuvcast::Method::default(),
             )?;
             let upload_ms = t0.elapsed().as_secs_f64() * 1e3;
+            let wide_ms = s.bvh_info().map_or(0.0, |b| b.wide_ms);
             let (t, frame) = time_renders(r, &s, &camera, repeat)?;
             drop(s);
             if let Some(f) = &first {
@@ -412,6 +416,7 @@ pub fn run(x: &AccelArgs) -> Result<()> {
             }
             let row = Row {
                 build_ms,
+                wide_ms,
                 nodes: bvh.nodes().len(),
                 depth: bvh.depth(),
                 hit_pixels: frame.hit_count(),
@@ -426,8 +431,8 @@ pub fn run(x: &AccelArgs) -> Result<()> {
                 )
             };
             println!(
-                "{:<16} {:>9} tris {:<8} build {:>7.1} ms ({threads} thr, upload {:.0} ms) {:>7.1} ms wall {:>7.1} ms cpu {:>6.2} Mrays/s {:>6.2} Mrays/cpu-s {:.1} nodes {:.1} tris/ray",
-                row.scene, row.triangles, row.kernel, build_ms, upload_ms, t.wall, t.cpu, row.mrays_per_s, row.mrays_per_cpu_s, npr, tpr
+                "{:<16} {:>9} tris {:<8} build {:>7.1} ms ({threads} thr, upload {:.0} ms, collapse {:.0} ms) {:>7.1} ms wall {:>7.1} ms cpu {:>6.2} Mrays/s {:>6.2} Mrays/cpu-s {:.1} nodes {:.1} tris/ray",
+                row.scene, row.triangles, row.kernel, build_ms, upload_ms, wide_ms, t.wall, t.cpu, row.mrays_per_s, row.mrays_per_cpu_s, npr, tpr
             );
             rows.push(row);
             first.get_or_insert(frame);

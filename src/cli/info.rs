@@ -110,7 +110,7 @@ pub fn run(a: &InfoArgs) -> Result<()> {
                         serde_json::json!({
                             "vertices": tris * LEAF_VERTEX_BYTES, "triangles": tris * TRIANGLE_BYTES,
                             "nodes": nodes, "node_count": bvh.nodes().len(), "id_map": 4 * tris, "method": extra,
-                            "wide_nodes": 64 * tuvcast::accel::wide::wide_node_count(bvh.nodes()) as u64,
+                            "wide_nodes": tuvcast::gpu::scene::bvh::WIDE_NODE_BYTES * tuvcast::accel::wide::wide_node_count(bvh.nodes()) as u64,
                             "build_ms": bvh.stats().build_time.as_secs_f64() * 1e3, "depth": bvh.depth(),
                         }),
                     )

@@ -35,10 +35,14 @@ pub const QUERY_CARRY: u32 = 20;
 pub const LIST_OFFSETS: u32 = 21;
 /// The scene's instance table for a list fill (`instance_first`, `hits_fill.wgsl`).
 pub const LIST_INSTANCES: u32 = 22;
+/// The 4-wide quantized nodes (`wide_nodes`, `wide_nodes1`, `wide_bindings.wgsl`), split over
+/// two bindings; every BVH pass binds them, only the wide kernels declare them. After the
+/// queries' own (20..=22), which a query's BVH layout holds beside these.
+pub const WIDE_NODES: [u32; 2] = [23, 24];
 
 /// Every binding of a cast module: the name its global has in every module, or `None` where
 /// each entry point names its own (parameters and output).
-pub const CAST: [(u32, Option<&str>); 23] = [
+pub const CAST: [(u32, Option<&str>); 25] = [
     (PARAMS, None),
     (POSITIONS, Some("positions")),
     (TRIANGLES, Some("triangles")),
@@ -62,6 +66,8 @@ pub const CAST: [(u32, Option<&str>); 23] = [
     (QUERY_CARRY, Some("carry")),
     (LIST_OFFSETS, Some("offsets")),
     (LIST_INSTANCES, Some("instance_first")),
+    (WIDE_NODES[0], Some("wide_nodes")),
+    (WIDE_NODES[1], Some("wide_nodes1")),
 ];
 
 /// The arm pass's bindings: the resume state, then the continuation's indirect arguments.
@@ -179,6 +185,9 @@ mod tests {
             fill,
             "{label}: binding {LIST_INSTANCES}"
         );
+        for b in WIDE_NODES {
+            assert_eq!(has(b), entry.contains("wide"), "{label}: binding {b}");
+        }
     }
 
     #[test]

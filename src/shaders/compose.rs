@@ -172,6 +172,25 @@ pub fn bvh_packet_module(method: impl Into<Intersector>) -> String {
     )
 }
 
+/// The 4-wide BVH cast module (entry point `cast_bvh`): `cast_bvh.wgsl` and the one-ray packet
+/// of `trace_bvh.wgsl`, walked by `wide_walk.wgsl` over the quantized wide nodes (bindings 20
+/// and 21) instead of `bvh_walk.wgsl`.
+pub fn bvh_wide_module(method: impl Into<Intersector>) -> String {
+    wide_walk(method, &[WIDE_LANE, BVH_WALK_LOCAL, TRACE_BVH, CAST_BVH])
+}
+
+/// The 4-wide BVH cast module with the 2x2 quad (entry point `cast_bvh_quad`): the quad's
+/// packet, walked by `wide_walk.wgsl` over the quantized wide nodes.
+pub fn bvh_wide_quad_module(method: impl Into<Intersector>) -> String {
+    wide_walk(method, &[WIDE_QUAD, BVH_WALK_LOCAL, CAST_BVH_QUAD])
+}
+
+/// The BVH pieces, the wide nodes and walk, then `rest` (a packet, its wide hooks and an entry).
+fn wide_walk(method: impl Into<Intersector>, rest: &[&str]) -> String {
+    let walk = [WIDE_BINDINGS, WIDE_WALK, WALK_INNER];
+    compose_parts(method, &[&BVH_COMMON[..], &walk, rest].concat())
+}
+
 /// The full WGSL of the ray-batch module for `method`: `cast_rays.wgsl` over
 /// [`Traversal::List`], in chunks of triangles.
 pub fn rays_module(method: impl Into<Intersector>) -> String {
@@ -207,7 +226,7 @@ type ModuleFn = fn(Intersector) -> String;
 /// Every per-method module of `method` with a label (`entry+name`), for validation tests.
 pub fn modules_of(method: impl Into<Intersector>) -> Vec<(String, String)> {
     let x = method.into();
-    let per_method: [(&str, ModuleFn); 14] = [
+    let per_method: [(&str, ModuleFn); 16] = [
         ("cast_brute", cast_module),
         ("cast_count", count_module),
         ("cast_bvh", bvh_module),
@@ -215,6 +234,8 @@ pub fn modules_of(method: impl Into<Intersector>) -> Vec<(String, String)> {
         ("cast_bvh_subgroup", bvh_subgroup_module),
         ("cast_bvh_quad", bvh_quad_module),
         ("cast_bvh_packet", bvh_packet_module),
+        ("cast_bvh_wide", bvh_wide_module),
+        ("cast_bvh_wide_quad", bvh_wide_quad_module),
         ("cast_rays", rays_module),
         ("cast_rays_bvh", rays_bvh_module),
         ("cast_tlas", tlas_module),

@@ -58,7 +58,10 @@
 //! walks one ray; the primary-ray kernels `cast_bvh_subgroup.wgsl` (a subgroup's rays) and
 //! `cast_bvh_quad.wgsl` (a 2x2 quad) and `cast_bvh_packet.wgsl` (a block of up to 4x4, with
 //! first-active-ray and frustum culling) bring their own packets to the same walk
-//! (`bvh_walk_local.wgsl` holds the child choice of the packets held by one invocation). Every
+//! (`bvh_walk_local.wgsl` holds the child choice of the packets held by one invocation); the
+//! 4-wide kernels run the one-ray and the quad packets through `wide_walk.wgsl` instead: a
+//! `walk_packet` over the quantized wide nodes (four boxes per fetch), with the same leaves
+//! and continuation. Every
 //! traversal gives bit-identical answers: same `intersect`, same acceptance rule, and a
 //! conservative box test.
 //!
@@ -80,6 +83,7 @@
 //! | 16..=19 | `positions2`..`positions5`, the BVH's further inline vertices | bvh_bindings.wgsl |
 //! | 20      | `carry` (`read_write`), an all-hits query's per-ray state     | hits_common.wgsl    |
 //! | 21      | `offsets`, a list fill's per-ray segments                    | hits_fill.wgsl      |
+//! | 23, 24  | `wide_nodes`, `wide_nodes1`, the 4-wide quantized nodes    | wide_bindings.wgsl  |
 //!
 //! `resolve` has its own: 0 parameters, 1 hits, 2/3/4 the depth, barycentric and id textures;
 //! `resume_arm` too: 0 the resume state, 1 the continuation's indirect arguments.
@@ -93,10 +97,10 @@ mod sources;
 pub use crate::methods::Method;
 pub use compose::{
     all_modules, bvh_module, bvh_packet_module, bvh_quad_module, bvh_resume_module,
-    bvh_subgroup_module, cast_module, compose, compose_traced, count_module, modules_of,
-    point_modules, points_bvh_module, points_module, rays_bvh_module, rays_module,
-    rays_tlas_module, resolve_module, resume_arm_module, tlas_module, tlas_packet_module,
-    tlas_quad_module, tlas_resume_module, Traversal,
+    bvh_subgroup_module, bvh_wide_module, bvh_wide_quad_module, cast_module, compose,
+    compose_traced, count_module, modules_of, point_modules, points_bvh_module, points_module,
+    rays_bvh_module, rays_module, rays_tlas_module, resolve_module, resume_arm_module,
+    tlas_module, tlas_packet_module, tlas_quad_module, tlas_resume_module, Traversal,
 };
 pub use hits::{hits_entry, hits_module, hits_sort_module, HitsKind};
 pub use intersector::Intersector;

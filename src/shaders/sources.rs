@@ -97,6 +97,15 @@ pub const BVH_WALK: &str = include_str!("../../shaders/bvh_walk.wgsl");
 /// The walk's child choice for a packet held by one invocation (`packet_takes`,
 /// `packet_prefers`), for [`TRACE_BVH`] and [`CAST_BVH_QUAD`].
 pub const BVH_WALK_LOCAL: &str = include_str!("../../shaders/bvh_walk_local.wgsl");
+/// The 4-wide quantized nodes' struct, bindings 20 and 21 and dequantized boxes
+/// (`load_wide`, `wide_box`).
+pub const WIDE_BINDINGS: &str = include_str!("../../shaders/wide_bindings.wgsl");
+/// The budgeted walk over the 4-wide nodes: a `walk_packet` over the binary walk's packets.
+pub const WIDE_WALK: &str = include_str!("../../shaders/wide_walk.wgsl");
+/// The wide walk's hooks for the one-ray packet of [`TRACE_BVH`].
+pub const WIDE_LANE: &str = include_str!("../../shaders/wide_lane.wgsl");
+/// The wide walk's hooks for the quad packet of [`CAST_BVH_QUAD`].
+pub const WIDE_QUAD: &str = include_str!("../../shaders/wide_quad.wgsl");
 /// The BVH node layout and the ray/box test ([`crate::accel::BVH_WGSL`]).
 pub const BVH_NODES: &str = crate::accel::BVH_WGSL;
 

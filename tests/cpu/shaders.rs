@@ -11,15 +11,15 @@ fn parse(label: &str, src: &str) -> naga::Module {
 #[test]
 fn every_shader_module_validates() {
     let mut modules = tuvcast::shaders::all_modules();
-    // Fourteen per-method modules for each method (five of them two-level) and nine all-hits
+    // Sixteen per-method modules for each method (five of them two-level) and nine all-hits
     // queries (three kinds over the list, one and two levels), then resolve, resume_arm,
     // hits_sort and ray_query.
-    assert_eq!(modules.len(), 23 * tuvcast::Method::ALL.len() + 4);
-    // The lab's candidates for the default (shaders/lab/), the same 23 modules each.
+    assert_eq!(modules.len(), 25 * tuvcast::Method::ALL.len() + 4);
+    // The lab's candidates for the default (shaders/lab/), the same 25 modules each.
     let candidates = tuvcast::lab::candidates::all_modules();
     assert_eq!(
         candidates.len(),
-        23 * tuvcast::lab::candidates::Candidate::ALL.len()
+        25 * tuvcast::lab::candidates::Candidate::ALL.len()
     );
     modules.extend(candidates);
     let mut labels: Vec<&str> = modules.iter().map(|(l, _)| l.as_str()).collect();
@@ -38,6 +38,9 @@ fn every_shader_module_validates() {
             "cast_rays_bvh" => &["cast_rays_bvh", "resume_rays"],
             // The two-level modules reuse the one-level entry points over their traversal.
             "cast_tlas" => &["cast_bvh"],
+            // So do the wide ones, over the wide walk.
+            "cast_bvh_wide" => &["cast_bvh"],
+            "cast_bvh_wide_quad" => &["cast_bvh_quad"],
             "cast_tlas_quad" => &["cast_bvh_quad"],
             "cast_tlas_packet" => &["cast_bvh_packet"],
             "cast_tlas_resume" => &["resume_bvh"],
@@ -122,6 +125,7 @@ fn host_mirrors_match_wgsl_layout() {
         Module::Hits,
         Module::HitsSort,
         Module::Points,
+        Module::Wide,
     ] {
         let here: Vec<_> = mirrors.iter().filter(|x| x.module == module).collect();
         if here.is_empty() {
@@ -139,6 +143,7 @@ fn host_mirrors_match_wgsl_layout() {
             }
             Module::HitsSort => shaders::hits_sort_module(),
             Module::Points => shaders::points_bvh_module(),
+            Module::Wide => shaders::bvh_wide_module(m),
         };
         let parsed = parse(&format!("{module:?}"), &src);
         for mirror in here {

@@ -20,7 +20,8 @@ pub struct RayCasterOptions {
     /// Which BVH traversal kernel casts primary rays (same answers, bit for bit). The pass
     /// casts with whatever the scene holds: a BVH scene ([`crate::GpuScene::upload_accel`])
     /// through this kernel, a plain one through the brute-force chunks, a two-level one through
-    /// this kernel's two-level form (`Subgroup` has none: the one-ray kernel then).
+    /// this kernel's two-level form (`Subgroup` has none: the one-ray kernel then; `Wide` and
+    /// `WideQuad` have none: the quad's then).
     pub bvh_kernel: BvhKernel,
     /// Loop iterations one BVH invocation may take per dispatch, in
     /// [`MIN_BVH_BUDGET`](crate::gpu::plan::MIN_BVH_BUDGET)..=[`MAX_BVH_BUDGET`](crate::gpu::plan::MAX_BVH_BUDGET)
@@ -42,8 +43,9 @@ pub struct RayCasterOptions {
 }
 
 /// The BVH traversal kernels. All give bit-identical answers; they differ in speed. On Mesa 25
-/// lavapipe the 2x2 quad is the fastest (1.3–1.7x the plain kernel per CPU second), and the
-/// subgroup-shared traversal measured no faster than the plain one (docs/accel.md).
+/// and Mesa 26 lavapipe the 2x2 quad over the 4-wide quantized nodes (`WideQuad`, the default)
+/// measured the fastest on spheres and soups of 1k to 1M triangles, ahead of the binary quad;
+/// the subgroup-shared traversal measured no faster than the plain one (docs/accel.md).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum BvhKernel {
     /// One ray per invocation, its own stack (`cast_bvh`): the reference traversal.
@@ -52,11 +54,19 @@ pub enum BvhKernel {
     /// `Features::SUBGROUP`.
     Subgroup,
     /// A 2x2 pixel quad per invocation, the four rays sharing one traversal (`cast_bvh_quad`).
-    #[default]
     Quad,
     /// A block of up to 4x4 pixels per invocation ([`RayCasterOptions::packet_side`]) sharing
     /// one traversal, with first-active-ray and frustum culling (`cast_bvh_packet`).
     Packet,
+    /// One ray per invocation over the 4-wide quantized nodes (`cast_bvh` over `wide_walk.wgsl`; four boxes
+    /// per 64-byte fetch, half the depth: src/accel/wide.rs). Two-level scenes have no wide
+    /// nodes: they run the quad's two-level kernel.
+    Wide,
+    /// A 2x2 pixel quad per invocation sharing one walk over the 4-wide quantized nodes
+    /// (`cast_bvh_quad` over `wide_walk.wgsl`): `Wide`'s layout with `Quad`'s sharing. Two-level scenes run
+    /// the quad's two-level kernel. The default.
+    #[default]
+    WideQuad,
 }
 
 /// The block sides [`RayCasterOptions::packet_side`] may take.
@@ -68,6 +78,8 @@ impl BvhKernel {
         BvhKernel::Subgroup,
         BvhKernel::Quad,
         BvhKernel::Packet,
+        BvhKernel::Wide,
+        BvhKernel::WideQuad,
     ];
     pub fn name(self) -> &'static str {
         match self {
@@ -75,12 +87,14 @@ impl BvhKernel {
             BvhKernel::Subgroup => "subgroup",
             BvhKernel::Quad => "quad",
             BvhKernel::Packet => "packet",
+            BvhKernel::Wide => "wide",
+            BvhKernel::WideQuad => "wide-quad",
         }
     }
     /// Pixels (x, y) one workgroup (8x8 invocations) covers, with blocks of `packet_side`.
     pub fn group_pixels(self, packet_side: u32) -> [u32; 2] {
         match self {
-            BvhKernel::Quad => [16, 16],
+            BvhKernel::Quad | BvhKernel::WideQuad => [16, 16],
             BvhKernel::Packet => [8 * packet_side, 8 * packet_side],
             _ => [8, 8],
         }
@@ -141,7 +155,7 @@ impl Default for RayCasterOptions {
             max_chunk: 32_768,
             max_tests_per_dispatch: 1 << 28,
             max_bvh_pixels_per_dispatch: 1 << 18,
-            bvh_kernel: BvhKernel::Quad,
+            bvh_kernel: BvhKernel::WideQuad,
             bvh_budget: crate::gpu::plan::DEFAULT_BVH_BUDGET,
             packet_side: 4,
             two_level_round: crate::gpu::budget::TWO_LEVEL_ROUND,

@@ -9,6 +9,7 @@ pub mod two_level;
 
 pub use bvh::{
     bvh_gpu_bytes, BvhInfo, LEAF_VERTEX_BYTES, NODE_BINDINGS, TRIANGLE_BINDINGS, VERTEX_BINDINGS,
+    WIDE_BINDINGS,
 };
 pub(crate) use generation::Stamp;
 pub use pack::{pack, Packed, TRIANGLE_BYTES, VERTEX_BYTES};
@@ -439,11 +440,13 @@ impl GpuScene {
         self.vertex_count
     }
     /// Bytes the scene's data occupies on the GPU (not counting buffer slack), all in: the
-    /// method's per-triangle data, with a BVH its nodes, their escape indices and id map, and in
+    /// method's per-triangle data, with a BVH its nodes, their escape indices, wide nodes and id map, and in
     /// two levels the instances (held triangles and vertices: each mesh once).
     pub fn gpu_bytes(&self) -> u64 {
         let bvh = self.bvh_info().map_or(0, |b| {
-            b.node_count as u64 * (32 + bvh::ESCAPE_BYTES) + self.triangle_count as u64 * 4
+            b.node_count as u64 * (32 + bvh::ESCAPE_BYTES)
+                + self.triangle_count as u64 * 4
+                + b.wide_nodes as u64 * bvh::WIDE_NODE_BYTES
         });
         let instances = self
             .two_level

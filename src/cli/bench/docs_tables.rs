@@ -209,6 +209,13 @@ pub fn all() -> Vec<Region> {
             |_, v| Ok(super::rays_table::markdown(&v[0])),
             "`tuvcast bench rays --repeat 3 --python target/peers/bin/python --out docs`",
         ),
+        region(
+            "hits_speed",
+            "docs/rays.md",
+            &["docs/hits.json"],
+            |_, v| Ok(super::hits_table::markdown(&v[0])),
+            "`tuvcast bench hits --repeat 3 --python target/peers/bin/python --out docs`",
+        ),
     ]
 }
 

@@ -47,10 +47,11 @@ pub struct HitsBenchArgs {
     pub out: Option<PathBuf>,
 }
 
-/// The median wall time (ms) of `repeat` runs of `f`, and its last answer.
+/// The median wall time (ms) of `repeat` runs of `f` after one untimed warm-up (pipelines are
+/// made on first use), and its last answer.
 fn timed<T>(repeat: usize, mut f: impl FnMut() -> Result<T>) -> Result<(T, f64)> {
     let mut times = Vec::new();
-    let mut out = None;
+    let mut out = Some(f()?);
     for _ in 0..repeat.max(1) {
         let t0 = Instant::now();
         out = Some(f()?);

@@ -7,7 +7,7 @@ and runs `test_occlusions`, `count_intersections`, `list_intersections` and
 `compute_occupancy(nsamples)`, each `--repeat` times (the median wall time is reported). Writes
 into OUT_DIR: occluded.npy (uint8 N), counts.npy (uint32 N), list_offsets.npy (uint32 N + 1),
 list_t.npy (float32 M), list_ids.npy (uint32 M, sorted per ray by (t, id), as tuvcast's), and
-occupancy.npy (uint8 P), and timings.json (ms per query, Open3D's version, threads).
+occupancy.npy (uint8 P), with --edge-rays edge_counts.npy (uint32 K), and timings.json (ms per query, Open3D's version, threads).
 
 Set-up: target/peers/bin/pip install open3d numpy trimesh (on Debian, open3d also needs
 libusb-1.0-0).
@@ -42,6 +42,11 @@ def main():
     ap.add_argument("out_dir")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--nsamples", type=int, default=1)
+    ap.add_argument(
+        "--edge-rays",
+        help="more rays (float32 (K, 6)), aimed through vertices and edges: their counts go "
+        "to edge_counts.npy (untimed)",
+    )
     a = ap.parse_args()
 
     import open3d as o3d
@@ -76,6 +81,9 @@ def main():
     save("list_t.npy", t_hit[order])
     save("list_ids.npy", ids[order])
     save("occupancy.npy", (inside > 0.5).astype(np.uint8))
+    if a.edge_rays:
+        e = o3d.core.Tensor(np.load(a.edge_rays).astype(np.float32))
+        save("edge_counts.npy", scene.count_intersections(e).numpy().astype(np.uint32))
     with open(os.path.join(a.out_dir, "timings.json"), "w") as f:
         json.dump(
             {

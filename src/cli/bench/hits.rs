@@ -78,6 +78,21 @@ fn inputs(g: &tuvcast::Geometry, rays: usize, points: usize) -> (Vec<RayDesc>, V
     (rays, pts)
 }
 
+/// Rays from outside the sphere through each of its vertices and the midpoint of each
+/// triangle's first edge toward the centre (origin twice the point, direction minus that),
+/// up to `n` of them: exactly 2 crossings each on a closed convex mesh, where a method that is
+/// not watertight, or double-counts ties, goes wrong.
+fn edge_rays(g: &tuvcast::Geometry, n: usize) -> Vec<RayDesc> {
+    let verts = g.positions.iter().copied();
+    let mids = (g.triangles.iter())
+        .map(|t| (g.positions[t[0] as usize] + g.positions[t[1] as usize]) * 0.5);
+    let all: Vec<Vec3> = verts.chain(mids).collect();
+    let step = (all.len() / n.max(1)).max(1);
+    (all.iter().step_by(step))
+        .map(|p| RayDesc::new((*p * 2.0).to_array(), (*p * -2.0).to_array()))
+        .collect()
+}
+
 fn npy<T: npyz::Deserialize>(p: &Path) -> Result<Vec<T>> {
     let bytes = std::fs::read(p).with_context(|| p.display().to_string())?;
     Ok(npyz::NpyFile::new(&bytes[..])?.into_vec::<T>()?)
@@ -96,6 +111,8 @@ pub fn run(a: &HitsBenchArgs) -> Result<()> {
     let (any, t_any) = timed(a.repeat, || Ok(hc.any(d, q, &gpu, &rays)?))?;
     let (counts, t_count) = timed(a.repeat, || Ok(hc.count(d, q, &gpu, &rays)?))?;
     let (list, t_list) = timed(a.repeat, || Ok(hc.list(d, q, &gpu, &rays)?))?;
+    let edges = edge_rays(&g, 20_000);
+    let edge_counts = hc.count(d, q, &gpu, &edges)?;
     let nsamples = 1;
     let (occ, t_occ) = timed(a.repeat, || {
         Ok(occupancy(&mut hc, d, q, &gpu, closed, &pts, nsamples)?)
@@ -109,7 +126,7 @@ pub fn run(a: &HitsBenchArgs) -> Result<()> {
         "crossings": list.t.len(), "occupancy_method": method,
     });
     let peer = match &a.python {
-        Some(py) => Some(run_peer(py, &g, &rays, &pts, a.repeat)?),
+        Some(py) => Some(run_peer(py, &g, [&rays, &edges], &pts, a.repeat)?),
         None => None,
     };
     let mut v = json!({
@@ -127,6 +144,7 @@ pub fn run(a: &HitsBenchArgs) -> Result<()> {
         let o_any: Vec<u8> = npy(&dir.join("occluded.npy"))?;
         let o_counts: Vec<u32> = npy(&dir.join("counts.npy"))?;
         let o_occ: Vec<u8> = npy(&dir.join("occupancy.npy"))?;
+        let o_edge: Vec<u32> = npy(&dir.join("edge_counts.npy"))?;
         let o_total = *npy::<u32>(&dir.join("list_offsets.npy"))?
             .last()
             .unwrap_or(&0);
@@ -143,6 +161,12 @@ pub fn run(a: &HitsBenchArgs) -> Result<()> {
             "any": settle(&ours_any, &peer_any, any_ref, a.settle),
             "count": settle(&counts, &o_counts, count_ref, a.settle),
             "occupancy": settle(&ours_occ, &peer_occ, occ_ref, a.settle),
+            "edge": {
+                "rays": edges.len(),
+                "tuvcast_not_2": edge_counts.iter().filter(|&&c| c != 2).count(),
+                "open3d_not_2": o_edge.iter().filter(|&&c| c != 2).count(),
+                "open3d_counts": histogram(&o_edge),
+            },
             "list_total": { "tuvcast": list.t.len(), "open3d": o_total },
         });
     } else {
@@ -150,6 +174,15 @@ pub fn run(a: &HitsBenchArgs) -> Result<()> {
     }
     let table = super::hits_table::markdown(&v);
     super::emit(&v, &table, a.out.as_deref(), "hits.json")
+}
+
+/// How many of `v` are 0, 1, 2, ... (up to the largest).
+fn histogram(v: &[u32]) -> Vec<usize> {
+    let mut h = vec![0; v.iter().max().map_or(0, |&m| m as usize + 1)];
+    for &x in v {
+        h[x as usize] += 1;
+    }
+    h
 }
 
 fn ray64(r: &RayDesc) -> Ray {
@@ -195,7 +228,7 @@ fn settle(ours: &[u32], peer: &[u32], truth: impl Fn(usize) -> u32, most: usize)
 fn run_peer(
     py: &Path,
     g: &tuvcast::Geometry,
-    rays: &[RayDesc],
+    [rays, edges]: [&[RayDesc]; 2],
     pts: &[[f32; 3]],
     repeat: usize,
 ) -> Result<(PathBuf, Value)> {
@@ -203,14 +236,15 @@ fn run_peer(
     std::fs::create_dir_all(&dir)?;
     let glb = dir.join("sphere.glb");
     super::cli::write_glb(&glb, g, "sphere")?;
-    let r: Vec<f32> = rays
-        .iter()
-        .flat_map(|r| r.origin.into_iter().chain(r.dir))
-        .collect();
-    std::fs::write(
-        dir.join("rays.npy"),
-        tuvcast::io::encode_npy(&[rays.len(), 6], &r)?,
-    )?;
+    for (name, rays) in [("rays.npy", rays), ("edge_rays.npy", edges)] {
+        let r: Vec<f32> = (rays.iter())
+            .flat_map(|r| r.origin.into_iter().chain(r.dir))
+            .collect();
+        std::fs::write(
+            dir.join(name),
+            tuvcast::io::encode_npy(&[rays.len(), 6], &r)?,
+        )?;
+    }
     let p: Vec<f32> = pts.iter().flatten().copied().collect();
     std::fs::write(
         dir.join("points.npy"),
@@ -221,6 +255,8 @@ fn run_peer(
         .arg(&script)
         .args([&glb, &dir.join("rays.npy"), &dir.join("points.npy"), &dir])
         .args(["--repeat", &repeat.to_string()])
+        .arg("--edge-rays")
+        .arg(dir.join("edge_rays.npy"))
         .status()
         .with_context(|| format!("running {}", script.display()))?;
     if !status.success() {

@@ -10,6 +10,15 @@ fn num(v: &Value, digits: usize) -> String {
     v.as_f64().map_or("–".into(), |x| format!("{x:.digits$}"))
 }
 
+/// A histogram's non-zero entries as `count: rays` pairs.
+fn counts(h: &Value) -> String {
+    let pairs: Vec<String> = (h.as_array().into_iter().flatten().enumerate())
+        .filter(|(_, n)| n.as_u64().unwrap_or(0) > 0)
+        .map(|(c, n)| format!("{c}: {n}"))
+        .collect();
+    pairs.join(", ")
+}
+
 /// The tables and the line under them.
 pub fn markdown(v: &Value) -> String {
     let (t, o) = (&v["tuvcast"], &v["open3d"]);
@@ -59,6 +68,13 @@ pub fn markdown(v: &Value) -> String {
             g["tuvcast_right"],
             g["open3d_right"],
             g["neither_right"]
+        );
+    }
+    let e = &v["agreement"]["edge"];
+    if !e.is_null() {
+        s += &format!(
+            "\nRays aimed exactly through {} vertices and edge midpoints of the sphere and its centre (2 crossings each): tuvcast (`{}`, each tie given to one triangle) counts other than 2 for {}, Open3D for {} (Open3D's counts, count: rays: {}).\n",
+            e["rays"], v["method"].as_str().unwrap_or("?"), e["tuvcast_not_2"], e["open3d_not_2"], counts(&e["open3d_counts"])
         );
     }
     s += &format!(

@@ -15,6 +15,7 @@ mod golden_render;
 mod gpu_faults;
 mod gpu_reference;
 mod hits;
+mod hits_embed;
 mod methods;
 mod occupancy;
 mod packet_frustum;

@@ -21,6 +21,21 @@ fn le_bytes(v: &[f32]) -> Vec<u8> {
     v.iter().flat_map(|c| c.to_le_bytes()).collect()
 }
 
+/// `g` as a GLB of one node called `name` drawing one mesh of one primitive.
+pub fn mesh_glb(g: &crate::Geometry, name: &str) -> Vec<u8> {
+    let mut w = GlbWriter::new();
+    let pos: Vec<[f32; 3]> = g.positions.iter().map(|p| p.to_array()).collect();
+    let p = w.positions(&pos);
+    let i = w.indices(&g.triangles);
+    let doc = json!({
+        "scene": 0,
+        "scenes": [{ "nodes": [0] }],
+        "nodes": [{ "mesh": 0, "name": name }],
+        "meshes": [{ "primitives": [{ "attributes": { "POSITION": p }, "indices": i }] }],
+    });
+    w.finish(doc)
+}
+
 /// Accumulates accessors into one binary buffer; [`GlbWriter::finish`] packs the container.
 #[derive(Debug, Default)]
 pub struct GlbWriter {

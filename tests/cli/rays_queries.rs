@@ -5,25 +5,13 @@
 
 use std::path::Path;
 
-use serde_json::json;
-use tuvcast::lab::glb_writer::GlbWriter;
+use tuvcast::lab::glb_writer::mesh_glb;
 use tuvcast::procedural::icosphere;
 
 use crate::common::cli::tuvcast;
 
 fn sphere_glb(path: &Path) {
-    let g = icosphere(2);
-    let mut w = GlbWriter::new();
-    let pos: Vec<[f32; 3]> = g.positions.iter().map(|p| p.to_array()).collect();
-    let p = w.positions(&pos);
-    let i = w.indices(&g.triangles);
-    let doc = json!({
-        "scene": 0,
-        "scenes": [{ "nodes": [0] }],
-        "nodes": [{ "mesh": 0 }],
-        "meshes": [{ "primitives": [{ "attributes": { "POSITION": p }, "indices": i }] }],
-    });
-    std::fs::write(path, w.finish(doc)).unwrap();
+    std::fs::write(path, mesh_glb(&icosphere(2), "sphere")).unwrap();
 }
 
 /// An NPY file's shape and elements of type `T`.
@@ -53,40 +41,14 @@ fn rays_any_count_and_list_write_their_documented_layouts_watertight_bvh() {
     sphere_glb(&scene);
     // (N, 8): through the centre; beside the sphere; through the centre but t_max stops it
     // inside (one crossing); from inside (one crossing).
-    let rays: Vec<f32> = vec![
-        -3.0,
-        0.1,
-        0.2,
-        1.0,
-        0.0,
-        0.0,
-        0.0,
-        f32::INFINITY, //
-        -3.0,
-        2.0,
-        0.0,
-        1.0,
-        0.0,
-        0.0,
-        0.0,
-        f32::INFINITY, //
-        -3.0,
-        0.1,
-        0.2,
-        1.0,
-        0.0,
-        0.0,
-        0.0,
-        3.0, //
-        0.0,
-        0.1,
-        0.2,
-        0.0,
-        0.0,
-        2.0,
-        0.0,
-        f32::INFINITY,
-    ];
+    let inf = f32::INFINITY;
+    let rays: Vec<f32> = [
+        [-3.0, 0.1, 0.2, 1.0, 0.0, 0.0, 0.0, inf],
+        [-3.0, 2.0, 0.0, 1.0, 0.0, 0.0, 0.0, inf],
+        [-3.0, 0.1, 0.2, 1.0, 0.0, 0.0, 0.0, 3.0],
+        [0.0, 0.1, 0.2, 0.0, 0.0, 2.0, 0.0, inf],
+    ]
+    .concat();
     let rays_path = dir.join("rays.npy");
     std::fs::write(&rays_path, tuvcast::io::encode_npy(&[4, 8], &rays).unwrap()).unwrap();
     let run = |flag: &str, out: &Path| {

@@ -17,7 +17,6 @@ use std::time::Instant;
 use anyhow::{bail, Context as _, Result};
 use clap::Args;
 use serde_json::{json, Value};
-use tuvcast::lab::glb_writer::GlbWriter;
 
 use super::median;
 
@@ -57,17 +56,8 @@ fn write_sphere(path: &Path, triangles: usize) -> Result<usize> {
 
 /// `g` as a one-node GLB whose node is called `name`.
 pub fn write_glb(path: &Path, g: &tuvcast::Geometry, name: &str) -> Result<()> {
-    let mut w = GlbWriter::new();
-    let pos: Vec<[f32; 3]> = g.positions.iter().map(|p| p.to_array()).collect();
-    let p = w.positions(&pos);
-    let i = w.indices(&g.triangles);
-    let doc = json!({
-        "scene": 0,
-        "scenes": [{ "nodes": [0] }],
-        "nodes": [{ "mesh": 0, "name": name }],
-        "meshes": [{ "primitives": [{ "attributes": { "POSITION": p }, "indices": i }] }],
-    });
-    std::fs::write(path, w.finish(doc)).with_context(|| path.display().to_string())
+    let glb = tuvcast::lab::glb_writer::mesh_glb(g, name);
+    std::fs::write(path, glb).with_context(|| path.display().to_string())
 }
 
 /// Whether `python` can run the peer scripts (embreex, numpy, trimesh); else why not.

@@ -33,7 +33,9 @@ pub fn edge_exact_sign(a: f32, b: f32, c: f32, d: f32) -> f32 {
 }
 
 /// KEEP IN SYNC with shaders/watertight_common.wgsl + watertight.wgsl (`f64_fallback`) or
-/// watertight_nof64.wgsl.
+/// watertight_nof64.wgsl, with the override `ties_once` at its default (false: a tie is inside
+/// for both neighbours); the all-hits queries' `true` is checked on the GPU against exact
+/// answers instead (tests/gpu/hits.rs).
 pub fn watertight<A: Arith>(
     orig: Vec3,
     dir: Vec3,

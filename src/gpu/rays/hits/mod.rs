@@ -41,12 +41,14 @@
 //! * any hit, count: `count` `u32`s (any: 1 for a hit, else 0).
 //! * list: `offsets`, `count + 1` `u32`s, the exclusive scan of the counts
 //!   ([`exclusive_scan`]); `list`, `offsets[count]` [`ListHit`]s (20 bytes: `t, u, v: f32,
-//!   id, instance: u32`). The fill writes each ray's hits in visiting order; [`sort_segments`] puts them
-//!   in (t, id) order (the convenience [`HitCaster::list`] does).
+//!   id, instance: u32`). The fill writes each ray's hits in visiting order, then the same
+//!   encode sorts each segment by (t, id) on the GPU (shaders/hits_sort.wgsl: as many
+//!   odd-even transposition rounds as [`QueryOutput::List`]'s `longest`); [`sort_segments`]
+//!   is the same order on the host.
 //!
 //! Memory is exact: count pass → scan → the caller allocates `total` → fill pass; no cap per
 //! ray. The scan is on the host (one readback of `count` words, which the caller needs anyway
-//! for the total).
+//! for the total, and which gives `longest` for the sort).
 
 mod caster;
 mod closed;

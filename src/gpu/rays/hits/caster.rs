@@ -2,6 +2,7 @@
 //! package: rays from a slice, answers in `Vec`s. It runs [`HitQuery`]s over its own upload,
 //! output and readback buffers, in host batches that fit one storage binding.
 
+use super::super::sort;
 use super::query::{HitQuery, QueryOutput, FLAG_BYTES};
 use super::{exclusive_scan, HitsKind, ListHit};
 use crate::error::Result;
@@ -155,6 +156,11 @@ impl HitCaster {
         rays: &[RayDesc],
         kind: HitsKind,
     ) -> Result<Vec<u32>> {
+        // Reordered as the options' RaySort says (same answers, put back in the caller's
+        // order): neighbouring invocations then walk mostly the same nodes (docs/rays.md).
+        let order = sort::cast_order(rays, self.opts.ray_sort);
+        let sorted = order.as_ref().map(|o| sort::gather(rays, o));
+        let rays = sorted.as_deref().unwrap_or(rays);
         let mut out = Vec::with_capacity(rays.len());
         let what = || format!("the {} query", kind.name());
         scoped(device, wgpu::ErrorFilter::Validation, what, || {
@@ -171,7 +177,10 @@ impl HitCaster {
             }
             Ok(())
         })?;
-        Ok(out)
+        Ok(match &order {
+            Some(o) => sort::scatter(&out, o),
+            None => out,
+        })
     }
 
     fn upload(

@@ -14,7 +14,7 @@ fn tuvcast(args: &[&str]) -> Output {
         .expect("run tuvcast")
 }
 
-fn tmp(name: &str) -> PathBuf {
+pub(crate) fn tmp(name: &str) -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
     let _ = std::fs::remove_dir_all(&d);
     d
@@ -32,7 +32,7 @@ fn names(dir: &Path) -> Vec<String> {
     v
 }
 
-fn render(dir: &Path, extra: &[&str]) -> Output {
+pub(crate) fn render(dir: &Path, extra: &[&str]) -> Output {
     let d = dir.display().to_string();
     // The bundled default scene, pinned to the BVH so every run takes the same path.
     let mut args = vec![
@@ -42,7 +42,7 @@ fn render(dir: &Path, extra: &[&str]) -> Output {
     tuvcast(&args)
 }
 
-fn ok(out: &Output) {
+pub(crate) fn ok(out: &Output) {
     assert!(
         out.status.success(),
         "exit {:?}\nstderr: {}",

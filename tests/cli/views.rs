@@ -4,39 +4,10 @@
 //! camera files (not JSON, not a list, an unknown key, conflicting keys, mixed sizes, an
 //! unknown glTF camera) exit 2 naming the file and the entry, and write nothing.
 
-use std::path::{Path, PathBuf};
-use std::process::Output;
+use std::path::Path;
 
-fn tuvcast(args: &[&str]) -> Output {
-    crate::common::cli::tuvcast()
-        .args(args)
-        .output()
-        .expect("run tuvcast")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-/// `tuvcast render` of the bundled scene at 40x30 on the flat BVH (pinned), into `dir`.
-fn render(dir: &Path, extra: &[&str]) -> Output {
-    let d = dir.display().to_string();
-    let mut args = vec![
-        "render", "-o", &d, "--width", "40", "--height", "30", "--accel", "bvh",
-    ];
-    args.extend_from_slice(extra);
-    tuvcast(&args)
-}
-
-fn ok(o: &Output) {
-    assert!(
-        o.status.success(),
-        "tuvcast failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
+// The render folder tests' helpers: the bundled scene at 40x30 on the flat BVH (pinned).
+use crate::outputs::{ok, render, tmp};
 
 /// Three cameras in three forms: the command line's own (an empty entry), a look-at with its
 /// own vertical field of view, and pinhole intrinsics at a look-at pose.

@@ -123,7 +123,7 @@ fn view_of(ids: &SourceIds, stack: &FrameStack, k: u32) -> SourceIds {
 mod tests {
     use super::*;
     use crate::frame::Frame;
-    use crate::io::read_npy;
+    use crate::io::encode_npy;
 
     fn frame(seed: u32) -> Frame {
         let (w, h) = (3u32, 2u32);
@@ -149,19 +149,17 @@ mod tests {
         let meta = serde_json::json!({"views": 2});
         let paths = write_view_files(dir.path(), &stack, None, &names, &meta).unwrap();
         assert_eq!(paths.len(), 6);
-        let uv = read_npy(&dir.path().join(UV_NPY)).unwrap();
-        assert_eq!(uv.shape, vec![2, 2, 3, 2]);
-        let t = read_npy(&dir.path().join(T_NPY)).unwrap();
-        assert_eq!(t.shape, vec![2, 2, 3]);
+        // The views' single arrays one after the other, under the stacked shape.
+        let read = |name: &str| std::fs::read(dir.path().join(name)).unwrap();
+        let t: Vec<f32> = frames.iter().flat_map(|f| f.t.clone()).collect();
+        assert_eq!(read(T_NPY), encode_npy(&[2, 2, 3], &t).unwrap());
+        let uv: Vec<f32> = (frames.iter())
+            .flat_map(|f| bytemuck::cast_slice::<[f32; 2], f32>(&f.uv).to_vec())
+            .collect();
+        assert_eq!(read(UV_NPY), encode_npy(&[2, 2, 3, 2], &uv).unwrap());
+        let mask: Vec<u8> = frames.iter().flat_map(|f| f.mask()).collect();
+        assert_eq!(read(MASK_NPY), encode_npy(&[2, 2, 3], &mask).unwrap());
         for (k, f) in frames.iter().enumerate() {
-            let single = frame_npy(T_NPY, f).unwrap();
-            let crate::io::NpyData::F32(all) = &t.data else {
-                panic!("t is f32")
-            };
-            let crate::io::NpyData::F32(one) = &single.data else {
-                panic!("t is f32")
-            };
-            assert_eq!(&all[k * 6..(k + 1) * 6], &one[..]);
             let png = dir.path().join(view_file_name(k as u32, DEPTH_PNG));
             let mut want = Vec::new();
             write_frame_file(&mut want, DEPTH_PNG, f, &meta).unwrap();

@@ -379,19 +379,21 @@ fn submit_views(
     let views: Vec<_> = (0..caster.view_count())
         .filter_map(|k| caster.view(k))
         .collect();
-    let (mut enc, mut acc) = (encoder(), 0u64);
+    // `recorded`: whether `enc` holds a range yet; so one view's ranges get a submission each,
+    // as `Plan::split` cut them, and a small view joins the one before where the bound allows.
+    let (mut enc, mut acc, mut recorded) = (encoder(), 0u64, false);
     for v in &views {
         let plan = v.plan().expect("a prepared view has a plan");
         stats.dispatches += plan.dispatch_count();
         stats.tests += plan.total_tests();
         for r in plan.split(tests_per_submit) {
             let tests: u64 = plan.dispatches()[r.clone()].iter().map(|d| d.tests).sum();
-            if acc > 0 && acc + tests > tests_per_submit {
+            if recorded && acc + tests > tests_per_submit {
                 submit(std::mem::replace(&mut enc, encoder()), &mut stats)?;
                 acc = 0;
             }
             v.encode_range(&mut enc, r, None)?;
-            acc += tests;
+            (acc, recorded) = (acc + tests, true);
         }
         if !v.is_complete() {
             v.copy_pending(&mut enc);

@@ -99,8 +99,8 @@ pub use compose::{
     all_modules, bvh_module, bvh_packet_module, bvh_quad_module, bvh_resume_module,
     bvh_subgroup_module, bvh_wide_module, bvh_wide_quad_module, cast_module, compose,
     compose_traced, count_module, modules_of, point_modules, points_bvh_module, points_module,
-    rays_bvh_module, rays_module, rays_tlas_module, resolve_module, resume_arm_module,
-    tlas_module, tlas_packet_module, tlas_quad_module, tlas_resume_module, Traversal,
+    rays_bvh_module, rays_module, rays_tlas_module, resolve_module, resume_arm_module, tlas_module,
+    tlas_packet_module, tlas_quad_module, tlas_resume_module, Traversal,
 };
 pub use hits::{hits_entry, hits_module, hits_sort_module, HitsKind};
 pub use intersector::Intersector;

@@ -103,7 +103,7 @@ fn every_view_equals_its_single_render_bit_for_bit_in_every_accel() {
         (Accel::Bvh, &inst),
     ] {
         let opts = RayCasterOptions::default();
-        assert_eq!(opts.bvh_kernel, BvhKernel::Quad, "the default kernel");
+        assert_eq!(opts.bvh_kernel, BvhKernel::WideQuad, "the default kernel");
         let mut r = renderer(opts, accel);
         // One batch of all seven, then batches of 3, 3, 1 (past two boundaries).
         for batch in [u32::MAX, 3] {

@@ -12,23 +12,65 @@ use std::sync::Mutex;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use tuvcast::gpu::points::{PointQuery, PointScene};
 use tuvcast::{
-    GpuContext, GpuScene, Instance, LoadOptions, Mesh, RayCasterOptions, Renderer, Scene,
-    UploadOptions,
+    GpuContext, GpuScene, HitCaster, Instance, LoadOptions, Mesh, RayCasterOptions, Renderer,
+    Scene, UploadOptions,
 };
 
-use crate::arrays::with_f32_rows;
+use crate::arrays::{to_numpy, with_f32_rows};
 use crate::camera::Camera;
 use crate::errors::{to_py, value_error};
 use crate::geometry_ids::Geometries;
 use crate::options::{parse_accel, parse_method, Choice};
 use crate::queries;
+use tuvcast::gpu::points::SignMode;
 
-/// A renderer and the scene uploaded with it, for one [`Choice`].
+/// A renderer and the scene uploaded with it, for one [`Choice`], and the queries beyond the
+/// nearest hit made on their first use (their pipelines, buffers and, for points, the
+/// scene's point side), kept with the upload they were made for.
 pub struct Uploaded {
     choice: Choice,
     pub renderer: Renderer,
     pub gpu: GpuScene,
+    hits: Option<HitCaster>,
+    points: Option<(PointQuery, PointScene)>,
+}
+
+impl Uploaded {
+    /// The hit caster (any, count, list, occupancy) for this upload's method, with what it
+    /// runs on.
+    pub fn hits(&mut self) -> PyResult<(&mut HitCaster, &Renderer, &GpuScene)> {
+        if self.hits.is_none() {
+            let opts = RayCasterOptions::default().with_method(self.choice.method);
+            self.hits = Some(HitCaster::new(opts).map_err(to_py)?);
+        }
+        let hits = self.hits.as_mut().expect("made just above");
+        Ok((hits, &self.renderer, &self.gpu))
+    }
+
+    /// The point query and `scene`'s point side (with the pseudo-normals where `signed`; an
+    /// unsigned one is remade signed on the first signed query), with what they run on.
+    pub fn points(
+        &mut self,
+        scene: &Scene,
+        signed: bool,
+    ) -> PyResult<(&mut PointQuery, &PointScene, &Renderer, &GpuScene)> {
+        let (device, queue) = (self.renderer.device(), self.renderer.queue());
+        match &mut self.points {
+            Some((_, ps)) if signed && !ps.is_signed() => {
+                *ps = PointScene::new(device, queue, scene, &self.gpu, true).map_err(to_py)?;
+            }
+            Some(_) => {}
+            None => {
+                let q = PointQuery::new(device, RayCasterOptions::default()).map_err(to_py)?;
+                let ps = PointScene::new(device, queue, scene, &self.gpu, signed).map_err(to_py)?;
+                self.points = Some((q, ps));
+            }
+        }
+        let (q, ps) = self.points.as_mut().expect("made just above");
+        Ok((q, &*ps, &self.renderer, &self.gpu))
+    }
 }
 
 /// What a query sees: the uploaded scene, and the ids' mapping.
@@ -90,6 +132,8 @@ impl State {
                 choice,
                 renderer,
                 gpu,
+                hits: None,
+                points: None,
             });
         }
         Ok(Ready {
@@ -286,6 +330,230 @@ impl NativeScene {
         let camera = camera.build(width, height)?;
         let (cols, z) = self.with_state(py, |s| {
             queries::render::render(s.ready(choice).map_err(to_py)?, &camera)
+        })?;
+        cols.into_dict(py, vec![("z", z)])
+    }
+
+    /// Per ray, whether anything lies in `(tnear, tfar)` (both exclusive; for `(..., 8)` rays,
+    /// each ray's own range narrowed to them), with early exit. Returns a bool array of the
+    /// rays' leading shape.
+    #[pyo3(signature = (rays, tnear=0.0, tfar=f32::INFINITY, nthreads=0, *, method=None, accel=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn test_occlusions<'py>(
+        &self,
+        py: Python<'py>,
+        rays: &Bound<'py, PyAny>,
+        tnear: f32,
+        tfar: f32,
+        nthreads: i64,
+        method: Option<&str>,
+        accel: Option<&str>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let _ = nthreads;
+        let choice = self.choice(method, accel)?;
+        let (lead, rays) = queries::cast::rays(rays)?;
+        let rays = queries::hits::with_range(rays, tnear, tfar)?;
+        let any = self.with_state(py, |s| {
+            queries::hits::any(s.ready(choice).map_err(to_py)?, &rays)
+        })?;
+        Ok(to_numpy(py, lead, any).into_any())
+    }
+
+    /// Per ray, the surface crossings in its range (each once across shared edges and vertices
+    /// with a watertight method). Returns an int32 array of the rays' leading shape.
+    #[pyo3(signature = (rays, nthreads=0, *, method=None, accel=None))]
+    fn count_intersections<'py>(
+        &self,
+        py: Python<'py>,
+        rays: &Bound<'py, PyAny>,
+        nthreads: i64,
+        method: Option<&str>,
+        accel: Option<&str>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let _ = nthreads;
+        let choice = self.choice(method, accel)?;
+        let (lead, rays) = queries::cast::rays(rays)?;
+        let counts = self.with_state(py, |s| {
+            queries::hits::count(s.ready(choice).map_err(to_py)?, &rays)
+        })?;
+        Ok(to_numpy(py, lead, counts).into_any())
+    }
+
+    /// Every crossing of every ray, sorted per ray by (t, id). Returns Open3D's dict of flat
+    /// arrays: `ray_splits` (uint32, rays + 1: ray r's hits are `ray_splits[r] ..
+    /// ray_splits[r + 1]`), `ray_ids` (uint32, into the flattened rays), `t_hit`,
+    /// `geometry_ids`, `primitive_ids`, `primitive_uvs` (`(M, 2)`), and `instance_ids`.
+    #[pyo3(signature = (rays, nthreads=0, *, method=None, accel=None))]
+    fn list_intersections<'py>(
+        &self,
+        py: Python<'py>,
+        rays: &Bound<'py, PyAny>,
+        nthreads: i64,
+        method: Option<&str>,
+        accel: Option<&str>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let _ = nthreads;
+        let choice = self.choice(method, accel)?;
+        let (_, rays) = queries::cast::rays(rays)?;
+        let cols = self.with_state(py, |s| {
+            queries::hits::list(s.ready(choice).map_err(to_py)?, &rays)
+        })?;
+        cols.into_dict(py)
+    }
+
+    /// Inside (1.0) or outside (0.0) per point, float32 as Open3D's: crossing parity of one
+    /// ray where the scene is closed, else a vote of `nsamples` rays (odd);
+    /// `occupancy_method(nsamples)` says which.
+    #[pyo3(signature = (query_points, nthreads=0, nsamples=1, *, method=None, accel=None))]
+    fn compute_occupancy<'py>(
+        &self,
+        py: Python<'py>,
+        query_points: &Bound<'py, PyAny>,
+        nthreads: i64,
+        nsamples: i64,
+        method: Option<&str>,
+        accel: Option<&str>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let _ = nthreads;
+        let choice = self.choice(method, accel)?;
+        let nsamples = queries::occupancy::samples(nsamples)?;
+        let (lead, points) = queries::points::points(query_points)?;
+        let occ = self.with_state(py, |s| {
+            queries::occupancy::inside(s.ready(choice).map_err(to_py)?, &points, nsamples)
+        })?;
+        let inside: Vec<f32> = occ.inside.iter().map(|&x| x as f32).collect();
+        Ok(to_numpy(py, lead, inside).into_any())
+    }
+
+    /// How `compute_occupancy(..., nsamples)` decides on this scene: `"parity"` (the scene is
+    /// closed: one ray's crossing parity) or `"vote"` (the majority of `nsamples` rays).
+    #[pyo3(signature = (nsamples=1))]
+    fn occupancy_method(&self, py: Python<'_>, nsamples: i64) -> PyResult<&'static str> {
+        let nsamples = queries::occupancy::samples(nsamples)?;
+        let choice = self.defaults;
+        let m = self.with_state(py, |s| {
+            queries::occupancy::would_use(s.ready(choice).map_err(to_py)?, nsamples)
+        })?;
+        Ok(queries::occupancy::method_name(m))
+    }
+
+    /// The unsigned distance from each point to the surface (float32, the points' leading
+    /// shape; +inf for an empty scene).
+    #[pyo3(signature = (query_points, nthreads=0, *, accel=None))]
+    fn compute_distance<'py>(
+        &self,
+        py: Python<'py>,
+        query_points: &Bound<'py, PyAny>,
+        nthreads: i64,
+        accel: Option<&str>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let _ = nthreads;
+        let choice = self.choice(None, accel)?;
+        let (lead, points) = queries::points::points(query_points)?;
+        let out = self.with_state(py, |s| {
+            queries::points::query(s.ready(choice).map_err(to_py)?, false, &points)
+        })?;
+        let dist: Vec<f32> = out.iter().map(|o| o.dist).collect();
+        Ok(to_numpy(py, lead, dist).into_any())
+    }
+
+    /// The signed distance (negative inside) from each point to the surface. `sign`:
+    /// `"pseudo-normal"` (the closest feature's angle-weighted pseudo-normal: exact for
+    /// closed, consistently oriented manifold meshes, no extra rays) or `"occupancy"`
+    /// (Open3D's: `compute_occupancy(nsamples)`; `method=` is its ray method). `nsamples`
+    /// other than 1 needs `sign="occupancy"`.
+    #[pyo3(signature = (query_points, nthreads=0, nsamples=1, *, sign="pseudo-normal", method=None, accel=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn compute_signed_distance<'py>(
+        &self,
+        py: Python<'py>,
+        query_points: &Bound<'py, PyAny>,
+        nthreads: i64,
+        nsamples: i64,
+        sign: &str,
+        method: Option<&str>,
+        accel: Option<&str>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let _ = nthreads;
+        let choice = self.choice(method, accel)?;
+        let nsamples = queries::occupancy::samples(nsamples)?;
+        let sign = match SignMode::from_name(sign) {
+            Some(SignMode::PseudoNormal) if nsamples != 1 => {
+                return Err(value_error(format!(
+                    "nsamples={nsamples} votes on the sign by occupancy: pass sign=\"occupancy\" \
+                     (the default sign, \"pseudo-normal\", casts no rays)"
+                )))
+            }
+            Some(m) => m,
+            None => {
+                return Err(value_error(format!(
+                    "unknown sign {sign:?}: \"pseudo-normal\" or \"occupancy\""
+                )))
+            }
+        };
+        let (lead, points) = queries::points::points(query_points)?;
+        let dist = self.with_state(py, |s| {
+            let pseudo = sign == SignMode::PseudoNormal;
+            let out = queries::points::query(s.ready(choice).map_err(to_py)?, pseudo, &points)?;
+            if pseudo {
+                return Ok(out.iter().map(|o| o.signed_dist).collect::<Vec<f32>>());
+            }
+            let occ =
+                queries::occupancy::inside(s.ready(choice).map_err(to_py)?, &points, nsamples)?;
+            Ok(out
+                .iter()
+                .zip(&occ.inside)
+                .map(|(o, &inside)| if inside == 1 { -o.dist } else { o.dist })
+                .collect())
+        })?;
+        Ok(to_numpy(py, lead, dist).into_any())
+    }
+
+    /// The closest point of the surface to each point. Returns Open3D's dict of the points'
+    /// leading shape: `points` (`(..., 3)`), `geometry_ids`, `primitive_ids`, `primitive_uvs`
+    /// (`(..., 2)`), `primitive_normals` (`(..., 3)`), and `instance_ids`.
+    #[pyo3(signature = (query_points, nthreads=0, *, accel=None))]
+    fn compute_closest_points<'py>(
+        &self,
+        py: Python<'py>,
+        query_points: &Bound<'py, PyAny>,
+        nthreads: i64,
+        accel: Option<&str>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let _ = nthreads;
+        let choice = self.choice(None, accel)?;
+        let (lead, points) = queries::points::points(query_points)?;
+        let (out, ids) = self.with_state(py, |s| {
+            let ready = s.ready(choice).map_err(to_py)?;
+            let (scene, geometries) = (ready.scene, ready.geometries);
+            let out = queries::points::query(ready, false, &points)?;
+            let tri: Vec<u32> = out.iter().map(|o| o.id).collect();
+            let ids = geometries.hit_ids(scene, &tri);
+            Ok((out, ids))
+        })?;
+        queries::points::closest_dict(py, lead, &out, ids)
+    }
+
+    /// Renders every camera of `cameras` at `width` x `height` in one call (one scene
+    /// binding, views in batches). Returns `render`'s dict with arrays of shape
+    /// `(len(cameras), height, width)` (`primitive_uvs`: `(..., 2)`), view k being
+    /// `render(cameras[k], width, height)`.
+    #[pyo3(signature = (cameras, width, height, *, method=None, accel=None))]
+    fn render_many<'py>(
+        &self,
+        py: Python<'py>,
+        cameras: Vec<PyRef<'py, Camera>>,
+        width: u32,
+        height: u32,
+        method: Option<&str>,
+        accel: Option<&str>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let choice = self.choice(method, accel)?;
+        let cameras: Vec<tuvcast::Camera> = (cameras.iter())
+            .map(|c| c.build(width, height))
+            .collect::<PyResult<_>>()?;
+        let (cols, z) = self.with_state(py, |s| {
+            queries::render::render_many(s.ready(choice).map_err(to_py)?, &cameras)
         })?;
         cols.into_dict(py, vec![("z", z)])
     }

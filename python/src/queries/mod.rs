@@ -5,4 +5,7 @@
 
 pub mod cast;
 pub mod columns;
+pub mod hits;
+pub mod occupancy;
+pub mod points;
 pub mod render;

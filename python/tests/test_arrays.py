@@ -8,6 +8,7 @@ import threading
 import time
 
 import numpy as np
+import pytest
 
 import tuvcast
 from conftest import aimed_rays, uv_sphere
@@ -44,19 +45,23 @@ def test_read_only_and_strided_inputs(default_scene):
     np.testing.assert_array_equal(rays, before)
 
 
-def test_cast_rays_releases_the_gil():
-    """While one thread casts a large batch, the main thread keeps running Python. With the
-    GIL held through the cast, the main thread could not run a single iteration between the
-    cast's start and end but at the few bytecode boundaries around the call."""
-    scene = tuvcast.RaycastingScene(accel="none")
+@pytest.mark.parametrize("query", ["cast_rays", "count_intersections", "compute_distance"])
+def test_queries_release_the_gil(query):
+    """While one thread runs a large query, the main thread keeps running Python. With the
+    GIL held through the query, the main thread could not run a single iteration between the
+    query's start and end but at the few bytecode boundaries around the call."""
+    # The point query over the plain list would take minutes on lavapipe: a BVH there.
+    scene = tuvcast.RaycastingScene(accel="bvh" if query == "compute_distance" else "none")
     scene.add_triangles(*uv_sphere(40, 60, 1.0, (0, 0, 0)))
     rays = aimed_rays(200_000, (-1, -1, -1), (1, 1, 1), seed=9)
-    scene.cast_rays(rays[:10])  # pipelines and upload out of the way
+    arg = rays[:, :3].copy() * 0.5 if query == "compute_distance" else rays
+    run = getattr(scene, query)
+    run(arg[:10])  # pipelines and upload out of the way
     window = {}
 
     def cast():
         window["start"] = time.perf_counter()
-        scene.cast_rays(rays)
+        run(arg)
         window["end"] = time.perf_counter()
 
     ticks = []
@@ -66,7 +71,7 @@ def test_cast_rays_releases_the_gil():
         ticks.append(time.perf_counter())
     worker.join()
     inside = sum(window["start"] < t < window["end"] for t in ticks)
-    assert inside > 1000, f"the main thread ran {inside} times during the cast"
+    assert inside > 1000, f"the main thread ran {inside} times during {query}"
 
 
 def test_two_threads_share_one_scene():

@@ -162,3 +162,60 @@ def test_no_adapter_is_gpu_error():
     assert out.returncode == 0, out.stderr
     assert "GpuError: no GPU adapter found" in out.stdout, out.stdout + out.stderr
     assert "WGPU_ADAPTER_NAME=no-such-adapter-anywhere" in out.stdout
+
+
+@pytest.mark.parametrize(
+    "points, message",
+    [
+        (np.zeros(3, np.float32), r"query_points must have shape \(\.\.\., 3\), got \[3\]"),
+        (np.zeros((4, 2), np.float32), r"got \[4, 2\]"),
+        (np.zeros((4, 3), np.float64), "query_points must be float32, got float64"),
+        (np.array([[0, 0, 0], [0, np.nan, 0]], np.float32), "point 1 is not finite"),
+        (np.array([[np.inf, 0, 0]], np.float32), "point 0 is not finite"),
+    ],
+)
+@pytest.mark.parametrize(
+    "query",
+    ["compute_distance", "compute_signed_distance", "compute_closest_points", "compute_occupancy"],
+)
+def test_point_queries_bad_input_is_value_error(scene, query, points, message):
+    with pytest.raises(ValueError, match=message):
+        getattr(scene, query)(points)
+
+
+@pytest.mark.parametrize("query", ["test_occlusions", "count_intersections", "list_intersections"])
+def test_ray_queries_bad_input_is_value_error(scene, query):
+    with pytest.raises(ValueError, match="rays must be float32, got float64"):
+        getattr(scene, query)(np.zeros((4, 6), np.float64))
+    with pytest.raises(ValueError, match="ray 0 is not finite"):
+        getattr(scene, query)(np.array([[0, 0, np.nan, 0, 0, 1]], np.float32))
+    with pytest.raises(ValueError, match='unknown method "nope"'):
+        getattr(scene, query)(np.zeros((1, 6), np.float32), method="nope")
+
+
+def test_bad_query_arguments_are_value_errors(scene):
+    rays = np.array([[0.2, 0.2, 1, 0, 0, -1]], np.float32)
+    pts = np.zeros((2, 3), np.float32)
+    with pytest.raises(ValueError, match="tnear and tfar must not be NaN"):
+        scene.test_occlusions(rays, tnear=float("nan"))
+    with pytest.raises(ValueError, match="tnear and tfar must not be NaN"):
+        scene.test_occlusions(rays, tfar=float("nan"))
+    for n in (0, 2, -1):
+        with pytest.raises(ValueError, match=f"nsamples must be a positive odd number.*got {n}"):
+            scene.compute_occupancy(pts, nsamples=n)
+    with pytest.raises(ValueError, match="nsamples must be a positive odd number"):
+        scene.occupancy_method(4)
+    with pytest.raises(ValueError, match='unknown sign "winding"'):
+        scene.compute_signed_distance(pts, sign="winding")
+    with pytest.raises(ValueError, match='pass sign="occupancy"'):
+        scene.compute_signed_distance(pts, nsamples=3)
+
+
+def test_render_many_bad_cameras(scene):
+    with pytest.raises(ValueError, match="at least one camera"):
+        scene.render_many([], 8, 8)
+    with pytest.raises(TypeError):
+        scene.render_many([object()], 8, 8)
+    cam = tuvcast.Camera.look_at([0.3, 0.3, 2], [0.3, 0.3, 0])
+    with pytest.raises(ValueError, match="at least 1"):
+        scene.render_many([cam, cam], 0, 8)

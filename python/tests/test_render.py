@@ -3,6 +3,8 @@ on the same scene and camera, and the image path against the ray-batch path."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -94,3 +96,31 @@ def test_pinhole_rays_fov_form_follows_open3d():
     np.testing.assert_array_equal(
         tuvcast.RaycastingScene.create_rays_pinhole(90.0, center, eye, up, 5, 3), rays
     )
+
+
+def test_render_many_matches_cli_cameras_file(default_scene, cli, tmp_path):
+    """``render_many`` against ``tuvcast render --cameras`` on the same views (stacked
+    (N, H, W), each view the CLI's bytes), and each view against ``render`` of its camera."""
+    views = [
+        ([3.5, 2.7, 4.7], [0.0, 0.5, 0.0], 40.0),
+        ([-2.0, 2.0, 2.5], [0.0, 0.0, 0.0], 55.0),
+        ([0.5, 4.0, 0.1], [0.0, 0.5, 0.0], 30.0),
+    ]
+    cams = [tuvcast.Camera.look_at(e, c, [0, 1, 0], fov_deg=f) for e, c, f in views]
+    stack = default_scene.render_many(cams, 40, 30)
+    spec = [{"eye": e, "target": c, "up": [0, 1, 0], "vfov": f} for e, c, f in views]
+    (tmp_path / "cameras.json").write_text(json.dumps(spec))
+    ref = cli_render(
+        cli, tmp_path, ASSETS / "default.glb", "--width", 40, "--height", 30,
+        "--cameras", tmp_path / "cameras.json",
+    )
+    assert stack["t_hit"].shape == (3, 30, 40) and stack["primitive_uvs"].shape == (3, 30, 40, 2)
+    np.testing.assert_array_equal(stack["t_hit"], ref["t"])
+    np.testing.assert_array_equal(stack["z"], ref["z"])
+    np.testing.assert_array_equal(stack["primitive_uvs"], ref["uv"])
+    np.testing.assert_array_equal(stack["primitive_ids"], ref["ids"])
+    np.testing.assert_array_equal(stack["instance_ids"], ref["instance_ids"])
+    for k, cam in enumerate(cams):
+        one = default_scene.render(cam, 40, 30)
+        for key, arr in one.items():
+            np.testing.assert_array_equal(stack[key][k], arr, err_msg=f"view {k}, {key}")

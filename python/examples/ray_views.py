@@ -1,5 +1,6 @@
 """Many views of one scene with Ray: one task per batch of views, each worker an actor that
-holds its own ``tuvcast.RaycastingScene`` (loaded and uploaded once), results written as NPY.
+holds its own ``tuvcast.RaycastingScene`` (loaded and uploaded once) and renders each batch in
+one call (``render_many``), results written as NPY.
 
     python python/examples/ray_views.py assets/default.glb --views 64 --batch 8 --workers 2 \
         --out /tmp/views
@@ -39,17 +40,22 @@ def orbit_views(n: int, center, radius: float, height: float, fov_deg: float = 4
     return views
 
 
+def cameras(views: list[dict]) -> list["tuvcast.Camera"]:
+    """The cameras of ``views`` (the plain data the tasks carry)."""
+    return [tuvcast.Camera.look_at(v["eye"], v["center"], v["up"], v["fov_deg"]) for v in views]
+
+
 def render_views(scene: "tuvcast.RaycastingScene", views: list[dict], width: int, height: int) -> dict:
-    """The views rendered and stacked: t, z, primitive ids and geometry ids, B x H x W."""
-    out: dict[str, list[np.ndarray]] = {"t": [], "z": [], "ids": [], "geometry_ids": []}
-    for v in views:
-        cam = tuvcast.Camera.look_at(v["eye"], v["center"], v["up"], v["fov_deg"])
-        img = scene.render(cam, width, height)
-        out["t"].append(img["t_hit"])
-        out["z"].append(img["z"])
-        out["ids"].append(img["primitive_ids"])
-        out["geometry_ids"].append(img["geometry_ids"])
-    return {k: np.stack(v) for k, v in out.items()}
+    """The views rendered in one call (``render_many``: one scene binding, the views
+    submitted together and read back in one copy per target), stacked: t, z, primitive ids
+    and geometry ids, B x H x W."""
+    img = scene.render_many(cameras(views), width, height)
+    return {
+        "t": img["t_hit"],
+        "z": img["z"],
+        "ids": img["primitive_ids"],
+        "geometry_ids": img["geometry_ids"],
+    }
 
 
 @ray.remote

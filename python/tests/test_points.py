@@ -92,23 +92,34 @@ def test_closest_points_uv_and_normals_are_the_triangles(two_spheres, cli, tmp_p
     np.testing.assert_allclose(ans["primitive_normals"], n, atol=1e-5)
 
 
-def test_occupancy_closed_mesh_is_parity_and_agrees_with_the_cli_sign(two_spheres, cli, tmp_path):
-    """Two closed spheres: parity (``occupancy_method`` says so), and with ``watertight``
-    inside exactly where the CLI's pseudo-normal signed distance is negative (points off the
-    surface: both are exact there for closed manifold meshes)."""
-    meshes, glb = two_spheres
+def test_occupancy_closed_meshes_is_parity_of_the_shells(two_spheres):
+    """Two closed, overlapping spheres: parity (``occupancy_method`` says so), and with
+    ``watertight`` inside exactly where a point is inside one shell but not both (the
+    reference: each sphere's centre and radius; every face of these UV spheres lies between
+    0.96 r and r from the centre, so points in that band are left out). A point in the
+    overlap crosses an even number of times: outside by parity (docs/rays.md), where the
+    pseudo-normal signed distance calls it inside."""
+    meshes, _ = two_spheres
     scene = tuvcast.RaycastingScene(method="watertight")
     for v, f in meshes:
         scene.add_triangles(v, f)
     assert scene.occupancy_method() == "parity" and scene.occupancy_method(5) == "parity"
-    pts = box_points(4000, (-1, -1, -1), (2.2, 1, 1), seed=35)
-    sd, _ = cli_points(cli, tmp_path, glb, pts, "--signed-distance")
-    off = np.abs(sd) > 1e-4
+    # Random points, and 20 in the overlap (a lens round the line between the centres,
+    # 0.84 to 1.0 from the origin): 0.90 to 0.94 along it, within 0.01 of it.
+    c1 = np.array([1.5, 0.2, -0.3])
+    rng = np.random.default_rng(37)
+    lens = c1 / np.linalg.norm(c1) * rng.uniform(0.90, 0.94, (20, 1)) + rng.uniform(-0.01, 0.01, (20, 3))
+    pts = np.vstack([box_points(4000, (-1, -1, -1), (2.2, 1, 1), seed=35), lens.astype(np.float32)])
+    r = [np.linalg.norm(pts - c, axis=1) / rad for c, rad in (((0, 0, 0), 1.0), ((1.5, 0.2, -0.3), 0.7))]
+    clear = np.all([(x < 0.96) | (x > 1.0) for x in r], axis=0)
+    expect = ((r[0] < 0.96) ^ (r[1] < 0.96)).astype(np.float32)
     occ = scene.compute_occupancy(pts)
     assert occ.dtype == np.float32, "Open3D's dtype"
-    assert set(np.unique(occ)) == {0.0, 1.0}
-    np.testing.assert_array_equal(occ[off], (sd[off] < 0).astype(np.float32))
-    # Open3D's own: the sign by occupancy.
+    np.testing.assert_array_equal(occ[clear], expect[clear])
+    both = clear & (r[0] < 0.96) & (r[1] < 0.96)
+    assert both.sum() >= 20, "the lens points are in the overlap"
+    assert np.all(scene.compute_signed_distance(pts[both]) < 0), "the pseudo-normal: inside"
+    # Open3D's own sign: by occupancy.
     by_occ = scene.compute_signed_distance(pts, sign="occupancy")
     np.testing.assert_array_equal(np.abs(by_occ), scene.compute_distance(pts))
     np.testing.assert_array_equal(by_occ < 0, occ == 1)

@@ -1,10 +1,12 @@
 """The Ray example (python/examples/ray_views.py) on a local Ray instance of two CPUs: two
 actors, each holding its scene, render batches of views as tasks and write them as NPY; the
-files hold what the same views give rendered in this process (same adapter, same bits)."""
+files (each batch rendered in one render_many call) hold what the same views give rendered
+one by one in this process (same adapter, same bits)."""
 
 from __future__ import annotations
 
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -28,7 +30,8 @@ def local_ray():
         num_cpus=2,
         include_dashboard=False,
         log_to_driver=False,
-        runtime_env={"env_vars": {"PYTHONPATH": str(EXAMPLES)}},
+        # The example's folder, and the caller's own path (a tuvcast not installed but on it).
+        runtime_env={"env_vars": {"PYTHONPATH": os.pathsep.join(filter(None, [str(EXAMPLES), os.environ.get("PYTHONPATH")]))}},
     )
     yield
     ray.shutdown()
@@ -40,7 +43,10 @@ def test_ray_two_actors_write_batches_equal_to_in_process_renders(local_ray, tmp
     assert [r["batch"] for r in res["reports"]] == [0, 1, 2]
     assert json.loads((tmp_path / "views.json").read_text())["batches"][1] == views[2:4]
     for b in range(3):
-        ref = ray_views.render_views(default_scene, views[2 * b : 2 * b + 2], 24, 16)
+        # One render per view, in this process: the batch's one render_many call gives the same.
+        one = [default_scene.render(c, 24, 16) for c in ray_views.cameras(views[2 * b : 2 * b + 2])]
+        keys = {"t": "t_hit", "z": "z", "ids": "primitive_ids", "geometry_ids": "geometry_ids"}
+        ref = {name: np.stack([o[k] for o in one]) for name, k in keys.items()}
         for name, arr in ref.items():
             got = np.load(tmp_path / f"batch_{b:05d}_{name}.npy")
             assert got.shape == (2, 16, 24), name

@@ -56,6 +56,80 @@ class NativeScene:
         """The nearest hit of each ray of ``rays`` (float32 ``(..., 6)`` or ``(..., 8)``):
         ``t_hit``, ``geometry_ids``, ``primitive_ids``, ``primitive_uvs``,
         ``primitive_normals``, ``instance_ids``."""
+    def test_occlusions(
+        self,
+        rays: ArrayLike,
+        tnear: float = 0.0,
+        tfar: float = float("inf"),
+        nthreads: int = 0,
+        *,
+        method: Optional[str] = None,
+        accel: Optional[str] = None,
+    ) -> np.ndarray:
+        """Per ray, whether anything lies in ``(tnear, tfar)`` (both exclusive; ``(..., 8)``
+        rays: their own range narrowed to it), with early exit: bool, the rays' leading
+        shape."""
+    def count_intersections(
+        self,
+        rays: ArrayLike,
+        nthreads: int = 0,
+        *,
+        method: Optional[str] = None,
+        accel: Optional[str] = None,
+    ) -> np.ndarray:
+        """Per ray, the surface crossings in its range (once each across shared edges and
+        vertices with ``method="watertight"``): int32, the rays' leading shape."""
+    def list_intersections(
+        self,
+        rays: ArrayLike,
+        nthreads: int = 0,
+        *,
+        method: Optional[str] = None,
+        accel: Optional[str] = None,
+    ) -> Dict[str, np.ndarray]:
+        """Every crossing of every ray, sorted per ray by (t, id), as flat arrays:
+        ``ray_splits`` (rays + 1), ``ray_ids`` (into the flattened rays), ``t_hit``,
+        ``geometry_ids``, ``primitive_ids``, ``primitive_uvs`` ``(M, 2)``,
+        ``instance_ids``."""
+    def compute_occupancy(
+        self,
+        query_points: ArrayLike,
+        nthreads: int = 0,
+        nsamples: int = 1,
+        *,
+        method: Optional[str] = None,
+        accel: Optional[str] = None,
+    ) -> np.ndarray:
+        """Inside (1.0) or outside (0.0) per point of ``query_points`` (float32
+        ``(..., 3)``): one ray's crossing parity for a closed scene, else a vote of
+        ``nsamples`` (odd) rays; float32, the points' leading shape."""
+    def occupancy_method(self, nsamples: int = 1) -> str:
+        """How ``compute_occupancy(..., nsamples)`` decides here: ``"parity"`` or
+        ``"vote"``."""
+    def compute_distance(
+        self, query_points: ArrayLike, nthreads: int = 0, *, accel: Optional[str] = None
+    ) -> np.ndarray:
+        """The unsigned distance to the surface per point: float32, the points' leading
+        shape (``inf`` for an empty scene)."""
+    def compute_signed_distance(
+        self,
+        query_points: ArrayLike,
+        nthreads: int = 0,
+        nsamples: int = 1,
+        *,
+        sign: str = "pseudo-normal",
+        method: Optional[str] = None,
+        accel: Optional[str] = None,
+    ) -> np.ndarray:
+        """The signed distance (negative inside) per point; ``sign="pseudo-normal"`` (the
+        closest feature's angle-weighted pseudo-normal) or ``"occupancy"`` (Open3D's, with
+        ``nsamples``)."""
+    def compute_closest_points(
+        self, query_points: ArrayLike, nthreads: int = 0, *, accel: Optional[str] = None
+    ) -> Dict[str, np.ndarray]:
+        """The closest surface point per point: ``points`` ``(..., 3)``, ``geometry_ids``,
+        ``primitive_ids``, ``primitive_uvs`` ``(..., 2)``, ``primitive_normals``
+        ``(..., 3)``, ``instance_ids``."""
     def render(
         self,
         camera: Camera,
@@ -68,6 +142,18 @@ class NativeScene:
         """One view: ``t_hit``, ``z``, ``geometry_ids``, ``primitive_ids``,
         ``instance_ids`` (``(height, width)``) and ``primitive_uvs``
         (``(height, width, 2)``)."""
+    def render_many(
+        self,
+        cameras: Sequence[Camera],
+        width: int,
+        height: int,
+        *,
+        method: Optional[str] = None,
+        accel: Optional[str] = None,
+    ) -> Dict[str, np.ndarray]:
+        """Every camera in one call: ``render``'s keys, arrays ``(len(cameras), height,
+        width)`` (``primitive_uvs``: ``(..., 2)``), view k being ``render(cameras[k], width,
+        height)``."""
     def adapter_name(self) -> str:
         """The GPU adapter: "name (backend, driver info)"."""
     @property

@@ -15,6 +15,14 @@ edge), else the nearer valid hit is right; the distance of the hit to the triang
 edge (the smallest barycentric) says whether it lies at an edge. Speed: median of --repeat casts of the same 1M rays, side by side
 in one run, after one untimed cast (each scene's BVH built and, for tuvcast, uploaded).
 
+The queries beyond the nearest hit (test_occlusions, count and list, occupancy, distances,
+closest points) run on the closed sphere with --queries rays or points each (aimed rays;
+points in the mesh's box grown by a quarter), tuvcast's ray queries with its watertight method;
+they agree when equal (a list: the same triangles per ray), distances and closest points within
+1e-5 of the mesh's size (closest points also where both are equally near: points deep inside
+the sphere have many surface points at nearly one distance, and each library names one). Which library is right where they differ is settled per query by the
+f64 references of `tuvcast bench hits` and `tuvcast bench points` (docs/rays.md, docs/query.md).
+
 Writes OUT/python_open3d.json (the tables of docs/python.md; `tuvcast bench tables` renders
 them) and prints them.
 """
@@ -68,6 +76,71 @@ def aimed_rays(n, v, seed):
     target = lo + rng.random((n, 3)) * (hi - lo)
     d = (target - o) * rng.uniform(0.25, 4.0, size=(n, 1))
     return np.hstack([o, d]).astype(np.float32)
+
+
+def box_points(n, v, seed):
+    """``n`` random points in the mesh's box grown by a quarter of its size on each side."""
+    rng = np.random.default_rng(seed)
+    lo, hi = v.min(0).astype(np.float64), v.max(0).astype(np.float64)
+    pad = (hi - lo) / 4
+    return (lo - pad + rng.random((n, 3)) * (hi - lo + 2 * pad)).astype(np.float32)
+
+
+def lists_agree(a, b, n):
+    """Per ray, whether both lists hold the same triangles (as sorted id lists)."""
+    ca, cb = np.diff(a["ray_splits"].astype(np.int64)), np.diff(b["ray_splits"].astype(np.int64))
+    same_count = ca == cb
+    def keyed(d):
+        ray, prim = d["ray_ids"].astype(np.int64), d["primitive_ids"].astype(np.int64)
+        keep = same_count[ray]
+        order = np.lexsort((prim[keep], ray[keep]))
+        return ray[keep][order], prim[keep][order]
+    (ra, pa), (_, pb) = keyed(a), keyed(b)
+    ok = same_count.copy()
+    ok[np.unique(ra[pa != pb])] = False
+    return ok
+
+
+def query_rows(name, v, f, tv, o3, n, repeat):
+    """Every query beyond the nearest hit on both libraries: (query, inputs, agree, tuvcast
+    M/s, Open3D M/s, ratio). The ray queries run tuvcast's watertight method (one count per
+    crossing at shared edges); distances agree within 1e-5 of the mesh's size."""
+    T = o3d.core.Tensor
+    rays = aimed_rays(n, v, seed=3)
+    pts = box_points(n, v, seed=4)
+    size = float(np.linalg.norm(v.max(0) - v.min(0)))
+    close = lambda x, y: np.abs(x.astype(np.float64) - y) <= 1e-5 * size  # noqa: E731
+    wt = {"method": "watertight"}
+    queries = [
+        ("test_occlusions", rays, lambda: tv.test_occlusions(rays, **wt),
+         lambda: o3.test_occlusions(T(rays)).numpy(), lambda x, y: x == y),
+        ("count_intersections", rays, lambda: tv.count_intersections(rays, **wt),
+         lambda: o3.count_intersections(T(rays)).numpy(), lambda x, y: x == y),
+        ("list_intersections", rays, lambda: tv.list_intersections(rays, **wt),
+         lambda: {k: t.numpy() for k, t in o3.list_intersections(T(rays)).items()},
+         lambda x, y: lists_agree(x, y, n)),
+        ("compute_occupancy", pts, lambda: tv.compute_occupancy(pts, **wt),
+         lambda: o3.compute_occupancy(T(pts)).numpy(), lambda x, y: x == y),
+        ("compute_distance", pts, lambda: tv.compute_distance(pts),
+         lambda: o3.compute_distance(T(pts)).numpy(), close),
+        ("compute_signed_distance", pts, lambda: tv.compute_signed_distance(pts),
+         lambda: o3.compute_signed_distance(T(pts)).numpy(), close),
+        ("compute_closest_points", pts, lambda: tv.compute_closest_points(pts),
+         lambda: {k: t.numpy() for k, t in o3.compute_closest_points(T(pts)).items()},
+         lambda x, y: np.all(close(x["points"], y["points"]), axis=1) | close(
+             np.linalg.norm(x["points"] - pts, axis=1), np.linalg.norm(y["points"] - pts, axis=1))),
+    ]
+    rows = []
+    for q, inputs, run_tv, run_o3, agree_fn in queries:
+        ok = agree_fn(run_tv(), run_o3())  # untimed: pipelines made, BVHs built
+        t_tv, t_o3 = median_time(run_tv, repeat), median_time(run_o3, repeat)
+        what = "rays" if inputs is rays else "points"
+        rows.append([
+            name, f"{len(f):,}", f"`{q}`", f"{len(inputs):,} {what}", f"{100 * np.mean(ok):.4f} %",
+            f"{len(inputs) / t_tv / 1e6:.3f}", f"{len(inputs) / t_o3 / 1e6:.3f}", f"{t_o3 / t_tv:.2f}×",
+        ])
+        print(rows[-1], flush=True)
+    return rows
 
 
 def mt_f64(rays, tri):
@@ -145,6 +218,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--out", type=Path, default=None, help="folder for python_open3d.json (docs)")
     ap.add_argument("--methods", default="mt,watertight", help="tuvcast's methods for the agreement table")
+    ap.add_argument("--queries", type=int, default=200_000, help="rays or points per query beyond cast_rays")
     a = ap.parse_args()
 
     meshes = [("UV sphere", uv_sphere(224, 224)), ("assets/default.glb", read_glb(ROOT / "assets/default.glb"))]
@@ -192,9 +266,11 @@ def main():
         t_tv = median_time(lambda: tv.cast_rays(rays), a.repeat)
         t_o3 = median_time(lambda: o3.cast_rays(o3d.core.Tensor(rays)), a.repeat)
         speed_rows.append([
-            name, f"{len(f):,}", f"{len(rays):,}", f"{len(rays) / t_tv / 1e6:.2f}",
-            f"{len(rays) / t_o3 / 1e6:.2f}", f"{t_o3 / t_tv:.2f}×",
+            name, f"{len(f):,}", "`cast_rays`", f"{len(rays):,} rays", f"{100 * agree(*cast_both(tv, o3, rays)).mean():.4f} %",
+            f"{len(rays) / t_tv / 1e6:.3f}", f"{len(rays) / t_o3 / 1e6:.3f}", f"{t_o3 / t_tv:.2f}×",
         ])
+        if name == "UV sphere":  # closed, so occupancy and signed distance are defined
+            speed_rows += query_rows(name, v, f, tv, o3, a.queries, a.repeat)
 
     adapter = tuvcast.RaycastingScene().adapter_name()
     doc = {
@@ -209,8 +285,8 @@ def main():
             "rows": agreement_rows,
         },
         "python_open3d_speed": {
-            "columns": ["mesh", "triangles", "rays", f"tuvcast Mrays/s ({adapter.split(' (')[0]})", f"Open3D {o3d.__version__} Mrays/s (Embree, CPU)", "tuvcast / Open3D"],
-            "align": ["---", "---:", "---:", "---:", "---:", "---:"],
+            "columns": ["mesh", "triangles", "query", "inputs", "agree", f"tuvcast M/s ({adapter.split(' (')[0]})", f"Open3D {o3d.__version__} M/s (Embree, CPU)", "tuvcast / Open3D"],
+            "align": ["---", "---:", "---", "---:", "---:", "---:", "---:", "---:"],
             "rows": speed_rows,
         },
     }

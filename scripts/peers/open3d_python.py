@@ -17,7 +17,9 @@ in one run, after one untimed cast (each scene's BVH built and, for tuvcast, upl
 
 The queries beyond the nearest hit (test_occlusions, count and list, occupancy, distances,
 closest points) run on the closed sphere with --queries rays or points each (aimed rays;
-points in the mesh's box grown by a quarter), tuvcast's ray queries with its watertight method;
+points in the mesh's box grown by a quarter), tuvcast's with its flat BVH (`accel="bvh"`; one
+row with the default `auto`, which takes two levels for a mesh this size) and its ray queries
+with the watertight method;
 they agree when equal (a list: the same triangles per ray), distances and closest points within
 1e-5 of the mesh's size (closest points also where both are equally near: points deep inside
 the sphere have many surface points at nearly one distance, and each library names one). Which library is right where they differ is settled per query by the
@@ -110,7 +112,7 @@ def query_rows(name, v, f, tv, o3, n, repeat):
     pts = box_points(n, v, seed=4)
     size = float(np.linalg.norm(v.max(0) - v.min(0)))
     close = lambda x, y: np.abs(x.astype(np.float64) - y) <= 1e-5 * size  # noqa: E731
-    wt = {"method": "watertight"}
+    wt = {"method": "watertight", "accel": "bvh"}
     queries = [
         ("test_occlusions", rays, lambda: tv.test_occlusions(rays, **wt),
          lambda: o3.test_occlusions(T(rays)).numpy(), lambda x, y: x == y),
@@ -121,11 +123,16 @@ def query_rows(name, v, f, tv, o3, n, repeat):
          lambda x, y: lists_agree(x, y, n)),
         ("compute_occupancy", pts, lambda: tv.compute_occupancy(pts, **wt),
          lambda: o3.compute_occupancy(T(pts)).numpy(), lambda x, y: x == y),
+        # The point queries with tuvcast's flat BVH: `auto` takes two levels for a mesh this
+        # size (the crossover measured for rays), where the point query is far slower; one
+        # row with the default shows it.
         ("compute_distance", pts, lambda: tv.compute_distance(pts),
          lambda: o3.compute_distance(T(pts)).numpy(), close),
-        ("compute_signed_distance", pts, lambda: tv.compute_signed_distance(pts),
+        ('compute_distance(accel="bvh")', pts, lambda: tv.compute_distance(pts, accel="bvh"),
+         lambda: o3.compute_distance(T(pts)).numpy(), close),
+        ('compute_signed_distance(accel="bvh")', pts, lambda: tv.compute_signed_distance(pts, accel="bvh"),
          lambda: o3.compute_signed_distance(T(pts)).numpy(), close),
-        ("compute_closest_points", pts, lambda: tv.compute_closest_points(pts),
+        ('compute_closest_points(accel="bvh")', pts, lambda: tv.compute_closest_points(pts, accel="bvh"),
          lambda: {k: t.numpy() for k, t in o3.compute_closest_points(T(pts)).items()},
          lambda x, y: np.all(close(x["points"], y["points"]), axis=1) | close(
              np.linalg.norm(x["points"] - pts, axis=1), np.linalg.norm(y["points"] - pts, axis=1))),
@@ -215,10 +222,10 @@ def median_time(f, repeat):
 def main():
     ap = argparse.ArgumentParser(description="tuvcast's Python package against Open3D's RaycastingScene")
     ap.add_argument("--rays", type=int, default=1_000_000)
-    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--out", type=Path, default=None, help="folder for python_open3d.json (docs)")
     ap.add_argument("--methods", default="mt,watertight", help="tuvcast's methods for the agreement table")
-    ap.add_argument("--queries", type=int, default=200_000, help="rays or points per query beyond cast_rays")
+    ap.add_argument("--queries", type=int, default=20_000, help="rays or points per query beyond cast_rays")
     a = ap.parse_args()
 
     meshes = [("UV sphere", uv_sphere(224, 224)), ("assets/default.glb", read_glb(ROOT / "assets/default.glb"))]

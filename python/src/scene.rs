@@ -13,6 +13,7 @@ use std::sync::Mutex;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tuvcast::gpu::points::{PointQuery, PointScene};
+use tuvcast::gpu::rays::hits::scene_is_closed;
 use tuvcast::{
     GpuContext, GpuScene, HitCaster, Instance, LoadOptions, Mesh, RayCasterOptions, Renderer,
     Scene, UploadOptions,
@@ -35,6 +36,9 @@ pub struct Uploaded {
     pub gpu: GpuScene,
     hits: Option<HitCaster>,
     points: Option<(PointQuery, PointScene)>,
+    /// Whether the scene is closed (occupancy's parity or vote), found on first use: a walk
+    /// over every edge, too slow to repeat per query.
+    closed: Option<bool>,
 }
 
 impl Uploaded {
@@ -47,6 +51,11 @@ impl Uploaded {
         }
         let hits = self.hits.as_mut().expect("made just above");
         Ok((hits, &self.renderer, &self.gpu))
+    }
+
+    /// Whether `scene` (the one uploaded) is closed ([`scene_is_closed`]), found once.
+    pub fn closed(&mut self, scene: &Scene) -> bool {
+        *self.closed.get_or_insert_with(|| scene_is_closed(scene))
     }
 
     /// The point query and `scene`'s point side (with the pseudo-normals where `signed`; an
@@ -134,6 +143,7 @@ impl State {
                 gpu,
                 hits: None,
                 points: None,
+                closed: None,
             });
         }
         Ok(Ready {

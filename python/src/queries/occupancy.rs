@@ -3,7 +3,6 @@
 //! `nsamples` rays; [`tuvcast::OccupancyMethod`] says which).
 
 use pyo3::prelude::*;
-use tuvcast::gpu::rays::hits::scene_is_closed;
 use tuvcast::{occupancy, Occupancy, OccupancyMethod};
 
 use crate::errors::{to_py, value_error};
@@ -29,7 +28,7 @@ pub fn samples(nsamples: i64) -> PyResult<u32> {
 
 /// Inside (1) or outside (0) per point.
 pub fn inside(ready: Ready<'_>, points: &[[f32; 3]], nsamples: u32) -> PyResult<Occupancy> {
-    let closed = scene_is_closed(ready.scene);
+    let closed = ready.up.closed(ready.scene);
     let (c, r, gpu) = ready.up.hits()?;
     occupancy(c, r.device(), r.queue(), gpu, closed, points, nsamples).map_err(to_py)
 }

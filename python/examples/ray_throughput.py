@@ -37,8 +37,10 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=None)
     a = ap.parse_args()
     here = str(Path(__file__).resolve().parent)
+    # The example's folder, and the caller's own path (a tuvcast not installed but on it).
+    path = os.pathsep.join(filter(None, [here, os.environ.get("PYTHONPATH")]))
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
-             runtime_env={"env_vars": {"PYTHONPATH": here}})
+             runtime_env={"env_vars": {"PYTHONPATH": path}})
     views = ray_views.orbit_views(a.views, [0, 0.5, 0], 6.0, 2.5)
     rates = {1: [], 2: []}
     with tempfile.TemporaryDirectory() as tmp:

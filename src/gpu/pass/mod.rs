@@ -7,6 +7,7 @@ pub mod caster;
 pub mod options;
 pub(crate) mod pipelines;
 pub(crate) mod resume;
+pub(crate) mod steps;
 pub mod targets;
 pub mod view;
 

@@ -9,26 +9,18 @@ use crate::gpu::kit::bind::{
     bvh_layout_entries, entry, params_entry, prefix, storage_entry, OUTPUT, POSITIONS, RAYS,
     TRIANGLES, TRI_DATA,
 };
-use crate::gpu::kit::params::{offset, slot_binding};
+use crate::gpu::kit::params::slot_binding;
 use crate::gpu::kit::{compute_pipeline, create, scoped, ParamSlots};
 use crate::gpu::pass::resume::{resume_entry, Resume, ResumeBinding};
+use crate::gpu::pass::steps::{
+    cast_steps, check_buffer, push_resume_rounds, record_steps, Step, StepBindings,
+};
 use crate::gpu::pass::RayCasterOptions;
-use crate::gpu::plan::{ray_steps, resume_dispatches, resume_ray_groups};
+use crate::gpu::plan::{ray_steps, resume_ray_groups};
 use crate::gpu::scene::{GpuScene, Stamp};
 use crate::layout::{PointParams, ResumeHead, POINT_IN_BYTES, POINT_OUT_BYTES};
 use crate::shaders;
 use crate::shaders::binding_map::{INSTANCE_WORLD, POINT_INSTANCE_TABLE, PSEUDO_NORMALS};
-
-/// One dispatch of a prepared query.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Step {
-    /// The list or the BVH first pass: (param slot, workgroups).
-    Cast(u32, u32),
-    /// Arms the next continuation.
-    Arm,
-    /// The BVH continuation over every point, indirect, with this param slot.
-    Resume(u32),
-}
 
 struct Prepared {
     bind_group: Option<wgpu::BindGroup>,
@@ -164,7 +156,7 @@ impl PointQuery {
             ("points", points, POINT_IN_BYTES),
             ("out", out, POINT_OUT_BYTES),
         ] {
-            check_buffer(device, name, buf, count, per)?;
+            check_buffer(device, name, buf, (count, "points"), per)?;
         }
         let stamp = scene.stamp();
         if count == 0 {
@@ -207,10 +199,7 @@ impl PointQuery {
                 ..base
             })
             .collect();
-        let mut steps: Vec<Step> = (0..)
-            .zip(&plan)
-            .map(|(i, s)| Step::Cast(i, s.groups))
-            .collect();
+        let mut steps = cast_steps(plan.iter().map(|s| s.groups));
         let mut complete = true;
         let resume = if bvh {
             let slot = slots.len() as u32;
@@ -221,17 +210,9 @@ impl PointQuery {
                 last_chunk: 1,
                 ..base
             });
-            let bound = resume_dispatches(scene.walk_steps(), 0, o.bvh_budget);
-            let n = if two_level {
-                bound.min(o.two_level_round)
-            } else {
-                bound
-            };
-            complete = n == bound;
-            for _ in 0..n {
-                steps.extend([Step::Arm, Step::Resume(slot)]);
-            }
-            steps.push(Step::Arm);
+            let round = two_level.then_some(o.two_level_round);
+            complete =
+                push_resume_rounds(&mut steps, slot, scene.walk_steps(), o.bvh_budget, round);
             let [gx, gy] = resume_ray_groups(count, max_groups);
             let lanes = device.adapter_info().subgroup_max_size;
             let head = ResumeHead {
@@ -342,71 +323,18 @@ impl PointQuery {
         } else {
             &self.list
         };
-        let from = if continuation {
-            (p.steps.iter().position(|s| matches!(s, Step::Resume(_)))).unwrap_or(p.steps.len())
-        } else {
-            0
+        let bindings = StepBindings {
+            cast,
+            bind_group,
+            resume: (p.resume.as_ref()).map(|(bg, r)| (&self.resume_pipeline, bg, r)),
         };
-        let mut cast_bound = false;
-        for &step in &p.steps[from..] {
-            match (step, &p.resume) {
-                (Step::Cast(slot, groups), _) => {
-                    if !cast_bound {
-                        pass.set_pipeline(cast);
-                        cast_bound = true;
-                    }
-                    pass.set_bind_group(0, bind_group, &[offset(slot)]);
-                    pass.dispatch_workgroups(groups, 1, 1);
-                }
-                (Step::Arm, Some((_, r))) => {
-                    self.resume.arm(&mut pass, r);
-                    cast_bound = false;
-                }
-                (Step::Resume(slot), Some((bg, _))) => {
-                    pass.set_pipeline(&self.resume_pipeline);
-                    pass.set_bind_group(0, bg, &[offset(slot)]);
-                    self.resume.resume(&mut pass);
-                    cast_bound = false;
-                }
-                (_, None) => {
-                    return Err(Error::InvalidArgument(
-                        "a continuation step in a point query without a BVH".into(),
-                    ))
-                }
-            }
-        }
-        Ok(())
+        record_steps(
+            &mut pass,
+            &p.steps,
+            continuation,
+            &bindings,
+            &self.resume,
+            "point query",
+        )
     }
-}
-
-/// A caller's buffer must have `STORAGE` and hold `count` elements of `per` bytes within one
-/// binding.
-fn check_buffer(
-    device: &wgpu::Device,
-    name: &str,
-    buf: &wgpu::Buffer,
-    count: u32,
-    per: u64,
-) -> Result<()> {
-    if !buf.usage().contains(wgpu::BufferUsages::STORAGE) {
-        return Err(Error::InvalidArgument(format!(
-            "the {name} buffer lacks BufferUsages::STORAGE (has {:?})",
-            buf.usage()
-        )));
-    }
-    let need = count as u64 * per;
-    if buf.size() < need {
-        return Err(Error::InvalidArgument(format!(
-            "the {name} buffer has {} bytes; {count} points need {need}",
-            buf.size()
-        )));
-    }
-    let max = device.limits().max_storage_buffer_binding_size;
-    if need > max {
-        return Err(Error::DeviceLimit(format!(
-            "{count} points need a {need}-byte {name} binding, above the device's \
-             max_storage_buffer_binding_size of {max}: split the query"
-        )));
-    }
-    Ok(())
 }

@@ -3,25 +3,17 @@
 use super::{HIT_BYTES, RAY_BYTES};
 use crate::error::{Error, Result};
 use crate::gpu::kit::bind::{entry, prefix, OUTPUT, RAYS};
-use crate::gpu::kit::params::{offset, slot_binding};
+use crate::gpu::kit::params::slot_binding;
 use crate::gpu::kit::{compute_pipeline, pass_layout_entries, scoped, Output, ParamSlots};
 use crate::gpu::pass::resume::{resume_entry, Resume, ResumeBinding};
+use crate::gpu::pass::steps::{
+    cast_steps, check_buffer, push_resume_rounds, record_steps, Step, StepBindings,
+};
 use crate::gpu::pass::RayCasterOptions;
-use crate::gpu::plan::{ray_steps, resume_dispatches, resume_ray_groups, walk_budget, RayStep};
+use crate::gpu::plan::{ray_steps, resume_ray_groups, walk_budget, RayStep};
 use crate::gpu::scene::{GpuScene, Stamp};
 use crate::layout::{RayParams, ResumeHead};
 use crate::shaders;
-
-/// One dispatch of a prepared batch.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Step {
-    /// The list or the BVH first pass: (param slot, workgroups).
-    Cast(u32, u32),
-    /// Arms the next continuation ([`Resume::arm`]).
-    Arm,
-    /// The BVH continuation over the whole batch, indirect, with this param slot.
-    Resume(u32),
-}
 
 struct PreparedBatch {
     bind_group: Option<wgpu::BindGroup>,
@@ -128,7 +120,7 @@ impl RayBatch {
     ) -> Result<()> {
         scene.check_serves(self.opts.method, "batch")?;
         for (name, buf, per) in [("rays", rays, RAY_BYTES), ("hits", hits, HIT_BYTES)] {
-            check_buffer(device, name, buf, count, per)?;
+            check_buffer(device, name, buf, (count, "rays"), per)?;
         }
         if count == 0 {
             self.prepared = Some(PreparedBatch {
@@ -161,10 +153,7 @@ impl RayBatch {
             max_groups,
         );
         let mut slots: Vec<RayParams> = plan.iter().map(ray_params).collect();
-        let mut steps: Vec<Step> = (0..)
-            .zip(&plan)
-            .map(|(i, s)| Step::Cast(i, s.groups))
-            .collect();
+        let mut steps = cast_steps(plan.iter().map(|s| s.groups));
         let mut complete = true;
         let resume = match scene.bvh_info() {
             Some(_) => {
@@ -176,17 +165,9 @@ impl RayBatch {
                     last_chunk: 1,
                     ..Default::default()
                 });
-                let bound = resume_dispatches(scene.walk_steps(), 0, o.bvh_budget);
-                let n = if two_level {
-                    bound.min(o.two_level_round)
-                } else {
-                    bound
-                };
-                complete = n == bound;
-                for _ in 0..n {
-                    steps.extend([Step::Arm, Step::Resume(slot)]);
-                }
-                steps.push(Step::Arm);
+                let round = two_level.then_some(o.two_level_round);
+                complete =
+                    push_resume_rounds(&mut steps, slot, scene.walk_steps(), o.bvh_budget, round);
                 let [gx, gy] = resume_ray_groups(count, max_groups);
                 let head = ResumeHead {
                     groups: [gx, gy, 1],
@@ -303,40 +284,19 @@ impl RayBatch {
         } else {
             &self.pipeline
         };
-        let mut cast_bound = false;
-        let from = if continuation {
-            (p.steps.iter().position(|s| matches!(s, Step::Resume(_)))).unwrap_or(p.steps.len())
-        } else {
-            0
+        let bindings = StepBindings {
+            cast,
+            bind_group,
+            resume: (p.resume.as_ref()).map(|(bg, r)| (&pair.resume, bg, r)),
         };
-        for &step in &p.steps[from..] {
-            match (step, &p.resume) {
-                (Step::Cast(slot, groups), _) => {
-                    if !cast_bound {
-                        pass.set_pipeline(cast);
-                        cast_bound = true;
-                    }
-                    pass.set_bind_group(0, bind_group, &[offset(slot)]);
-                    pass.dispatch_workgroups(groups, 1, 1);
-                }
-                (Step::Arm, Some((_, r))) => {
-                    self.resume.arm(&mut pass, r);
-                    cast_bound = false;
-                }
-                (Step::Resume(slot), Some((bg, _))) => {
-                    pass.set_pipeline(&pair.resume);
-                    pass.set_bind_group(0, bg, &[offset(slot)]);
-                    self.resume.resume(&mut pass);
-                    cast_bound = false;
-                }
-                (_, None) => {
-                    return Err(Error::InvalidArgument(
-                        "a continuation step in a batch without a BVH".into(),
-                    ))
-                }
-            }
-        }
-        Ok(())
+        record_steps(
+            &mut pass,
+            &p.steps,
+            continuation,
+            &bindings,
+            &self.resume,
+            "batch",
+        )
     }
 }
 
@@ -351,38 +311,6 @@ pub(super) fn ray_params(s: &RayStep) -> RayParams {
         last_chunk: u32::from(s.last_chunk),
         _pad: [0; 2],
     }
-}
-
-/// A caller's buffer must have `STORAGE` and hold `count` elements of `per` bytes within one
-/// binding.
-pub(super) fn check_buffer(
-    device: &wgpu::Device,
-    name: &str,
-    buf: &wgpu::Buffer,
-    count: u32,
-    per: u64,
-) -> Result<()> {
-    if !buf.usage().contains(wgpu::BufferUsages::STORAGE) {
-        return Err(Error::InvalidArgument(format!(
-            "the {name} buffer lacks BufferUsages::STORAGE (has {:?})",
-            buf.usage()
-        )));
-    }
-    let need = count as u64 * per;
-    if buf.size() < need {
-        return Err(Error::InvalidArgument(format!(
-            "the {name} buffer has {} bytes; {count} rays need {need}",
-            buf.size()
-        )));
-    }
-    let max = device.limits().max_storage_buffer_binding_size;
-    if need > max {
-        return Err(Error::DeviceLimit(format!(
-            "{count} rays need a {need}-byte {name} binding, above the device's \
-             max_storage_buffer_binding_size of {max}: split the batch"
-        )));
-    }
-    Ok(())
 }
 
 fn rays_pipeline(

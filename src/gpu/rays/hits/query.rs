@@ -2,7 +2,7 @@
 //! over the caller's buffers, recorded into the caller's encoder (semantics and layouts:
 //! [`super`]).
 
-use super::super::batch::{check_buffer, ray_params};
+use super::super::batch::ray_params;
 use super::super::RAY_BYTES;
 use crate::error::{Error, Result};
 use crate::gpu::kit::bind::{entry, params_entry, prefix, storage_entry, OUTPUT, RAYS};
@@ -11,6 +11,7 @@ use crate::gpu::kit::{
     compute_pipeline_with, pass_layout_entries, scoped, Output, ParamSlots, Scratch,
 };
 use crate::gpu::pass::resume::{resume_entry, Resume, ResumeBinding};
+use crate::gpu::pass::steps::check_buffer;
 use crate::gpu::pass::RayCasterOptions;
 use crate::gpu::plan::{ray_steps, resume_dispatches, resume_ray_groups};
 use crate::gpu::scene::{GpuScene, Stamp};
@@ -153,10 +154,10 @@ impl HitQuery {
         output: QueryOutput<'_>,
     ) -> Result<()> {
         scene.check_serves(self.opts.method, "query")?;
-        check_buffer(device, "rays", rays, count, RAY_BYTES)?;
+        check_buffer(device, "rays", rays, (count, "rays"), RAY_BYTES)?;
         let (out, out_bytes, offsets) = match (self.kind, output) {
             (HitsKind::Any | HitsKind::Count, QueryOutput::PerRay(b)) => {
-                check_buffer(device, "output", b, count, FLAG_BYTES)?;
+                check_buffer(device, "output", b, (count, "rays"), FLAG_BYTES)?;
                 (b, count as u64 * FLAG_BYTES, None)
             }
             (
@@ -168,8 +169,8 @@ impl HitQuery {
                     longest,
                 },
             ) => {
-                check_buffer(device, "offsets", offsets, count + 1, 4)?;
-                check_buffer(device, "list", list, total.max(1), LIST_HIT_BYTES)?;
+                check_buffer(device, "offsets", offsets, (count + 1, "offsets"), 4)?;
+                check_buffer(device, "list", list, (total.max(1), "hits"), LIST_HIT_BYTES)?;
                 let bytes = total.max(1) as u64 * LIST_HIT_BYTES;
                 (list, bytes, Some((offsets, total, longest)))
             }

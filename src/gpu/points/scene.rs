@@ -39,9 +39,13 @@ pub fn inv_power_of_two(scale: f32) -> f32 {
 }
 
 /// A lower bound on the smallest singular value of `m`'s linear part as the GPU applies it
-/// (rounded to f32): σ_min ≥ 1 / ‖A⁻¹‖_F, less the f32 rounding of A's entries (σ moves by at
-/// most ‖ΔA‖₂ ≤ ‖ΔA‖_F ≤ 2⁻²⁴‖A‖_F; taken at four times that), and 0 where that leaves
-/// nothing (no pruning inside that instance: still correct).
+/// (rounded to f32), less the f32 rounding of A's entries (σ moves by at most ‖ΔA‖₂ ≤ ‖ΔA‖_F ≤
+/// 2⁻²⁴‖A‖_F; taken at four times that), and 0 where that leaves nothing (no pruning inside
+/// that instance: still correct). The larger of two bounds: σ_min = √λ_min(AᵀA) from the
+/// closed-form eigenvalues (less a slack for their f64 error), and 1 / ‖A⁻¹‖_F, which is valid
+/// however ill-conditioned A is but loose by up to √3 (0.577 for the identity). The box pruning
+/// inside an instance scales by this bound, so a loose one visits every box within 1/σ of the
+/// best distance: at 0.577 a point deep inside a 100k-triangle sphere walked ~30× the boxes.
 pub fn sigma_lower_bound(m: &DMat4) -> f32 {
     let a = DMat3::from_mat4(*m);
     let fro = |x: DMat3| {
@@ -51,11 +55,39 @@ pub fn sigma_lower_bound(m: &DMat4) -> f32 {
     if !(det.is_finite() && det != 0.0) {
         return 0.0;
     }
-    let s = 1.0 / fro(a.inverse()) - 4.0 * 2f64.powi(-24) * fro(a);
+    let rounding = 4.0 * 2f64.powi(-24) * fro(a);
+    let loose = 1.0 / fro(a.inverse());
+    let s = loose.max(sigma_min_eig(a)) - rounding;
     if !(s.is_finite() && s > 0.0) {
         return 0.0;
     }
     (s * (1.0 - 2f64.powi(-20))) as f32
+}
+
+/// √λ_min(AᵀA) by the trigonometric closed form for a symmetric 3×3 matrix (Smith 1961), less
+/// its error: near a repeated eigenvalue the arccosine loses half the digits, an error of at
+/// most ~1e-8 λ_max, taken at 1e-7 λ_max. 0 where that leaves nothing.
+fn sigma_min_eig(a: DMat3) -> f64 {
+    let m = a.transpose() * a;
+    let e = |r: usize, c: usize| m.col(c)[r];
+    let p1 = e(0, 1).powi(2) + e(0, 2).powi(2) + e(1, 2).powi(2);
+    let q = (e(0, 0) + e(1, 1) + e(2, 2)) / 3.0;
+    let p2 = (e(0, 0) - q).powi(2) + (e(1, 1) - q).powi(2) + (e(2, 2) - q).powi(2) + 2.0 * p1;
+    let p = (p2 / 6.0).sqrt();
+    let (min, max) = if p == 0.0 {
+        (q, q)
+    } else {
+        let b = (m - DMat3::from_diagonal(glam::DVec3::splat(q))) * (1.0 / p);
+        let phi = (b.determinant() / 2.0).clamp(-1.0, 1.0).acos() / 3.0;
+        let third = 2.0 * std::f64::consts::PI / 3.0;
+        (q + 2.0 * p * (phi + third).cos(), q + 2.0 * p * phi.cos())
+    };
+    let lo = min - 1e-7 * max;
+    if lo > 0.0 {
+        lo.sqrt()
+    } else {
+        0.0
+    }
 }
 
 impl PointScene {
@@ -163,10 +195,54 @@ mod tests {
     fn sigma_bounds_the_smallest_stretch() {
         let m = DMat4::from_scale(glam::DVec3::new(2.0, 0.5, 3.0));
         let s = sigma_lower_bound(&m) as f64;
-        assert!(s <= 0.5 && s > 0.5 / 3f64.sqrt() * 0.99, "{s}");
+        assert!(s <= 0.5 && s > 0.5 * (1.0 - 1e-5), "{s}");
         assert_eq!(
             sigma_lower_bound(&DMat4::from_scale(glam::DVec3::new(1.0, 0.0, 1.0))),
             0.0
         );
+    }
+
+    /// The bound is tight and below the true smallest singular value (by power iteration), on
+    /// rotations, shears and near-singular maps; the identity gives 1 to within the f32
+    /// rounding allowance, not the Frobenius bound's 0.577.
+    #[test]
+    fn sigma_is_tight_and_below_the_smallest_stretch() {
+        use glam::{DQuat, DVec3};
+        let ident = sigma_lower_bound(&DMat4::IDENTITY) as f64;
+        assert!(ident <= 1.0 && ident > 1.0 - 1e-5, "{ident}");
+        let maps = [
+            DMat4::from_quat(DQuat::from_euler(glam::EulerRot::XYZ, 0.3, 1.1, -0.7)),
+            DMat4::from_scale_rotation_translation(
+                DVec3::new(3.0, 0.25, 1.5),
+                DQuat::from_rotation_y(0.9),
+                DVec3::new(5.0, -2.0, 1.0),
+            ),
+            DMat4::from_cols_array(&[
+                1.0, 0.0, 0.0, 0.0, 0.8, 1.0, 0.0, 0.0, 0.3, -0.4, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+            ]),
+            DMat4::from_scale(DVec3::new(1.0, 1.0, 1e-5)),
+        ];
+        for m in maps {
+            let a = DMat3::from_mat4(m);
+            // σ_min by power iteration on (AᵀA)⁻¹ (an independent route: its largest
+            // eigenvalue is 1/σ_min²), run to convergence.
+            let inv = (a.transpose() * a).inverse();
+            let mut x = DVec3::new(0.3, -0.5, 0.8).normalize();
+            for _ in 0..2000 {
+                x = (inv * x).normalize();
+            }
+            let true_min = 1.0 / x.dot(inv * x).sqrt();
+            let s = sigma_lower_bound(&m) as f64;
+            assert!(s <= true_min, "{m:?}: {s} above the true {true_min}");
+            // Tight but for the allowance for A's f32 rounding, 4·2⁻²⁴‖A‖_F (absolute).
+            let fro =
+                (a.x_axis.length_squared() + a.y_axis.length_squared() + a.z_axis.length_squared())
+                    .sqrt();
+            let allowance = 4.0 * 2f64.powi(-24) * fro;
+            assert!(
+                s >= true_min * (1.0 - 1e-5) - allowance,
+                "{m:?}: {s} loose against {true_min}"
+            );
+        }
     }
 }

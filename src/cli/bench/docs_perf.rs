@@ -183,6 +183,8 @@ pub fn accel_embree(_: &str, v: &[Value]) -> Result<String> {
         Some(at(1e6)? / at(1e4)?)
     };
     let opt = |g: Option<f64>| g.map_or("–".into(), |g| format!("{g:.2}"));
+    // `bench accel` takes the growth from the first kernel it was given (its first BVH row).
+    let first = rows.first().map_or("quad", |r| s(r, "kernel"));
     // Runs before `cpu_clock` was recorded read /proc/self/stat's ticks.
     let clock = match t["cpu_clock"].as_str() {
         Some("schedstat_ns") => "tuvcast's CPU time from each thread's schedstat, in ns",
@@ -194,7 +196,7 @@ pub fn accel_embree(_: &str, v: &[Value]) -> Result<String> {
         .fold((f64::INFINITY, 0.0f64), |(a, b), c| (a.min(c), b.max(c)));
     out += &format!(
         "\n{}×{} primary rays, median of {}, {}. Best tuvcast kernel / Embree per CPU-s: {lo:.2}–{hi:.2}. \
-         Growth, time at 1M over time at 10k triangles (spheres): {} (quad), {} (Embree). {clock} \
+         Growth, time at 1M over time at 10k triangles (spheres): {} (`{first}`), {} (Embree). {clock} \
          (a frame here takes {cpu_lo:.0}–{cpu_hi:.0} ms of CPU).\n",
         t["width"],
         t["height"],

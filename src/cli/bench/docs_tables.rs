@@ -153,7 +153,7 @@ pub fn all() -> Vec<Region> {
             "docs/accel.md",
             &["benches/results/accel-tuvcast.json", "benches/results/accel-embree.json"],
             docs_perf::accel_embree,
-            "`tuvcast bench accel --kernels quad,packet,plain --export /tmp/accel --json ...` and `benches/embree/bench_embree.py`, see above",
+            "`tuvcast bench accel --kernels wide-quad,quad,packet,plain --export /tmp/accel --json ...` and `benches/embree/bench_embree.py`, see above",
         ),
         region(
             "accel_ray_query",
